@@ -696,3 +696,59 @@ TEST_CASE("clipping: a grid crossing the near plane and the guard band stays wat
         CHECK(runs <= 1);
     }
 }
+
+TEST_CASE("attribute export: off by default, same planes, the sampler's own (u, v), exact derivatives", "[raster]") {
+    const Mesh sphere = make_uv_sphere(24, 16, 1.0f);
+    const Texture tex = make_texture(make_checkerboard(37, 29, 3, Rgba8{250, 240, 10, 255}, Rgba8{10, 20, 200, 255}).view());
+    RenderParams p;
+    p.proj = test_perspective(131.0f / 97.0f);
+    p.view = glm::mat4(1.0f);
+    p.view[3][2] = -2.4f;
+    p.texture = &tex;
+    p.threads = 1;
+    for (Filter f : {Filter::nearest, Filter::bilinear}) {
+        p.sampler.filter = f;
+        Framebuffer plain(131, 97), with(131, 97);
+        REQUIRE(render_reference(sphere, p, plain).ok());
+        AttributeExport ax;
+        REQUIRE(render_reference(sphere, p, with, nullptr, &ax).ok());
+        CHECK(same_fb(plain, with));  // the export changes no byte of the planes
+        REQUIRE(ax.width == 131);
+        REQUIRE(ax.height == 97);
+        REQUIRE(ax.values.size() == std::size_t(131 * 97 * AttributeExport::kChannels));
+        int covered = 0, bad_sample = 0, bad_nan = 0, bad_deriv = 0, checked = 0;
+        for (std::size_t i = 0; i < with.triangle_id.size(); ++i) {
+            const float* a = &ax.values[i * AttributeExport::kChannels];
+            const bool cov = with.triangle_id[i] != kNoIndex;
+            covered += cov;
+            bad_nan += cov == std::isnan(a[0]);
+            if (!cov) continue;
+            const std::uint8_t* c = &with.color.data[i * 4];
+            const std::uint32_t s = sample_texture(tex, a[0], a[1], p.sampler);
+            bad_sample += (s & 0xffffffu) != (std::uint32_t(c[0]) | std::uint32_t(c[1]) << 8 | std::uint32_t(c[2]) << 16);
+            // Derivatives against a central difference of the same triangle's values one pixel apart (the
+            // image row index grows downward, window y upward).
+            const std::size_t x = i % 131;
+            if (x == 0 || x + 1 == 131) continue;
+            if (with.triangle_id[i - 1] != with.triangle_id[i] || with.triangle_id[i + 1] != with.triangle_id[i]) continue;
+            for (int j = 0; j < 2; ++j) {
+                const double fd = 0.5 * (double(ax.values[(i + 1) * 15 + std::size_t(j)]) - double(ax.values[(i - 1) * 15 + std::size_t(j)]));
+                const double d = a[5 + j];
+                ++checked;
+                // 5e-3: the central difference's own error where u curves fastest (towards the silhouette).
+                bad_deriv += std::fabs(fd - d) > 5e-3 * std::fabs(d) + 1e-6;
+            }
+        }
+        CHECK(covered > 4000);
+        CHECK(bad_nan == 0);
+        CHECK(bad_sample == 0);
+        CHECK(checked > 5000);
+        CHECK(bad_deriv == 0);
+        // The file form round-trips bit for bit (NaN included).
+        auto back = decode_attributes(encode_attributes(ax));
+        REQUIRE(back.ok());
+        CHECK(back->width == 131);
+        CHECK(std::memcmp(back->values.data(), ax.values.data(), ax.values.size() * 4) == 0);
+    }
+    CHECK(!decode_attributes(std::vector<std::uint8_t>{'x'}).ok());
+}

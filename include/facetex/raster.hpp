@@ -192,10 +192,33 @@ struct RenderStats {
 // of range in mesh.triangles, viewport or framebuffer outside the limits, wire_width ≤ 0.
 Status render(const Mesh& mesh, const RenderParams& params, Framebuffer& fb, RenderStats* stats = nullptr);
 
+// Optional per-pixel attribute export of the reference path (off by default; it never changes the colour,
+// depth or id planes): for the fragment that was last written to each pixel (depth test passed), the
+// interpolated attributes exactly as the fragment stage used them (§5.7 — the same binary32 arithmetic, so
+// sample_texture(u, v) reproduces an unlit pixel) and their analytic derivatives per window pixel, computed
+// in binary64 from the same snapped edge functions (∂e_k/∂x = −256·dy_k, ∂e_k/∂y = 256·dx_k). Used by the
+// GL harness (SPEC.md §7.4) to bound how far a port's own interpolation may move a texture coordinate.
+struct AttributeExport {
+    // Channels per pixel, in this order (row 0 = top, like the framebuffer planes):
+    //   0..4   a0..a4: u, v, then colour (Shade::color, 0..1) or normal (Shade::lambert), 0 otherwise
+    //   5..9   ∂a/∂x  (window x, to the right)
+    //   10..14 ∂a/∂y  (window y, upward)
+    // NaN in every channel where no fragment was written by this draw.
+    static constexpr int kChannels = 15;
+    int width = 0, height = 0;
+    std::vector<float> values;  // width * height * kChannels
+};
+
 // The slow, obvious path (SPEC.md §5 read literally): for every triangle in order, every pixel of its
-// bounding box is tested with freshly computed edge functions. Same bytes as render().
+// bounding box is tested with freshly computed edge functions. Same bytes as render(). With `attrs`, also
+// fills it (resized to the framebuffer, NaN where nothing is written) — see AttributeExport.
 Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffer& fb,
-                        RenderStats* stats = nullptr);
+                        RenderStats* stats = nullptr, AttributeExport* attrs = nullptr);
+
+// AttributeExport as a file: the text header "facetex-attributes 1\nW H 15\n" followed by W·H·15
+// little-endian binary32 values, row 0 = top, channels interleaved per pixel.
+std::vector<std::uint8_t> encode_attributes(const AttributeExport& a);
+Result<AttributeExport> decode_attributes(const std::vector<std::uint8_t>& bytes);
 
 // A reusable renderer: keeps its scratch memory between draws (no allocation per frame in steady state).
 // One draw at a time per Rasterizer (use one per thread to draw concurrently into different framebuffers).

@@ -48,7 +48,8 @@ int run(Args& args, Context& ctx) {
     const auto flat_color = args.option("--color");
     const auto depth_path = args.option("--depth");
     const bool lequal = args.flag("--lequal");
-    const bool reference = args.flag("--reference");
+    const auto attributes_path = args.option("--attributes");
+    const bool reference = args.flag("--reference") || bool(attributes_path);
     const auto out_path = args.option("-o");
     const auto pos = args.positionals(1, 1);
     if (!out_path) throw UsageError("missing -o OUT.png");
@@ -145,13 +146,20 @@ int run(Args& args, Context& ctx) {
     rp.threads = ctx.threads;
     Framebuffer fb(cam.width, cam.height, bg);
     RenderStats stats;
-    Status st = reference ? render_reference(*mesh, rp, fb, &stats) : render(*mesh, rp, fb, &stats);
+    AttributeExport attrs;
+    Status st = reference ? render_reference(*mesh, rp, fb, &stats, attributes_path ? &attrs : nullptr)
+                          : render(*mesh, rp, fb, &stats);
     if (!st) return report(Error(pos[0], st.error().file + ": " + st.error().message));
     st = save_png(*out_path, fb.color.view());
     if (!st) return report(st.error());
     if (depth_path) {
         const auto pfm = encode_depth_pfm(fb);
         st = write_file_atomic(*depth_path, pfm.data(), pfm.size());
+        if (!st) return report(st.error());
+    }
+    if (attributes_path) {
+        const auto bin = encode_attributes(attrs);
+        st = write_file_atomic(*attributes_path, bin.data(), bin.size());
         if (!st) return report(st.error());
     }
     std::uint64_t covered = 0;
@@ -179,7 +187,7 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear]\n"
                      "       [--wrap repeat|clamp|mirror] [--cull none|back|front] [--shade unlit|color|flat|lambert]\n"
                      "       [--light x,y,z] [--color R,G,B] [--wireframe] [--background R,G,B[,A]] [--lequal]\n"
-                     "       [--depth D.pfm] [--reference] [--threads N] -o OUT.png\n\n"
+                     "       [--depth D.pfm] [--attributes A.bin] [--reference] [--threads N] -o OUT.png\n\n"
                      "Rasterizes MESH.obj by the rules of SPEC.md section 5 (8 sub-pixel bits, top-left fill rule,\n"
                      "homogeneous clipping, perspective-correct attributes, 8-bit bilinear weights) into an RGBA8\n"
                      "PNG whose alpha is coverage. The bytes are identical for any --threads and for --reference\n"
@@ -200,7 +208,10 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "  --background   clear colour (default 0,0,0,0: transparent black)\n"
                      "  --lequal       depth test LEQUAL instead of LESS\n"
                      "  --depth        also write the depth buffer as PFM (binary32 window depth, 1 = far)\n"
-                     "  --reference    use the slow reference rasterizer (same bytes, for cross-checking)\n",
+                     "  --reference    use the slow reference rasterizer (same bytes, for cross-checking)\n"
+                     "  --attributes   also write each written fragment's interpolated attributes (u, v, colour or\n"
+                     "                 normal) and their per-pixel derivatives (facetex-attributes format, raster.hpp\n"
+                     "                 AttributeExport; implies --reference; the PNG and depth bytes are unchanged)\n",
                      run});
 
 }  // namespace
