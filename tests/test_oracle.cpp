@@ -196,6 +196,48 @@ TEST_CASE("facetex-oracle: one scene, both modes, table written", "[oracle]") {
     INFO(r.out);
     CHECK(r.code == 0);
     const std::string tsv = slurp(t);
-    CHECK(tsv.find("\nwrap_mirror_bilinear\texact\t3125\t0\t0\t0\t0\tinf\t0\tpass\n") != std::string::npos);
+    CHECK(tsv.find("\nwrap_mirror_bilinear\texact\t3125\t0\t0\t0\t-\t-\t-\t-\t0\tinf\t0\tpass\n") != std::string::npos);
     CHECK(tsv.find("\nwrap_mirror_bilinear\tnative\t3125\t0\t") != std::string::npos);
+    CHECK(tsv.find("\tpass\n", tsv.find("\nwrap_mirror_bilinear\tnative\t")) != std::string::npos);
+}
+
+// The precision interval must not be a blanket: a native port that samples with another wrap mode, another
+// filter or a slightly different light has pixels outside it; one that differs only below the 8-bit
+// resolution does not.
+TEST_CASE("facetex-oracle: the native verdict catches a port that renders something else", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    struct Case {
+        const char* scene;
+        std::vector<std::string> gl;
+        bool pass;
+    };
+    const std::vector<Case> cases = {
+        {"wrap_repeat_bilinear", {"--wrap", "mirror"}, false},
+        {"wrap_repeat_nearest", {"--wrap", "clamp"}, false},
+        {"magnify", {"--filter", "nearest"}, false},
+        {"sphere_lambert", {"--light", "1,1,2.1"}, false},
+        {"slivers", {"--shade", "flat"}, false},
+        {"sphere_lambert", {"--light", "1,1,2.02"}, true},  // |Δfactor| < 0.7·0.006: below one 8-bit step
+    };
+    for (const Case& c : cases) {
+        std::vector<std::string> args = {"--work", dir.path() + "/w", "--modes", "native", "--scene", c.scene,
+                                         "--table", dir.path() + "/t.tsv"};
+        for (const auto& g : c.gl) args.insert(args.end(), {"--gl-arg", g});
+        const Run r = run("facetex-oracle", args);
+        INFO(c.scene << " " << c.gl[0] << " " << c.gl[1] << "\n" << r.out);
+        CHECK(r.code == (c.pass ? 0 : 1));
+        // The row: scene, mode, covered, coverage_mismatch, max_diff, over_1, outside_interval, ...
+        const std::string tsv = slurp(dir.path() + "/t.tsv");
+        const std::size_t row = tsv.find(std::string("\n") + c.scene + "\tnative\t");
+        REQUIRE(row != std::string::npos);
+        std::vector<std::string> f;
+        for (std::size_t p = row + 1, e; f.size() < 14; p = e + 1) {
+            e = tsv.find_first_of("\t\n", p);
+            f.push_back(tsv.substr(p, e - p));
+        }
+        CHECK(f[3] == "0");  // same geometry: coverage still identical
+        CHECK((f[6] == "0") == c.pass);
+        CHECK(f[13] == (c.pass ? "pass" : "FAIL"));
+    }
 }

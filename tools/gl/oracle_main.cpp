@@ -2,14 +2,17 @@
 // (`facetex render`) and the GL variant (`facetex-gl --mode exact|native`), compares them and prints a table.
 //
 //   facetex-oracle [--facetex PATH] [--gl PATH] [--data DIR] [--work DIR] [--modes exact,native]
-//                  [--scene NAME]... [--table OUT.tsv] [--expect REF.tsv] [--list]
+//                  [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv] [--list]
 //
 // Per scene and mode: coverage mismatches (pixels covered — alpha ≠ 0 — in one image and not the other),
-// max channel difference over pixels covered by both, pixels differing and PSNR (from `facetex compare
-// --json`, over all pixels), depth max difference over pixels covered by both. Verdict:
+// max channel difference over pixels covered by both, pixels beyond ±1, pixels outside the precision
+// interval, the interval's largest half-width and the smallest position precision that would pass, pixels
+// differing and PSNR (from `facetex compare --json`, over all pixels), depth max difference over pixels
+// covered by both. Verdict:
 //   exact  — the PNG files and the PFM depth files must be identical byte for byte;
-//   native — coverage mismatches 0, and at most 1% of covered pixels with a channel beyond ±1 (scenes built
-//            to alias state their own bound; see kNativeTolerance and SPEC.md §7.4).
+//   native — coverage mismatches 0, and 0 covered pixels outside ±1 of the oracle's own texture lookups
+//            (or interpolated colour) over the coordinate neighbourhood its stated precision allows
+//            (kNativeTolerance, SPEC.md §7.4).
 // Before the scenes (exact mode) it runs `facetex-gl --self-test` (the shader arithmetic, bit for bit).
 // Exit: 0 all pass, 1 a comparison failed or a tool failed, 2 usage error, 77 no EGL display / GL 4.5 context
 // (the CTest skip code; the message says why).
@@ -19,6 +22,7 @@
 #include "facetex/io.hpp"
 #include "facetex/json.hpp"
 #include "facetex/obj.hpp"
+#include "facetex/raster.hpp"
 #include "facetex/shapes.hpp"
 
 #include <spawn.h>
@@ -26,6 +30,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,7 +47,7 @@ using namespace facetex;
 
 constexpr const char* kUsage =
     "usage: facetex-oracle [--facetex PATH] [--gl PATH] [--data DIR] [--work DIR] [--modes exact,native]\n"
-    "                      [--scene NAME]... [--table OUT.tsv] [--expect REF.tsv] [--list]\n\n"
+    "                      [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv] [--list]\n\n"
     "Renders every scene of the suite with `facetex render` (the CPU oracle) and `facetex-gl` (the GL variant,\n"
     "--mode exact and --mode native), compares them and prints one row per scene and mode. Procedural scenes\n"
     "(shared edges, slivers, near-plane crossings, guard band, magnified and minified textures, every wrap mode\n"
@@ -53,31 +58,48 @@ constexpr const char* kUsage =
     "  --table          also write the table as TSV, headed by the GL renderer and version\n"
     "  --expect         compare the rows with REF.tsv (reference/gl-llvmpipe.tsv) when it names the same\n"
     "                   GL_RENDERER and GL_VERSION; any differing row fails\n"
+    "  --gl-arg         one more argument for facetex-gl in native mode, after the scene's (repeatable; the\n"
+    "                   last value of an option wins): checks that the verdict catches a port that renders\n"
+    "                   something else, e.g. --gl-arg --wrap --gl-arg clamp\n"
     "Verdicts: `facetex-gl --self-test` must pass; exact must give identical PNG and depth bytes; native must\n"
-    "have 0 coverage mismatches and at most 1% of covered pixels beyond +-1 per channel (aliasing scenes: the\n"
-    "bound stated in SPEC.md section 7.4). Exit 0 all pass, 1 any failure, 2 usage, 77 no EGL display or GL 4.5\n"
-    "context (skip).\n";
+    "have 0 coverage mismatches and 0 covered pixels outside +-1 of the interval of the oracle's own texture\n"
+    "lookups over the texel neighbourhood the stated coordinate precision allows: per axis 2^-9 px times the\n"
+    "oracle's derivatives, 2^-20 relative and 2^-8 texel (vertex colour and Lambert likewise; SPEC.md section\n"
+    "7.4). Exit 0 all pass, 1 any failure, 2 usage, 77 no EGL display or GL 4.5 context (skip).\n";
 
 struct Scene {
     std::string name;
     std::vector<std::string> args;  // render options after MESH.obj, without -o/--depth
     bool exact = true, native = true;
-    // native verdict: coverage mismatches ≤ native_coverage_tol, and covered pixels with a channel beyond ±1
-    // ≤ native_over1_permille ‰ of the covered pixels (see kNativeTolerance).
-    std::uint64_t native_coverage_tol = 0;
-    int native_over1_permille = 10;
 };
 
-// The native tolerance, stated once (SPEC.md §7): llvmpipe snaps to 8 sub-pixel bits with the top-left rule,
-// so coverage must match exactly; its bilinear filter has 8-bit weights like the oracle's, so colour agrees
-// within ±1 wherever both sample at the same texel coordinate. Its attribute interpolation is its own float
-// arithmetic (plane equations from unsnapped vertices), so texture coordinates differ in the last bits: that
-// changes an 8-bit weight (±1 per channel per step of contrast/256), flips a nearest texel on a texel
-// boundary, or, where the texture is minified, moves a pixel's sample across several texels. Hence: at most
-// 1% of covered pixels beyond ±1; scenes built to alias (minification of 1-texel checks, the horizon of a
-// ground plane) state their own bound.
+// ---------------------------------------------------------------------------------------------------------
+// The native verdict (SPEC.md §7.4), in the manner of dEQP's texture-lookup verifier (tcuTexLookupVerifier:
+// a result is valid when some lookup at a coordinate within the stated coordinate precision explains it).
+//
+// A port's fragment stage sees texture coordinates that differ from the oracle's for two reasons:
+//  (1) position: the oracle interpolates from vertices snapped to 1/256 px, an ordinary pipeline from its own
+//      (llvmpipe: unsnapped binary32) window positions. Inside a triangle covered by both, the port's
+//      attribute at p is the oracle's at a point p' with |p' − p| ≤ eps per axis (the affine map between the
+//      two triangles moves every interior point by a convex combination of the vertex moves), so an
+//      attribute a moves by at most eps·(|∂a/∂x| + |∂a/∂y|), with the oracle's exact derivatives;
+//      eps = kPosEps = 2^-9 px, half a snapping step (a snapped vertex is within 2^-9 px of the float one);
+//  (2) arithmetic: binary32 plane equations and the division by the interpolated 1/w: kCoordBits = 20
+//      accurate bits of the coordinate (relative 2^-20 of max(|a|, 1); dEQP's coordBits for interpolated
+//      texture coordinates), plus kUvwSteps = 1 step of the 8 fractional texel bits (2^-8 texel: rounding the
+//      texel coordinate to the weight grid flips one step for any tiny difference; dEQP's uvwBits).
+// Per axis, in units of 1/256 texel: delta = 256·size·(eps·(|∂u/∂x| + |∂u/∂y|) + 2^-20·max(|u|, 1)) + 1.
+// The oracle's own lookups (sample_fixed: same wrap, filter, 8-bit weights) over every fixed-point texel
+// coordinate of [S − delta, S + delta] × [T − delta, T + delta] give per channel an interval [lo, hi]; the
+// native value must lie in [lo − 1, hi + 1] (±1: the port's float filter and its float → UNORM8 rounding).
+// Lambert multiplies by a factor whose normal moves by the same rule (|Δ(n̂·l)| ≤ |Δn| / |n|); vertex
+// colour: the interpolated colour ± its own delta (×255); flat colour: ±1. Coverage: exactly equal.
+constexpr double kPosEps = 1.0 / 512.0;
+constexpr int kCoordBits = 20;
+constexpr int kUvwSteps = 1;
 constexpr const char* kNativeTolerance =
-    "native: coverage mismatches 0; covered pixels beyond +-1 <= 1% (aliasing scenes: as stated per scene)";
+    "native: coverage mismatches 0; every covered pixel within +-1 of the oracle's lookups over its texcoord "
+    "neighbourhood (position 2^-9 px x oracle derivatives, 2^-20 relative, 2^-8 texel; SPEC.md 7.4)";
 
 // Deterministic jitter in [−1, 1) (a 32-bit LCG; no <random>, whose distributions are not portable).
 struct Lcg {
@@ -237,19 +259,15 @@ Status write_scene_files(const std::string& dir, std::vector<Scene>& suite, cons
     add({"slivers", {file("slivers.obj"), "--shade", "color", "--camera", "yaw=0,pitch=0", "--size", "123x89"}});
     add({"near_plane", {file("ground.obj"), "--texture", file("checker64.png"), "--filter", "nearest",
                         "--camera-json", file("near.json")}});
-    Scene nb{"near_plane_bilinear", {file("ground.obj"), "--texture", file("checker64.png"), "--camera-json",
-                                     file("near.json"), "--size", "97x131"}};
-    nb.native_over1_permille = 60;  // the horizon minifies the 4-texel checks many times
-    add(nb);
+    add({"near_plane_bilinear", {file("ground.obj"), "--texture", file("checker64.png"), "--camera-json",
+                                 file("near.json"), "--size", "97x131"}});
     add({"guard_band", {file("guard.obj"), "--texture", file("grad64x48.png"), "--camera-json", file("front.json")}});
     add({"magnify", {file("quad.obj"), "--texture", file("rgb5x3.png"), "--wrap", "clamp", "--camera",
                      "yaw=0,pitch=0,fov=40", "--size", "141x117"}});
     add({"magnify_nearest", {file("quad.obj"), "--texture", file("rgb5x3.png"), "--filter", "nearest", "--camera",
                              "yaw=9,pitch=4,fov=40", "--size", "141x117"}});
-    Scene mini{"minify", {file("quad.obj"), "--texture", file("checker509x383.png"), "--camera", "yaw=31,pitch=12",
-                          "--size", "67x53"}};
-    mini.native_over1_permille = 600;  // 1-texel checks minified ~8x: every pixel is an alias of its sample point
-    add(mini);
+    add({"minify", {file("quad.obj"), "--texture", file("checker509x383.png"), "--camera", "yaw=31,pitch=12",
+                     "--size", "67x53"}});
     for (const char* w : {"repeat", "clamp", "mirror"})
         for (const char* f : {"nearest", "bilinear"})
             add({std::string("wrap_") + w + "_" + f, {file("quad_wrap.obj"), "--texture", file("noise13x11.png"),
@@ -382,6 +400,172 @@ std::string fmt(double v, int d) {
     return b;
 }
 
+// ---------------------------------------------------------------------------------------------------------
+// The precision-interval verifier (kNativeTolerance).
+// ---------------------------------------------------------------------------------------------------------
+
+// The value of option `opt` in a scene's render arguments, or `def`.
+std::string scene_option(const Scene& sc, const char* opt, const std::string& def) {
+    for (std::size_t i = 0; i + 1 < sc.args.size(); ++i)
+        if (sc.args[i] == opt) return sc.args[i + 1];
+    return def;
+}
+
+// How the oracle shades a scene's pixels, read from the same options `facetex render` parses.
+struct ShadeSetup {
+    enum Kind { flat, texture, color, lambert_texture, lambert_flat } kind = flat;
+    Texture tex;
+    Sampler sampler;
+    float base[3] = {200.0f, 200.0f, 200.0f};  // flat colour (--color)
+    float lx = 0.0f, ly = 0.0f, lz = 1.0f;     // normalised light, as prepare_draw does
+    float ambient = 0.3f, diffuse = 0.7f;
+};
+
+Result<ShadeSetup> shade_setup(const Scene& sc) {
+    ShadeSetup s;
+    const std::string shade = scene_option(sc, "--shade", "unlit"), texture = scene_option(sc, "--texture", "");
+    const std::string col = scene_option(sc, "--color", ""), light = scene_option(sc, "--light", "");
+    if (!col.empty()) {
+        int r = 0, g = 0, b = 0;
+        if (std::sscanf(col.c_str(), "%d,%d,%d", &r, &g, &b) != 3) return Error(sc.name + ": --color " + col);
+        s.base[0] = float(r), s.base[1] = float(g), s.base[2] = float(b);
+    }
+    if (!light.empty()) {
+        double x = 0, y = 0, z = 0;
+        if (std::sscanf(light.c_str(), "%lf,%lf,%lf", &x, &y, &z) != 3) return Error(sc.name + ": --light " + light);
+        s.lx = float(x), s.ly = float(y), s.lz = float(z);
+    }
+    const float len = std::sqrt(((s.lx * s.lx) + (s.ly * s.ly)) + (s.lz * s.lz));
+    if (len > 0.0f) s.lx /= len, s.ly /= len, s.lz /= len;
+    s.sampler.filter = scene_option(sc, "--filter", "bilinear") == "nearest" ? Filter::nearest : Filter::bilinear;
+    const std::string w = scene_option(sc, "--wrap", "repeat");
+    s.sampler.wrap = w == "clamp" ? Wrap::clamp : (w == "mirror" ? Wrap::mirror : Wrap::repeat);
+    if (!texture.empty() && (shade == "unlit" || shade == "lambert")) {
+        auto img = load_image(texture);
+        if (!img) return img.error();
+        s.tex = make_texture(img->view());
+    }
+    if (shade == "color") s.kind = ShadeSetup::color;
+    else if (shade == "lambert") s.kind = texture.empty() ? ShadeSetup::lambert_flat : ShadeSetup::lambert_texture;
+    else if (shade == "unlit" && !texture.empty()) s.kind = ShadeSetup::texture;
+    else s.kind = ShadeSetup::flat;
+    return s;
+}
+
+std::uint8_t sat8r(double x) {  // SPEC.md §5.7's sat8r on a wider value
+    const double y = x + 0.5;
+    if (!(y >= 0.0)) return 0;
+    if (y >= 255.0) return 255;
+    return static_cast<std::uint8_t>(y);
+}
+
+// Half-width of the neighbourhood of attribute j (channels j, 5 + j, 10 + j of an AttributeExport pixel) in
+// the attribute's own units: eps·(|∂a/∂x| + |∂a/∂y|) + 2^-kCoordBits·max(|a|, 1).
+double attr_delta(const float* a, int j, double eps) {
+    return eps * (std::fabs(double(a[5 + j])) + std::fabs(double(a[10 + j]))) +
+           std::ldexp(std::max(std::fabs(double(a[j])), 1.0), -kCoordBits);
+}
+
+// Per-channel [lo, hi] of the oracle's lookups at every fixed-point texel coordinate within ±dS, ±dT (1/256
+// texel) of the oracle's own (u, v). Nearest visits each texel of the range once; bilinear visits every
+// fixed-point coordinate, or — when the box holds more than 2^16 of them — takes the texels its footprint
+// touches (a bilinear result lies between its four texels, so this only widens the interval).
+void lookup_interval(const Texture& tex, const Sampler& smp, float u, float v, double dS, double dT, int lo[3],
+                     int hi[3]) {
+    const double sS = double(u * static_cast<float>(tex.width * 256)), sT = double(v * static_cast<float>(tex.height * 256));
+    const double lim = 1073741824.0;
+    auto cl = [&](double x) { return std::min(std::max(x, -lim), lim); };
+    const std::int64_t S0 = std::int64_t(std::floor(cl(sS - dS))) - 128, S1 = std::int64_t(std::ceil(cl(sS + dS))) - 128;
+    const std::int64_t T0 = std::int64_t(std::floor(cl(sT - dT))) - 128, T1 = std::int64_t(std::ceil(cl(sT + dT))) - 128;
+    for (int c = 0; c < 3; ++c) lo[c] = 255, hi[c] = 0;
+    auto take = [&](std::uint32_t px) {
+        for (int c = 0; c < 3; ++c) {
+            const int x = int((px >> (8 * c)) & 255u);
+            lo[c] = std::min(lo[c], x);
+            hi[c] = std::max(hi[c], x);
+        }
+    };
+    auto fdiv = [](std::int64_t x) { return x >= 0 ? x / 256 : -((-x + 255) / 256); };
+    Sampler nearest = smp;
+    nearest.filter = Filter::nearest;
+    auto texels = [&](std::int64_t i0, std::int64_t i1, std::int64_t j0, std::int64_t j1) {
+        // Beyond one period every texel is reachable: cap the loops at the texture's size.
+        i1 = std::min(i1, i0 + 2 * tex.width);
+        j1 = std::min(j1, j0 + 2 * tex.height);
+        for (std::int64_t j = j0; j <= j1; ++j)
+            for (std::int64_t i = i0; i <= i1; ++i)
+                take(sample_fixed(tex, std::int32_t(i * 256), std::int32_t(j * 256), true, nearest));
+    };
+    if (smp.filter == Filter::nearest) {
+        texels(fdiv(S0 + 128), fdiv(S1 + 128), fdiv(T0 + 128), fdiv(T1 + 128));
+    } else if ((S1 - S0 + 1) * (T1 - T0 + 1) <= 65536) {
+        for (std::int64_t T = T0; T <= T1; ++T)
+            for (std::int64_t S = S0; S <= S1; ++S) take(sample_fixed(tex, std::int32_t(S), std::int32_t(T), true, smp));
+    } else {
+        texels(fdiv(S0), fdiv(S1) + 1, fdiv(T0), fdiv(T1) + 1);
+    }
+}
+
+// Whether the native pixel `got` lies within ±1 of the oracle's interval at position precision `eps`
+// (kNativeTolerance). `a`: the oracle's AttributeExport pixel; `want`: the oracle's colour. *delta: the
+// neighbourhood's half-width (texels for textured shading, 8-bit units for vertex colour, 0 for flat).
+bool within_interval(const ShadeSetup& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
+                     bool lookups, double* delta) {
+    int lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = want[c];
+    *delta = 0.0;
+    if (s.kind == ShadeSetup::texture || s.kind == ShadeSetup::lambert_texture) {
+        const double dS = 256.0 * s.tex.width * attr_delta(a, 0, eps) + kUvwSteps;
+        const double dT = 256.0 * s.tex.height * attr_delta(a, 1, eps) + kUvwSteps;
+        *delta = std::max(dS, dT) / 256.0;
+        if (lookups) lookup_interval(s.tex, s.sampler, a[0], a[1], dS, dT, lo, hi);
+    } else if (s.kind == ShadeSetup::lambert_flat) {
+        for (int c = 0; c < 3; ++c) lo[c] = hi[c] = int(s.base[c]);
+    }
+    if (s.kind == ShadeSetup::lambert_texture || s.kind == ShadeSetup::lambert_flat) {
+        const float nx = a[2], ny = a[3], nz = a[4];
+        const float len2 = ((nx * nx) + (ny * ny)) + (nz * nz);
+        double fmin = s.ambient, fmax = s.ambient;
+        if (len2 > 0.0f) {
+            const double nl = double((((nx * s.lx) + (ny * s.ly)) + (nz * s.lz)) / std::sqrt(len2));
+            double dn2 = 0.0;
+            for (int j = 2; j < 5; ++j) dn2 += attr_delta(a, j, eps) * attr_delta(a, j, eps);
+            const double dnl = std::sqrt(dn2) / std::sqrt(double(len2));  // |Δ(n̂·l)| ≤ |Δn| / |n| (first order)
+            fmin = s.ambient + s.diffuse * std::max(nl - dnl, 0.0);
+            fmax = s.ambient + s.diffuse * std::max(nl + dnl, 0.0);
+        }
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = sat8r(double(lo[c]) * fmin);
+            hi[c] = sat8r(double(hi[c]) * fmax);
+        }
+    } else if (s.kind == ShadeSetup::color) {
+        for (int c = 0; c < 3; ++c) {
+            const double d = 255.0 * attr_delta(a, 2 + c, eps), x = double(a[2 + c]) * 255.0;
+            *delta = std::max(*delta, d);
+            lo[c] = std::min(lo[c], int(sat8r(x - d)));
+            hi[c] = std::max(hi[c], int(sat8r(x + d)));
+        }
+    }
+    for (int c = 0; c < 3; ++c)
+        if (int(got[c]) < lo[c] - 1 || int(got[c]) > hi[c] + 1) return false;
+    return true;
+}
+
+// The smallest position precision that would make the pixel pass ("eps_needed" column): 0 when the
+// constant terms suffice, otherwise bisected (20 steps) in (0, kEpsSearchMax]; +inf beyond it.
+constexpr double kEpsSearchMax = 1.0 / 16.0;
+double eps_needed(const ShadeSetup& s, const float* a, const std::uint8_t* want, const std::uint8_t* got) {
+    double d = 0.0;
+    if (within_interval(s, a, want, got, 0.0, true, &d)) return 0.0;
+    if (!within_interval(s, a, want, got, kEpsSearchMax, true, &d)) return HUGE_VAL;
+    double lo = 0.0, hi = kEpsSearchMax;
+    for (int i = 0; i < 20; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (within_interval(s, a, want, got, mid, true, &d) ? hi : lo) = mid;
+    }
+    return hi;
+}
+
 std::string exe_dir() {
     char buf[4096];
     const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
@@ -395,7 +579,7 @@ int run(int argc, char** argv) {
     std::string facetex = exe_dir() + "/facetex", glbin = exe_dir() + "/facetex-gl", work, table;
     std::string data = std::getenv("FACETEX_SHARED_DATA") ? std::getenv("FACETEX_SHARED_DATA") : "";
     std::string modes = "exact,native", expect;
-    std::vector<std::string> only;
+    std::vector<std::string> only, gl_extra;
     bool list = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -412,6 +596,7 @@ int run(int argc, char** argv) {
         else if (a == "--work") work = val();
         else if (a == "--modes") modes = val();
         else if (a == "--scene") only.push_back(val());
+        else if (a == "--gl-arg") gl_extra.push_back(val());
         else if (a == "--table") table = val();
         else if (a == "--expect") expect = val();
         else if (a == "--list") list = true;
@@ -478,13 +663,16 @@ int run(int argc, char** argv) {
     std::printf("facetex-oracle: GL_RENDERER %s | GL_VERSION %s | work %s\n", renderer.c_str(), version.c_str(),
                 work.c_str());
     const std::vector<std::string> cols = {"scene", "mode", "covered", "coverage_mismatch", "max_diff_covered",
-                                           "covered_over_1", "pixels_differing", "psnr_db", "depth_max_diff", "result"};
+                                           "covered_over_1", "outside_interval", "delta_max", "delta_over_1",
+                                           "eps_needed_px",
+                                           "pixels_differing", "psnr_db", "depth_max_diff", "result"};
     std::string tsv = "# facetex-oracle: CPU oracle (facetex render) vs GL variant (facetex-gl)\n# " +
                       std::string(kNativeTolerance) + "; exact: identical PNG and PFM bytes\n# GL_RENDERER\t" +
                       renderer + "\n# GL_VERSION\t" + version + "\n";
     for (std::size_t i = 0; i < cols.size(); ++i) tsv += cols[i] + (i + 1 < cols.size() ? "\t" : "\n");
-    std::printf("%-26s %-6s %8s %9s %8s %7s %9s %8s %11s  %s\n", "scene", "mode", "covered", "cov.mism", "maxdiff",
-                ">+-1", "differing", "PSNR", "depth.max", "result");
+    std::printf("%-26s %-6s %8s %9s %7s %6s %7s %10s %10s %9s %9s %8s %10s  %s\n", "scene", "mode", "covered",
+                "cov.mism", "maxdiff", ">+-1", "outside", "delta.max", "delta.>1", "eps.need", "differing", "PSNR",
+                "depth.max", "result");
     int failures = 0;
     // The exact shaders' arithmetic first: int64 → float, 1/x, a/b, sqrt against the CPU, bit for bit.
     if (modes.find("exact") != std::string::npos) {
@@ -518,6 +706,36 @@ int run(int argc, char** argv) {
             std::fprintf(stderr, "facetex-oracle: %s.cpu.pfm: not a %dx%d PFM\n", base.c_str(), W, H);
             return 1;
         }
+        // Native needs the oracle's per-pixel attributes: the same render through the reference path with
+        // --attributes (its PNG must be the fast path's, byte for byte).
+        AttributeExport attrs;
+        ShadeSetup setup;
+        if (modes.find("native") != std::string::npos && sc.native) {
+            std::vector<std::string> rc = {facetex, "render"};
+            rc.insert(rc.end(), sc.args.begin(), sc.args.end());
+            rc.insert(rc.end(), {"--attributes", base + ".cpu.attr", "-o", base + ".ref.png"});
+            if (run_tool(rc, base + ".ref.log") != 0) {
+                std::printf("%-26s %-6s  facetex render --attributes failed: %s", sc.name.c_str(), "-",
+                            slurp(base + ".ref.log").c_str());
+                ++failures;
+                continue;
+            }
+            auto bytes = read_file(base + ".cpu.attr");
+            auto dec = bytes ? decode_attributes(*bytes) : Result<AttributeExport>(bytes.error());
+            auto su = shade_setup(sc);
+            if (!dec || dec->width != W || dec->height != H || !su) {
+                std::fprintf(stderr, "facetex-oracle: %s: %s\n", sc.name.c_str(),
+                             !dec ? dec.error().to_string().c_str() : (!su ? su.error().to_string().c_str() : "attribute export size"));
+                return 1;
+            }
+            if (slurp(base + ".ref.png") != slurp(base + ".cpu.png")) {
+                std::printf("%-26s %-6s  the reference path's PNG differs from the fast path's\n", sc.name.c_str(), "-");
+                ++failures;
+                continue;
+            }
+            attrs = std::move(*dec);
+            setup = std::move(*su);
+        }
         for (const char* mode : {"exact", "native"}) {
             if (modes.find(mode) == std::string::npos) continue;
             const bool exact = std::strcmp(mode, "exact") == 0;
@@ -525,6 +743,7 @@ int run(int argc, char** argv) {
             const std::string gb = base + ".gl-" + mode;
             std::vector<std::string> g = {glbin};
             g.insert(g.end(), sc.args.begin(), sc.args.end());
+            if (!exact) g.insert(g.end(), gl_extra.begin(), gl_extra.end());
             g.insert(g.end(), {"--mode", mode, "-o", gb + ".png", "--depth", gb + ".pfm"});
             const int grc = run_tool(g, gb + ".log");
             if (grc != 0) {
@@ -552,9 +771,9 @@ int run(int argc, char** argv) {
                 ++failures;
                 continue;
             }
-            std::uint64_t covered = 0, cov_mismatch = 0, over1 = 0;
+            std::uint64_t covered = 0, cov_mismatch = 0, over1 = 0, outside = 0;
             int maxdiff = 0;
-            double dmax = 0.0;
+            double dmax = 0.0, delta_max = 0.0, delta_over1 = -1.0, need = 0.0;
             for (std::size_t i = 0; i < std::size_t(W) * std::size_t(H); ++i) {
                 const std::uint8_t* a = &cpu_img->data[i * 4];
                 const std::uint8_t* b = &gl_img->data[i * 4];
@@ -570,23 +789,52 @@ int run(int argc, char** argv) {
                 maxdiff = std::max(maxdiff, pd);
                 over1 += pd > 1;
                 dmax = std::max(dmax, std::fabs(double(cpu_depth[i]) - double(gl_depth[i])));
+                if (exact) continue;
+                const float* at = &attrs.values[i * AttributeExport::kChannels];
+                double d = 0.0;
+                // Within ±1 of the oracle's own value: its lookup is one of the interval's (dEQP's fast path).
+                const bool ok = pd <= 1 || within_interval(setup, at, a, b, kPosEps, true, &d);
+                if (pd <= 1) within_interval(setup, at, a, b, kPosEps, false, &d);
+                delta_max = std::max(delta_max, d);
+                outside += !ok;
+                if (pd > 1) {
+                    delta_over1 = std::max(delta_over1, d);
+                    need = std::max(need, eps_needed(setup, at, a, b));
+                }
             }
             bool pass;
             if (exact) {
                 pass = slurp(base + ".cpu.png") == slurp(gb + ".png") && slurp(base + ".cpu.pfm") == slurp(gb + ".pfm");
             } else {
-                pass = cov_mismatch <= sc.native_coverage_tol &&
-                       over1 * 1000 <= covered * std::uint64_t(sc.native_over1_permille);
+                pass = cov_mismatch == 0 && outside == 0;
             }
             failures += !pass;
             const std::string verdict = pass ? "pass" : "FAIL";
             char dm[32];
             std::snprintf(dm, sizeof dm, "%.3g", dmax);
-            std::printf("%-26s %-6s %8llu %9llu %8d %7llu %9.0f %8s %11s  %s\n", sc.name.c_str(), mode,
+            const bool texel = setup.kind == ShadeSetup::texture || setup.kind == ShadeSetup::lambert_texture;
+            const bool has_delta = !exact && (texel || setup.kind == ShadeSetup::color);
+            auto delta_s = [&](double v) {
+                char b[32];
+                if (!has_delta || v < 0.0) return std::string("-");
+                std::snprintf(b, sizeof b, "%.3g%s", v, texel ? "tx" : "u8");
+                return std::string(b);
+            };
+            const std::string dl = delta_s(delta_max), d1 = delta_s(delta_over1);
+            std::string need_s = "-";
+            if (!exact) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%.3g", need);
+                need_s = std::isinf(need) ? ">1/16" : b;
+            }
+            const std::string out_s = exact ? "-" : std::to_string(outside);
+            std::printf("%-26s %-6s %8llu %9llu %7d %6llu %7s %10s %10s %9s %9.0f %8s %10s  %s\n", sc.name.c_str(), mode,
                         static_cast<unsigned long long>(covered), static_cast<unsigned long long>(cov_mismatch), maxdiff,
-                        static_cast<unsigned long long>(over1), differing, psnr.c_str(), dm, verdict.c_str());
+                        static_cast<unsigned long long>(over1), out_s.c_str(), dl.c_str(), d1.c_str(), need_s.c_str(),
+                        differing, psnr.c_str(), dm, verdict.c_str());
             tsv += sc.name + "\t" + mode + "\t" + std::to_string(covered) + "\t" + std::to_string(cov_mismatch) + "\t" +
-                   std::to_string(maxdiff) + "\t" + std::to_string(over1) + "\t" + fmt(differing, 0) + "\t" + psnr + "\t" + dm + "\t" + verdict + "\n";
+                   std::to_string(maxdiff) + "\t" + std::to_string(over1) + "\t" + out_s + "\t" + dl + "\t" + d1 + "\t" +
+                   need_s + "\t" + fmt(differing, 0) + "\t" + psnr + "\t" + dm + "\t" + verdict + "\n";
         }
     }
     if (!table.empty() && !must(write_file_atomic(table, tsv.data(), tsv.size()))) return 1;
