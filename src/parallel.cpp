@@ -1,18 +1,165 @@
-// Deterministic parallel loops (facetex/parallel.hpp).
+// Deterministic parallel loops (facetex/parallel.hpp), on a persistent pool of worker threads.
+//
+// Why a pool: creating and joining threads for every loop costs tens of microseconds here, and a freshly
+// created thread may start much later than its creator (a sleeping virtual CPU has to be woken), so a
+// short loop such as one rasterizer stage ran on one thread while the other arrived after the work was
+// gone. Pool workers spin for a short while after each loop (kSpinNs) before sleeping, so the stages of a
+// frame and consecutive frames find them awake.
+//
+// Only who computes an item depends on this file; what an item computes never does (the determinism rule
+// of parallel.hpp), so the pool changes no output byte.
 #include "facetex/parallel.hpp"
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define FACETEX_PAUSE() _mm_pause()
+#elif defined(__aarch64__)
+#define FACETEX_PAUSE() __asm__ __volatile__("yield")
+#else
+#define FACETEX_PAUSE() ((void)0)
+#endif
 
 namespace facetex {
 
 namespace {
 std::atomic<int> g_default_threads{0};
+
+constexpr std::int64_t kSpinNs = 300000;  // a worker spins this long after its last item before sleeping
+
+// One loop in flight: the items, the counter that hands them out, and the first exception.
+struct Job {
+    const std::function<void(std::int64_t)>* fn = nullptr;
+    std::int64_t count = 0;
+    std::atomic<std::int64_t> next{0};
+    std::atomic<bool> stop{false};
+    std::mutex error_mutex;
+    std::exception_ptr first_error;
+
+    void run() {
+        for (;;) {
+            if (stop.load(std::memory_order_relaxed)) return;
+            const std::int64_t i = next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= count) return;
+            try {
+                (*fn)(i);
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(error_mutex);
+                if (!first_error) first_error = std::current_exception();
+                stop.store(true);
+                return;
+            }
+        }
+    }
+};
+
+// Worker w runs the job whenever its ticket changes: the caller publishes the job, then bumps the tickets
+// of exactly the workers it wants, so a worker that is not asked never touches the job, and the
+// job is not reused before `pending` (workers still inside it) is back to zero (acquire). The ticket bump
+// and a sleeping worker's sleepers_ count are both seq_cst, so either the caller sees the sleeper and
+// notifies, or the sleeper sees the new ticket before it waits.
+class Pool {
+public:
+    ~Pool() {
+        {
+            std::lock_guard<std::mutex> lock(sleep_mutex_);
+            quit_ = true;
+        }
+        sleep_cv_.notify_all();
+        for (auto& w : workers_) w->thread.join();
+    }
+
+    // Runs job on the caller plus `helpers` workers. The caller holds busy_.
+    void run(Job& job, int helpers) {
+        grow(helpers);
+        job_ = &job;
+        pending_.store(helpers, std::memory_order_relaxed);
+        for (int w = 0; w < helpers; ++w) workers_[std::size_t(w)]->ticket.fetch_add(1, std::memory_order_seq_cst);
+        if (sleepers_.load(std::memory_order_seq_cst) > 0) {
+            std::lock_guard<std::mutex> lock(sleep_mutex_);
+            sleep_cv_.notify_all();
+        }
+        job.run();
+        for (unsigned spins = 0; pending_.load(std::memory_order_acquire) != 0; ++spins) {
+            if (spins < 4096) FACETEX_PAUSE();
+            else std::this_thread::yield();
+        }
+        job_ = nullptr;
+    }
+
+    std::mutex busy_;
+
+private:
+    struct Worker {
+        std::atomic<std::uint64_t> ticket{0};
+        std::thread thread;
+    };
+
+    void grow(int n) {
+        while (int(workers_.size()) < n) {
+            workers_.push_back(std::make_unique<Worker>());
+            Worker* w = workers_.back().get();
+            w->thread = std::thread([this, w] { loop(*w); });
+        }
+    }
+
+    void loop(Worker& w) {
+        std::uint64_t seen = 0;
+        for (;;) {
+            // Spin (the next loop usually follows within microseconds), then sleep until the ticket moves.
+            auto t0 = std::chrono::steady_clock::now();
+            for (unsigned spins = 0; w.ticket.load(std::memory_order_acquire) == seen; ++spins) {
+                FACETEX_PAUSE();
+                if ((spins & 1023u) != 1023u) continue;
+                if (std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count() <
+                    kSpinNs)
+                    continue;
+                std::unique_lock<std::mutex> lock(sleep_mutex_);
+                sleepers_.fetch_add(1, std::memory_order_seq_cst);
+                sleep_cv_.wait(lock, [&] { return quit_ || w.ticket.load(std::memory_order_seq_cst) != seen; });
+                sleepers_.fetch_sub(1, std::memory_order_seq_cst);
+                if (quit_) return;
+                t0 = std::chrono::steady_clock::now();
+            }
+            seen = w.ticket.load(std::memory_order_acquire);
+            job_->run();
+            pending_.fetch_sub(1, std::memory_order_release);
+        }
+    }
+
+    std::vector<std::unique_ptr<Worker>> workers_;
+    Job* job_ = nullptr;
+    std::atomic<int> pending_{0};
+    std::atomic<int> sleepers_{0};
+    std::mutex sleep_mutex_;
+    std::condition_variable sleep_cv_;
+    bool quit_ = false;
+};
+
+Pool& pool() {
+    static Pool p;
+    return p;
 }
+
+// Threads of their own for a loop started while the pool is busy (a parallel_for inside another one, or
+// two caller threads at once): the behaviour before the pool, correct for any nesting.
+void run_spawned(Job& job, int threads) {
+    std::vector<std::thread> extra;
+    extra.reserve(std::size_t(threads - 1));
+    for (int t = 1; t < threads; ++t) extra.emplace_back([&job] { job.run(); });
+    job.run();
+    for (auto& t : extra) t.join();
+}
+}  // namespace
 
 int hardware_threads() {
     unsigned n = std::thread::hardware_concurrency();
@@ -40,31 +187,14 @@ void parallel_for(std::int64_t count, int threads, const std::function<void(std:
         for (std::int64_t i = 0; i < count; ++i) fn(i);
         return;
     }
-    std::atomic<std::int64_t> next{0};
-    std::exception_ptr first_error;
-    std::mutex error_mutex;
-    std::atomic<bool> stop{false};
-    auto worker = [&]() {
-        for (;;) {
-            if (stop.load(std::memory_order_relaxed)) return;
-            std::int64_t i = next.fetch_add(1);
-            if (i >= count) return;
-            try {
-                fn(i);
-            } catch (...) {
-                std::lock_guard<std::mutex> lock(error_mutex);
-                if (!first_error) first_error = std::current_exception();
-                stop.store(true);
-                return;
-            }
-        }
-    };
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(threads - 1));
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (first_error) std::rethrow_exception(first_error);
+    Job job;
+    job.fn = &fn;
+    job.count = count;
+    Pool& p = pool();
+    std::unique_lock<std::mutex> busy(p.busy_, std::try_to_lock);
+    if (busy.owns_lock()) p.run(job, threads - 1);
+    else run_spawned(job, threads);
+    if (job.first_error) std::rethrow_exception(job.first_error);
 }
 
 }  // namespace facetex

@@ -21,7 +21,9 @@ void set_default_threads(int n);
 
 // Calls fn(i) for every i in [0, count) using up to `threads` threads (0 = default_threads()). Items are
 // handed out dynamically (an atomic counter) — fine because items are independent. Returns after all are
-// done. If fn throws, the first exception is rethrown after all threads stop.
+// done. If fn throws, the first exception is rethrown after all threads stop. The threads come from a
+// persistent process-wide pool (created on first use, spinning briefly after each loop before sleeping);
+// a call made while the pool is busy (nested, or from another thread) uses threads of its own.
 void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn);
 
 }  // namespace facetex
