@@ -10,7 +10,15 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+// AVX2 kernels are compiled per function (target attribute) and chosen at run time, so the library still
+// runs on any x86-64 and no AVX2 code can leak into shared inline functions through the linker.
+#define FACETEX_HAVE_AVX2_KERNEL 1
+#define FACETEX_AVX2 __attribute__((target("avx2")))
+#endif
 #include <cassert>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -302,7 +310,10 @@ struct WinVert {
     float z, q;
 };
 
-struct Chunk {
+// One per chunk of kTriChunk triangles, filled by whichever thread takes the chunk. Cache-line aligned so
+// two threads appending to neighbouring chunks never write the same line (push_back moves the vector's end
+// pointer, which lives here).
+struct alignas(64) Chunk {
     std::vector<Prim> prims;
     std::vector<std::uint32_t> tile_range;  // 4 per prim: tx0, ty0, tx1, ty1 (inclusive)
     std::vector<std::uint32_t> offsets;     // ntiles + 1
@@ -624,6 +635,274 @@ void raster_unlit_tex_sse2(const DrawState& ds, const FragConsts& fc, int x0, in
 }
 #endif
 
+#if defined(FACETEX_HAVE_AVX2_KERNEL)
+// AVX2 version of raster_unlit_tex_sse2: eight pixels of a row at a time, the same IEEE operations in the
+// same order per lane, so the same bytes (tested against the SSE2, scalar and reference paths). Edge lanes:
+// int32 for extents ≤ 2^14 sub-pixel units (|e| ≤ 2·2^14·(2^14 + 7·2^8) < 2^30, lanes past x1 included),
+// binary64 (two registers of four) for extents ≤ 2^20 (|e| < 2^42). Texel indices are computed in 32-bit
+// lanes, so the kernel is used only for textures of fewer than 2^31 texels.
+struct Avx2EdgesI32 {
+    __m256i row[3], step8[3], sy[3], nb[3], e[3];
+    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 14) && ext_y <= (1 << 14); }
+};
+struct Avx2EdgesF64 {
+    __m256d row[3], step8[3], off_lo[3], off_hi[3], sy[3], nb[3], ea[3], eb[3];
+    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 20) && ext_y <= (1 << 20); }
+};
+
+FACETEX_AVX2 inline void edges_init(Avx2EdgesI32& E, const FragConsts& fc, int x0, int y0) {
+    for (int k = 0; k < 3; ++k) {
+        const std::int32_t sx = -fc.edge[k].dy * kSubpixelScale;
+        const std::int32_t e00 = static_cast<std::int32_t>(edge_at(fc.edge[k], x0, y0) + fc.edge[k].bias);
+        E.row[k] = _mm256_add_epi32(_mm256_set1_epi32(e00),
+                                    _mm256_mullo_epi32(_mm256_set1_epi32(sx), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+        E.step8[k] = _mm256_set1_epi32(8 * sx);
+        E.sy[k] = _mm256_set1_epi32(fc.edge[k].dx * kSubpixelScale);
+        E.nb[k] = _mm256_set1_epi32(-static_cast<std::int32_t>(fc.edge[k].bias));
+    }
+}
+FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesI32& E) {
+    for (int k = 0; k < 3; ++k) E.e[k] = E.row[k];
+}
+FACETEX_AVX2 inline int edges_mask(const Avx2EdgesI32& E) {
+    const __m256i o = _mm256_or_si256(_mm256_or_si256(E.e[0], E.e[1]), E.e[2]);
+    return ~_mm256_movemask_ps(_mm256_castsi256_ps(o)) & 255;
+}
+FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesI32& E, int k) {
+    return _mm256_cvtepi32_ps(_mm256_add_epi32(E.e[k], E.nb[k]));
+}
+FACETEX_AVX2 inline void edges_step(Avx2EdgesI32& E) {
+    for (int k = 0; k < 3; ++k) E.e[k] = _mm256_add_epi32(E.e[k], E.step8[k]);
+}
+FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32& E) {
+    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.sy[k]);
+}
+
+FACETEX_AVX2 inline void edges_init(Avx2EdgesF64& E, const FragConsts& fc, int x0, int y0) {
+    for (int k = 0; k < 3; ++k) {
+        const double sx = -double(fc.edge[k].dy) * kSubpixelScale;
+        E.row[k] = _mm256_set1_pd(double(edge_at(fc.edge[k], x0, y0) + fc.edge[k].bias));
+        E.off_lo[k] = _mm256_setr_pd(0.0, sx, 2.0 * sx, 3.0 * sx);
+        E.off_hi[k] = _mm256_setr_pd(4.0 * sx, 5.0 * sx, 6.0 * sx, 7.0 * sx);
+        E.step8[k] = _mm256_set1_pd(8.0 * sx);
+        E.sy[k] = _mm256_set1_pd(double(fc.edge[k].dx) * kSubpixelScale);
+        E.nb[k] = _mm256_set1_pd(-double(fc.edge[k].bias));
+    }
+}
+FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesF64& E) {
+    for (int k = 0; k < 3; ++k) {
+        E.ea[k] = _mm256_add_pd(E.row[k], E.off_lo[k]);
+        E.eb[k] = _mm256_add_pd(E.row[k], E.off_hi[k]);
+    }
+}
+FACETEX_AVX2 inline int edges_mask(const Avx2EdgesF64& E) {
+    // Sign bits: e ≥ 0 exactly when the sign bit is clear (the values are integers, never −0).
+    const int ma = _mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(E.ea[0], E.ea[1]), E.ea[2]));
+    const int mb = _mm256_movemask_pd(_mm256_or_pd(_mm256_or_pd(E.eb[0], E.eb[1]), E.eb[2]));
+    return ~(ma | (mb << 4)) & 255;
+}
+FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesF64& E, int k) {
+    const __m128 lo = _mm256_cvtpd_ps(_mm256_add_pd(E.ea[k], E.nb[k]));
+    const __m128 hi = _mm256_cvtpd_ps(_mm256_add_pd(E.eb[k], E.nb[k]));
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+}
+FACETEX_AVX2 inline void edges_step(Avx2EdgesF64& E) {
+    for (int k = 0; k < 3; ++k) {
+        E.ea[k] = _mm256_add_pd(E.ea[k], E.step8[k]);
+        E.eb[k] = _mm256_add_pd(E.eb[k], E.step8[k]);
+    }
+}
+FACETEX_AVX2 inline void edges_next_row(Avx2EdgesF64& E) {
+    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_pd(E.row[k], E.sy[k]);
+}
+
+FACETEX_AVX2 inline __m256i lerp16_avx2(__m256i a, __m256i b, __m256i w) {
+    const __m256i sum = _mm256_add_epi16(_mm256_mullo_epi16(a, _mm256_sub_epi16(_mm256_set1_epi16(256), w)),
+                                         _mm256_mullo_epi16(b, w));
+    return _mm256_srli_epi16(_mm256_add_epi16(sum, _mm256_set1_epi16(128)), 8);
+}
+
+// Bilinear samples of eight lanes (the arithmetic of bilinear4). `lanes`: −1 in the lanes that are written.
+FACETEX_AVX2 inline __m256i bilinear8(const Texture& tex, Wrap wrap, __m256i Sv, __m256i Tv, __m256i lanes, int mask) {
+    const int W = tex.width, H = tex.height;
+    const std::uint32_t* tx = tex.texels.data();
+    const __m256i bias = _mm256_set1_epi32(std::int32_t(0x80000000u)), b23 = _mm256_set1_epi32(1 << 23);
+    const __m256i c255 = _mm256_set1_epi32(255);
+    const __m256i x0v = _mm256_and_si256(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_add_epi32(Sv, bias), 8), b23), lanes);
+    const __m256i y0v = _mm256_and_si256(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_add_epi32(Tv, bias), 8), b23), lanes);
+    const __m256i fxv = _mm256_and_si256(Sv, c255), fyv = _mm256_and_si256(Tv, c255);
+    const __m256i zero = _mm256_setzero_si256();
+    const __m256i out_x = _mm256_or_si256(_mm256_cmpgt_epi32(x0v, _mm256_set1_epi32(W - 2)), _mm256_cmpgt_epi32(zero, x0v));
+    const __m256i out_y = _mm256_or_si256(_mm256_cmpgt_epi32(y0v, _mm256_set1_epi32(H - 2)), _mm256_cmpgt_epi32(zero, y0v));
+    const int outside = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_or_si256(out_x, out_y))) & mask;
+    __m256i A, B, C, D;
+    if (!outside) {
+        // Index of texel (x0, y0) in the row-0-at-top array: (H − 1 − y0)·W + x0 < 2^31 (checked by the caller).
+        const __m256i idx = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_sub_epi32(_mm256_set1_epi32(H - 1), y0v),
+                                                                _mm256_set1_epi32(W)), x0v);
+        // A lane's two texels of a row are adjacent: one 64-bit load per row and lane (hardware gathers are
+        // several times slower here), then [c00 c10 | c00' c10'] pairs are split into A/B and C/D with
+        // in-lane shufps, halves 0–3 | 4–7.
+        alignas(32) std::int32_t I[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(I), idx);
+        const std::uint32_t* t1 = tx - W;  // the row above in memory = texel row y0 + 1
+        __m128i p0[8], p1[8];
+        for (int i = 0; i < 8; ++i) {
+            p0[i] = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(tx + I[i]));
+            p1[i] = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(t1 + I[i]));
+        }
+        const __m256 T0 = _mm256_castsi256_ps(_mm256_inserti128_si256(
+            _mm256_castsi128_si256(_mm_unpacklo_epi64(p0[0], p0[1])), _mm_unpacklo_epi64(p0[4], p0[5]), 1));
+        const __m256 T1 = _mm256_castsi256_ps(_mm256_inserti128_si256(
+            _mm256_castsi128_si256(_mm_unpacklo_epi64(p0[2], p0[3])), _mm_unpacklo_epi64(p0[6], p0[7]), 1));
+        const __m256 B0 = _mm256_castsi256_ps(_mm256_inserti128_si256(
+            _mm256_castsi128_si256(_mm_unpacklo_epi64(p1[0], p1[1])), _mm_unpacklo_epi64(p1[4], p1[5]), 1));
+        const __m256 B1 = _mm256_castsi256_ps(_mm256_inserti128_si256(
+            _mm256_castsi128_si256(_mm_unpacklo_epi64(p1[2], p1[3])), _mm_unpacklo_epi64(p1[6], p1[7]), 1));
+        A = _mm256_castps_si256(_mm256_shuffle_ps(T0, T1, _MM_SHUFFLE(2, 0, 2, 0)));
+        B = _mm256_castps_si256(_mm256_shuffle_ps(T0, T1, _MM_SHUFFLE(3, 1, 3, 1)));
+        C = _mm256_castps_si256(_mm256_shuffle_ps(B0, B1, _MM_SHUFFLE(2, 0, 2, 0)));
+        D = _mm256_castps_si256(_mm256_shuffle_ps(B0, B1, _MM_SHUFFLE(3, 1, 3, 1)));
+    } else {
+        alignas(32) std::int32_t X0[8], Y0[8];
+        _mm256_store_si256(reinterpret_cast<__m256i*>(X0), x0v);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(Y0), y0v);
+        alignas(32) std::uint32_t c[4][8] = {};
+        for (int i = 0; i < 8; ++i) {
+            if (!(mask & (1 << i))) continue;
+            const std::size_t r0 = std::size_t(H - 1 - wrap_coord(Y0[i], H, wrap)) * std::size_t(W);
+            const std::size_t r1 = std::size_t(H - 1 - wrap_coord(Y0[i] + 1, H, wrap)) * std::size_t(W);
+            const std::size_t i0 = std::size_t(wrap_coord(X0[i], W, wrap));
+            const std::size_t i1 = std::size_t(wrap_coord(X0[i] + 1, W, wrap));
+            c[0][i] = tx[r0 + i0];
+            c[1][i] = tx[r0 + i1];
+            c[2][i] = tx[r1 + i0];
+            c[3][i] = tx[r1 + i1];
+        }
+        A = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[0]));
+        B = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[1]));
+        C = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[2]));
+        D = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[3]));
+    }
+    // Unpacks work within each 128-bit half, for texels and weights alike, so lane i's weight meets lane i's
+    // channels: [w0 ×4, w1 ×4 | w4 ×4, w5 ×4] (lo) and [w2, w3 | w6, w7] (hi).
+    const __m256i fx16 = _mm256_packs_epi32(fxv, fxv), fy16 = _mm256_packs_epi32(fyv, fyv);
+    const __m256i fx2 = _mm256_unpacklo_epi16(fx16, fx16), fy2 = _mm256_unpacklo_epi16(fy16, fy16);
+    const __m256i wx_lo = _mm256_unpacklo_epi32(fx2, fx2), wx_hi = _mm256_unpackhi_epi32(fx2, fx2);
+    const __m256i wy_lo = _mm256_unpacklo_epi32(fy2, fy2), wy_hi = _mm256_unpackhi_epi32(fy2, fy2);
+    const __m256i top_lo = lerp16_avx2(_mm256_unpacklo_epi8(A, zero), _mm256_unpacklo_epi8(B, zero), wx_lo);
+    const __m256i top_hi = lerp16_avx2(_mm256_unpackhi_epi8(A, zero), _mm256_unpackhi_epi8(B, zero), wx_hi);
+    const __m256i bot_lo = lerp16_avx2(_mm256_unpacklo_epi8(C, zero), _mm256_unpacklo_epi8(D, zero), wx_lo);
+    const __m256i bot_hi = lerp16_avx2(_mm256_unpackhi_epi8(C, zero), _mm256_unpackhi_epi8(D, zero), wx_hi);
+    return _mm256_packus_epi16(lerp16_avx2(top_lo, bot_lo, wy_lo), lerp16_avx2(top_hi, bot_hi, wy_hi));
+}
+
+FACETEX_AVX2 inline __m256i floor_or_round8(__m256 x, bool nearest) {
+    x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-1073741824.0f)), _mm256_set1_ps(1073741824.0f));
+    const __m256i c128 = _mm256_set1_epi32(128);
+    if (nearest) {
+        const __m256i t = _mm256_cvttps_epi32(x);
+        const __m256 gt = _mm256_cmp_ps(_mm256_cvtepi32_ps(t), x, _CMP_GT_OQ);  // truncation went up: subtract 1
+        return _mm256_sub_epi32(_mm256_add_epi32(t, _mm256_castps_si256(gt)), c128);
+    }
+    return _mm256_sub_epi32(_mm256_cvtps_epi32(x), c128);  // MXCSR default: round to nearest even
+}
+
+template <bool Nearest, class Edges>
+FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1,
+                                        std::uint8_t* color, float* depth, std::uint32_t* ids) {
+    Edges E;
+    edges_init(E, fc, x0, y0);
+    const __m256 zc0 = _mm256_set1_ps(fc.zc[0]), zc1 = _mm256_set1_ps(fc.zc[1]), zc2 = _mm256_set1_ps(fc.zc[2]);
+    const __m256 q0 = _mm256_set1_ps(fc.q[0]), q1 = _mm256_set1_ps(fc.q[1]), q2 = _mm256_set1_ps(fc.q[2]);
+    const __m256 u0 = _mm256_set1_ps(fc.a[0][0]), u1 = _mm256_set1_ps(fc.a[1][0]), u2 = _mm256_set1_ps(fc.a[2][0]);
+    const __m256 v0 = _mm256_set1_ps(fc.a[0][1]), v1 = _mm256_set1_ps(fc.a[1][1]), v2 = _mm256_set1_ps(fc.a[2][1]);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    const Texture& tex = *ds.texture;
+    const __m256 sw = _mm256_set1_ps(static_cast<float>(tex.width * 256));
+    const __m256 sh = _mm256_set1_ps(static_cast<float>(tex.height * 256));
+    const __m256i alpha = _mm256_set1_epi32(std::int32_t(0xff000000u));
+    const __m256i triv = _mm256_set1_epi32(std::int32_t(fc.tri));
+    const __m256i lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    Sampler smp = ds.sampler;
+    smp.filter = Nearest ? Filter::nearest : Filter::bilinear;
+    const int func = ds.depth_func == DepthFunc::less ? 0 : (ds.depth_func == DepthFunc::lequal ? 1 : 2);
+    const bool write_depth = ds.depth_write;
+    const int fb_w = ds.fb_w, fb_h = ds.fb_h;
+    for (int y = y0; y <= y1; ++y, edges_next_row(E)) {
+        edges_begin_row(E);
+        const std::size_t rowbase = std::size_t(fb_h - 1 - y) * std::size_t(fb_w);
+        for (int x = x0; x <= x1; x += 8, edges_step(E)) {
+            const int n_in = x1 - x + 1;  // lanes inside the rectangle (≥ 1)
+            int mask = edges_mask(E) & (n_in >= 8 ? 255 : (1 << n_in) - 1);
+            if (!mask) continue;
+            const __m256 f0 = edges_f(E, 0), f1 = edges_f(E, 1), f2 = edges_f(E, 2);
+            __m256 z = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(f0, zc0), _mm256_mul_ps(f1, zc1)), _mm256_mul_ps(f2, zc2));
+            z = _mm256_min_ps(_mm256_max_ps(z, zero), one);
+            const std::size_t idx = rowbase + std::size_t(x);
+            // Masked load: lanes past x1 (a neighbour tile's pixels, which another thread may be writing) are
+            // not read at all.
+            const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(n_in), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+            const __m256 zbv = n_in >= 8 ? _mm256_loadu_ps(depth + idx) : _mm256_maskload_ps(depth + idx, inside);
+            if (func == 0) mask &= _mm256_movemask_ps(_mm256_cmp_ps(z, zbv, _CMP_LT_OQ));
+            else if (func == 1) mask &= _mm256_movemask_ps(_mm256_cmp_ps(z, zbv, _CMP_LE_OQ));
+            if (!mask) continue;
+            const __m256 w0 = _mm256_mul_ps(f0, q0), w1 = _mm256_mul_ps(f1, q1), w2 = _mm256_mul_ps(f2, q2);
+            const __m256 r = _mm256_div_ps(one, _mm256_add_ps(_mm256_add_ps(w0, w1), w2));
+            const __m256 l0 = _mm256_mul_ps(w0, r), l1 = _mm256_mul_ps(w1, r), l2 = _mm256_mul_ps(w2, r);
+            const __m256 u = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(l0, u0), _mm256_mul_ps(l1, u1)), _mm256_mul_ps(l2, u2));
+            const __m256 v = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(l0, v0), _mm256_mul_ps(l1, v1)), _mm256_mul_ps(l2, v2));
+            const __m256i Sv = floor_or_round8(_mm256_mul_ps(u, sw), Nearest);
+            const __m256i Tv = floor_or_round8(_mm256_mul_ps(v, sh), Nearest);
+            const __m256i lanes = _mm256_cmpgt_epi32(_mm256_and_si256(_mm256_set1_epi32(mask), lane_bits), _mm256_setzero_si256());
+            __m256i texel;
+            if (Nearest) {
+                alignas(32) std::int32_t S[8], T[8];
+                alignas(32) std::uint32_t t8[8] = {};
+                _mm256_store_si256(reinterpret_cast<__m256i*>(S), Sv);
+                _mm256_store_si256(reinterpret_cast<__m256i*>(T), Tv);
+                for (int i = 0; i < 8; ++i)
+                    if (mask & (1 << i)) t8[i] = sample_fixed_inline(tex, S[i], T[i], true, smp);
+                texel = _mm256_load_si256(reinterpret_cast<const __m256i*>(t8));
+            } else {
+                texel = bilinear8(tex, smp.wrap, Sv, Tv, lanes, mask);
+            }
+            texel = _mm256_or_si256(texel, alpha);
+            if (mask == 255) {
+                _mm256_storeu_si256(reinterpret_cast<__m256i*>(color + idx * 4), texel);
+                if (write_depth) _mm256_storeu_ps(depth + idx, z);
+                _mm256_storeu_si256(reinterpret_cast<__m256i*>(ids + idx), triv);
+            } else {
+                _mm256_maskstore_epi32(reinterpret_cast<int*>(color + idx * 4), lanes, texel);
+                if (write_depth) _mm256_maskstore_ps(depth + idx, lanes, z);
+                _mm256_maskstore_epi32(reinterpret_cast<int*>(ids + idx), lanes, triv);
+            }
+        }
+    }
+}
+
+// The kernel level: FACETEX_SIMD=scalar|sse2|avx2 caps it (for tests and for porters comparing paths);
+// by default the best the CPU has.
+int simd_level() {
+    static const int cpu = __builtin_cpu_supports("avx2") ? 2 : 1;
+    const char* env = std::getenv("FACETEX_SIMD");
+    if (!env) return cpu;
+    const std::string v(env);
+    const int want = v == "scalar" ? 0 : (v == "sse2" ? 1 : 2);
+    return want < cpu ? want : cpu;
+}
+#else
+int simd_level() {
+    const char* env = std::getenv("FACETEX_SIMD");
+#if defined(__SSE2__)
+    return env && std::string(env) == "scalar" ? 0 : 1;
+#else
+    (void)env;
+    return 0;
+#endif
+}
+#endif
+
 // Rasterizes prim p inside the tile rectangle [x0, x1] × [y0, y1] (window pixels, inclusive).
 void raster_in_rect(const DrawState& ds, const Prim& p, int x0, int y0, int x1, int y1, std::uint8_t* color,
                     float* depth, std::uint32_t* ids) {
@@ -636,15 +915,30 @@ void raster_in_rect(const DrawState& ds, const Prim& p, int x0, int y0, int x1, 
     make_frag_consts(ds, p, fc);
     if (ds.shade == Shade::unlit && ds.texture && !ds.wireframe) {
 #if defined(__SSE2__)
+        const int level = ds.simd_level;
         const std::int32_t minX = std::min({p.v[0].X, p.v[1].X, p.v[2].X}), maxX = std::max({p.v[0].X, p.v[1].X, p.v[2].X});
         const std::int32_t minY = std::min({p.v[0].Y, p.v[1].Y, p.v[2].Y}), maxY = std::max({p.v[0].Y, p.v[1].Y, p.v[2].Y});
         const bool nearest = ds.sampler.filter == Filter::nearest;
-        if (EdgesI32::fits(maxX - minX, maxY - minY)) {
+#if defined(FACETEX_HAVE_AVX2_KERNEL)
+        if (level >= 2 && ds.texture->texels.size() < (std::size_t(1) << 31)) {
+            if (Avx2EdgesI32::fits(maxX - minX, maxY - minY)) {
+                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                else raster_unlit_tex_avx2<false, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                return;
+            }
+            if (Avx2EdgesF64::fits(maxX - minX, maxY - minY)) {
+                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                else raster_unlit_tex_avx2<false, Avx2EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                return;
+            }
+        }
+#endif
+        if (level >= 1 && EdgesI32::fits(maxX - minX, maxY - minY)) {
             if (nearest) raster_unlit_tex_sse2<true, EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
             else raster_unlit_tex_sse2<false, EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
             return;
         }
-        if (EdgesF64::fits(maxX - minX, maxY - minY)) {
+        if (level >= 1 && EdgesF64::fits(maxX - minX, maxY - minY)) {
             if (nearest) raster_unlit_tex_sse2<true, EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
             else raster_unlit_tex_sse2<false, EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
             return;
@@ -692,6 +986,7 @@ Status Rasterizer::draw(const Mesh& mesh, const RenderParams& params, Framebuffe
     DrawState ds;
     Status st = prepare_draw(mesh, params, fb, ds);
     if (!st) return st;
+    ds.simd_level = simd_level();
     Scratch& S = *scratch_;
     const int threads = params.threads;
 
@@ -796,20 +1091,32 @@ Status Rasterizer::draw(const Mesh& mesh, const RenderParams& params, Framebuffe
     std::uint8_t* color = fb.color.data.data();
     float* depth = fb.depth.data();
     std::uint32_t* ids = fb.triangle_id.data();
-    parallel_for(std::int64_t(ntiles), threads, [&](std::int64_t t) {
-        const int tx = int(std::size_t(t) % std::size_t(tiles_x)), ty = int(std::size_t(t) / std::size_t(tiles_x));
+    // Tiles are handed out column by column: consecutive items, which two threads usually hold at the same
+    // time, are vertically adjacent and share no cache line of the framebuffer (horizontally adjacent tiles
+    // do, at their left and right ends, because rows are not 64-byte aligned).
+    parallel_for(std::int64_t(ntiles), threads, [&](std::int64_t item) {
+        const int tx = int(std::size_t(item) / std::size_t(tiles_y)), ty = int(std::size_t(item) % std::size_t(tiles_y));
+        const std::size_t t = std::size_t(ty) * std::size_t(tiles_x) + std::size_t(tx);
         const int x0 = tx * kTileSize, y0 = ty * kTileSize;
         const int x1 = std::min(x0 + kTileSize, ds.fb_w) - 1, y1 = std::min(y0 + kTileSize, ds.fb_h) - 1;
         if (params.clear) {
             const std::uint32_t bg = pack(params.clear_color);
             for (int y = y0; y <= y1; ++y) {
                 const std::size_t base = std::size_t(ds.fb_h - 1 - y) * std::size_t(ds.fb_w);
-                for (int x = x0; x <= x1; ++x) {
-                    std::uint8_t* o = color + (base + std::size_t(x)) * 4;
-                    o[0] = static_cast<std::uint8_t>(bg);
-                    o[1] = static_cast<std::uint8_t>(bg >> 8);
-                    o[2] = static_cast<std::uint8_t>(bg >> 16);
-                    o[3] = static_cast<std::uint8_t>(bg >> 24);
+                int x = x0;
+#if defined(__SSE2__)
+                const __m128i bg4 = _mm_set1_epi32(std::int32_t(bg)), one4 = _mm_castps_si128(_mm_set1_ps(1.0f));
+                const __m128i none4 = _mm_set1_epi32(-1);
+                static_assert(kNoIndex == 0xffffffffu, "the cleared id is all ones");
+                for (; x + 3 <= x1; x += 4) {
+                    const std::size_t i = base + std::size_t(x);
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(color + i * 4), bg4);
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(depth + i), one4);
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(ids + i), none4);
+                }
+#endif
+                for (; x <= x1; ++x) {
+                    store_rgba(color + (base + std::size_t(x)) * 4, bg);
                     depth[base + std::size_t(x)] = 1.0f;
                     ids[base + std::size_t(x)] = kNoIndex;
                 }

@@ -66,6 +66,7 @@ struct DrawState {
     std::uint32_t wire;      // packed RGBA
     double wire_half;        // wire_width / 2
     int fb_w, fb_h;
+    int simd_level = 0;      // fast path only: 0 scalar, 1 SSE2, 2 AVX2 kernels (same bytes; FACETEX_SIMD caps it)
 };
 
 // Stores packed R | G<<8 | B<<16 | A<<24 as the bytes R, G, B, A (one 32-bit store on little-endian hosts).

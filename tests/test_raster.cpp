@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <algorithm>
+#include <cstdlib>
 #include <random>
 
 using namespace facetex;
@@ -587,6 +588,50 @@ TEST_CASE("determinism: a large tiled scene is identical for threads 1, 2, 7 and
         INFO("threads " << threads);
         CHECK(same_fb(fb, ref));
     }
+}
+
+// The textured-unlit kernels (scalar, SSE2 with int32 or binary64 edge lanes, AVX2 likewise) chosen by
+// FACETEX_SIMD must all give the reference path's bytes: small triangles (int32 lanes), tile-sized and
+// screen-sized ones (binary64 lanes), texcoords far outside [0, 1] (wrapping lanes), both filters, every
+// wrap, odd and 1-texel-wide textures, LESS/LEQUAL, depth writes on and off.
+TEST_CASE("determinism: every SIMD kernel level gives the reference bytes", "[raster][determinism]") {
+    Mesh sphere = make_uv_sphere(71, 37, 1.0f);
+    for (auto& t : sphere.texcoords) t = glm::vec3(t.x * 3.0f - 1.1f, t.y * 2.0f - 0.6f, 0.0f);
+    const Mesh quad = make_quad({-2.3f, -1.7f, -0.4f}, {4.1f, 0.3f, 0.0f}, {0.2f, 3.7f, 0.0f});
+    const Texture odd = make_texture(make_gradient_texture(61, 43).view());
+    const Texture thin = make_texture(make_checkerboard(1, 37, 1, Rgba8{250, 3, 90, 255}, Rgba8{7, 200, 30, 255}).view());
+    const Texture checker = make_texture(make_checkerboard(33, 17, 3, Rgba8{255, 255, 255, 255}, Rgba8{0, 0, 0, 255}).view());
+    const char* levels[] = {"scalar", "sse2", "avx2"};
+    int cases = 0;
+    for (int variant = 0; variant < 12; ++variant) {
+        const int W = 211 + 17 * variant, H = 133 + 11 * variant;
+        RenderParams p;
+        p.proj = test_perspective(float(W) / float(H));
+        p.view = glm::mat4(1.0f);
+        p.view[3][2] = variant % 2 ? -2.2f : -4.5f;
+        p.texture = variant % 3 == 0 ? &odd : (variant % 3 == 1 ? &checker : &thin);
+        p.sampler.filter = variant % 4 == 3 ? Filter::nearest : Filter::bilinear;
+        p.sampler.wrap = static_cast<Wrap>(variant % 3);
+        p.depth_func = variant % 5 == 2 ? DepthFunc::lequal : DepthFunc::less;
+        p.depth_write = variant % 7 != 4;
+        p.clear = true;
+        const Mesh& m = variant % 6 == 5 ? quad : sphere;
+        Framebuffer ref(W, H);
+        REQUIRE(render_reference(m, p, ref).ok());
+        for (const char* level : levels) {
+            ::setenv("FACETEX_SIMD", level, 1);
+            for (int threads : {1, 3}) {
+                p.threads = threads;
+                Framebuffer fb(W, H);
+                REQUIRE(render(m, p, fb).ok());
+                INFO("variant " << variant << " level " << level << " threads " << threads);
+                CHECK(same_fb(fb, ref));
+                ++cases;
+            }
+        }
+        ::unsetenv("FACETEX_SIMD");
+    }
+    CHECK(cases == 12 * 3 * 2);
 }
 
 TEST_CASE("depth: LESS keeps the first of equal depths, LEQUAL the last; depth export is PFM", "[raster]") {

@@ -33,6 +33,11 @@ std::uint64_t peak_rss_bytes();
 // Resets the peak counter where the kernel allows it (writes 5 to /proc/self/clear_refs); returns success.
 bool reset_peak_rss();
 
+// How many cores this run really gets: a fixed arithmetic loop timed on one thread, then on `threads`
+// threads at once (each doing the same loop); returns threads × t1 / tN (≈ threads on a quiet machine,
+// ≈ 1 when another job holds the other cores). Benchmarks print it so a 2-thread figure can be read.
+double available_parallelism(int threads);
+
 // Prints one aligned table row: label, then the columns.
 void row(const std::string& label, const std::vector<std::string>& cols);
 std::string fmt(double v, int decimals = 2);

@@ -1,6 +1,9 @@
 // facetex-bench entry point and helpers (tools/bench/bench.hpp).
 #include "bench.hpp"
 
+#include <chrono>
+#include <thread>
+
 #include "facetex/io.hpp"
 
 #include <algorithm>
@@ -36,6 +39,27 @@ double median_ms(const std::function<void()>& fn, int reps, int warmup) {
     }
     std::sort(t.begin(), t.end());
     return t.empty() ? 0.0 : t[t.size() / 2];
+}
+
+double available_parallelism(int threads) {
+    auto spin = [] {
+        volatile double sink = 0.0;
+        double x = 1.0;
+        for (int i = 0; i < 20000000; ++i) x = x * 1.0000001 + 1e-9;
+        sink = x;
+        (void)sink;
+    };
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    spin();
+    const auto t1 = clock::now();
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(spin);
+    spin();
+    for (auto& t : pool) t.join();
+    const auto t2 = clock::now();
+    const double one = std::chrono::duration<double>(t1 - t0).count(), all = std::chrono::duration<double>(t2 - t1).count();
+    return all > 0.0 ? double(threads) * one / all : 0.0;
 }
 
 std::uint64_t peak_rss_bytes() {

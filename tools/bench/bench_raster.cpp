@@ -84,6 +84,7 @@ int run(const std::vector<std::string>& args) {
             timings.push_back({scene == 0 ? 'a' : 'b', threads, ms, cms, covered});
         }
     }
+    std::printf("cores available to this run (2 threads of fixed arithmetic): %.2f of 2\n", available_parallelism(2));
     if (std::find(args.begin(), args.end(), "--vs-gl") != args.end()) return raster_vs_gl(args, size, timings);
     std::printf("\nMesa llvmpipe (issue figures, this machine, not measured in this run):\n"
                 "  (a) 2 threads: 25.8 ms/frame with tuned glibc malloc, 87.8 ms untuned\n"
