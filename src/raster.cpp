@@ -152,7 +152,17 @@ Status prepare_draw(const Mesh& mesh, const RenderParams& p, const Framebuffer& 
     if (!mesh.colors.empty() && mesh.colors.size() != np)
         return Error("mesh", "has " + std::to_string(mesh.colors.size()) + " colours for " + std::to_string(np) +
                                  " positions (expected none or one per position)");
-    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    // Fast check first (every draw pays it, on one thread): one pass of maxima, where an absent texcoord or
+    // normal (kNoIndex) wraps to 0 after + 1. Only a failing mesh takes the loop below for its message.
+    std::uint32_t max_p = 0, max_t1 = 0, max_n1 = 0;
+    for (const Triangle& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+            max_p = std::max(max_p, std::uint32_t(t.p[k]));
+            max_t1 = std::max(max_t1, std::uint32_t(t.t[k] + 1u));
+            max_n1 = std::max(max_n1, std::uint32_t(t.n[k] + 1u));
+        }
+    const bool indices_ok = mesh.triangles.empty() || (max_p < np && max_t1 <= nt && max_n1 <= nn);
+    for (std::size_t i = 0; !indices_ok && i < mesh.triangles.size(); ++i) {
         const Triangle& t = mesh.triangles[i];
         for (int k = 0; k < 3; ++k) {
             const char* what = nullptr;
