@@ -17,6 +17,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <pthread.h>
 #include <thread>
 #include <vector>
 
@@ -69,15 +70,6 @@ struct Job {
 // notifies, or the sleeper sees the new ticket before it waits.
 class Pool {
 public:
-    ~Pool() {
-        {
-            std::lock_guard<std::mutex> lock(sleep_mutex_);
-            quit_ = true;
-        }
-        sleep_cv_.notify_all();
-        for (auto& w : workers_) w->thread.join();
-    }
-
     // Runs job on the caller plus `helpers` workers. The caller holds busy_.
     void run(Job& job, int helpers) {
         grow(helpers);
@@ -125,9 +117,8 @@ private:
                     continue;
                 std::unique_lock<std::mutex> lock(sleep_mutex_);
                 sleepers_.fetch_add(1, std::memory_order_seq_cst);
-                sleep_cv_.wait(lock, [&] { return quit_ || w.ticket.load(std::memory_order_seq_cst) != seen; });
+                sleep_cv_.wait(lock, [&] { return w.ticket.load(std::memory_order_seq_cst) != seen; });
                 sleepers_.fetch_sub(1, std::memory_order_seq_cst);
-                if (quit_) return;
                 t0 = std::chrono::steady_clock::now();
             }
             seen = w.ticket.load(std::memory_order_acquire);
@@ -142,12 +133,29 @@ private:
     std::atomic<int> sleepers_{0};
     std::mutex sleep_mutex_;
     std::condition_variable sleep_cv_;
-    bool quit_ = false;
 };
 
+// The pool is created on first use and never destroyed: its workers sleep (or spin briefly) until the
+// process ends, so exit never waits on them. A child made by fork() has none of the parent's threads, so
+// the child forgets the parent's pool (leaked, never touched again) and makes its own when it needs one.
+std::mutex g_pool_mutex;
+Pool* g_pool = nullptr;
+
+void atfork_prepare() { g_pool_mutex.lock(); }
+void atfork_parent() { g_pool_mutex.unlock(); }
+void atfork_child() {
+    g_pool = nullptr;
+    g_pool_mutex.unlock();
+}
+
 Pool& pool() {
-    static Pool p;
-    return p;
+    std::lock_guard<std::mutex> lock(g_pool_mutex);
+    if (!g_pool) {
+        static const bool registered = (pthread_atfork(atfork_prepare, atfork_parent, atfork_child), true);
+        (void)registered;
+        g_pool = new Pool;
+    }
+    return *g_pool;
 }
 
 // Threads of their own for a loop started while the pool is busy (a parallel_for inside another one, or

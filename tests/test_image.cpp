@@ -10,6 +10,11 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <stdexcept>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cstring>
 
 using namespace facetex;
@@ -188,4 +193,43 @@ TEST_CASE("parallel_for visits every item once for any thread count", "[image]")
         parallel_for(1000, t, [&](std::int64_t i) { hits[static_cast<std::size_t>(i)]++; });
         for (auto& h : hits) CHECK(h.load() == 1);
     }
+}
+
+TEST_CASE("parallel_for: nested loops, loops from several threads, exceptions and fork all work on the pool",
+          "[image]") {
+    // Nested: the inner loop finds the pool busy and uses threads of its own.
+    std::vector<std::atomic<int>> hits(40 * 30);
+    parallel_for(40, 4, [&](std::int64_t i) {
+        parallel_for(30, 3, [&](std::int64_t j) { hits[std::size_t(i * 30 + j)]++; });
+    });
+    for (auto& h : hits) CHECK(h.load() == 1);
+    // Two caller threads at once.
+    std::atomic<std::int64_t> sum{0};
+    std::thread other([&] {
+        for (int r = 0; r < 50; ++r) parallel_for(100, 2, [&](std::int64_t i) { sum += i; });
+    });
+    for (int r = 0; r < 50; ++r) parallel_for(100, 3, [&](std::int64_t i) { sum += i; });
+    other.join();
+    CHECK(sum.load() == 100 * 4950);
+    // The first exception is rethrown once every thread has stopped; the pool works afterwards.
+    CHECK_THROWS_WITH(parallel_for(1000, 2, [&](std::int64_t i) {
+                          if (i == 500) throw std::runtime_error("item 500");
+                      }),
+                      "item 500");
+    std::atomic<int> n{0};
+    parallel_for(64, 2, [&](std::int64_t) { ++n; });
+    CHECK(n.load() == 64);
+    // A forked child (which has none of the parent's pool threads) runs parallel loops of its own.
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        ::alarm(20);
+        std::atomic<int> c{0};
+        parallel_for(256, 2, [&](std::int64_t) { ++c; });
+        ::_exit(c.load() == 256 ? 0 : 1);
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
 }
