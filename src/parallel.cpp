@@ -73,6 +73,7 @@ public:
     // Runs job on the caller plus `helpers` workers. The caller holds busy_.
     void run(Job& job, int helpers) {
         grow(helpers);
+        spin_ns_.store(helpers + 1 <= hardware_threads() ? kSpinNs : 0, std::memory_order_relaxed);
         job_ = &job;
         pending_.store(helpers, std::memory_order_relaxed);
         for (int w = 0; w < helpers; ++w) workers_[std::size_t(w)]->ticket.fetch_add(1, std::memory_order_seq_cst);
@@ -112,8 +113,11 @@ private:
             for (unsigned spins = 0; w.ticket.load(std::memory_order_acquire) == seen; ++spins) {
                 FACETEX_PAUSE();
                 if ((spins & 1023u) != 1023u) continue;
+                // Give the core to any runnable thread now and then; and with more threads than cores,
+                // spinning only steals time from the threads that work, so sleep at once.
+                std::this_thread::yield();
                 if (std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count() <
-                    kSpinNs)
+                    spin_ns_.load(std::memory_order_relaxed))
                     continue;
                 std::unique_lock<std::mutex> lock(sleep_mutex_);
                 sleepers_.fetch_add(1, std::memory_order_seq_cst);
@@ -131,6 +135,7 @@ private:
     Job* job_ = nullptr;
     std::atomic<int> pending_{0};
     std::atomic<int> sleepers_{0};
+    std::atomic<std::int64_t> spin_ns_{kSpinNs};
     std::mutex sleep_mutex_;
     std::condition_variable sleep_cv_;
 };
@@ -170,8 +175,12 @@ void run_spawned(Job& job, int threads) {
 }  // namespace
 
 int hardware_threads() {
-    unsigned n = std::thread::hardware_concurrency();
-    return n == 0 ? 1 : static_cast<int>(n);
+    // Asked once: glibc answers by reading /sys, and every parallel loop asks.
+    static const int n = [] {
+        const unsigned c = std::thread::hardware_concurrency();
+        return c == 0 ? 1 : static_cast<int>(c);
+    }();
+    return n;
 }
 
 int default_threads() {
