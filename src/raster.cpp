@@ -468,6 +468,26 @@ struct EdgesF64 {
     }
 };
 
+// The 2×2 bilinear footprints of the written lanes (bit i of mask) through the wrap mode: c[0..3][i] =
+// texels (x0, y0), (x0 + 1, y0), (x0, y0 + 1), (x0 + 1, y0 + 1), with texel row y stored at H − 1 − y.
+template <int N>
+void wrapped_footprints(const Texture& tex, Wrap wrap, const std::int32_t* X0, const std::int32_t* Y0, int mask,
+                        std::uint32_t (*c)[N]) {
+    const int W = tex.width, H = tex.height;
+    const std::uint32_t* tx = tex.texels.data();
+    for (int i = 0; i < N; ++i) {
+        if (!(mask & (1 << i))) continue;
+        const std::size_t r0 = std::size_t(H - 1 - wrap_coord(Y0[i], H, wrap)) * std::size_t(W);
+        const std::size_t r1 = std::size_t(H - 1 - wrap_coord(Y0[i] + 1, H, wrap)) * std::size_t(W);
+        const std::size_t i0 = std::size_t(wrap_coord(X0[i], W, wrap));
+        const std::size_t i1 = std::size_t(wrap_coord(X0[i] + 1, W, wrap));
+        c[0][i] = tx[r0 + i0];
+        c[1][i] = tx[r0 + i1];
+        c[2][i] = tx[r1 + i0];
+        c[3][i] = tx[r1 + i1];
+    }
+}
+
 // Four 32-bit values from four scalars, in registers (building the vector through memory would stall on
 // store forwarding).
 inline __m128i gather4(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
@@ -521,17 +541,7 @@ inline __m128i bilinear4(const Texture& tex, Wrap wrap, __m128i Sv, __m128i Tv, 
         D = _mm_castps_si128(_mm_shuffle_ps(b01, b23v, _MM_SHUFFLE(3, 1, 3, 1)));
     } else {
         std::uint32_t c[4][4] = {};
-        for (int i = 0; i < 4; ++i) {
-            if (!(mask & (1 << i))) continue;
-            const std::size_t r0 = std::size_t(H - 1 - wrap_coord(Y0[i], H, wrap)) * std::size_t(W);
-            const std::size_t r1 = std::size_t(H - 1 - wrap_coord(Y0[i] + 1, H, wrap)) * std::size_t(W);
-            const std::size_t i0 = std::size_t(wrap_coord(X0[i], W, wrap));
-            const std::size_t i1 = std::size_t(wrap_coord(X0[i] + 1, W, wrap));
-            c[0][i] = tx[r0 + i0];
-            c[1][i] = tx[r0 + i1];
-            c[2][i] = tx[r1 + i0];
-            c[3][i] = tx[r1 + i1];
-        }
+        wrapped_footprints<4>(tex, wrap, X0, Y0, mask, c);
         A = gather4(c[0][0], c[0][1], c[0][2], c[0][3]);
         B = gather4(c[1][0], c[1][1], c[1][2], c[1][3]);
         C = gather4(c[2][0], c[2][1], c[2][2], c[2][3]);
@@ -778,17 +788,7 @@ FACETEX_AVX2 inline __m256i bilinear8(const Texture& tex, Wrap wrap, __m256i Sv,
         _mm256_store_si256(reinterpret_cast<__m256i*>(X0), x0v);
         _mm256_store_si256(reinterpret_cast<__m256i*>(Y0), y0v);
         alignas(32) std::uint32_t c[4][8] = {};
-        for (int i = 0; i < 8; ++i) {
-            if (!(mask & (1 << i))) continue;
-            const std::size_t r0 = std::size_t(H - 1 - wrap_coord(Y0[i], H, wrap)) * std::size_t(W);
-            const std::size_t r1 = std::size_t(H - 1 - wrap_coord(Y0[i] + 1, H, wrap)) * std::size_t(W);
-            const std::size_t i0 = std::size_t(wrap_coord(X0[i], W, wrap));
-            const std::size_t i1 = std::size_t(wrap_coord(X0[i] + 1, W, wrap));
-            c[0][i] = tx[r0 + i0];
-            c[1][i] = tx[r0 + i1];
-            c[2][i] = tx[r1 + i0];
-            c[3][i] = tx[r1 + i1];
-        }
+        wrapped_footprints<8>(tex, wrap, X0, Y0, mask, c);
         A = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[0]));
         B = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[1]));
         C = _mm256_load_si256(reinterpret_cast<const __m256i*>(c[2]));

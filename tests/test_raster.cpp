@@ -527,6 +527,16 @@ glm::mat4 test_perspective(float aspect) {
     return m;
 }
 
+// The test perspective from (0, 0, distance) looking down −z, sampling tex.
+RenderParams textured_view(float aspect, float distance, const Texture& tex) {
+    RenderParams p;
+    p.proj = test_perspective(aspect);
+    p.view = glm::mat4(1.0f);
+    p.view[3][2] = -distance;
+    p.texture = &tex;
+    return p;
+}
+
 }  // namespace
 
 TEST_CASE("determinism: fast path equals the reference path and any thread count on random scenes",
@@ -574,11 +584,7 @@ TEST_CASE("determinism: fast path equals the reference path and any thread count
 TEST_CASE("determinism: a large tiled scene is identical for threads 1, 2, 7 and 64", "[raster][determinism]") {
     const Mesh sphere = make_uv_sphere(96, 64, 1.0f);
     const Texture tex = make_texture(make_checkerboard(64, 32, 4, Rgba8{250, 240, 10, 255}, Rgba8{10, 20, 200, 255}).view());
-    RenderParams p;
-    p.proj = test_perspective(517.0f / 389.0f);
-    p.view = glm::mat4(1.0f);
-    p.view[3][2] = -2.6f;
-    p.texture = &tex;
+    RenderParams p = textured_view(517.0f / 389.0f, 2.6f, tex);
     Framebuffer ref(517, 389);
     REQUIRE(render_reference(sphere, p, ref).ok());
     for (int threads : {1, 2, 7, 64}) {
@@ -745,11 +751,7 @@ TEST_CASE("clipping: a grid crossing the near plane and the guard band stays wat
 TEST_CASE("attribute export: off by default, same planes, the sampler's own (u, v), exact derivatives", "[raster]") {
     const Mesh sphere = make_uv_sphere(24, 16, 1.0f);
     const Texture tex = make_texture(make_checkerboard(37, 29, 3, Rgba8{250, 240, 10, 255}, Rgba8{10, 20, 200, 255}).view());
-    RenderParams p;
-    p.proj = test_perspective(131.0f / 97.0f);
-    p.view = glm::mat4(1.0f);
-    p.view[3][2] = -2.4f;
-    p.texture = &tex;
+    RenderParams p = textured_view(131.0f / 97.0f, 2.4f, tex);
     p.threads = 1;
     for (Filter f : {Filter::nearest, Filter::bilinear}) {
         p.sampler.filter = f;
