@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -98,6 +99,18 @@ enum class ViewAssign {
 
 enum class GainMode { none, automatic };
 
+// best_view: how the per-triangle choice is regularised (SPEC.md §6.7).
+enum class SeamRule {
+    mrf,       // seam-aware labelling (Lempitsky & Ivanov 2007): alpha-expansion over an integer MRF
+    majority,  // the older rule: smoothing_passes neighbour-majority passes
+};
+
+// A box in mesh coordinates; the report gives the seam length inside it (measurement only, never a cost).
+struct SeamRegion {
+    std::string name;
+    glm::dvec3 lo{0.0}, hi{0.0};
+};
+
 // The thesis' method (SPEC.md §6.4): parts by the x split, each taken only from its own photo through the
 // thesis' projection (3.5) followed by a per-part affine map to photo pixels; no z-buffer, no view angle.
 struct ThesisBake {
@@ -125,7 +138,12 @@ struct BakeOptions {
                                              // (the thesis' illumination buttons; 1 = unchanged, > 1 brighter)
     int blend_levels = 0;                    // 0 = 1 for weighted (a per-texel weighted mean), else
                                              // default_blend_levels(texture_size); 1..16 as given
-    int smoothing_passes = 2;                // best_view: neighbour-majority passes over triangle adjacency
+    SeamRule seam_rule = SeamRule::mrf;      // best_view: seam-aware MRF (default) or neighbour majority
+    int smoothing_passes = 2;                // best_view, majority: neighbour-majority passes over triangle adjacency
+    int mrf_cycles = 4;                      // best_view, mrf: at most this many expansion cycles over the views
+    int mrf_data_weight = 8388608;           // mrf: data cost of a mean-area triangle seen at weight 0 vs 1
+    int mrf_feature_weight = 128;            // mrf: photo-structure term per unit of colour difference
+    std::vector<SeamRegion> seam_regions;    // report only: seam length inside each box
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
     const ThesisBake* thesis = nullptr;      // set: the thesis' method instead of pinhole cameras
@@ -154,6 +172,15 @@ struct BakeReport {
     double seam_delta_e_before = 0.0;          // mean CIE76 ΔE between views over texels two views see (raw)
     double seam_delta_e_after = 0.0;           // ... after gain compensation
     std::vector<SeamReport> seams;             // per pair of views: the colour step across their seam
+    // best_view: per triangle the chosen view (-1: no view sees it), and the seam on the mesh: edges shared
+    // by two triangles with different views (both chosen), their total 3D length, and the length of those
+    // edges clipped to each of BakeOptions::seam_regions.
+    std::vector<std::int32_t> triangle_view;
+    std::uint64_t seam_mesh_edges = 0;
+    double seam_length = 0.0;
+    std::vector<double> seam_length_in_region;
+    std::int64_t mrf_energy_initial = 0, mrf_energy_final = 0;  // mrf: energy of the argmax and the result
+    int mrf_cycles_run = 0;
     int blend_levels = 0;
 };
 
@@ -183,6 +210,27 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
 // or matte of the wrong size or channel count, a mesh without textured triangles, out-of-range indices,
 // manual_gains of the wrong count, options out of range.
 Result<BakeResult> bake_texture(const Mesh& mesh, const std::vector<BakeView>& views, const BakeOptions& options);
+
+// ---- seam-aware view labelling (SPEC.md §6.7) --------------------------------------------------------------
+// Minimises E(l) = Σ_p data[p·labels + l_p] + Σ_e pairwise(e, l_a, l_b) over labellings l of n nodes with
+// `labels` labels by alpha-expansion: cycles of one expansion per label in order 0..labels−1, each an exact
+// s-t minimum cut (Dinic's max-flow, integer capacities; the source side is the set reachable from the source
+// in the final residual graph, which every maximum flow shares), a move kept only when it lowers E; stops
+// after a cycle without a change or after max_cycles. pairwise(e, a, a) must be 0 and pairwise(e, ·, ·) a
+// metric (triangle inequality) for every edge; data ≥ 0, kMrfInfinity = cannot take that label. `label`
+// holds the start labelling (finite data cost) and receives the result. Returns the final energy.
+constexpr std::int64_t kMrfInfinity = 10000000000000LL;  // 1e13
+struct MrfStats {
+    std::int64_t energy_initial = 0, energy_final = 0;
+    int cycles = 0;
+};
+MrfStats alpha_expansion(std::size_t n, int labels, const std::vector<std::int64_t>& data,
+                         const std::vector<std::array<std::uint32_t, 2>>& edges,
+                         const std::function<std::int64_t(std::size_t edge, int a, int b)>& pairwise,
+                         std::vector<std::int32_t>& label, int max_cycles);
+
+// Length of the segment a–b inside the box (Liang–Barsky clipping, binary64).
+double segment_length_in_box(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& lo, const glm::dvec3& hi);
 
 // ---- camera from the silhouette (`--align silhouette`, SPEC.md §6.2) ------------------------------------
 // An orbit camera around the mesh's bounding-box centre (yaw, pitch, roll, distance, target x and y, and
