@@ -419,6 +419,233 @@ Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>&
     return cache;
 }
 
+namespace {
+
+// The seam-aware labelling of best_view (SPEC.md §6.7). Nodes: triangles some view sees (score > 0);
+// edges: shared mesh edges between two such triangles. Integer costs:
+//   data(t, v)   = ⌊Kd · (area_t / mean area) · (1 − score_tv / (65535 · n_t)) + 0.5⌋, or kMrfInfinity when
+//                  score_tv = 0 (n_t: texels of t; Kd = mrf_data_weight);
+//   V_e(a, b)    = ⌊256 · len_e / mean len + 0.5⌋ · (Σ_k Σ_c |c_a,k − c_b,k| + λ · Σ_k g_k) for a ≠ b, over
+//                  8 points k on the edge (4 on each side, in each triangle's own UVs), c = gain-applied samples
+//                  of the texel there (765 for a point either view misses), g = the photo-structure feature
+//                  (below) in the reference view of the edge (largest score_ta + score_tb, lowest index on
+//                  ties), λ = mrf_feature_weight. V_e is a metric per edge, so every expansion move is an exact
+//                  minimum cut.
+// Start: the per-triangle argmax; then alpha_expansion with mrf_cycles.
+template <class EdgeAt>
+void label_seam_mrf(const Mesh& mesh, int T, std::size_t NV, const std::vector<std::uint32_t>& texel_tri,
+                    const std::vector<BakeCache::Sample>& samples, const std::vector<LayerGain>& inverse,
+                    const std::vector<std::uint64_t>& score, const BakeOptions& o, EdgeAt edge_at, std::size_t nedges,
+                    std::vector<std::int32_t>& choice, BakeReport& rep) {
+    const std::size_t ntri = mesh.triangles.size();
+    const std::size_t texels = static_cast<std::size_t>(T) * static_cast<std::size_t>(T);
+    std::vector<std::uint32_t> node_of(ntri, kNoIndex), tri_of;
+    for (std::size_t t = 0; t < ntri; ++t)
+        if (choice[t] >= 0) {
+            node_of[t] = static_cast<std::uint32_t>(tri_of.size());
+            tri_of.push_back(static_cast<std::uint32_t>(t));
+        }
+    const std::size_t n = tri_of.size();
+    if (n == 0) return;
+    std::vector<std::uint64_t> ntex(ntri, 0);
+    for (std::size_t i = 0; i < texels; ++i)
+        if (texel_tri[i] != kNoIndex) ++ntex[texel_tri[i]];
+    auto P = [&](std::uint32_t v) { return glm::dvec3(mesh.positions[v]); };
+    std::vector<double> area(n, 0.0);
+    double area_sum = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const Triangle& t = mesh.triangles[tri_of[k]];
+        const glm::dvec3 a = P(t.p[1]) - P(t.p[0]), b = P(t.p[2]) - P(t.p[0]);
+        const glm::dvec3 c((a.y * b.z) - (a.z * b.y), (a.z * b.x) - (a.x * b.z), (a.x * b.y) - (a.y * b.x));
+        area[k] = 0.5 * std::sqrt(((c.x * c.x) + (c.y * c.y)) + (c.z * c.z));
+        area_sum += area[k];
+    }
+    const double mean_area = area_sum > 0.0 ? area_sum / static_cast<double>(n) : 1.0;
+    std::vector<std::int64_t> data(n * NV, kMrfInfinity);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t t = tri_of[k];
+        for (std::size_t v = 0; v < NV; ++v) {
+            const std::uint64_t sc = score[t * NV + v];
+            if (!sc) continue;
+            const double q = static_cast<double>(sc) / (65535.0 * static_cast<double>(ntex[t]));
+            const double c = (static_cast<double>(o.mrf_data_weight) * (area[k] / mean_area)) * (1.0 - std::min(1.0, q));
+            data[k * NV + v] = std::min<std::int64_t>(kMrfInfinity / 16, static_cast<std::int64_t>(std::floor(c + 0.5)));
+        }
+    }
+    // Edges between two nodes, with their length weight, per-view colour descriptors and feature sum.
+    constexpr int kPts = 8;
+    constexpr int kFeatR = 8;   // feature boxes are 17×17 texels
+    constexpr int kFeatW = 12;  // ... their steps averaged over 25×25 texels
+    std::vector<std::array<std::uint32_t, 2>> medges;
+    std::vector<std::int64_t> lw, feat;
+    std::vector<std::int16_t> desc;  // per edge: kPts × NV × 3, −1 = unseen
+    std::vector<double> lens;
+    double len_sum = 0.0;
+    for (std::size_t e = 0; e < nedges; ++e) {
+        const std::array<std::uint32_t, 4> E = edge_at(e);
+        if (node_of[E[2]] == kNoIndex || node_of[E[3]] == kNoIndex) continue;
+        medges.push_back({{node_of[E[2]], node_of[E[3]]}});
+        const glm::dvec3 d = P(E[1]) - P(E[0]);
+        lens.push_back(std::sqrt(((d.x * d.x) + (d.y * d.y)) + (d.z * d.z)));
+        len_sum += lens.back();
+    }
+    const double mean_len = len_sum > 0.0 ? len_sum / static_cast<double>(lens.size()) : 1.0;
+    auto texel_at = [&](double u, double v) -> std::size_t {
+        // Texture wraps (GL_REPEAT atlases): texel column ⌊u·T⌋ mod T, row ⌊(1 − v)·T⌋ mod T.
+        long long x = static_cast<long long>(std::floor(u * static_cast<double>(T)));
+        long long y = static_cast<long long>(std::floor((1.0 - v) * static_cast<double>(T)));
+        x %= T;
+        y %= T;
+        if (x < 0) x += T;
+        if (y < 0) y += T;
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x);
+    };
+    auto gained = [&](std::size_t i, std::size_t v, int c) {
+        return static_cast<int>(apply_gain(samples[i * NV + v].rgb[c], inverse[v].q[static_cast<std::size_t>(c)]));
+    };
+    desc.assign(medges.size() * kPts * NV * 3, -1);
+    feat.assign(medges.size(), 0);
+    lw.assign(medges.size(), 0);
+    struct FeaturePoint {
+        std::size_t edge, texel, view;
+    };
+    std::vector<FeaturePoint> fpts;
+    std::size_t m = 0;
+    for (std::size_t e = 0; e < nedges; ++e) {
+        const std::array<std::uint32_t, 4> E = edge_at(e);
+        if (node_of[E[2]] == kNoIndex || node_of[E[3]] == kNoIndex) continue;
+        lw[m] = static_cast<std::int64_t>(std::floor((256.0 * (lens[m] / mean_len)) + 0.5));
+        std::size_t ref = 0;
+        std::uint64_t best = 0;
+        for (std::size_t v = 0; v < NV; ++v) {
+            const std::uint64_t s2 = score[E[2] * NV + v] + score[E[3] * NV + v];
+            if (s2 > best) {
+                best = s2;
+                ref = v;
+            }
+        }
+        int pt = 0;
+        for (int side = 0; side < 2; ++side) {
+            const Triangle& t = mesh.triangles[E[2 + side]];
+            int ka = -1, kb = -1;
+            for (int c = 0; c < 3; ++c) {
+                if (t.p[c] == E[0]) ka = c;
+                if (t.p[c] == E[1]) kb = c;
+            }
+            const bool uv_ok = ka >= 0 && kb >= 0 && t.t[0] != kNoIndex && t.t[1] != kNoIndex && t.t[2] != kNoIndex;
+            for (int s = 0; s < kPts / 2; ++s, ++pt) {
+                if (!uv_ok) continue;
+                const int kc = 3 - ka - kb;
+                const glm::dvec3 A(mesh.texcoords[t.t[ka]]), B(mesh.texcoords[t.t[kb]]), C(mesh.texcoords[t.t[kc]]);
+                // Point at (2s + 1)/8 along the edge, moved a fifth of the way towards the triangle's centroid.
+                const double f = static_cast<double>((2 * s) + 1) / static_cast<double>(kPts);
+                const double eu = A.x + ((B.x - A.x) * f), ev = A.y + ((B.y - A.y) * f);
+                const double cu = ((A.x + B.x) + C.x) / 3.0, cv = ((A.y + B.y) + C.y) / 3.0;
+                const double u = eu + ((cu - eu) * 0.2), v = ev + ((cv - ev) * 0.2);
+                const std::size_t i = texel_at(u, v);
+                for (std::size_t w = 0; w < NV; ++w) {
+                    if (!samples[i * NV + w].w) continue;
+                    for (int c = 0; c < 3; ++c)
+                        desc[((m * kPts + static_cast<std::size_t>(pt)) * NV + w) * 3 + static_cast<std::size_t>(c)] =
+                            static_cast<std::int16_t>(gained(i, w, c));
+                }
+                if (samples[i * NV + ref].w) fpts.push_back(FeaturePoint{m, i, ref});
+            }
+        }
+        ++m;
+    }
+    // Feature term: photo structure at the scale of eyes, brows and lips, not of stubble and noise. Per view,
+    // over the texels it sees: Y = R + G + B (gain-applied); box means over (2R+1)² (R = kFeatR) of the seen
+    // texels (a box needs half of them seen); G(x, y) = |box(x+R+1, y) − box(x−R−1, y)| + |box(x, y+R+1) −
+    // box(x, y−R−1)| (an axis whose boxes are not both valid adds 0); the feature at a point is the mean of G
+    // over the seen texels of the (2W+1)² window around it (W = kFeatW), rounded down. Integer sums.
+    {
+        const std::size_t TT = static_cast<std::size_t>(T), T1 = TT + 1;
+        constexpr long long W = kFeatW;
+        for (std::size_t v = 0; v < NV; ++v) {
+            bool any = false;
+            for (const FeaturePoint& fp : fpts) any = any || fp.view == v;
+            if (!any) continue;
+            // Summed-area tables in modular 32-bit arithmetic (wrapping is defined for unsigned and exact for
+            // every rectangle whose true sum is below 2^32, as all queried ones are).
+            std::vector<std::uint32_t> iy[3], ic(T1 * T1, 0);
+            for (int c = 0; c < 3; ++c) iy[c].assign(T1 * T1, 0);
+            for (std::size_t y = 0; y < TT; ++y)
+                for (std::size_t x = 0; x < TT; ++x) {
+                    const std::size_t i = y * TT + x;
+                    const bool seen = samples[i * NV + v].w != 0;
+                    for (int c = 0; c < 3; ++c)
+                        iy[c][(y + 1) * T1 + x + 1] = ((iy[c][y * T1 + x + 1] + iy[c][(y + 1) * T1 + x]) - iy[c][y * T1 + x]) + (seen ? static_cast<std::uint32_t>(gained(i, v, c)) : 0u);
+                    ic[(y + 1) * T1 + x + 1] = ((ic[y * T1 + x + 1] + ic[(y + 1) * T1 + x]) - ic[y * T1 + x]) + (seen ? 1u : 0u);
+                }
+            auto rect = [&](const auto& I, long long x0, long long y0, long long x1, long long y1) -> std::int64_t {
+                // Sum over [x0, x1] × [y0, y1] clipped to the atlas.
+                x0 = std::max(0LL, x0);
+                y0 = std::max(0LL, y0);
+                x1 = std::min(static_cast<long long>(TT) - 1, x1);
+                y1 = std::min(static_cast<long long>(TT) - 1, y1);
+                if (x0 > x1 || y0 > y1) return std::int64_t{0};
+                const std::size_t X0 = static_cast<std::size_t>(x0), Y0 = static_cast<std::size_t>(y0);
+                const std::size_t X1 = static_cast<std::size_t>(x1) + 1, Y1 = static_cast<std::size_t>(y1) + 1;
+                return static_cast<std::int64_t>(static_cast<std::uint32_t>(((I[Y1 * T1 + X1] - I[Y0 * T1 + X1]) - I[Y1 * T1 + X0]) + I[Y0 * T1 + X0]));
+            };
+            constexpr long long R = kFeatR;
+            constexpr std::int64_t full = ((2 * R) + 1) * ((2 * R) + 1);
+            auto box = [&](long long cx, long long cy, std::array<std::int64_t, 3>& mean) {
+                const std::int64_t cnt = rect(ic, cx - R, cy - R, cx + R, cy + R);
+                if (2 * cnt < full) return false;
+                for (int c = 0; c < 3; ++c) mean[static_cast<std::size_t>(c)] = (rect(iy[c], cx - R, cy - R, cx + R, cy + R) + cnt / 2) / cnt;
+                return true;
+            };
+            auto l1 = [](const std::array<std::int64_t, 3>& p, const std::array<std::int64_t, 3>& q) {
+                return (std::abs(p[0] - q[0]) + std::abs(p[1] - q[1])) + std::abs(p[2] - q[2]);
+            };
+            std::vector<std::uint32_t> ig(T1 * T1, 0);
+            for (std::size_t y = 0; y < TT; ++y)
+                for (std::size_t x = 0; x < TT; ++x) {
+                    const std::size_t i = y * TT + x;
+                    std::int64_t g = 0;
+                    if (samples[i * NV + v].w) {
+                        const long long X = static_cast<long long>(x), Y = static_cast<long long>(y);
+                        std::array<std::int64_t, 3> b0{}, b1{};
+                        if (box(X - R - 1, Y, b0) && box(X + R + 1, Y, b1)) g += l1(b1, b0);
+                        if (box(X, Y - R - 1, b0) && box(X, Y + R + 1, b1)) g += l1(b1, b0);
+                    }
+                    ig[(y + 1) * T1 + x + 1] = ((ig[y * T1 + x + 1] + ig[(y + 1) * T1 + x]) - ig[y * T1 + x]) + static_cast<std::uint32_t>(g);
+                }
+            for (const FeaturePoint& fp : fpts) {
+                if (fp.view != v) continue;
+                const long long X = static_cast<long long>(fp.texel % TT), Y = static_cast<long long>(fp.texel / TT);
+                const std::int64_t c = rect(ic, X - W, Y - W, X + W, Y + W);
+                if (c > 0) feat[fp.edge] += rect(ig, X - W, Y - W, X + W, Y + W) / c;
+            }
+        }
+    }
+    const std::int64_t lambda = o.mrf_feature_weight;
+    auto pairwise = [&](std::size_t e, int a, int b) -> std::int64_t {
+        std::int64_t dsum = 0;
+        for (int k = 0; k < kPts; ++k) {
+            const std::int16_t* ca = &desc[((e * kPts + static_cast<std::size_t>(k)) * NV + static_cast<std::size_t>(a)) * 3];
+            const std::int16_t* cb = &desc[((e * kPts + static_cast<std::size_t>(k)) * NV + static_cast<std::size_t>(b)) * 3];
+            if (ca[0] < 0 || cb[0] < 0) {
+                dsum += 765;
+                continue;
+            }
+            for (int c = 0; c < 3; ++c) dsum += std::abs(static_cast<int>(ca[c]) - static_cast<int>(cb[c]));
+        }
+        return lw[e] * (dsum + (lambda * feat[e]));
+    };
+    std::vector<std::int32_t> label(n);
+    for (std::size_t k = 0; k < n; ++k) label[k] = choice[tri_of[k]];
+    const MrfStats st = alpha_expansion(n, static_cast<int>(NV), data, medges, pairwise, label, o.mrf_cycles);
+    for (std::size_t k = 0; k < n; ++k) choice[tri_of[k]] = label[k];
+    rep.mrf_energy_initial = st.energy_initial;
+    rep.mrf_energy_final = st.energy_final;
+    rep.mrf_cycles_run = st.cycles;
+}
+
+}  // namespace
+
 Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& options) {
     using Sample = BakeCache::Sample;
     const Mesh& mesh = *cache.mesh;
@@ -430,6 +657,11 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     o.manual_gains = options.manual_gains;
     o.blend_levels = options.blend_levels;
     o.smoothing_passes = options.smoothing_passes;
+    o.seam_rule = options.seam_rule;
+    o.mrf_cycles = options.mrf_cycles;
+    o.mrf_data_weight = options.mrf_data_weight;
+    o.mrf_feature_weight = options.mrf_feature_weight;
+    o.seam_regions = options.seam_regions;
     o.gutter_px = options.gutter_px;
     o.threads = options.threads;
     const int T = cache.T;
@@ -613,17 +845,30 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
             }
         std::sort(edges.begin(), edges.end());
         std::vector<std::vector<std::uint32_t>> adj(ntri);
+        struct MeshEdge {
+            std::uint32_t va, vb, ta, tb;  // shared vertices (va < vb), triangles (ta < tb in sorted order)
+        };
+        std::vector<MeshEdge> shared;
         for (std::size_t i = 0; i + 1 < edges.size(); ++i) {
             std::size_t j = i + 1;
             while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) {
                 adj[edges[i][2]].push_back(edges[j][2]);
                 adj[edges[j][2]].push_back(edges[i][2]);
+                shared.push_back(MeshEdge{edges[i][0], edges[i][1], edges[i][2], edges[j][2]});
                 ++j;
             }
         }
+        auto edge_length = [&](const MeshEdge& e) {
+            const glm::dvec3 d = glm::dvec3(mesh.positions[e.vb]) - glm::dvec3(mesh.positions[e.va]);
+            return std::sqrt(((d.x * d.x) + (d.y * d.y)) + (d.z * d.z));
+        };
+        if (o.seam_rule == SeamRule::mrf)
+            label_seam_mrf(mesh, T, NV, texel_tri, samples, inverse, score, o, [&](std::size_t k) {
+                return std::array<std::uint32_t, 4>{{shared[k].va, shared[k].vb, shared[k].ta, shared[k].tb}};
+            }, shared.size(), choice, rep);
         // Smoothing: a triangle takes the view most of its neighbours use when that view sees it at least
         // half as well as its own choice (shorter, straighter seams). Synchronous passes (snapshot).
-        for (int pass = 0; pass < o.smoothing_passes; ++pass) {
+        for (int pass = 0; o.seam_rule == SeamRule::majority && pass < o.smoothing_passes; ++pass) {
             const std::vector<std::int32_t> prev = choice;
             for (std::size_t t = 0; t < ntri; ++t) {
                 if (prev[t] < 0) continue;
@@ -639,6 +884,17 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
         }
         for (std::size_t t = 0; t < ntri; ++t)
             if (choice[t] >= 0) ++rep.view_triangles[static_cast<std::size_t>(choice[t])];
+        // The seam on the mesh: shared edges between two chosen, different views (edge order).
+        rep.seam_length_in_region.assign(o.seam_regions.size(), 0.0);
+        for (const MeshEdge& e : shared) {
+            if (choice[e.ta] < 0 || choice[e.tb] < 0 || choice[e.ta] == choice[e.tb]) continue;
+            ++rep.seam_mesh_edges;
+            rep.seam_length += edge_length(e);
+            for (std::size_t r = 0; r < o.seam_regions.size(); ++r)
+                rep.seam_length_in_region[r] += segment_length_in_box(glm::dvec3(mesh.positions[e.va]), glm::dvec3(mesh.positions[e.vb]),
+                                                                      o.seam_regions[r].lo, o.seam_regions[r].hi);
+        }
+        rep.triangle_view = choice;
         for (std::size_t i = 0; i < texels; ++i) {
             const std::uint32_t tri = texel_tri[i];
             if (tri == kNoIndex || choice[tri] < 0) continue;

@@ -858,6 +858,27 @@ Result<Json> run_texture_job(const TextureJob& job) {
         per_seam.push(j);
     }
     seam.set("per_seam", per_seam);
+    if (bo.assign == ViewAssign::best_view && !bo.thesis) {
+        // The seam on the mesh (best-view): length of the shared edges between triangles of different views.
+        Json sm = Json::object();
+        sm.set("rule", Json::string(bo.seam_rule == SeamRule::mrf ? "mrf" : "majority"));
+        sm.set("edges", num(static_cast<double>(R.seam_mesh_edges)));
+        sm.set("length", num(R.seam_length));
+        Json regions = Json::array();
+        for (std::size_t r = 0; r < bo.seam_regions.size() && r < R.seam_length_in_region.size(); ++r) {
+            Json j = Json::object();
+            j.set("name", Json::string(bo.seam_regions[r].name));
+            j.set("length", num(R.seam_length_in_region[r]));
+            regions.push(j);
+        }
+        sm.set("length_in_regions", regions);
+        if (bo.seam_rule == SeamRule::mrf) {
+            sm.set("mrf_energy_initial", num(static_cast<double>(R.mrf_energy_initial)));
+            sm.set("mrf_energy_final", num(static_cast<double>(R.mrf_energy_final)));
+            sm.set("mrf_cycles", num(R.mrf_cycles_run));
+        }
+        seam.set("mesh_seam", sm);
+    }
     rep.set("seams", seam);
     rep.set("truth", truth_json);
     rep.set("renders", renders);

@@ -58,7 +58,25 @@ Json texture_job_to_json(const TextureJob& job) {
     for (double g : b.manual_gains) mg.push(Json::number(g));
     o.set("manual_gains", mg);
     o.set("blend_levels", Json::number(b.blend_levels));
+    o.set("seam_rule", Json::string(b.seam_rule == SeamRule::mrf ? "mrf" : "majority"));
     o.set("smoothing_passes", Json::number(b.smoothing_passes));
+    o.set("mrf_cycles", Json::number(b.mrf_cycles));
+    o.set("mrf_data_weight", Json::number(b.mrf_data_weight));
+    o.set("mrf_feature_weight", Json::number(b.mrf_feature_weight));
+    Json regs = Json::array();
+    for (const SeamRegion& sr : b.seam_regions) {
+        Json rj = Json::object();
+        rj.set("name", Json::string(sr.name));
+        Json lo = Json::array(), hi = Json::array();
+        for (int k = 0; k < 3; ++k) {
+            lo.push(Json::number(sr.lo[k]));
+            hi.push(Json::number(sr.hi[k]));
+        }
+        rj.set("lo", lo);
+        rj.set("hi", hi);
+        regs.push(rj);
+    }
+    o.set("seam_regions", regs);
     o.set("gutter_px", Json::number(b.gutter_px));
     j.set("bake", o);
     return j;
@@ -167,6 +185,36 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
                     }
                 } else if (bk == "blend_levels") r.integer(bv, bk, 0, 16, b.blend_levels);
                 else if (bk == "smoothing_passes") r.integer(bv, bk, 0, 1000, b.smoothing_passes);
+                else if (bk == "seam_rule") {
+                    if (r.str(bv, bk, s)) {
+                        if (s == "mrf") b.seam_rule = SeamRule::mrf;
+                        else if (s == "majority") b.seam_rule = SeamRule::majority;
+                        else r.fail(bv, "\"seam_rule\" must be \"mrf\" or \"majority\"");
+                    }
+                } else if (bk == "mrf_cycles") r.integer(bv, bk, 0, 1000, b.mrf_cycles);
+                else if (bk == "mrf_data_weight") r.integer(bv, bk, 0, 1 << 24, b.mrf_data_weight);
+                else if (bk == "mrf_feature_weight") r.integer(bv, bk, 0, 1 << 10, b.mrf_feature_weight);
+                else if (bk == "seam_regions") {
+                    if (!bv.is_array()) r.fail(bv, "\"seam_regions\" must be an array");
+                    b.seam_regions.clear();
+                    for (std::size_t i = 0; r.ok && i < bv.size(); ++i) {
+                        const Json& rj = bv[i];
+                        SeamRegion sr;
+                        const Json* nm = rj.is_object() ? rj.find("name") : nullptr;
+                        const Json* lo = rj.is_object() ? rj.find("lo") : nullptr;
+                        const Json* hi = rj.is_object() ? rj.find("hi") : nullptr;
+                        if (!nm || !lo || !hi || !lo->is_array() || !hi->is_array() || lo->size() != 3 || hi->size() != 3) {
+                            r.fail(rj, "a seam region is {\"name\": S, \"lo\": [x, y, z], \"hi\": [x, y, z]}");
+                            break;
+                        }
+                        r.str(*nm, "name", sr.name);
+                        for (std::size_t c = 0; r.ok && c < 3; ++c) {
+                            r.number((*lo)[c], "lo", sr.lo[static_cast<int>(c)]);
+                            r.number((*hi)[c], "hi", sr.hi[static_cast<int>(c)]);
+                        }
+                        b.seam_regions.push_back(sr);
+                    }
+                }
                 else if (bk == "gutter_px") r.integer(bv, bk, 0, 1000, b.gutter_px);
                 else r.fail(bv, "unknown bake option \"" + bk + "\"");
                 if (!r.ok) break;

@@ -494,3 +494,85 @@ TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB
     CHECK(bound - psnr <= 1.5);
     CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
 }
+
+// Eye and mouth regions of the LPS head, as boxes in mesh coordinates (report only; the labelling never
+// sees them). Found once, by inspection: in captures/lps_flat/photos/front.png (the exact front camera of
+// cameras.json) the lips cover pixels x 457..570, y 510..540 and the closed eyes with their brows
+// x 410..500 / 512..610, y 562..665 (this scan's texture puts them there); the LPS vertices that the front
+// camera projects into those pixel boxes, keeping those within 1 unit of the frontmost one (the visible
+// surface), span the boxes below, each padded by 0.1 units (tools: a throwaway script, numbers copied here).
+// "eye_r" is the subject's right eye (−X, the left photo's side).
+const char* const kLpsSeamRegions =
+    "mouth=-0.739,-0.493,1.235,0.766,0.219,2.376;"
+    "eye_r=-0.813,-1.103,0.895,-0.044,-0.41,2.07;"
+    "eye_l=-0.065,-1.122,0.88,0.639,-0.413,2.048";
+
+TEST_CASE("best-view on lps_flat: the MRF seam is shorter and crosses eyes and mouth less than majority smoothing",
+          "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture");
+    if (!data) return;
+    const std::string d = *data;
+    test::TempDir out;
+    struct Run {
+        double length = 0, in_regions = 0, psnr = 0;
+        std::vector<double> triangles;
+    };
+    auto run = [&](const std::string& rule) {
+        auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
+                          d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
+                          "--right", d + "/captures/lps_flat/photos/right.png", "--cameras",
+                          d + "/captures/lps_flat/photos/cameras.json", "--truth", d + "/captures/lps_lit/truth",
+                          "--assign", "best-view", "--seam", rule, "--seam-regions", kLpsSeamRegions, "--no-figures",
+                          "--turntable", "0", "-o", out.file(rule)}, 600);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        Json rep = report_of(out.file(rule));
+        const Json* ms = rep.find("seams")->find("mesh_seam");
+        REQUIRE(ms);
+        CHECK(ms->find("rule")->as_string() == rule);
+        Run res;
+        res.length = ms->find("length")->as_number();
+        const Json* regs = ms->find("length_in_regions");
+        REQUIRE(regs->size() == 3);
+        for (std::size_t i = 0; i < 3; ++i) res.in_regions += (*regs)[i].find("length")->as_number();
+        res.psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+        for (std::size_t v = 0; v < 3; ++v) res.triangles.push_back((*rep.find("views"))[v].find("triangles")->as_number());
+        return res;
+    };
+    const Run maj = run("majority"), mrf = run("mrf");
+    INFO("majority: seam " << maj.length << ", in eye/mouth boxes " << maj.in_regions << ", PSNR " << maj.psnr);
+    INFO("mrf:      seam " << mrf.length << ", in eye/mouth boxes " << mrf.in_regions << ", PSNR " << mrf.psnr);
+    // Measured (2026-12-13): majority 70.04 / 7.71 / 43.258 dB, mrf 34.25 / 4.63 / 43.245 dB. The MRF does not
+    // reach 0 inside the boxes: the strip the front view sees best is narrower than the lips and eyes, and
+    // going around them costs more oblique views than the seam saves (SPEC.md §6.7).
+    CHECK(mrf.length < 0.6 * maj.length);
+    CHECK(mrf.in_regions < 0.7 * maj.in_regions);
+    CHECK(mrf.psnr > maj.psnr - 0.1);
+    CHECK(mrf.psnr >= 43.0);
+    for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
+}
+
+TEST_CASE("texture --assign best-view: MRF seams, same bytes for --threads 1 and 2, seam in report", "[texture]") {
+    const std::string cap = capture().path();
+    test::TempDir out;
+    for (const char* t : {"1", "2"}) {
+        auto args = texture_args(cap, out.file(std::string("t") + t));
+        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--seam-regions", "all=-9,-9,-9,9,9,9"});
+        args.insert(args.begin(), {"--quiet", "--threads", t});
+        auto r = run_cli(args);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+    }
+    CHECK(test::read_text(out.file("t1") + "/texture.png") == test::read_text(out.file("t2") + "/texture.png"));
+    Json rep = report_of(out.file("t1"));
+    const Json* ms = rep.find("seams")->find("mesh_seam");
+    REQUIRE(ms);
+    CHECK(ms->find("rule")->as_string() == "mrf");
+    CHECK(ms->find("edges")->as_number() > 0);
+    CHECK(ms->find("mrf_energy_final")->as_number() <= ms->find("mrf_energy_initial")->as_number());
+    // A box around the whole head holds the whole seam.
+    CHECK((*ms->find("length_in_regions"))[0].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    double tris = 0;
+    for (std::size_t v = 0; v < 3; ++v) tris += (*rep.find("views"))[v].find("triangles")->as_number();
+    CHECK(tris > 0);
+}

@@ -127,3 +127,29 @@ TEST_CASE("segment_length_in_box clips a segment to a box", "[texture]") {
     CHECK(segment_length_in_box({0.5, -1.0, 0.5}, {0.5, 0.5, 0.5}, lo, hi) == Approx(0.5));
     CHECK(segment_length_in_box({0.0, 0.0, 0.0}, {2.0, 2.0, 0.0}, lo, hi) == Approx(std::sqrt(2.0)));
 }
+
+TEST_CASE("the seam options round-trip through the job record", "[texture]") {
+    TextureJob j;
+    j.mesh_path = "/m.obj";
+    j.view_names = {"left", "front"};
+    j.photo_paths = {"/l.png", "/f.png"};
+    j.cameras_path = "/c.json";
+    j.bake.assign = ViewAssign::best_view;
+    j.bake.seam_rule = SeamRule::majority;
+    j.bake.mrf_cycles = 3;
+    j.bake.mrf_data_weight = 1000;
+    j.bake.mrf_feature_weight = 7;
+    j.bake.seam_regions.push_back(SeamRegion{"mouth", {-1.0, -0.5, 1.0}, {1.0, 0.25, 2.5}});
+    const std::string a = texture_job_to_json(j).dump();
+    auto doc = parse_json(a);
+    REQUIRE(doc);
+    auto back = texture_job_from_json(*doc, "r.json");
+    INFO((back ? std::string() : back.error().to_string()));
+    REQUIRE(back);
+    CHECK(texture_job_to_json(*back).dump() == a);
+    CHECK(back->bake.seam_rule == SeamRule::majority);
+    CHECK(back->bake.mrf_feature_weight == 7);
+    REQUIRE(back->bake.seam_regions.size() == 1);
+    CHECK(back->bake.seam_regions[0].name == "mouth");
+    CHECK(back->bake.seam_regions[0].hi.z == 2.5);
+}

@@ -5,6 +5,7 @@
 #include "facetex/texture_job.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace facetex::cli {
 namespace {
@@ -68,6 +69,47 @@ int run(Args& args, Context& ctx) {
     if (assign == "weighted") job.bake.assign = ViewAssign::weighted;
     else if (assign == "best-view") job.bake.assign = ViewAssign::best_view;
     else throw UsageError("--assign: expected weighted or best-view, got '" + assign + "'");
+    const std::string seam = args.option_or("--seam", "mrf");
+    if (seam == "mrf") job.bake.seam_rule = SeamRule::mrf;
+    else if (seam == "majority") job.bake.seam_rule = SeamRule::majority;
+    else throw UsageError("--seam: expected mrf or majority, got '" + seam + "'");
+    job.bake.mrf_data_weight = static_cast<int>(args.option_int("--seam-data-weight", 0, 1 << 24).value_or(job.bake.mrf_data_weight));
+    job.bake.mrf_feature_weight = static_cast<int>(args.option_int("--seam-feature-weight", 0, 1 << 10).value_or(job.bake.mrf_feature_weight));
+    {
+        // --seam-regions "NAME=x0,y0,z0,x1,y1,z1;..." (report only: seam length inside each box)
+        const std::string regs = args.option_or("--seam-regions", "");
+        std::size_t p = 0;
+        while (p < regs.size()) {
+            std::size_t q = regs.find(';', p);
+            if (q == std::string::npos) q = regs.size();
+            const std::string item = regs.substr(p, q - p);
+            p = q + 1;
+            if (item.empty()) continue;
+            const std::size_t eq = item.find('=');
+            if (eq == std::string::npos || eq == 0) throw UsageError("--seam-regions: expected NAME=x0,y0,z0,x1,y1,z1, got '" + item + "'");
+            SeamRegion sr;
+            sr.name = item.substr(0, eq);
+            double c[6];
+            std::size_t at = eq + 1;
+            for (int k = 0; k < 6; ++k) {
+                std::size_t used = 0;
+                try {
+                    c[k] = std::stod(item.substr(at), &used);
+                } catch (...) {
+                    throw UsageError("--seam-regions: bad number in '" + item + "'");
+                }
+                at += used;
+                if (k < 5) {
+                    if (at >= item.size() || item[at] != ',') throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
+                    ++at;
+                }
+            }
+            if (at != item.size()) throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
+            sr.lo = glm::dvec3(c[0], c[1], c[2]);
+            sr.hi = glm::dvec3(c[3], c[4], c[5]);
+            job.bake.seam_regions.push_back(sr);
+        }
+    }
     const std::string gain = args.option_or("--gain", "auto");
     job.bake.blend_levels = static_cast<int>(args.option_int("--blend-levels", 1, 16).value_or(0));
     job.turntable = static_cast<int>(args.option_int("--turntable", 0, 360).value_or(8));
@@ -175,6 +217,11 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --no-despill            sample the photos as they are (default: despilled cut-outs)\n"
                      "  --texture-size N        atlas size (default 2048)\n"
                      "  --assign weighted|best-view   per-texel weights (default) or one view per triangle\n"
+                     "  --seam mrf|majority     best-view: seam-aware MRF labelling (default; avoids colour\n"
+                     "                          steps and high photo gradients: eyes, brows, lips) or the older\n"
+                     "                          neighbour-majority smoothing; --seam-data-weight N (8388608),\n"
+                     "                          --seam-feature-weight N (128) tune the MRF\n"
+                     "  --seam-regions \"NAME=x0,y0,z0,x1,y1,z1;...\"  report the mesh seam length inside boxes\n"
                      "  --gain auto|none|left=G,front=G,right=G   automatic gain compensation (default),\n"
                      "                          none, or manual gains only\n"
                      "  --gain-adjust left=G,... manual multipliers on top of the automatic gains\n"
