@@ -138,7 +138,8 @@ struct BakeOptions {
                                              // (the thesis' illumination buttons; 1 = unchanged, > 1 brighter)
     int blend_levels = 0;                    // 0 = 1 for weighted (a per-texel weighted mean), else
                                              // default_blend_levels(texture_size); 1..16 as given
-    SeamRule seam_rule = SeamRule::mrf;      // best_view: seam-aware MRF (default) or neighbour majority
+    SeamRule seam_rule = SeamRule::mrf;      // best_view: seam-aware MRF (default) or neighbour majority;
+                                             // mrf holds 20·(T+1)² bytes of summed-area tables per view in turn
     int smoothing_passes = 2;                // best_view, majority: neighbour-majority passes over triangle adjacency
     int mrf_cycles = 4;                      // best_view, mrf: at most this many expansion cycles over the views
     int mrf_data_weight = 8388608;           // mrf: data cost of a mean-area triangle seen at weight 0 vs 1
