@@ -562,6 +562,7 @@ void label_seam_mrf(const Mesh& mesh, int T, std::size_t NV, const std::vector<s
     {
         const std::size_t TT = static_cast<std::size_t>(T), T1 = TT + 1;
         constexpr long long W = kFeatW;
+        const std::int64_t floor_g = o.mrf_feature_floor;
         for (std::size_t v = 0; v < NV; ++v) {
             bool any = false;
             for (const FeaturePoint& fp : fpts) any = any || fp.view == v;
@@ -617,7 +618,7 @@ void label_seam_mrf(const Mesh& mesh, int T, std::size_t NV, const std::vector<s
                 if (fp.view != v) continue;
                 const long long X = static_cast<long long>(fp.texel % TT), Y = static_cast<long long>(fp.texel / TT);
                 const std::int64_t c = rect(ic, X - W, Y - W, X + W, Y + W);
-                if (c > 0) feat[fp.edge] += rect(ig, X - W, Y - W, X + W, Y + W) / c;
+                if (c > 0) feat[fp.edge] += std::max<std::int64_t>(0, (rect(ig, X - W, Y - W, X + W, Y + W) / c) - floor_g);
             }
         }
     }
@@ -661,6 +662,7 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     o.mrf_cycles = options.mrf_cycles;
     o.mrf_data_weight = options.mrf_data_weight;
     o.mrf_feature_weight = options.mrf_feature_weight;
+    o.mrf_feature_floor = options.mrf_feature_floor;
     o.seam_regions = options.seam_regions;
     o.gutter_px = options.gutter_px;
     o.threads = options.threads;
@@ -890,9 +892,34 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
             if (choice[e.ta] < 0 || choice[e.tb] < 0 || choice[e.ta] == choice[e.tb]) continue;
             ++rep.seam_mesh_edges;
             rep.seam_length += edge_length(e);
-            for (std::size_t r = 0; r < o.seam_regions.size(); ++r)
-                rep.seam_length_in_region[r] += segment_length_in_box(glm::dvec3(mesh.positions[e.va]), glm::dvec3(mesh.positions[e.vb]),
-                                                                      o.seam_regions[r].lo, o.seam_regions[r].hi);
+            for (std::size_t r = 0; r < o.seam_regions.size(); ++r) {
+                const SeamRegion& sr = o.seam_regions[r];
+                if (!sr.uv) {
+                    rep.seam_length_in_region[r] += segment_length_in_box(glm::dvec3(mesh.positions[e.va]), glm::dvec3(mesh.positions[e.vb]), sr.lo, sr.hi);
+                    continue;
+                }
+                // Texture rectangle: the share of the edge's UV segment inside it (the larger of its two
+                // triangles' UVs) times its 3D length.
+                double share = 0.0;
+                for (std::uint32_t t : {e.ta, e.tb}) {
+                    const Triangle& tr = mesh.triangles[t];
+                    glm::dvec3 ua(0.0), ub(0.0);
+                    bool fa = false, fb = false;
+                    for (int c = 0; c < 3; ++c) {
+                        if (tr.t[c] == kNoIndex) continue;
+                        const glm::dvec3 uvc(mesh.texcoords[tr.t[c]].x, mesh.texcoords[tr.t[c]].y, 0.0);
+                        if (tr.p[c] == e.va) { ua = uvc; fa = true; }
+                        if (tr.p[c] == e.vb) { ub = uvc; fb = true; }
+                    }
+                    if (!fa || !fb) continue;
+                    const glm::dvec3 d = ub - ua;
+                    const double l = std::sqrt((d.x * d.x) + (d.y * d.y));
+                    if (l == 0.0) continue;
+                    const glm::dvec3 lo(sr.lo.x, sr.lo.y, -1.0), hi(sr.hi.x, sr.hi.y, 1.0);
+                    share = std::max(share, segment_length_in_box(ua, ub, lo, hi) / l);
+                }
+                rep.seam_length_in_region[r] += share * edge_length(e);
+            }
         }
         rep.triangle_view = choice;
         for (std::size_t i = 0; i < texels; ++i) {

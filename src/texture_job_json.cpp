@@ -63,6 +63,7 @@ Json texture_job_to_json(const TextureJob& job) {
     o.set("mrf_cycles", Json::number(b.mrf_cycles));
     o.set("mrf_data_weight", Json::number(b.mrf_data_weight));
     o.set("mrf_feature_weight", Json::number(b.mrf_feature_weight));
+    o.set("mrf_feature_floor", Json::number(b.mrf_feature_floor));
     Json regs = Json::array();
     for (const SeamRegion& sr : b.seam_regions) {
         Json rj = Json::object();
@@ -74,6 +75,7 @@ Json texture_job_to_json(const TextureJob& job) {
         }
         rj.set("lo", lo);
         rj.set("hi", hi);
+        rj.set("uv", Json::boolean(sr.uv));
         regs.push(rj);
     }
     o.set("seam_regions", regs);
@@ -194,6 +196,7 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
                 } else if (bk == "mrf_cycles") r.integer(bv, bk, 0, 1000, b.mrf_cycles);
                 else if (bk == "mrf_data_weight") r.integer(bv, bk, 0, 1 << 24, b.mrf_data_weight);
                 else if (bk == "mrf_feature_weight") r.integer(bv, bk, 0, 1 << 10, b.mrf_feature_weight);
+                else if (bk == "mrf_feature_floor") r.integer(bv, bk, 0, 1 << 12, b.mrf_feature_floor);
                 else if (bk == "seam_regions") {
                     if (!bv.is_array()) r.fail(bv, "\"seam_regions\" must be an array");
                     b.seam_regions.clear();
@@ -212,6 +215,7 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
                             r.number((*lo)[c], "lo", sr.lo[static_cast<int>(c)]);
                             r.number((*hi)[c], "hi", sr.hi[static_cast<int>(c)]);
                         }
+                        if (const Json* uvj = rj.find("uv")) r.boolean(*uvj, "uv", sr.uv);
                         b.seam_regions.push_back(sr);
                     }
                 }

@@ -495,26 +495,33 @@ TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB
     CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
 }
 
-// Eye and mouth regions of the LPS head, as boxes in mesh coordinates (report only; the labelling never
-// sees them). Found once, by inspection: in captures/lps_flat/photos/front.png (the exact front camera of
-// cameras.json) the lips cover pixels x 457..570, y 510..540 and the closed eyes with their brows
-// x 410..500 / 512..610, y 562..665 (this scan's texture puts them there); the LPS vertices that the front
-// camera projects into those pixel boxes, keeping those within 1 unit of the frontmost one (the visible
-// surface), span the boxes below, each padded by 0.1 units (tools: a throwaway script, numbers copied here).
-// "eye_r" is the subject's right eye (−X, the left photo's side).
+// Eye and mouth regions of the LPS head (report only; the labelling never sees them), defined once.
+// On the surface, as rectangles in the mesh's own texture coordinates (u0, v0, u1, v1): in LPS's texture
+// Map-COL.jpg (viewed at 512², `facetex pyr down`, row 0 = top = v 1) the lips cover pixels x 227..285,
+// y 230..248, the subject's right eye with its brow x 190..245, y 122..168 and the left one x 267..320,
+// y 122..168; each rectangle below is that box grown by about 3 px, u = x/512, v = 1 − y/512. The glabella
+// between the brows (x 246..266) is neither.
+// Also, as first tried, boxes in mesh coordinates (x0, y0, z0, x1, y1, z1): the LPS vertices that the exact
+// front camera of captures/lps_flat projects into the lips' and eyes' pixel boxes of front.png (x 450..578,
+// y 500..550; x 410..500 and 512..610, y 562..665), keeping those within 1 unit of the frontmost, grown by
+// 0.1. They are reported but not asserted: this scan's texture lands on the curved nose and cheeks, so the
+// boxes must be deep and also enclose surface that shows neither eyes nor mouth, and the padded eye boxes
+// meet across the glabella, where any left|right seam must pass.
 const char* const kLpsSeamRegions =
-    "mouth=-0.739,-0.493,1.235,0.766,0.219,2.376;"
-    "eye_r=-0.813,-1.103,0.895,-0.044,-0.41,2.07;"
-    "eye_l=-0.065,-1.122,0.88,0.639,-0.413,2.048";
+    "mouth=0.4375,0.5098,0.5625,0.5566;"
+    "eye_r=0.3652,0.666,0.4844,0.7676;"
+    "eye_l=0.5156,0.666,0.6309,0.7676;"
+    "mouth_box=-0.739,-0.493,1.235,0.766,0.219,2.376;"
+    "eye_r_box=-0.813,-1.103,0.895,-0.044,-0.41,2.07;"
+    "eye_l_box=-0.065,-1.122,0.88,0.639,-0.413,2.048";
 
-TEST_CASE("best-view on lps_flat: the MRF seam is shorter and crosses eyes and mouth less than majority smoothing",
-          "[texture]") {
+TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth, majority smoothing crosses them", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
     const std::string d = *data;
     test::TempDir out;
     struct Run {
-        double length = 0, in_regions = 0, psnr = 0;
+        double length = 0, in_regions = 0, in_boxes = 0, psnr = 0;
         std::vector<double> triangles;
     };
     auto run = [&](const std::string& rule) {
@@ -533,20 +540,22 @@ TEST_CASE("best-view on lps_flat: the MRF seam is shorter and crosses eyes and m
         Run res;
         res.length = ms->find("length")->as_number();
         const Json* regs = ms->find("length_in_regions");
-        REQUIRE(regs->size() == 3);
-        for (std::size_t i = 0; i < 3; ++i) res.in_regions += (*regs)[i].find("length")->as_number();
+        REQUIRE(regs->size() == 6);
+        for (std::size_t i = 0; i < 6; ++i) (i < 3 ? res.in_regions : res.in_boxes) += (*regs)[i].find("length")->as_number();
         res.psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
         for (std::size_t v = 0; v < 3; ++v) res.triangles.push_back((*rep.find("views"))[v].find("triangles")->as_number());
         return res;
     };
     const Run maj = run("majority"), mrf = run("mrf");
-    INFO("majority: seam " << maj.length << ", in eye/mouth boxes " << maj.in_regions << ", PSNR " << maj.psnr);
-    INFO("mrf:      seam " << mrf.length << ", in eye/mouth boxes " << mrf.in_regions << ", PSNR " << mrf.psnr);
-    // Measured (2026-12-13): majority 70.04 / 7.71 / 43.258 dB, mrf 34.25 / 4.63 / 43.245 dB. The MRF does not
-    // reach 0 inside the boxes: the strip the front view sees best is narrower than the lips and eyes, and
-    // going around them costs more oblique views than the seam saves (SPEC.md §6.7).
+    INFO("majority: seam " << maj.length << ", in eyes/mouth " << maj.in_regions << " (3D boxes " << maj.in_boxes
+                           << "), PSNR " << maj.psnr);
+    INFO("mrf:      seam " << mrf.length << ", in eyes/mouth " << mrf.in_regions << " (3D boxes " << mrf.in_boxes
+                           << "), PSNR " << mrf.psnr);
+    // Measured (2026-12-13, mesh units): majority seam 70.04, 2.362 in eyes/mouth, 43.258 dB; mrf 31.23, 0.055
+    // (a corner of the lips' rectangle), 43.197 dB.
+    CHECK(maj.in_regions > 1.0);
+    CHECK(mrf.in_regions < 0.1);
     CHECK(mrf.length < 0.6 * maj.length);
-    CHECK(mrf.in_regions < 0.7 * maj.in_regions);
     CHECK(mrf.psnr > maj.psnr - 0.1);
     CHECK(mrf.psnr >= 43.0);
     for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
@@ -557,7 +566,7 @@ TEST_CASE("texture --assign best-view: MRF seams, same bytes for --threads 1 and
     test::TempDir out;
     for (const char* t : {"1", "2"}) {
         auto args = texture_args(cap, out.file(std::string("t") + t));
-        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--seam-regions", "all=-9,-9,-9,9,9,9"});
+        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--seam-regions", "all=-9,-9,-9,9,9,9;all_uv=-1,-1,2,2;none_uv=2,2,3,3"});
         args.insert(args.begin(), {"--quiet", "--threads", t});
         auto r = run_cli(args);
         INFO(r.err);
@@ -570,8 +579,12 @@ TEST_CASE("texture --assign best-view: MRF seams, same bytes for --threads 1 and
     CHECK(ms->find("rule")->as_string() == "mrf");
     CHECK(ms->find("edges")->as_number() > 0);
     CHECK(ms->find("mrf_energy_final")->as_number() <= ms->find("mrf_energy_initial")->as_number());
-    // A box around the whole head holds the whole seam.
-    CHECK((*ms->find("length_in_regions"))[0].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    // A box around the whole head, and a texture rectangle around the whole atlas, hold the whole seam.
+    const Json& regs = *ms->find("length_in_regions");
+    REQUIRE(regs.size() == 3);
+    CHECK(regs[0].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    CHECK(regs[1].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    CHECK(regs[2].find("length")->as_number() == 0.0);
     double tris = 0;
     for (std::size_t v = 0; v < 3; ++v) tris += (*rep.find("views"))[v].find("triangles")->as_number();
     CHECK(tris > 0);

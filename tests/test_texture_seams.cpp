@@ -139,7 +139,9 @@ TEST_CASE("the seam options round-trip through the job record", "[texture]") {
     j.bake.mrf_cycles = 3;
     j.bake.mrf_data_weight = 1000;
     j.bake.mrf_feature_weight = 7;
-    j.bake.seam_regions.push_back(SeamRegion{"mouth", {-1.0, -0.5, 1.0}, {1.0, 0.25, 2.5}});
+    j.bake.mrf_feature_floor = 3;
+    j.bake.seam_regions.push_back(SeamRegion{"mouth", {-1.0, -0.5, 1.0}, {1.0, 0.25, 2.5}, false});
+    j.bake.seam_regions.push_back(SeamRegion{"eye", {0.25, 0.5, 0.0}, {0.5, 0.75, 0.0}, true});
     const std::string a = texture_job_to_json(j).dump();
     auto doc = parse_json(a);
     REQUIRE(doc);
@@ -149,7 +151,10 @@ TEST_CASE("the seam options round-trip through the job record", "[texture]") {
     CHECK(texture_job_to_json(*back).dump() == a);
     CHECK(back->bake.seam_rule == SeamRule::majority);
     CHECK(back->bake.mrf_feature_weight == 7);
-    REQUIRE(back->bake.seam_regions.size() == 1);
+    CHECK(back->bake.mrf_feature_floor == 3);
+    REQUIRE(back->bake.seam_regions.size() == 2);
     CHECK(back->bake.seam_regions[0].name == "mouth");
     CHECK(back->bake.seam_regions[0].hi.z == 2.5);
+    CHECK(back->bake.seam_regions[1].uv);
+    CHECK(back->bake.seam_regions[1].hi.y == 0.75);
 }

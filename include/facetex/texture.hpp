@@ -105,10 +105,12 @@ enum class SeamRule {
     majority,  // the older rule: smoothing_passes neighbour-majority passes
 };
 
-// A box in mesh coordinates; the report gives the seam length inside it (measurement only, never a cost).
+// A box in mesh coordinates, or (uv = true) a rectangle [lo.x, hi.x] × [lo.y, hi.y] in the mesh's texture
+// coordinates; the report gives the seam length inside it (measurement only, never a cost).
 struct SeamRegion {
     std::string name;
     glm::dvec3 lo{0.0}, hi{0.0};
+    bool uv = false;
 };
 
 // The thesis' method (SPEC.md §6.4): parts by the x split, each taken only from its own photo through the
@@ -143,7 +145,8 @@ struct BakeOptions {
     int smoothing_passes = 2;                // best_view, majority: neighbour-majority passes over triangle adjacency
     int mrf_cycles = 4;                      // best_view, mrf: at most this many expansion cycles over the views
     int mrf_data_weight = 8388608;           // mrf: data cost of a mean-area triangle seen at weight 0 vs 1
-    int mrf_feature_weight = 128;            // mrf: photo-structure term per unit of colour difference
+    int mrf_feature_weight = 512;            // mrf: photo-structure term per unit of colour difference
+    int mrf_feature_floor = 0;               // mrf: structure below this (per point) costs nothing
     std::vector<SeamRegion> seam_regions;    // report only: seam length inside each box
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte

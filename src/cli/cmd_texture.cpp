@@ -4,6 +4,7 @@
 #include "facetex/json.hpp"
 #include "facetex/texture_job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -75,8 +76,9 @@ int run(Args& args, Context& ctx) {
     else throw UsageError("--seam: expected mrf or majority, got '" + seam + "'");
     job.bake.mrf_data_weight = static_cast<int>(args.option_int("--seam-data-weight", 0, 1 << 24).value_or(job.bake.mrf_data_weight));
     job.bake.mrf_feature_weight = static_cast<int>(args.option_int("--seam-feature-weight", 0, 1 << 10).value_or(job.bake.mrf_feature_weight));
+    job.bake.mrf_feature_floor = static_cast<int>(args.option_int("--seam-feature-floor", 0, 1 << 12).value_or(job.bake.mrf_feature_floor));
     {
-        // --seam-regions "NAME=x0,y0,z0,x1,y1,z1;..." (report only: seam length inside each box)
+        // --seam-regions "NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;..." (report only: seam length inside each)
         const std::string regs = args.option_or("--seam-regions", "");
         std::size_t p = 0;
         while (p < regs.size()) {
@@ -86,12 +88,15 @@ int run(Args& args, Context& ctx) {
             p = q + 1;
             if (item.empty()) continue;
             const std::size_t eq = item.find('=');
-            if (eq == std::string::npos || eq == 0) throw UsageError("--seam-regions: expected NAME=x0,y0,z0,x1,y1,z1, got '" + item + "'");
+            if (eq == std::string::npos || eq == 0) throw UsageError("--seam-regions: expected NAME=x0,y0,z0,x1,y1,z1 or NAME=u0,v0,u1,v1, got '" + item + "'");
             SeamRegion sr;
             sr.name = item.substr(0, eq);
-            double c[6];
+            // 6 numbers: a box in mesh coordinates; 4: a rectangle u0,v0,u1,v1 in texture coordinates.
+            const int count = static_cast<int>(std::count(item.begin() + static_cast<std::ptrdiff_t>(eq), item.end(), ',')) + 1;
+            if (count != 6 && count != 4) throw UsageError("--seam-regions: expected 6 or 4 numbers in '" + item + "'");
+            double c[6] = {0, 0, 0, 0, 0, 0};
             std::size_t at = eq + 1;
-            for (int k = 0; k < 6; ++k) {
+            for (int k = 0; k < count; ++k) {
                 std::size_t used = 0;
                 try {
                     c[k] = std::stod(item.substr(at), &used);
@@ -99,14 +104,20 @@ int run(Args& args, Context& ctx) {
                     throw UsageError("--seam-regions: bad number in '" + item + "'");
                 }
                 at += used;
-                if (k < 5) {
+                if (k < count - 1) {
                     if (at >= item.size() || item[at] != ',') throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
                     ++at;
                 }
             }
             if (at != item.size()) throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
-            sr.lo = glm::dvec3(c[0], c[1], c[2]);
-            sr.hi = glm::dvec3(c[3], c[4], c[5]);
+            if (count == 6) {
+                sr.lo = glm::dvec3(c[0], c[1], c[2]);
+                sr.hi = glm::dvec3(c[3], c[4], c[5]);
+            } else {
+                sr.uv = true;
+                sr.lo = glm::dvec3(c[0], c[1], 0.0);
+                sr.hi = glm::dvec3(c[2], c[3], 0.0);
+            }
             job.bake.seam_regions.push_back(sr);
         }
     }
@@ -220,8 +231,10 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --seam mrf|majority     best-view: seam-aware MRF labelling (default; avoids colour\n"
                      "                          steps and high photo gradients: eyes, brows, lips) or the older\n"
                      "                          neighbour-majority smoothing; --seam-data-weight N (8388608),\n"
-                     "                          --seam-feature-weight N (128) tune the MRF\n"
-                     "  --seam-regions \"NAME=x0,y0,z0,x1,y1,z1;...\"  report the mesh seam length inside boxes\n"
+                     "                          --seam-feature-weight N (512),\n"
+                     "                          --seam-feature-floor N (0) tune the MRF\n"
+                     "  --seam-regions \"NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;...\"  report the mesh seam length\n"
+                     "                          inside boxes (mesh coordinates) or texture rectangles\n"
                      "  --gain auto|none|left=G,front=G,right=G   automatic gain compensation (default),\n"
                      "                          none, or manual gains only\n"
                      "  --gain-adjust left=G,... manual multipliers on top of the automatic gains\n"
