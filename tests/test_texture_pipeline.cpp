@@ -494,3 +494,98 @@ TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB
     CHECK(bound - psnr <= 1.5);
     CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
 }
+
+// Eye and mouth regions of the LPS head (report only; the labelling never sees them), defined once.
+// On the surface, as rectangles in the mesh's own texture coordinates (u0, v0, u1, v1): in LPS's texture
+// Map-COL.jpg (viewed at 512², `facetex pyr down`, row 0 = top = v 1) the lips cover pixels x 227..285,
+// y 230..248, the subject's right eye with its brow x 190..245, y 122..168 and the left one x 267..320,
+// y 122..168; each rectangle below is that box grown by about 3 px, u = x/512, v = 1 − y/512. The glabella
+// between the brows (x 246..266) is neither.
+// Also, as first tried, boxes in mesh coordinates (x0, y0, z0, x1, y1, z1): the LPS vertices that the exact
+// front camera of captures/lps_flat projects into the lips' and eyes' pixel boxes of front.png (x 450..578,
+// y 500..550; x 410..500 and 512..610, y 562..665), keeping those within 1 unit of the frontmost, grown by
+// 0.1. They are reported but not asserted: this scan's texture lands on the curved nose and cheeks, so the
+// boxes must be deep and also enclose surface that shows neither eyes nor mouth, and the padded eye boxes
+// meet across the glabella, where any left|right seam must pass.
+const char* const kLpsSeamRegions =
+    "mouth=0.4375,0.5098,0.5625,0.5566;"
+    "eye_r=0.3652,0.666,0.4844,0.7676;"
+    "eye_l=0.5156,0.666,0.6309,0.7676;"
+    "mouth_box=-0.739,-0.493,1.235,0.766,0.219,2.376;"
+    "eye_r_box=-0.813,-1.103,0.895,-0.044,-0.41,2.07;"
+    "eye_l_box=-0.065,-1.122,0.88,0.639,-0.413,2.048";
+
+TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth, majority smoothing crosses them", "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture");
+    if (!data) return;
+    const std::string d = *data;
+    test::TempDir out;
+    struct Run {
+        double length = 0, in_regions = 0, in_boxes = 0, psnr = 0;
+        std::vector<double> triangles;
+    };
+    auto run = [&](const std::string& rule) {
+        auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
+                          d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
+                          "--right", d + "/captures/lps_flat/photos/right.png", "--cameras",
+                          d + "/captures/lps_flat/photos/cameras.json", "--truth", d + "/captures/lps_lit/truth",
+                          "--assign", "best-view", "--seam", rule, "--seam-regions", kLpsSeamRegions, "--no-figures",
+                          "--turntable", "0", "-o", out.file(rule)}, 600);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        Json rep = report_of(out.file(rule));
+        const Json* ms = rep.find("seams")->find("mesh_seam");
+        REQUIRE(ms);
+        CHECK(ms->find("rule")->as_string() == rule);
+        Run res;
+        res.length = ms->find("length")->as_number();
+        const Json* regs = ms->find("length_in_regions");
+        REQUIRE(regs->size() == 6);
+        for (std::size_t i = 0; i < 6; ++i) (i < 3 ? res.in_regions : res.in_boxes) += (*regs)[i].find("length")->as_number();
+        res.psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+        for (std::size_t v = 0; v < 3; ++v) res.triangles.push_back((*rep.find("views"))[v].find("triangles")->as_number());
+        return res;
+    };
+    const Run maj = run("majority"), mrf = run("mrf");
+    INFO("majority: seam " << maj.length << ", in eyes/mouth " << maj.in_regions << " (3D boxes " << maj.in_boxes
+                           << "), PSNR " << maj.psnr);
+    INFO("mrf:      seam " << mrf.length << ", in eyes/mouth " << mrf.in_regions << " (3D boxes " << mrf.in_boxes
+                           << "), PSNR " << mrf.psnr);
+    // Measured (2026-12-13, mesh units): majority seam 70.04, 2.362 in eyes/mouth, 43.258 dB; mrf 31.23, 0.055
+    // (a corner of the lips' rectangle), 43.197 dB.
+    CHECK(maj.in_regions > 1.0);
+    CHECK(mrf.in_regions < 0.1);
+    CHECK(mrf.length < 0.6 * maj.length);
+    CHECK(mrf.psnr > maj.psnr - 0.1);
+    CHECK(mrf.psnr >= 43.0);
+    for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
+}
+
+TEST_CASE("texture --assign best-view: MRF seams, same bytes for --threads 1 and 2, seam in report", "[texture]") {
+    const std::string cap = capture().path();
+    test::TempDir out;
+    for (const char* t : {"1", "2"}) {
+        auto args = texture_args(cap, out.file(std::string("t") + t));
+        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--seam-regions", "all=-9,-9,-9,9,9,9;all_uv=-1,-1,2,2;none_uv=2,2,3,3"});
+        args.insert(args.begin(), {"--quiet", "--threads", t});
+        auto r = run_cli(args);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+    }
+    CHECK(test::read_text(out.file("t1") + "/texture.png") == test::read_text(out.file("t2") + "/texture.png"));
+    Json rep = report_of(out.file("t1"));
+    const Json* ms = rep.find("seams")->find("mesh_seam");
+    REQUIRE(ms);
+    CHECK(ms->find("rule")->as_string() == "mrf");
+    CHECK(ms->find("edges")->as_number() > 0);
+    CHECK(ms->find("mrf_energy_final")->as_number() <= ms->find("mrf_energy_initial")->as_number());
+    // A box around the whole head, and a texture rectangle around the whole atlas, hold the whole seam.
+    const Json& regs = *ms->find("length_in_regions");
+    REQUIRE(regs.size() == 3);
+    CHECK(regs[0].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    CHECK(regs[1].find("length")->as_number() == Approx(ms->find("length")->as_number()));
+    CHECK(regs[2].find("length")->as_number() == 0.0);
+    double tris = 0;
+    for (std::size_t v = 0; v < 3; ++v) tris += (*rep.find("views"))[v].find("triangles")->as_number();
+    CHECK(tris > 0);
+}
