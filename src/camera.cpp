@@ -3,6 +3,7 @@
 
 #include "facetex/detmath.hpp"
 #include "facetex/io.hpp"
+#include "facetex/raster.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -242,5 +243,73 @@ std::string camera_to_json(const Camera& cam) {
 }
 
 Status save_camera(const std::string& path, const Camera& cam) { return write_file_atomic(path, camera_to_json(cam)); }
+
+Result<OrbitSpec> parse_orbit_spec(const std::string& text) {
+    OrbitSpec o;
+    std::size_t start = 0;
+    for (;;) {
+        const std::size_t comma = text.find(',', start);
+        const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        const std::size_t eq = item.find('=');
+        const std::string key = item.substr(0, eq);
+        double v = 0.0;
+        const char* b = eq == std::string::npos ? nullptr : item.data() + eq + 1;
+        const char* e = item.data() + item.size();
+        const bool ok = b && b != e && std::from_chars(b, e, v).ptr == e && std::isfinite(v);
+        if (!ok) return Error("expected KEY=NUMBER items, got '" + item + "'");
+        if (key == "yaw") {
+            o.yaw = v;
+        } else if (key == "pitch") {
+            if (!(v >= -89.9 && v <= 89.9)) return Error("pitch must be in [-89.9, 89.9]");
+            o.pitch = v;
+        } else if (key == "dist") {
+            if (!(v > 0)) return Error("dist must be > 0");
+            o.dist = v;
+        } else if (key == "fov") {
+            if (!(v > 0 && v < 180)) return Error("fov must be in (0, 180)");
+            o.fov = v;
+        } else {
+            return Error("unknown key '" + key + "' (yaw, pitch, dist, fov)");
+        }
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    return o;
+}
+
+Result<std::pair<int, int>> parse_target_size(const std::string& text) {
+    const std::size_t x = text.find('x');
+    int w = 0, h = 0;
+    const char* end = text.data() + text.size();
+    const bool ok = x != std::string::npos && x > 0 && std::from_chars(text.data(), text.data() + x, w).ptr == text.data() + x &&
+                    x + 1 < text.size() && std::from_chars(text.data() + x + 1, end, h).ptr == end;
+    if (!ok || w < 1 || h < 1 || w > raster_limits::kMaxTarget || h > raster_limits::kMaxTarget)
+        return Error("expected WxH, each 1.." + std::to_string(raster_limits::kMaxTarget));
+    return std::make_pair(w, h);
+}
+
+Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::string& camera_json,
+                            const std::string& view, const std::optional<std::pair<int, int>>& size,
+                            const OrbitSpec& orbit) {
+    if (!camera_json.empty()) {
+        auto c = load_camera(camera_json, view);
+        if (!c) return c.error();
+        if (size) {
+            c->width = size->first;
+            c->height = size->second;
+        }
+        return c;
+    }
+    glm::vec3 lo(0.0f), hi(0.0f);
+    if (!positions.empty()) {
+        lo = hi = positions[0];
+        for (const glm::vec3& p : positions) {
+            lo = glm::vec3(std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z));
+            hi = glm::vec3(std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z));
+        }
+    }
+    return orbit_camera(lo, hi, orbit.yaw, orbit.pitch, orbit.dist, orbit.fov, size ? size->first : 512,
+                        size ? size->second : 512);
+}
 
 }  // namespace facetex

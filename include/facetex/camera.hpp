@@ -22,7 +22,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace facetex {
@@ -59,6 +61,21 @@ Camera make_camera(const glm::dvec3& eye, const glm::dvec3& target, const glm::d
 // near = max(d − 1.01·r, d/1000), far = d + 1.01·r; up = +Y (pitch clamped to ±89.9° by contract).
 Camera orbit_camera(const glm::vec3& bmin, const glm::vec3& bmax, double yaw_deg, double pitch_deg,
                     double distance, double fovy_deg, int width, int height);
+
+// The scene camera of `facetex render` and of the GL variant (tools/gl), one rule so both draw the same view.
+// `--camera yaw=DEG,pitch=DEG,dist=D,fov=DEG` (any subset, any order; defaults 0, 0, 0 = frame the mesh, 30):
+// pitch in [−89.9, 89.9], dist > 0, fov in (0, 180). Errors name the offending item.
+struct OrbitSpec {
+    double yaw = 0.0, pitch = 0.0, dist = 0.0, fov = 30.0;
+};
+Result<OrbitSpec> parse_orbit_spec(const std::string& text);
+// "WxH", each 1..16384 (the rasterizer's target limit).
+Result<std::pair<int, int>> parse_target_size(const std::string& text);
+// The named camera of camera_json (when not empty; its size replaced by `size` when given), else the orbit
+// camera of `orbit` framing the bounding box of `positions` (size default 512×512).
+Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::string& camera_json,
+                            const std::string& view, const std::optional<std::pair<int, int>>& size,
+                            const OrbitSpec& orbit);
 
 // Parses a camera file (see above). Errors carry the file, line and column of the offending value.
 Result<std::vector<Camera>> parse_cameras(const Json& doc, const std::string& file);

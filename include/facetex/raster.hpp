@@ -29,6 +29,7 @@
 #include <glm/vec4.hpp>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace facetex {
@@ -191,6 +192,14 @@ struct RenderStats {
 // Draws `mesh` into `fb` (which is not cleared: draws accumulate as in GL). Errors (fb unchanged): index out
 // of range in mesh.triangles, viewport or framebuffer outside the limits, wire_width ≤ 0.
 Status render(const Mesh& mesh, const RenderParams& params, Framebuffer& fb, RenderStats* stats = nullptr);
+
+// The sampler, culling and shading words of `facetex render` and the GL variant, one parser for both:
+// filter nearest|bilinear, wrap repeat|clamp|mirror, cull none|back|front, shade unlit|color|flat|lambert.
+// The error's file is the option ("--filter", ...), its message what was expected.
+struct SceneWords {
+    std::string filter = "bilinear", wrap = "repeat", cull = "none", shade = "unlit";
+};
+Status apply_scene_words(const SceneWords& words, RenderParams& rp);
 
 // Optional per-pixel attribute export of the reference path (off by default; it never changes the colour,
 // depth or id planes): for the fragment that was last written to each pixel (depth test passed), the

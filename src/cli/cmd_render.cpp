@@ -57,18 +57,8 @@ int run(Args& args, Context& ctx) {
     if (!view_name.empty() && !camera_json) throw UsageError("--view needs --camera-json");
 
     RenderParams rp;
-    if (filter == "nearest") rp.sampler.filter = Filter::nearest;
-    else if (filter != "bilinear") throw UsageError("option --filter: expected nearest or bilinear");
-    if (wrap == "clamp") rp.sampler.wrap = Wrap::clamp;
-    else if (wrap == "mirror") rp.sampler.wrap = Wrap::mirror;
-    else if (wrap != "repeat") throw UsageError("option --wrap: expected repeat, clamp or mirror");
-    if (cull == "back") rp.cull = Cull::back;
-    else if (cull == "front") rp.cull = Cull::front;
-    else if (cull != "none") throw UsageError("option --cull: expected none, back or front");
-    if (shade == "color") rp.shade = Shade::color;
-    else if (shade == "flat") rp.shade = Shade::flat;
-    else if (shade == "lambert") rp.shade = Shade::lambert;
-    else if (shade != "unlit") throw UsageError("option --shade: expected unlit, color, flat or lambert");
+    if (Status w = apply_scene_words(SceneWords{filter, wrap, cull, shade}, rp); !w)
+        throw UsageError("option " + w.error().file + ": " + w.error().message);
     if (light) {
         auto v = parse_double_list(*light);
         if (!v || v->size() != 3) throw UsageError("option --light: expected x,y,z");
@@ -78,37 +68,17 @@ int run(Args& args, Context& ctx) {
     if (lequal) rp.depth_func = DepthFunc::lequal;
     if (flat_color) rp.flat_color = parse_rgba("--color", *flat_color, true);
     const Rgba8 bg = background ? parse_rgba("--background", *background, true) : Rgba8{0, 0, 0, 0};
-    double yaw = 0, pitch = 0, dist = 0, fov = 30;
+    OrbitSpec orbit;
     if (camera_spec) {
-        std::string_view s = *camera_spec;
-        while (!s.empty()) {
-            const std::size_t comma = s.find(',');
-            const std::string_view item = s.substr(0, comma);
-            s = comma == std::string_view::npos ? std::string_view() : s.substr(comma + 1);
-            const std::size_t eq = item.find('=');
-            const std::string key(item.substr(0, eq));
-            const auto val = eq == std::string_view::npos ? std::nullopt : parse_double(std::string(item.substr(eq + 1)));
-            if (!val || !std::isfinite(*val)) throw UsageError("option --camera: expected KEY=NUMBER items, got '" + std::string(item) + "'");
-            if (key == "yaw") yaw = *val;
-            else if (key == "pitch") {
-                if (!(*val >= -89.9 && *val <= 89.9)) throw UsageError("option --camera: pitch must be in [-89.9, 89.9]");
-                pitch = *val;
-            } else if (key == "dist") {
-                if (!(*val > 0)) throw UsageError("option --camera: dist must be > 0");
-                dist = *val;
-            } else if (key == "fov") {
-                if (!(*val > 0 && *val < 180)) throw UsageError("option --camera: fov must be in (0, 180)");
-                fov = *val;
-            } else {
-                throw UsageError("option --camera: unknown key '" + key + "' (yaw, pitch, dist, fov)");
-            }
-        }
+        auto o = parse_orbit_spec(*camera_spec);
+        if (!o) throw UsageError("option --camera: " + o.error().message);
+        orbit = *o;
     }
     std::optional<std::pair<int, int>> wh;
     if (size) {
-        wh = parse_size(*size);
-        if (!wh || wh->first > raster_limits::kMaxTarget || wh->second > raster_limits::kMaxTarget)
-            throw UsageError("option --size: expected WxH, each 1.." + std::to_string(raster_limits::kMaxTarget));
+        auto sz = parse_target_size(*size);
+        if (!sz) throw UsageError("option --size: " + sz.error().message);
+        wh = *sz;
     }
 
     auto mesh = load_mesh_for_render(pos[0]);
@@ -120,27 +90,9 @@ int run(Args& args, Context& ctx) {
         tex = make_texture(img->view());
         rp.texture = &tex;
     }
-    Camera cam;
-    if (camera_json) {
-        auto c = load_camera(*camera_json, view_name);
-        if (!c) return report(c.error());
-        cam = *c;
-        if (wh) {
-            cam.width = wh->first;
-            cam.height = wh->second;
-        }
-    } else {
-        glm::vec3 lo(0.0f), hi(0.0f);
-        if (!mesh->positions.empty()) {
-            lo = hi = mesh->positions[0];
-            for (const glm::vec3& p : mesh->positions) {
-                lo = glm::vec3(std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z));
-                hi = glm::vec3(std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z));
-            }
-        }
-        const int w = wh ? wh->first : 512, h = wh ? wh->second : 512;
-        cam = orbit_camera(lo, hi, yaw, pitch, dist, fov, w, h);
-    }
+    auto camr = scene_camera(mesh->positions, camera_json ? *camera_json : std::string(), view_name, wh, orbit);
+    if (!camr) return report(camr.error());
+    const Camera& cam = *camr;
     rp.view = cam.view;
     rp.proj = cam.proj;
     rp.threads = ctx.threads;

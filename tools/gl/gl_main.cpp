@@ -136,18 +136,8 @@ int run(int argc, char** argv) {
     RenderParams rp;
     const std::string filter = get("--filter", "bilinear"), wrap = get("--wrap", "repeat"), cull = get("--cull", "none"),
                       shade = get("--shade", "unlit");
-    if (filter == "nearest") rp.sampler.filter = Filter::nearest;
-    else if (filter != "bilinear") throw UsageError("option --filter: expected nearest or bilinear");
-    if (wrap == "clamp") rp.sampler.wrap = Wrap::clamp;
-    else if (wrap == "mirror") rp.sampler.wrap = Wrap::mirror;
-    else if (wrap != "repeat") throw UsageError("option --wrap: expected repeat, clamp or mirror");
-    if (cull == "back") rp.cull = Cull::back;
-    else if (cull == "front") rp.cull = Cull::front;
-    else if (cull != "none") throw UsageError("option --cull: expected none, back or front");
-    if (shade == "color") rp.shade = Shade::color;
-    else if (shade == "flat") rp.shade = Shade::flat;
-    else if (shade == "lambert") rp.shade = Shade::lambert;
-    else if (shade != "unlit") throw UsageError("option --shade: expected unlit, color, flat or lambert");
+    if (Status w = apply_scene_words(SceneWords{filter, wrap, cull, shade}, rp); !w)
+        throw UsageError("option " + w.error().file + ": " + w.error().message);
     if (opt.count("--light")) {
         const auto v = to_list("--light", opt["--light"]);
         if (v.size() != 3) throw UsageError("option --light: expected x,y,z");
@@ -157,44 +147,17 @@ int run(int argc, char** argv) {
     if (has("--lequal")) rp.depth_func = DepthFunc::lequal;
     if (opt.count("--color")) rp.flat_color = to_rgba("--color", opt["--color"], true);
     const Rgba8 bg = opt.count("--background") ? to_rgba("--background", opt["--background"], true) : Rgba8{0, 0, 0, 0};
-    double yaw = 0, pitch = 0, dist = 0, fov = 30;
+    OrbitSpec orbit;
     if (opt.count("--camera")) {
-        for (const std::string& item : [&] {
-                 std::vector<std::string> items;
-                 std::string s = opt["--camera"];
-                 std::size_t p = 0;
-                 for (;;) {
-                     const std::size_t c = s.find(',', p);
-                     items.push_back(s.substr(p, c == std::string::npos ? std::string::npos : c - p));
-                     if (c == std::string::npos) break;
-                     p = c + 1;
-                 }
-                 return items;
-             }()) {
-            const std::size_t eq = item.find('=');
-            const std::string key = item.substr(0, eq);
-            const auto val = eq == std::string::npos ? std::nullopt : to_double(item.substr(eq + 1));
-            if (!val || !std::isfinite(*val)) throw UsageError("option --camera: expected KEY=NUMBER items, got '" + item + "'");
-            if (key == "yaw") yaw = *val;
-            else if (key == "pitch") pitch = *val;
-            else if (key == "dist") dist = *val;
-            else if (key == "fov") fov = *val;
-            else throw UsageError("option --camera: unknown key '" + key + "' (yaw, pitch, dist, fov)");
-        }
-        if (!(pitch >= -89.9 && pitch <= 89.9)) throw UsageError("option --camera: pitch must be in [-89.9, 89.9]");
-        if (!(fov > 0 && fov < 180)) throw UsageError("option --camera: fov must be in (0, 180)");
+        auto o = parse_orbit_spec(opt["--camera"]);
+        if (!o) throw UsageError("option --camera: " + o.error().message);
+        orbit = *o;
     }
     std::optional<std::pair<int, int>> wh;
     if (opt.count("--size")) {
-        const std::string s = opt["--size"];
-        const std::size_t x = s.find('x');
-        int w = 0, h = 0;
-        const bool ok = x != std::string::npos &&
-                        std::from_chars(s.data(), s.data() + x, w).ptr == s.data() + x &&
-                        std::from_chars(s.data() + x + 1, s.data() + s.size(), h).ptr == s.data() + s.size();
-        if (!ok || w < 1 || h < 1 || w > raster_limits::kMaxTarget || h > raster_limits::kMaxTarget)
-            throw UsageError("option --size: expected WxH, each 1.." + std::to_string(raster_limits::kMaxTarget));
-        wh = std::make_pair(w, h);
+        auto sz = parse_target_size(opt["--size"]);
+        if (!sz) throw UsageError("option --size: " + sz.error().message);
+        wh = *sz;
     }
 
     auto ctx = gl::Context::create();
@@ -213,26 +176,10 @@ int run(int argc, char** argv) {
         tex = make_texture(img->view());
         rp.texture = &tex;
     }
-    Camera cam;
-    if (opt.count("--camera-json")) {
-        auto c = load_camera(opt["--camera-json"], get("--view", ""));
-        if (!c) return fail(c.error());
-        cam = *c;
-        if (wh) {
-            cam.width = wh->first;
-            cam.height = wh->second;
-        }
-    } else {
-        glm::vec3 lo(0.0f), hi(0.0f);
-        if (!mesh->positions.empty()) {
-            lo = hi = mesh->positions[0];
-            for (const glm::vec3& p : mesh->positions) {
-                lo = glm::vec3(std::fmin(lo.x, p.x), std::fmin(lo.y, p.y), std::fmin(lo.z, p.z));
-                hi = glm::vec3(std::fmax(hi.x, p.x), std::fmax(hi.y, p.y), std::fmax(hi.z, p.z));
-            }
-        }
-        cam = orbit_camera(lo, hi, yaw, pitch, dist, fov, wh ? wh->first : 512, wh ? wh->second : 512);
-    }
+    auto camr = scene_camera(mesh->positions, opt.count("--camera-json") ? opt["--camera-json"] : std::string(),
+                             get("--view", ""), wh, orbit);
+    if (!camr) return fail(camr.error());
+    const Camera& cam = *camr;
     rp.view = cam.view;
     rp.proj = cam.proj;
     gl::GlImage img;
