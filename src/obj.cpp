@@ -146,90 +146,110 @@ const char* skip_args(const char* p, const char* end, std::int64_t& lines) {
     return p;
 }
 
+// Plain-line fast path of the prescan: 64 bytes at a time, bit masks of '\n', separators and the bytes that
+// need the general grammar ('\\', '#', a '\r' not followed by '\n'). Only LF- or CRLF-terminated lines
+// without any of those are counted here; for them the statement is the line and its tokens are the maximal
+// runs of non-separator bytes, so a token start is a non-separator byte after a separator, a terminator or the
+// line start. prescan_plain returns the start of the first line it did not count (one holding a special byte,
+// or the tail of fewer than 64 bytes), always a statement boundary.
+struct Masks64 {
+    std::uint64_t nl, ws, cr, spc;  // ws: ' ' or '\t'; spc: '\\' or '#'
+};
+
+inline Masks64 masks64(const char* b) {
+    Masks64 m{0, 0, 0, 0};
+#if defined(__SSE2__)
+    for (int k = 0; k < 4; ++k) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 16 * k));
+        const auto nl = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\n'))));
+        const auto ws = static_cast<std::uint32_t>(_mm_movemask_epi8(
+            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8(' ')), _mm_cmpeq_epi8(v, _mm_set1_epi8('\t')))));
+        const auto cr = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\r'))));
+        const auto spc = static_cast<std::uint32_t>(_mm_movemask_epi8(
+            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8('\\')), _mm_cmpeq_epi8(v, _mm_set1_epi8('#')))));
+        m.nl |= std::uint64_t(nl) << (16 * k);
+        m.ws |= std::uint64_t(ws) << (16 * k);
+        m.cr |= std::uint64_t(cr) << (16 * k);
+        m.spc |= std::uint64_t(spc) << (16 * k);
+    }
+#else
+    for (int k = 0; k < 64; ++k) {
+        const char ch = b[k];
+        const std::uint64_t bit = std::uint64_t(1) << k;
+        if (ch == '\n') m.nl |= bit;
+        else if (ch == ' ' || ch == '\t') m.ws |= bit;
+        else if (ch == '\r') m.cr |= bit;
+        else if (ch == '\\' || ch == '#') m.spc |= bit;
+    }
+#endif
+    return m;
+}
+
+inline int popcount64(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ull);
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+}
+
+// Counts one plain line [line, '\n'] with `tokens` tokens (keyword included).
+inline void count_plain_line(const char* line, std::int64_t tokens, Counts& c) {
+    ++c.lines;
+    const char* q = line;
+    while (is_sep(*q)) ++q;  // stops at the '\n' at the latest
+    const char k0 = *q;
+    if (k0 != 'v' && k0 != 'f' && k0 != 'l' && k0 != 'p') return;
+    const char k1 = q[1];  // q[0] is not the '\n', so q[1] is in the line or its '\n'
+    const bool one = is_sep(k1) || is_term(k1);  // a '\r' here is the first byte of "\r\n"
+    if (k0 == 'v') {
+        if (one) ++c.v;
+        else if ((k1 == 't' || k1 == 'n') && (is_sep(q[2]) || is_term(q[2]))) ++(k1 == 't' ? c.vt : c.vn);
+        return;
+    }
+    if (!one) return;
+    const std::int64_t n = tokens - 1;  // corners
+    if (k0 == 'f' && n >= 3) { c.tris += n - 2; ++c.faces; }
+    else if (k0 == 'l' && n >= 2) { c.segs += n - 1; ++c.lelems; }
+    else if (k0 == 'p' && n >= 1) { c.points += n; ++c.pelems; }
+}
+
+const char* prescan_plain(const char* p, const char* end, Counts& c) {
+    const char* line = p;
+    std::int64_t tokens = 0;
+    std::uint64_t carry = 1;  // the byte before the block was a separator or LF (or p is a line start)
+    for (const char* b = p; end - b >= 64; b += 64) {
+        const Masks64 m = masks64(b);
+        const std::uint64_t crlf = m.cr & (m.nl >> 1);  // a CR in bit 63 is special (its LF is not in view)
+        const std::uint64_t spc = m.spc | (m.cr & ~crlf);
+        const std::uint64_t white = m.ws | m.nl | crlf;
+        std::uint64_t starts = ~white & ((white << 1) | carry);
+        carry = white >> 63;
+        std::uint64_t nl = m.nl;
+        if (spc) nl &= (spc & (0 - spc)) - 1;  // only the lines that end before the first special byte
+        while (nl) {
+            const int i = __builtin_ctzll(nl);
+            const std::uint64_t upto = (std::uint64_t(2) << i) - 1;  // bits 0..i (all of them when i = 63)
+            tokens += popcount64(starts & upto);
+            starts &= ~upto;
+            count_plain_line(line, tokens, c);
+            line = b + i + 1;
+            tokens = 0;
+            nl &= nl - 1;
+        }
+        if (spc) return line;
+        tokens += popcount64(starts);
+    }
+    return line;
+}
+
 Counts prescan(const char* p, const char* end) {
     Counts c;
-    // Fast path: a v/vt/vn/f/l/p statement on one LF-terminated line without '\\', '#' or '\r' is counted by a
-    // branch-free (SSE2: 16 bytes at a time) scan to its '\n'. Anything else takes the general path below.
     while (p < end) {
-        {
-            const char* q = p;
-            while (q < end && is_sep(*q)) ++q;
-            if (q + 1 < end && cls(q + 1) == 1) {
-                const char k0 = *q;
-                if (k0 == 'v' || k0 == 'f' || k0 == 'l' || k0 == 'p') {
-                    unsigned special = 0;
-                    std::int64_t tokens = 0;
-                    unsigned prev_sep = 1;
-                    const char* r = q + 1;
-#if defined(__SSE2__)
-                    // 16 bytes at a time: token starts are non-separator bytes after a separator.
-                    bool line_done = false;
-                    while (!line_done && end - r >= 16) {
-                        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r));
-                        const unsigned nl = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\n'))));
-                        const unsigned sep = static_cast<unsigned>(_mm_movemask_epi8(
-                            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8(' ')), _mm_cmpeq_epi8(v, _mm_set1_epi8('\t')))));
-                        const unsigned spc = static_cast<unsigned>(_mm_movemask_epi8(
-                            _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8('\\')), _mm_cmpeq_epi8(v, _mm_set1_epi8('#'))),
-                                         _mm_cmpeq_epi8(v, _mm_set1_epi8('\r')))));
-                        unsigned lim = 0xFFFFu;
-                        int used = 16;
-                        if (nl) {
-                            used = __builtin_ctz(nl);
-                            lim = (1u << used) - 1u;
-                            line_done = true;
-                        }
-                        special |= spc & lim;
-                        const unsigned nonsep = ~sep & lim;
-                        const unsigned after_sep = ((sep << 1) | prev_sep) & lim;
-                        unsigned x = nonsep & after_sep;  // 16-bit popcount without needing POPCNT
-                        x = x - ((x >> 1) & 0x5555u);
-                        x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
-                        x = (x + (x >> 4)) & 0x0F0Fu;
-                        tokens += (x + (x >> 8)) & 0x1Fu;
-                        if (used > 0) prev_sep = (sep >> (used - 1)) & 1u;
-                        r += used;
-                    }
-#endif
-                    for (; r < end; ++r) {
-                        const unsigned k = cls(r);
-                        if (k == 2) {
-                            special |= *r == '\r';
-                            break;
-                        }
-                        special |= k >> 1;  // 3 or 4
-                        const unsigned sep = k == 1;
-                        tokens += prev_sep & (sep ^ 1u);
-                        prev_sep = sep;
-                    }
-                    if (!special) {
-                        if (k0 == 'v') ++c.v;
-                        else if (k0 == 'f' && tokens >= 3) { c.tris += tokens - 2; ++c.faces; }
-                        else if (k0 == 'l' && tokens >= 2) { c.segs += tokens - 1; ++c.lelems; }
-                        else if (k0 == 'p' && tokens >= 1) { c.points += tokens; ++c.pelems; }
-                        if (r < end) { ++c.lines; ++r; }
-                        p = r;
-                        continue;
-                    }
-                }
-            } else if (q + 2 < end && q[0] == 'v' && (q[1] == 't' || q[1] == 'n') && cls(q + 2) == 1) {
-                const char* r = q + 3;
-                unsigned special = 0;
-                for (; r < end; ++r) {
-                    const unsigned k = cls(r);
-                    if (k == 2) {
-                        special |= *r == '\r';
-                        break;
-                    }
-                    special |= k == 3;
-                }
-                if (!special) {
-                    if (q[1] == 't') ++c.vt;
-                    else ++c.vn;
-                    if (r < end) { ++c.lines; ++r; }
-                    p = r;
-                    continue;
-                }
+        if (end - p >= 64) {
+            const char* q = prescan_plain(p, end, c);
+            if (q != p) {
+                p = q;
+                continue;
             }
         }
         // Leading separators.
