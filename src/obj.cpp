@@ -30,6 +30,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <functional>
+#include <memory>
+#include <mutex>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -781,7 +783,8 @@ struct PendingPolygon {
 
 struct ChunkResult {
     std::vector<PendingPolygon> pending;
-    const char* begin = nullptr;
+    std::size_t off = 0, off_end = 0;  // the chunk's bytes in the text
+    const char* begin = nullptr;       // its text while a pass works on it
     const char* end = nullptr;
     Counts base, count, done;
     bool failed = false;
@@ -1555,7 +1558,84 @@ std::string map_file_name(const std::string& text) {
 
 namespace {
 
-using Releaser = std::function<void(const char*, const char*)>;
+// Where the OBJ text comes from: memory (parse_obj) or an open file read with pread (load_obj_file). A file is
+// read chunk by chunk into reused buffers, not memory-mapped: on virtual machines a fault per 4 KiB page of a
+// mapping costs several times more than copying the page out of the page cache, and the copy leaves no file
+// pages resident in the process (peak memory = the Mesh + one buffer per thread).
+struct TextSource {
+    const char* data = nullptr;  // the whole text, or nullptr: read from fd
+    int fd = -1;
+    std::size_t size = 0;
+};
+
+// Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
+bool read_at(int fd, char* dst, std::size_t n, std::size_t off) {
+    while (n > 0) {
+        const ssize_t r = ::pread(fd, dst, n, static_cast<off_t>(off));
+        if (r < 0) {
+            if (errno == EINTR) continue;
+            return false;
+        }
+        if (r == 0) {
+            errno = EIO;
+            return false;
+        }
+        dst += r;
+        off += static_cast<std::size_t>(r);
+        n -= static_cast<std::size_t>(r);
+    }
+    return true;
+}
+
+// Chunk buffers for file sources, reused across chunks and passes (at most one per running thread).
+class BufferPool {
+public:
+    struct Buffer {
+        std::unique_ptr<char[]> data;
+        std::size_t capacity = 0;
+    };
+    Buffer acquire(std::size_t n) {
+        Buffer b;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!free_.empty()) {
+                b = std::move(free_.back());
+                free_.pop_back();
+            }
+        }
+        if (b.capacity < n) {
+            b.data.reset(new char[n]);
+            b.capacity = n;
+        }
+        return b;
+    }
+    void release(Buffer b) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(std::move(b));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<Buffer> free_;
+};
+
+// The first statement boundary at or after offset `at` of a file source, the same as find_boundary on the
+// whole text (begin = offset `start`): it reads a window from 2 bytes before `at` (the look-back of continued())
+// and widens it until the answer does not depend on the bytes past the window.
+bool find_boundary_in_file(int fd, std::size_t start, std::size_t at, std::size_t size, std::size_t& out) {
+    const std::size_t wb = at >= start + 2 ? at - 2 : start;
+    std::vector<char> w;
+    for (std::size_t len = std::size_t(64) << 10;; len *= 2) {
+        const std::size_t we = std::min(size, wb + len);
+        w.resize(we - wb);
+        if (!read_at(fd, w.data(), w.size(), wb)) return false;
+        const char* r = find_boundary(w.data(), w.data() + (at - wb), w.data() + w.size());
+        if (r < w.data() + w.size() || we == size) {
+            out = wb + static_cast<std::size_t>(r - w.data());
+            return true;
+        }
+    }
+}
 
 bool file_exists(const std::string& p) {
     struct stat st {};
@@ -1629,11 +1709,20 @@ void alloc_exact(std::vector<T>& v, std::int64_t n) {
     v.resize(count);
 }
 
-Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::string& name, const ObjOptions& opt,
-                               const Releaser* release) {
+Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, const ObjOptions& opt) {
     const std::string fname = name;
+    const std::size_t size = src.size;
+    // The header checks look at the first 4 KiB (after a BOM); a file source reads just those bytes here.
+    std::vector<char> head;
+    const char* data = src.data;
+    if (!data) {
+        head.resize(std::min(size, std::size_t(4096 + 3)));
+        if (!read_at(src.fd, head.data(), head.size(), 0))
+            return Error(fname, std::string("read failed: ") + std::strerror(errno));
+        data = head.data();
+    }
     const char* begin = data;
-    const char* end = data + size;
+    const char* end = data + (src.data ? size : head.size());
     if (size >= 2 && ((begin[0] == '\xFF' && begin[1] == '\xFE') || (begin[0] == '\xFE' && begin[1] == '\xFF')))
         return Error(fname, 1, 1, std::string("UTF-16 encoded file (byte order mark ") +
                                       (begin[0] == '\xFF' ? "FF FE" : "FE FF") +
@@ -1661,27 +1750,58 @@ Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::st
         }
     }
 
-    // Chunks.
+    // Chunks, as byte offsets [off, off_end) of the text.
     std::vector<ChunkResult> chunks;
+    const std::size_t start = static_cast<std::size_t>(begin - data);
     {
-        const char* p = begin;
-        while (p < end) {
-            const char* q = end;
-            if (opt.chunk_bytes > 0 && std::size_t(end - p) > opt.chunk_bytes)
-                q = find_boundary(begin, p + opt.chunk_bytes, end);
+        std::size_t p = start;
+        while (p < size) {
+            std::size_t q = size;
+            if (opt.chunk_bytes > 0 && size - p > opt.chunk_bytes) {
+                if (src.data) {
+                    q = static_cast<std::size_t>(
+                        find_boundary(src.data + start, src.data + p + opt.chunk_bytes, src.data + size) - src.data);
+                } else if (!find_boundary_in_file(src.fd, start, p + opt.chunk_bytes, size, q)) {
+                    return Error(fname, std::string("read failed: ") + std::strerror(errno));
+                }
+            }
             chunks.emplace_back();
-            chunks.back().begin = p;
-            chunks.back().end = q;
+            chunks.back().off = p;
+            chunks.back().off_end = q;
             p = q;
         }
     }
     const auto nchunks = static_cast<std::int64_t>(chunks.size());
     const int threads = opt.threads;
-    parallel_for(nchunks, threads, [&](std::int64_t i) {
-        ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
-        ch.count = prescan(ch.begin, ch.end);
-        if (release) (*release)(ch.begin, ch.end);
-    });
+    // Runs fn on every chunk with ch.begin/ch.end pointing at its text (in a pooled buffer for a file source).
+    BufferPool pool;
+    std::vector<int> read_errno(chunks.size(), 0);
+    auto over_chunks = [&](const std::function<void(ChunkResult&)>& fn) -> Status {
+        parallel_for(nchunks, threads, [&](std::int64_t i) {
+            ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
+            const std::size_t n = ch.off_end - ch.off;
+            if (src.data) {
+                ch.begin = src.data + ch.off;
+                ch.end = ch.begin + n;
+                fn(ch);
+                return;
+            }
+            BufferPool::Buffer b = pool.acquire(n);
+            if (!read_at(src.fd, b.data.get(), n, ch.off)) {
+                read_errno[static_cast<std::size_t>(i)] = errno ? errno : EIO;
+            } else {
+                ch.begin = b.data.get();
+                ch.end = ch.begin + n;
+                fn(ch);
+            }
+            ch.begin = ch.end = nullptr;
+            pool.release(std::move(b));
+        });
+        for (int e : read_errno)
+            if (e) return Error(fname, std::string("read failed: ") + std::strerror(e));
+        return Status::success();
+    };
+    if (Status st = over_chunks([](ChunkResult& ch) { ch.count = prescan(ch.begin, ch.end); }); !st) return st.error();
     Counts totals;
     for (auto& ch : chunks) {
         ch.base = totals;
@@ -1708,11 +1828,8 @@ Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::st
     alloc_exact(m.points, totals.points);
     const Sinks sinks{m.positions.data(), m.texcoords.data(), m.normals.data(),
                       m.triangles.data(), m.lines.data(),     m.points.data()};
-    parallel_for(nchunks, threads, [&](std::int64_t i) {
-        ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
-        ChunkParser(ch, totals, sinks, opt).run();
-        if (release) (*release)(ch.begin, ch.end);
-    });
+    if (Status st = over_chunks([&](ChunkResult& ch) { ChunkParser(ch, totals, sinks, opt).run(); }); !st)
+        return st.error();
     for (auto& ch : chunks)
         if (ch.failed) return Error(fname, ch.error.line, ch.error.column, ch.error.message);
 
@@ -1916,7 +2033,10 @@ std::string dir_name(const std::string& path) {
 }  // namespace
 
 Result<ObjResult> parse_obj(std::string_view text, const std::string& name, const ObjOptions& options) {
-    return parse_buffer(text.data(), text.size(), name, options, nullptr);
+    TextSource src;
+    src.data = text.data();
+    src.size = text.size();
+    return parse_buffer(src, name, options);
 }
 
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options) {
@@ -1930,27 +2050,19 @@ Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& optio
         if (S_ISDIR(st.st_mode)) return Error(path, "is a directory, expected an OBJ file");
         auto bytes = read_file(path);  // empty or special files: plain read
         if (!bytes) return bytes.error();
-        return parse_buffer(reinterpret_cast<const char*>(bytes->data()), bytes->size(), path, opt, nullptr);
+        TextSource mem;
+        mem.data = reinterpret_cast<const char*>(bytes->data());
+        mem.size = bytes->size();
+        return parse_buffer(mem, path, opt);
     }
-    const auto size = static_cast<std::size_t>(st.st_size);
-    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    TextSource src;
+    src.fd = fd;
+    src.size = static_cast<std::size_t>(st.st_size);
+#if defined(POSIX_FADV_SEQUENTIAL)
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);  // a hint for the read-ahead of a file not yet cached
+#endif
+    auto r = parse_buffer(src, path, opt);
     ::close(fd);
-    if (map == MAP_FAILED) {
-        auto bytes = read_file(path);
-        if (!bytes) return bytes.error();
-        return parse_buffer(reinterpret_cast<const char*>(bytes->data()), bytes->size(), path, opt, nullptr);
-    }
-    ::madvise(map, size, MADV_SEQUENTIAL);
-    // Pages wholly inside a chunk are dropped from this process after each pass over the chunk; they stay in
-    // the page cache, so the next pass faults them back cheaply. Boundary pages are kept.
-    const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-    const Releaser release = [page](const char* a, const char* b) {
-        const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(a) + page - 1) & ~(page - 1);
-        const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(b) & ~(page - 1);
-        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
-    };
-    auto r = parse_buffer(static_cast<const char*>(map), size, path, opt, opt.chunk_bytes ? &release : nullptr);
-    ::munmap(map, size);
     return r;
 }
 

@@ -415,3 +415,49 @@ TEST_CASE("obj: obj-info CLI", "[obj]") {
     auto missing = test::run_cli({"obj-info", dir.file("none.obj")});
     CHECK(missing.exit_code == 1);
 }
+
+TEST_CASE("obj: load_obj_file reads chunks like parse_obj, also where a boundary search must widen its window", "[obj]") {
+    // Chunk boundaries of a file are searched in windows read from the file (64 KiB, doubled as needed); lines
+    // of 100 KiB and more, continuations, CRLF and lone CR around them must give the same chunks' content.
+    std::string s = "\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\nv 1 1 0\rv 0 1 0\n";
+    s += "# " + std::string(150000, 'x') + "\r\n";
+    s += "g " + std::string(70000, 'a') + " \\\n" + std::string(70000, 'b') + "\n";
+    for (int i = 0; i < 4000; ++i) {
+        s += (i % 3 == 0) ? "f 1 2 3\r\n" : (i % 3 == 1) ? "f 1 2 \\\r\n 3 4\n" : "vt 0.5 0.25\rf -1 -2 -3\n";
+        if (i % 997 == 0) s += "l 1 2 " + std::string(size_t(66000 + i), ' ') + "3\n";
+    }
+    s += "f 1 2 3";  // no final terminator
+    test::TempDir tmp;
+    const std::string path = tmp.file("windows.obj");
+    test::write_text(path, s);
+    auto ref = parse_obj(s, path, opts());
+    REQUIRE(ref.ok());
+    for (std::size_t chunk : {std::size_t(0), std::size_t(1), std::size_t(1000), std::size_t(65536), std::size_t(65537),
+                              std::size_t(140000), std::size_t(1) << 20}) {
+        for (int threads : {1, 3}) {
+            ObjOptions o = opts();
+            o.chunk_bytes = chunk;
+            o.threads = threads;
+            auto r = load_obj_file(path, o);
+            INFO("chunk " << chunk << ", threads " << threads);
+            REQUIRE(r.ok());
+            CHECK(mesh_difference(ref->mesh, r->mesh) == "");
+            CHECK(r->warning_count == ref->warning_count);
+            REQUIRE(r->warnings.size() == ref->warnings.size());
+            for (std::size_t i = 0; i < r->warnings.size(); ++i)
+                CHECK(r->warnings[i].to_string() == ref->warnings[i].to_string());
+        }
+    }
+    // An error late in the file keeps its line and column.
+    test::write_text(path, s + "\nf 1 2 99\n");
+    auto e0 = parse_obj(s + "\nf 1 2 99\n", path, opts());
+    REQUIRE_FALSE(e0.ok());
+    for (std::size_t chunk : {std::size_t(0), std::size_t(4096)}) {
+        ObjOptions o = opts();
+        o.chunk_bytes = chunk;
+        o.threads = 2;
+        auto e = load_obj_file(path, o);
+        REQUIRE_FALSE(e.ok());
+        CHECK(e.error().to_string() == e0.error().to_string());
+    }
+}

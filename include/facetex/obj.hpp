@@ -19,10 +19,9 @@
 //  * Parsing is deterministic: the same bytes give the same Mesh (bit for bit) for any thread count and any
 //    chunk size; `threads`/`chunk_bytes` only change speed.
 //
-// Memory: the file is memory-mapped and read in chunks split at statement boundaries; a first pass counts
-// every kind of element so each array is allocated once at its final size (no growth, no per-line
-// allocation); pages of the mapping are released after each pass over a chunk. Peak memory is therefore
-// about the size of the Mesh plus the chunks in flight.
+// Memory: the file is read (pread) in chunks split at statement boundaries, one reused buffer per thread; a
+// first pass counts every kind of element so each array is allocated once at its final size (no growth, no
+// per-line allocation). Peak memory is therefore about the size of the Mesh plus the chunks in flight.
 #pragma once
 
 #include "facetex/common.hpp"
@@ -71,7 +70,7 @@ struct ObjResult {
 
 // Parses OBJ text. `name` is used in messages. MTL libraries load per ObjOptions.
 Result<ObjResult> parse_obj(std::string_view text, const std::string& name = "<memory>", const ObjOptions& options = {});
-// Reads and parses a file (memory-mapped when possible).
+// Reads and parses a file (chunk by chunk; see Memory above).
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options = {});
 // Convenience for the other stages: the Mesh only (warnings dropped).
 Result<Mesh> load_obj(const std::string& path, const ObjOptions& options = {});
