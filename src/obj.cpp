@@ -528,39 +528,73 @@ enum class NumKind { Ok, NonFinite, Overflow };
 
 // Parses one decimal number token at c.p (std::from_chars, correctly rounded to float; a leading '+' is
 // accepted; underflow gives a signed zero). On success advances past it. Returns false with err set on a
-// malformed token.
-// Exact powers of ten representable in float (10^0 .. 10^10).
-constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
+// malformed token. The common shapes take obj_detail::fast_float first.
 
-// Clinger's fast path, in float: when the decimal significand m < 2^24 and the decimal exponent e satisfies
-// |e| <= 10, both m and 10^|e| are exact floats, so m * 10^e or m / 10^-e is one correctly rounded IEEE
-// operation — the same float std::from_chars returns. Anything else (more digits, exponents, inf, nan) returns
-// false and takes from_chars. Grammar here: [-]digits[.digits][(e|E)[+-]digits], at least one digit.
-inline bool fast_float_token(const char* p, const char* end, float& out, const char*& stop) {
+}  // namespace
+
+namespace obj_detail {
+
+namespace {
+
+// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22, as integers 10^0 .. 10^8.
+constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
+constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+constexpr std::uint64_t kPow10u[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+
+// Appends the run of decimal digits at p to m (m = m * 10^n + digits), counting them in nd. Returns the end of
+// the run, or nullptr once nd would exceed 19 (m could overflow; the caller falls back). Eight bytes at a time
+// (SWAR) where eight bytes are left and the byte order is little-endian.
+inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, int& nd) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    while (end - p >= 8) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        // A byte is a digit iff its high nibble is 3 and adding 6 keeps it 3. A carry out of a byte >= 0xFA only
+        // reaches later bytes, after the first non-digit, which are not used.
+        const std::uint64_t bad = ((v & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
+                                  (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+        const int n = bad ? __builtin_ctzll(bad) >> 3 : 8;
+        if (n == 0) return p;
+        if (nd + n > 19) return nullptr;
+        // Digit values; a borrow out of a non-digit byte only reaches later bytes, which the shift drops. The
+        // shift puts the n digits last, behind 8 - n zero digits.
+        std::uint64_t d = (v - 0x3030303030303030ull) << (8 * (8 - n));
+        d = (d * 10) + (d >> 8);
+        d = (((d & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
+             (((d >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
+        m = m * kPow10u[n] + (d & 0xFFFFFFFFull);
+        nd += n;
+        p += n;
+        if (n < 8) return p;
+    }
+#endif
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+        if (nd == 19) return nullptr;
+        m = m * 10u + static_cast<std::uint64_t>(*p - '0');
+        ++nd;
+        ++p;
+    }
+    return p;
+}
+
+}  // namespace
+
+[[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
     bool neg = false;
     if (p < end && *p == '-') {
         neg = true;
         ++p;
     }
-    std::uint32_t m = 0;
-    int digits = 0, scale = 0, nd = 0;
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-        if (m != 0 || *p != '0') ++digits;
-        m = m * 10u + static_cast<std::uint32_t>(*p - '0');
-        ++nd;
-        ++p;
-        if (digits > 8) return false;
-    }
+    std::uint64_t m = 0;
+    int nd = 0, scale = 0;
+    p = digit_run(p, end, m, nd);
+    if (!p) return false;
     if (p < end && *p == '.') {
-        ++p;
-        while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-            if (m != 0 || *p != '0') ++digits;
-            m = m * 10u + static_cast<std::uint32_t>(*p - '0');
-            ++nd;
-            --scale;
-            ++p;
-            if (digits > 8) return false;
-        }
+        const int before = nd;
+        p = digit_run(p + 1, end, m, nd);
+        if (!p) return false;
+        scale = before - nd;
     }
     if (nd == 0) return false;
     if (p < end && (*p == 'e' || *p == 'E')) {
@@ -579,14 +613,40 @@ inline bool fast_float_token(const char* p, const char* end, float& out, const c
         if (ed == 0) return false;
         scale += eneg ? -e : e;
     }
-    if (m > (1u << 24) || scale < -10 || scale > 10) return false;
-    float v = static_cast<float>(m);
-    if (scale < 0) v = v / kPow10f[-scale];
-    else v = v * kPow10f[scale];
+    float v;
+    if (m <= (std::uint64_t(1) << 24) && scale >= -10 && scale <= 10) {
+        // Clinger in float: m and 10^|scale| are exact floats, so one IEEE operation rounds correctly.
+        v = static_cast<float>(m);
+        v = scale < 0 ? v / kPow10f[-scale] : v * kPow10f[scale];
+    } else if (m <= (std::uint64_t(1) << 53) && scale >= -22 && scale <= 22) {
+        // Clinger in double: d = round_double(x) for the exact value x. Every point halfway between two
+        // adjacent floats is a double, and rounding is monotonic, so x and d lie on the same side of each such
+        // point unless d is one; then round_float(d) = round_float(x). |x| is in [1e-22, 2^53 * 1e22] or 0,
+        // inside the normal float range, so the halfway points are those with the low 29 of the 52 fraction
+        // bits equal to 1000...0. Those (rare) cases are left to from_chars.
+        double d = static_cast<double>(m);
+        d = scale < 0 ? d / kPow10d[-scale] : d * kPow10d[scale];
+        std::uint64_t bits;
+        std::memcpy(&bits, &d, sizeof bits);
+        if ((bits & 0x1FFFFFFFull) == 0x10000000ull) return false;
+        v = static_cast<float>(d);
+    } else {
+        return false;
+    }
     out = neg ? -v : v;
     stop = p;
     return true;
 }
+
+bool fast_float(const char* p, const char* end, float& out, const char*& stop) {
+    return fast_float_impl(p, end, out, stop);
+}
+
+}  // namespace obj_detail
+
+namespace {
+
+using obj_detail::fast_float_impl;
 
 inline bool ends_number(const char* p, const char* end) {
     return p == end || cls(p) == 1 || cls(p) == 2 || (*p == '\\' && p + 1 < end && is_term(p[1]));
@@ -597,7 +657,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
         const char* q = c.p;
         if (q < c.end && *q == '+') ++q;
         const char* stop = nullptr;
-        if (fast_float_token(q, c.end, out, stop) && ends_number(stop, c.end) && (q == c.p || *q != '-')) {
+        if (fast_float_impl(q, c.end, out, stop) && ends_number(stop, c.end) && (q == c.p || *q != '-')) {
             kind = NumKind::Ok;
             c.p = stop;
             return true;
@@ -882,8 +942,30 @@ private:
     }
     void skip_statement() { skip_rest(c_); }
 
+    // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
+    // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
+    // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+    int fast_numbers(float* vals, int max) {
+        const char* q = c_.p;
+        const char* e = c_.end;
+        int n = 0;
+        for (;;) {
+            while (q < e && is_sep(*q)) ++q;
+            if (q >= e) return -1;
+            if (is_term(*q)) break;
+            if (n == max) return -1;
+            const char* stop = nullptr;
+            if (!fast_float_impl(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+            ++n;
+            q = stop;
+        }
+        c_.p = q;
+        return n;
+    }
+
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
     int numbers(float* vals, int max, const char* kw) {
+        if (const int fast = fast_numbers(vals, max); fast >= 0) return fast;
         int n = 0;
         for (;;) {
             skip_seps(c_);
@@ -958,21 +1040,14 @@ private:
     // kind: 0 position, 1 texcoord, 2 normal.
     // One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
     bool index(int kind, Index& out) {
-        const char* q = c_.p;
-        if (q < c_.end && static_cast<unsigned>(*q - '0') < 10u) {
-            std::uint64_t val = 0;
-            int n = 0;
-            while (q < c_.end && static_cast<unsigned>(*q - '0') < 10u && n < 12) {
-                val = val * 10u + static_cast<std::uint64_t>(*q - '0');
-                ++q;
-                ++n;
-            }
-            const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
-            if (n < 12 && val != 0 && val <= std::uint64_t(total)) {
-                out = static_cast<Index>(val - 1);
-                c_.p = q;
-                return true;
-            }
+        std::uint64_t val = 0;
+        int n = 0;
+        const char* q = obj_detail::digit_run(c_.p, c_.end, val, n);
+        const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
+        if (q && n > 0 && n < 12 && val != 0 && val <= std::uint64_t(total)) {
+            out = static_cast<Index>(val - 1);
+            c_.p = q;
+            return true;
         }
         return index_general(kind, out);
     }
@@ -1031,9 +1106,57 @@ private:
     struct Corner {
         Index p, t, n;
     };
+    // A positive index of at most 11 digits within the file's count at q (the fast path of index()).
+    bool fast_index(const char*& q, std::int64_t total, Index& out) const {
+        std::uint64_t val = 0;
+        int n = 0;
+        const char* r = obj_detail::digit_run(q, c_.end, val, n);
+        if (!r || n == 0 || n >= 12 || val == 0 || val > std::uint64_t(total)) return false;
+        out = static_cast<Index>(val - 1);
+        q = r;
+        return true;
+    }
+
+    // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+    // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+    // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+    bool fast_corners() {
+        corners_.clear();
+        const char* q = c_.p;
+        const char* e = c_.end;
+        int first_form = -1;
+        for (;;) {
+            while (q < e && is_sep(*q)) ++q;
+            if (q >= e) return false;
+            if (is_term(*q)) break;
+            Corner k{0, kNoIndex, kNoIndex};
+            int form = 0;
+            if (!fast_index(q, totals_.v, k.p)) return false;
+            if (q < e && *q == '/') {
+                ++q;
+                if (q < e && *q != '/') {
+                    if (!fast_index(q, totals_.vt, k.t)) return false;
+                    form |= 1;
+                }
+                if (q < e && *q == '/') {
+                    ++q;
+                    if (!fast_index(q, totals_.vn, k.n)) return false;
+                    form |= 2;
+                }
+            }
+            if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
+            if (first_form < 0) first_form = form;
+            else if (form != first_form) return false;
+            corners_.push_back(k);
+        }
+        c_.p = q;
+        return true;
+    }
+
     // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
     // say which fields the keyword takes.
     bool corners(const char* kw, bool allow_t, bool allow_n) {
+        if (allow_t && allow_n && fast_corners()) return true;
         corners_.clear();
         int first_form = -1;
         bool mixed_warned = false;

@@ -4,10 +4,16 @@
 
 #include "facetex/obj.hpp"
 
+#include "../src/obj_internal.hpp"
+
 #include <catch2/catch.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <random>
 
 using namespace facetex;
 
@@ -459,5 +465,110 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj, also where a boundary
         auto e = load_obj_file(path, o);
         REQUIRE_FALSE(e.ok());
         CHECK(e.error().to_string() == e0.error().to_string());
+    }
+}
+
+TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenever it answers", "[obj]") {
+    std::uint64_t answered = 0, asked = 0;
+    auto check = [&](const std::string& t) {
+        ++asked;
+        // An exact-size copy, so reading past the end is an ASan finding.
+        std::vector<char> buf(t.begin(), t.end());
+        const char* b = buf.data();
+        const char* e = b + buf.size();
+        float fast = 0.0f;
+        const char* stop = nullptr;
+        if (!obj_detail::fast_float(b, e, fast, stop)) return;
+        ++answered;
+        float ref = 0.0f;
+        const auto r = std::from_chars(b, e, ref, std::chars_format::general);
+        INFO("'" << t << "'");
+        REQUIRE(r.ec == std::errc());
+        REQUIRE(r.ptr == stop);
+        std::uint32_t x, y;
+        std::memcpy(&x, &fast, 4);
+        std::memcpy(&y, &ref, 4);
+        REQUIRE(x == y);
+    };
+    // Tricky strings: float halfway points (16777217 = 2^24 + 1 is halfway between 2^24 and 2^24 + 2; just above
+    // or below it the double rounds onto the halfway point), 19 and 20 digits, leading zeros, exponent forms, the
+    // limits of the exact ranges, denormals, signed zeros, numbers followed by other bytes.
+    const char* tricky[] = {
+        "0", "-0", "0.0", "-0.000000", "00000000000000000000", "0000000000000000001", "0000.5", "1", "-1", "0.1", "0.2",
+        "0.3", "0.7", "1.5", "3.14159265", "0.123456", "-0.099749", "0.997495", "16777216", "16777217", "16777218",
+        "16777219", "16777217.0", "16777217.000000001", "16777216.999999999", "1.6777217e7", "1.6777217000000001e7",
+        "33554434", "33554435", "33554438", "8388609.5", "8388608.5", "0.500000029802322387695", "1.00000005960464477",
+        "1.0000000596046448", "1.0000000596046447", "9007199254740992", "9007199254740993", "9007199254740991",
+        "1234567890123456789", "12345678901234567890", "0.1234567890123456789", "0.12345678901234567890",
+        "1e0", "1e1", "1E5", "1e+5", "1e-5", "1e10", "1e11", "1e22", "1e23", "1e-22", "1e-23", "9e22", "9.99e22",
+        "1e-10", "1e-11", "3.4028235e38", "3.4028236e38", "1e38", "1e39", "1.17549435e-38", "1.4e-45", "1e-45", "1e-46",
+        "7e-46", "0.000000000000000000001", "0e5", "0.0e-999", "5e-324", "1e", "1e+", "1e-", ".5", "5.", ".", "-", "-.5",
+        "+1", "1.5x", "1.5 2", "1/2", "1.2.3", "--1", "1e5e5", "123456789", "1234567.8", "0.000001", "100000000000",
+        "4294967296", "18446744073709551615", "18446744073709551616", "2.5e-10", "7.038531e-26", "4.7019774e-38",
+        "1.1754942e-38", "6.0e-8", "5.9604645e-8", "16777217e-7", "16777217e-22", "9007199254740993e-22"};
+    for (const char* t : tricky) check(t);
+    std::mt19937_64 rng(20261213);
+    auto digits = [&](int n) {
+        std::string d;
+        for (int i = 0; i < n; ++i) d += static_cast<char>('0' + rng() % 10);
+        return d;
+    };
+    char buf[96];
+    for (int i = 0; i < 200000; ++i) {
+        std::string t;
+        switch (i % 6) {
+            case 0: {  // random digit strings of 1..21 digits, with and without a fraction and an exponent
+                if (rng() % 2) t += '-';
+                t += digits(1 + static_cast<int>(rng() % 10));
+                if (rng() % 4) t += "." + digits(static_cast<int>(rng() % 12));
+                if (rng() % 3 == 0) t += (rng() % 2 ? "e" : "E") + std::string(rng() % 2 ? "-" : "") + std::to_string(rng() % 30);
+                break;
+            }
+            case 1: {  // printf shapes of random floats
+                std::uint32_t u = static_cast<std::uint32_t>(rng());
+                float f;
+                std::memcpy(&f, &u, 4);
+                if (!std::isfinite(f)) f = 1.0f;
+                std::snprintf(buf, sizeof buf, (rng() % 2) ? "%.6f" : "%.9g", static_cast<double>(f));
+                t = buf;
+                break;
+            }
+            case 2: {  // shortest round-trip text of floats of moderate magnitude (what writers emit)
+                const float f = std::ldexp(static_cast<float>(rng() % (1u << 24)), static_cast<int>(rng() % 60) - 40);
+                auto r = std::to_chars(buf, buf + sizeof buf, f);
+                t.assign(buf, r.ptr);
+                break;
+            }
+            case 3:
+            case 4: {  // near a halfway point between two floats: its exact digits, cut to 16..20 digits, +-1
+                const float f = std::ldexp(1.0f + static_cast<float>(rng() % (1u << 23)) / 8388608.0f,
+                                           static_cast<int>(rng() % 80) - 40);
+                const double h = (static_cast<double>(f) + static_cast<double>(std::nextafter(f, 2.0f * f + 1.0f))) / 2.0;
+                std::snprintf(buf, sizeof buf, "%.*e", 15 + static_cast<int>(rng() % 5), h);
+                t = buf;
+                if (i % 6 == 4) {  // nudge the last mantissa digit
+                    const std::size_t epos = t.find('e');
+                    char& last = t[epos - 1];
+                    last = static_cast<char>(last == '9' ? '8' : last + 1);
+                }
+                break;
+            }
+            default: {  // integers and fixed-point numbers of 17..20 digits around 2^53 and 2^24
+                const std::uint64_t base = (rng() % 2) ? (std::uint64_t(1) << 53) : (std::uint64_t(1) << 24);
+                const std::uint64_t v = base - 50 + rng() % 100;
+                t = std::to_string(v);
+                if (rng() % 2) t.insert(t.size() - static_cast<std::size_t>(rng() % 8) - 1, ".");
+                break;
+            }
+        }
+        check(t);
+    }
+    INFO(answered << " of " << asked << " answered by the fast path");
+    CHECK(answered > asked / 2);
+    // The common shapes must take it.
+    for (const char* t : {"0.123456", "-0.099749", "1", "0.000000", "1.5e3", "0.123456789", "1234567.891"}) {
+        float v;
+        const char* stop;
+        CHECK(obj_detail::fast_float(t, t + std::strlen(t), v, stop));
     }
 }
