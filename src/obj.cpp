@@ -1816,10 +1816,12 @@ inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& 
     return table[static_cast<std::size_t>(local)];
 }
 
-// Sizes v to exactly n elements. Large arrays are first reserved and marked for transparent huge pages, so
-// the first touch costs one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it).
+// Reserves exactly n elements. Large arrays are marked for transparent huge pages, so the first touch costs
+// one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it), and their page range is added
+// to `ranges` so the caller can have the kernel fault them in (zero them) on several threads before the
+// (single-threaded) resize writes them.
 template <class T>
-void alloc_exact(std::vector<T>& v, std::int64_t n) {
+void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
     v.reserve(count);
     const std::size_t bytes = count * sizeof(T);
@@ -1827,9 +1829,31 @@ void alloc_exact(std::vector<T>& v, std::int64_t n) {
         const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
-        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+        if (hi > lo) {
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+            ranges.emplace_back(lo, hi);
+        }
     }
-    v.resize(count);
+}
+
+// Faults in the given page ranges for writing, in pieces of 8 MiB on up to `threads` threads
+// (MADV_POPULATE_WRITE, Linux 5.14; elsewhere, or if it fails, the pages are faulted by the first write as
+// before). Only the kernel touches the memory: no C++ object is accessed.
+void populate(const std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges, int threads) {
+#if defined(__linux__)
+    constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, possibly missing from older headers
+    constexpr std::uintptr_t kPiece = std::uintptr_t(8) << 20;
+    std::vector<std::pair<std::uintptr_t, std::uintptr_t>> pieces;
+    for (const auto& r : ranges)
+        for (std::uintptr_t a = r.first; a < r.second; a += kPiece) pieces.emplace_back(a, std::min(r.second, a + kPiece));
+    parallel_for(static_cast<std::int64_t>(pieces.size()), threads, [&](std::int64_t i) {
+        const auto& pc = pieces[static_cast<std::size_t>(i)];
+        ::madvise(reinterpret_cast<void*>(pc.first), pc.second - pc.first, kPopulateWrite);
+    });
+#else
+    (void)ranges;
+    (void)threads;
+#endif
 }
 
 Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, const ObjOptions& opt) {
@@ -1943,12 +1967,22 @@ Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, c
 
     ObjResult res;
     Mesh& m = res.mesh;
-    alloc_exact(m.positions, totals.v);
-    alloc_exact(m.texcoords, totals.vt);
-    alloc_exact(m.normals, totals.vn);
-    alloc_exact(m.triangles, totals.tris);
-    alloc_exact(m.lines, totals.segs);
-    alloc_exact(m.points, totals.points);
+    {
+        std::vector<std::pair<std::uintptr_t, std::uintptr_t>> ranges;
+        reserve_exact(m.positions, totals.v, ranges);
+        reserve_exact(m.texcoords, totals.vt, ranges);
+        reserve_exact(m.normals, totals.vn, ranges);
+        reserve_exact(m.triangles, totals.tris, ranges);
+        reserve_exact(m.lines, totals.segs, ranges);
+        reserve_exact(m.points, totals.points, ranges);
+        populate(ranges, threads);
+        m.positions.resize(static_cast<std::size_t>(totals.v));
+        m.texcoords.resize(static_cast<std::size_t>(totals.vt));
+        m.normals.resize(static_cast<std::size_t>(totals.vn));
+        m.triangles.resize(static_cast<std::size_t>(totals.tris));
+        m.lines.resize(static_cast<std::size_t>(totals.segs));
+        m.points.resize(static_cast<std::size_t>(totals.points));
+    }
     const Sinks sinks{m.positions.data(), m.texcoords.data(), m.normals.data(),
                       m.triangles.data(), m.lines.data(),     m.points.data()};
     if (Status st = over_chunks([&](ChunkResult& ch) { ChunkParser(ch, totals, sinks, opt).run(); }); !st)
