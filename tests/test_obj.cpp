@@ -521,7 +521,11 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
                 if (rng() % 2) t += '-';
                 t += digits(1 + static_cast<int>(rng() % 10));
                 if (rng() % 4) t += "." + digits(static_cast<int>(rng() % 12));
-                if (rng() % 3 == 0) t += (rng() % 2 ? "e" : "E") + std::string(rng() % 2 ? "-" : "") + std::to_string(rng() % 30);
+                if (rng() % 3 == 0) {  // one rng() call per statement: the same strings with every compiler
+                    t += rng() % 2 ? "e" : "E";
+                    t += rng() % 2 ? "-" : "";
+                    t += std::to_string(rng() % 30);
+                }
                 break;
             }
             case 1: {  // printf shapes of random floats
@@ -534,15 +538,16 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
                 break;
             }
             case 2: {  // shortest round-trip text of floats of moderate magnitude (what writers emit)
-                const float f = std::ldexp(static_cast<float>(rng() % (1u << 24)), static_cast<int>(rng() % 60) - 40);
+                const float mant = static_cast<float>(rng() % (1u << 24));
+                const float f = std::ldexp(mant, static_cast<int>(rng() % 60) - 40);
                 auto r = std::to_chars(buf, buf + sizeof buf, f);
                 t.assign(buf, r.ptr);
                 break;
             }
             case 3:
             case 4: {  // near a halfway point between two floats: its exact digits, cut to 16..20 digits, +-1
-                const float f = std::ldexp(1.0f + static_cast<float>(rng() % (1u << 23)) / 8388608.0f,
-                                           static_cast<int>(rng() % 80) - 40);
+                const float frac = static_cast<float>(rng() % (1u << 23)) / 8388608.0f;
+                const float f = std::ldexp(1.0f + frac, static_cast<int>(rng() % 80) - 40);
                 const double h = (static_cast<double>(f) + static_cast<double>(std::nextafter(f, 2.0f * f + 1.0f))) / 2.0;
                 std::snprintf(buf, sizeof buf, "%.*e", 15 + static_cast<int>(rng() % 5), h);
                 t = buf;
