@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <string_view>
 
 using namespace facetex;
@@ -43,6 +44,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     auto a = parse_obj(text, "fuzz.obj", o);
     o.chunk_bytes = 7;
     auto b = parse_obj(text, "fuzz.obj", o);
+    // The prescan and the parse disagreeing is always a bug (the prescan's 64-byte fast path never runs on the
+    // 7-byte chunks, so this compares it with the general path).
+    for (const auto* r : {&a, &b})
+        if (!r->ok() && r->error().message.find("internal error") != std::string::npos) finding("internal", r->error().to_string());
     if (a.ok() != b.ok()) finding("chunked", "one parse failed, the other did not");
     if (!a) {
         if (a.error().to_string() != b.error().to_string()) finding("chunked error", a.error().to_string() + " vs " + b.error().to_string());
