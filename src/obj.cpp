@@ -1743,12 +1743,12 @@ private:
 };
 
 // The first statement boundary at or after offset `at` of a file source, the same as find_boundary on the
-// whole text (begin = offset `start`): it reads a window from 2 bytes before `at` (the look-back of continued())
-// and widens it until the answer does not depend on the bytes past the window.
+// whole text (begin = offset `start`): it reads a window from 2 bytes before `at` (the look-back of continued()),
+// 4 KiB first, and doubles it until the answer does not depend on the bytes past the window.
 bool find_boundary_in_file(int fd, std::size_t start, std::size_t at, std::size_t size, std::size_t& out) {
     const std::size_t wb = at >= start + 2 ? at - 2 : start;
     std::vector<char> w;
-    for (std::size_t len = std::size_t(64) << 10;; len *= 2) {
+    for (std::size_t len = std::size_t(4) << 10;; len *= 2) {
         const std::size_t we = std::min(size, wb + len);
         w.resize(we - wb);
         if (!read_at(fd, w.data(), w.size(), wb)) return false;

@@ -423,7 +423,7 @@ TEST_CASE("obj: obj-info CLI", "[obj]") {
 }
 
 TEST_CASE("obj: load_obj_file reads chunks like parse_obj, also where a boundary search must widen its window", "[obj]") {
-    // Chunk boundaries of a file are searched in windows read from the file (64 KiB, doubled as needed); lines
+    // Chunk boundaries of a file are searched in windows read from the file (4 KiB, doubled as needed); lines
     // of 100 KiB and more, continuations, CRLF and lone CR around them must give the same chunks' content.
     std::string s = "\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\nv 1 1 0\rv 0 1 0\n";
     s += "# " + std::string(150000, 'x') + "\r\n";
