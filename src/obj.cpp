@@ -30,6 +30,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <functional>
+#include <memory>
+#include <mutex>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -146,90 +148,110 @@ const char* skip_args(const char* p, const char* end, std::int64_t& lines) {
     return p;
 }
 
+// Plain-line fast path of the prescan: 64 bytes at a time, bit masks of '\n', separators and the bytes that
+// need the general grammar ('\\', '#', a '\r' not followed by '\n'). Only LF- or CRLF-terminated lines
+// without any of those are counted here; for them the statement is the line and its tokens are the maximal
+// runs of non-separator bytes, so a token start is a non-separator byte after a separator, a terminator or the
+// line start. prescan_plain returns the start of the first line it did not count (one holding a special byte,
+// or the tail of fewer than 64 bytes), always a statement boundary.
+struct Masks64 {
+    std::uint64_t nl, ws, cr, spc;  // ws: ' ' or '\t'; spc: '\\' or '#'
+};
+
+inline Masks64 masks64(const char* b) {
+    Masks64 m{0, 0, 0, 0};
+#if defined(__SSE2__)
+    for (int k = 0; k < 4; ++k) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 16 * k));
+        const auto nl = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\n'))));
+        const auto ws = static_cast<std::uint32_t>(_mm_movemask_epi8(
+            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8(' ')), _mm_cmpeq_epi8(v, _mm_set1_epi8('\t')))));
+        const auto cr = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\r'))));
+        const auto spc = static_cast<std::uint32_t>(_mm_movemask_epi8(
+            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8('\\')), _mm_cmpeq_epi8(v, _mm_set1_epi8('#')))));
+        m.nl |= std::uint64_t(nl) << (16 * k);
+        m.ws |= std::uint64_t(ws) << (16 * k);
+        m.cr |= std::uint64_t(cr) << (16 * k);
+        m.spc |= std::uint64_t(spc) << (16 * k);
+    }
+#else
+    for (int k = 0; k < 64; ++k) {
+        const char ch = b[k];
+        const std::uint64_t bit = std::uint64_t(1) << k;
+        if (ch == '\n') m.nl |= bit;
+        else if (ch == ' ' || ch == '\t') m.ws |= bit;
+        else if (ch == '\r') m.cr |= bit;
+        else if (ch == '\\' || ch == '#') m.spc |= bit;
+    }
+#endif
+    return m;
+}
+
+inline int popcount64(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ull);
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+    return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+}
+
+// Counts one plain line [line, '\n'] with `tokens` tokens (keyword included).
+inline void count_plain_line(const char* line, std::int64_t tokens, Counts& c) {
+    ++c.lines;
+    const char* q = line;
+    while (is_sep(*q)) ++q;  // stops at the '\n' at the latest
+    const char k0 = *q;
+    if (k0 != 'v' && k0 != 'f' && k0 != 'l' && k0 != 'p') return;
+    const char k1 = q[1];  // q[0] is not the '\n', so q[1] is in the line or its '\n'
+    const bool one = is_sep(k1) || is_term(k1);  // a '\r' here is the first byte of "\r\n"
+    if (k0 == 'v') {
+        if (one) ++c.v;
+        else if ((k1 == 't' || k1 == 'n') && (is_sep(q[2]) || is_term(q[2]))) ++(k1 == 't' ? c.vt : c.vn);
+        return;
+    }
+    if (!one) return;
+    const std::int64_t n = tokens - 1;  // corners
+    if (k0 == 'f' && n >= 3) { c.tris += n - 2; ++c.faces; }
+    else if (k0 == 'l' && n >= 2) { c.segs += n - 1; ++c.lelems; }
+    else if (k0 == 'p' && n >= 1) { c.points += n; ++c.pelems; }
+}
+
+const char* prescan_plain(const char* p, const char* end, Counts& c) {
+    const char* line = p;
+    std::int64_t tokens = 0;
+    std::uint64_t carry = 1;  // the byte before the block was a separator or LF (or p is a line start)
+    for (const char* b = p; end - b >= 64; b += 64) {
+        const Masks64 m = masks64(b);
+        const std::uint64_t crlf = m.cr & (m.nl >> 1);  // a CR in bit 63 is special (its LF is not in view)
+        const std::uint64_t spc = m.spc | (m.cr & ~crlf);
+        const std::uint64_t white = m.ws | m.nl | crlf;
+        std::uint64_t starts = ~white & ((white << 1) | carry);
+        carry = white >> 63;
+        std::uint64_t nl = m.nl;
+        if (spc) nl &= (spc & (0 - spc)) - 1;  // only the lines that end before the first special byte
+        while (nl) {
+            const int i = __builtin_ctzll(nl);
+            const std::uint64_t upto = (std::uint64_t(2) << i) - 1;  // bits 0..i (all of them when i = 63)
+            tokens += popcount64(starts & upto);
+            starts &= ~upto;
+            count_plain_line(line, tokens, c);
+            line = b + i + 1;
+            tokens = 0;
+            nl &= nl - 1;
+        }
+        if (spc) return line;
+        tokens += popcount64(starts);
+    }
+    return line;
+}
+
 Counts prescan(const char* p, const char* end) {
     Counts c;
-    // Fast path: a v/vt/vn/f/l/p statement on one LF-terminated line without '\\', '#' or '\r' is counted by a
-    // branch-free (SSE2: 16 bytes at a time) scan to its '\n'. Anything else takes the general path below.
     while (p < end) {
-        {
-            const char* q = p;
-            while (q < end && is_sep(*q)) ++q;
-            if (q + 1 < end && cls(q + 1) == 1) {
-                const char k0 = *q;
-                if (k0 == 'v' || k0 == 'f' || k0 == 'l' || k0 == 'p') {
-                    unsigned special = 0;
-                    std::int64_t tokens = 0;
-                    unsigned prev_sep = 1;
-                    const char* r = q + 1;
-#if defined(__SSE2__)
-                    // 16 bytes at a time: token starts are non-separator bytes after a separator.
-                    bool line_done = false;
-                    while (!line_done && end - r >= 16) {
-                        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(r));
-                        const unsigned nl = static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8('\n'))));
-                        const unsigned sep = static_cast<unsigned>(_mm_movemask_epi8(
-                            _mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8(' ')), _mm_cmpeq_epi8(v, _mm_set1_epi8('\t')))));
-                        const unsigned spc = static_cast<unsigned>(_mm_movemask_epi8(
-                            _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi8(v, _mm_set1_epi8('\\')), _mm_cmpeq_epi8(v, _mm_set1_epi8('#'))),
-                                         _mm_cmpeq_epi8(v, _mm_set1_epi8('\r')))));
-                        unsigned lim = 0xFFFFu;
-                        int used = 16;
-                        if (nl) {
-                            used = __builtin_ctz(nl);
-                            lim = (1u << used) - 1u;
-                            line_done = true;
-                        }
-                        special |= spc & lim;
-                        const unsigned nonsep = ~sep & lim;
-                        const unsigned after_sep = ((sep << 1) | prev_sep) & lim;
-                        unsigned x = nonsep & after_sep;  // 16-bit popcount without needing POPCNT
-                        x = x - ((x >> 1) & 0x5555u);
-                        x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
-                        x = (x + (x >> 4)) & 0x0F0Fu;
-                        tokens += (x + (x >> 8)) & 0x1Fu;
-                        if (used > 0) prev_sep = (sep >> (used - 1)) & 1u;
-                        r += used;
-                    }
-#endif
-                    for (; r < end; ++r) {
-                        const unsigned k = cls(r);
-                        if (k == 2) {
-                            special |= *r == '\r';
-                            break;
-                        }
-                        special |= k >> 1;  // 3 or 4
-                        const unsigned sep = k == 1;
-                        tokens += prev_sep & (sep ^ 1u);
-                        prev_sep = sep;
-                    }
-                    if (!special) {
-                        if (k0 == 'v') ++c.v;
-                        else if (k0 == 'f' && tokens >= 3) { c.tris += tokens - 2; ++c.faces; }
-                        else if (k0 == 'l' && tokens >= 2) { c.segs += tokens - 1; ++c.lelems; }
-                        else if (k0 == 'p' && tokens >= 1) { c.points += tokens; ++c.pelems; }
-                        if (r < end) { ++c.lines; ++r; }
-                        p = r;
-                        continue;
-                    }
-                }
-            } else if (q + 2 < end && q[0] == 'v' && (q[1] == 't' || q[1] == 'n') && cls(q + 2) == 1) {
-                const char* r = q + 3;
-                unsigned special = 0;
-                for (; r < end; ++r) {
-                    const unsigned k = cls(r);
-                    if (k == 2) {
-                        special |= *r == '\r';
-                        break;
-                    }
-                    special |= k == 3;
-                }
-                if (!special) {
-                    if (q[1] == 't') ++c.vt;
-                    else ++c.vn;
-                    if (r < end) { ++c.lines; ++r; }
-                    p = r;
-                    continue;
-                }
+        if (end - p >= 64) {
+            const char* q = prescan_plain(p, end, c);
+            if (q != p) {
+                p = q;
+                continue;
             }
         }
         // Leading separators.
@@ -506,39 +528,73 @@ enum class NumKind { Ok, NonFinite, Overflow };
 
 // Parses one decimal number token at c.p (std::from_chars, correctly rounded to float; a leading '+' is
 // accepted; underflow gives a signed zero). On success advances past it. Returns false with err set on a
-// malformed token.
-// Exact powers of ten representable in float (10^0 .. 10^10).
-constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
+// malformed token. The common shapes take obj_detail::fast_float first.
 
-// Clinger's fast path, in float: when the decimal significand m < 2^24 and the decimal exponent e satisfies
-// |e| <= 10, both m and 10^|e| are exact floats, so m * 10^e or m / 10^-e is one correctly rounded IEEE
-// operation — the same float std::from_chars returns. Anything else (more digits, exponents, inf, nan) returns
-// false and takes from_chars. Grammar here: [-]digits[.digits][(e|E)[+-]digits], at least one digit.
-inline bool fast_float_token(const char* p, const char* end, float& out, const char*& stop) {
+}  // namespace
+
+namespace obj_detail {
+
+namespace {
+
+// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22, as integers 10^0 .. 10^8.
+constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
+constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+constexpr std::uint64_t kPow10u[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+
+// Appends the run of decimal digits at p to m (m = m * 10^n + digits), counting them in nd. Returns the end of
+// the run, or nullptr once nd would exceed 19 (m could overflow; the caller falls back). Eight bytes at a time
+// (SWAR) where eight bytes are left and the byte order is little-endian.
+inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, int& nd) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    while (end - p >= 8) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        // A byte is a digit iff its high nibble is 3 and adding 6 keeps it 3. A carry out of a byte >= 0xFA only
+        // reaches later bytes, after the first non-digit, which are not used.
+        const std::uint64_t bad = ((v & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
+                                  (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+        const int n = bad ? __builtin_ctzll(bad) >> 3 : 8;
+        if (n == 0) return p;
+        if (nd + n > 19) return nullptr;
+        // Digit values; a borrow out of a non-digit byte only reaches later bytes, which the shift drops. The
+        // shift puts the n digits last, behind 8 - n zero digits.
+        std::uint64_t d = (v - 0x3030303030303030ull) << (8 * (8 - n));
+        d = (d * 10) + (d >> 8);
+        d = (((d & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
+             (((d >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
+        m = m * kPow10u[n] + (d & 0xFFFFFFFFull);
+        nd += n;
+        p += n;
+        if (n < 8) return p;
+    }
+#endif
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+        if (nd == 19) return nullptr;
+        m = m * 10u + static_cast<std::uint64_t>(*p - '0');
+        ++nd;
+        ++p;
+    }
+    return p;
+}
+
+}  // namespace
+
+[[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
     bool neg = false;
     if (p < end && *p == '-') {
         neg = true;
         ++p;
     }
-    std::uint32_t m = 0;
-    int digits = 0, scale = 0, nd = 0;
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-        if (m != 0 || *p != '0') ++digits;
-        m = m * 10u + static_cast<std::uint32_t>(*p - '0');
-        ++nd;
-        ++p;
-        if (digits > 8) return false;
-    }
+    std::uint64_t m = 0;
+    int nd = 0, scale = 0;
+    p = digit_run(p, end, m, nd);
+    if (!p) return false;
     if (p < end && *p == '.') {
-        ++p;
-        while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-            if (m != 0 || *p != '0') ++digits;
-            m = m * 10u + static_cast<std::uint32_t>(*p - '0');
-            ++nd;
-            --scale;
-            ++p;
-            if (digits > 8) return false;
-        }
+        const int before = nd;
+        p = digit_run(p + 1, end, m, nd);
+        if (!p) return false;
+        scale = before - nd;
     }
     if (nd == 0) return false;
     if (p < end && (*p == 'e' || *p == 'E')) {
@@ -557,14 +613,40 @@ inline bool fast_float_token(const char* p, const char* end, float& out, const c
         if (ed == 0) return false;
         scale += eneg ? -e : e;
     }
-    if (m > (1u << 24) || scale < -10 || scale > 10) return false;
-    float v = static_cast<float>(m);
-    if (scale < 0) v = v / kPow10f[-scale];
-    else v = v * kPow10f[scale];
+    float v;
+    if (m <= (std::uint64_t(1) << 24) && scale >= -10 && scale <= 10) {
+        // Clinger in float: m and 10^|scale| are exact floats, so one IEEE operation rounds correctly.
+        v = static_cast<float>(m);
+        v = scale < 0 ? v / kPow10f[-scale] : v * kPow10f[scale];
+    } else if (m <= (std::uint64_t(1) << 53) && scale >= -22 && scale <= 22) {
+        // Clinger in double: d = round_double(x) for the exact value x. Every point halfway between two
+        // adjacent floats is a double, and rounding is monotonic, so x and d lie on the same side of each such
+        // point unless d is one; then round_float(d) = round_float(x). |x| is in [1e-22, 2^53 * 1e22] or 0,
+        // inside the normal float range, so the halfway points are those with the low 29 of the 52 fraction
+        // bits equal to 1000...0. Those (rare) cases are left to from_chars.
+        double d = static_cast<double>(m);
+        d = scale < 0 ? d / kPow10d[-scale] : d * kPow10d[scale];
+        std::uint64_t bits;
+        std::memcpy(&bits, &d, sizeof bits);
+        if ((bits & 0x1FFFFFFFull) == 0x10000000ull) return false;
+        v = static_cast<float>(d);
+    } else {
+        return false;
+    }
     out = neg ? -v : v;
     stop = p;
     return true;
 }
+
+bool fast_float(const char* p, const char* end, float& out, const char*& stop) {
+    return fast_float_impl(p, end, out, stop);
+}
+
+}  // namespace obj_detail
+
+namespace {
+
+using obj_detail::fast_float_impl;
 
 inline bool ends_number(const char* p, const char* end) {
     return p == end || cls(p) == 1 || cls(p) == 2 || (*p == '\\' && p + 1 < end && is_term(p[1]));
@@ -575,7 +657,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
         const char* q = c.p;
         if (q < c.end && *q == '+') ++q;
         const char* stop = nullptr;
-        if (fast_float_token(q, c.end, out, stop) && ends_number(stop, c.end) && (q == c.p || *q != '-')) {
+        if (fast_float_impl(q, c.end, out, stop) && ends_number(stop, c.end) && (q == c.p || *q != '-')) {
             kind = NumKind::Ok;
             c.p = stop;
             return true;
@@ -761,7 +843,8 @@ struct PendingPolygon {
 
 struct ChunkResult {
     std::vector<PendingPolygon> pending;
-    const char* begin = nullptr;
+    std::size_t off = 0, off_end = 0;  // the chunk's bytes in the text
+    const char* begin = nullptr;       // its text while a pass works on it
     const char* end = nullptr;
     Counts base, count, done;
     bool failed = false;
@@ -859,8 +942,30 @@ private:
     }
     void skip_statement() { skip_rest(c_); }
 
+    // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
+    // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
+    // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+    int fast_numbers(float* vals, int max) {
+        const char* q = c_.p;
+        const char* e = c_.end;
+        int n = 0;
+        for (;;) {
+            while (q < e && is_sep(*q)) ++q;
+            if (q >= e) return -1;
+            if (is_term(*q)) break;
+            if (n == max) return -1;
+            const char* stop = nullptr;
+            if (!fast_float_impl(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+            ++n;
+            q = stop;
+        }
+        c_.p = q;
+        return n;
+    }
+
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
     int numbers(float* vals, int max, const char* kw) {
+        if (const int fast = fast_numbers(vals, max); fast >= 0) return fast;
         int n = 0;
         for (;;) {
             skip_seps(c_);
@@ -935,21 +1040,14 @@ private:
     // kind: 0 position, 1 texcoord, 2 normal.
     // One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
     bool index(int kind, Index& out) {
-        const char* q = c_.p;
-        if (q < c_.end && static_cast<unsigned>(*q - '0') < 10u) {
-            std::uint64_t val = 0;
-            int n = 0;
-            while (q < c_.end && static_cast<unsigned>(*q - '0') < 10u && n < 12) {
-                val = val * 10u + static_cast<std::uint64_t>(*q - '0');
-                ++q;
-                ++n;
-            }
-            const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
-            if (n < 12 && val != 0 && val <= std::uint64_t(total)) {
-                out = static_cast<Index>(val - 1);
-                c_.p = q;
-                return true;
-            }
+        std::uint64_t val = 0;
+        int n = 0;
+        const char* q = obj_detail::digit_run(c_.p, c_.end, val, n);
+        const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
+        if (q && n > 0 && n < 12 && val != 0 && val <= std::uint64_t(total)) {
+            out = static_cast<Index>(val - 1);
+            c_.p = q;
+            return true;
         }
         return index_general(kind, out);
     }
@@ -1008,9 +1106,57 @@ private:
     struct Corner {
         Index p, t, n;
     };
+    // A positive index of at most 11 digits within the file's count at q (the fast path of index()).
+    bool fast_index(const char*& q, std::int64_t total, Index& out) const {
+        std::uint64_t val = 0;
+        int n = 0;
+        const char* r = obj_detail::digit_run(q, c_.end, val, n);
+        if (!r || n == 0 || n >= 12 || val == 0 || val > std::uint64_t(total)) return false;
+        out = static_cast<Index>(val - 1);
+        q = r;
+        return true;
+    }
+
+    // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+    // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+    // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+    bool fast_corners() {
+        corners_.clear();
+        const char* q = c_.p;
+        const char* e = c_.end;
+        int first_form = -1;
+        for (;;) {
+            while (q < e && is_sep(*q)) ++q;
+            if (q >= e) return false;
+            if (is_term(*q)) break;
+            Corner k{0, kNoIndex, kNoIndex};
+            int form = 0;
+            if (!fast_index(q, totals_.v, k.p)) return false;
+            if (q < e && *q == '/') {
+                ++q;
+                if (q < e && *q != '/') {
+                    if (!fast_index(q, totals_.vt, k.t)) return false;
+                    form |= 1;
+                }
+                if (q < e && *q == '/') {
+                    ++q;
+                    if (!fast_index(q, totals_.vn, k.n)) return false;
+                    form |= 2;
+                }
+            }
+            if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
+            if (first_form < 0) first_form = form;
+            else if (form != first_form) return false;
+            corners_.push_back(k);
+        }
+        c_.p = q;
+        return true;
+    }
+
     // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
     // say which fields the keyword takes.
     bool corners(const char* kw, bool allow_t, bool allow_n) {
+        if (allow_t && allow_n && fast_corners()) return true;
         corners_.clear();
         int first_form = -1;
         bool mixed_warned = false;
@@ -1535,7 +1681,84 @@ std::string map_file_name(const std::string& text) {
 
 namespace {
 
-using Releaser = std::function<void(const char*, const char*)>;
+// Where the OBJ text comes from: memory (parse_obj) or an open file read with pread (load_obj_file). A file is
+// read chunk by chunk into reused buffers, not memory-mapped: on virtual machines a fault per 4 KiB page of a
+// mapping costs several times more than copying the page out of the page cache, and the copy leaves no file
+// pages resident in the process (peak memory = the Mesh + one buffer per thread).
+struct TextSource {
+    const char* data = nullptr;  // the whole text, or nullptr: read from fd
+    int fd = -1;
+    std::size_t size = 0;
+};
+
+// Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
+bool read_at(int fd, char* dst, std::size_t n, std::size_t off) {
+    while (n > 0) {
+        const ssize_t r = ::pread(fd, dst, n, static_cast<off_t>(off));
+        if (r < 0) {
+            if (errno == EINTR) continue;
+            return false;
+        }
+        if (r == 0) {
+            errno = EIO;
+            return false;
+        }
+        dst += r;
+        off += static_cast<std::size_t>(r);
+        n -= static_cast<std::size_t>(r);
+    }
+    return true;
+}
+
+// Chunk buffers for file sources, reused across chunks and passes (at most one per running thread).
+class BufferPool {
+public:
+    struct Buffer {
+        std::unique_ptr<char[]> data;
+        std::size_t capacity = 0;
+    };
+    Buffer acquire(std::size_t n) {
+        Buffer b;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!free_.empty()) {
+                b = std::move(free_.back());
+                free_.pop_back();
+            }
+        }
+        if (b.capacity < n) {
+            b.data.reset(new char[n]);
+            b.capacity = n;
+        }
+        return b;
+    }
+    void release(Buffer b) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(std::move(b));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<Buffer> free_;
+};
+
+// The first statement boundary at or after offset `at` of a file source, the same as find_boundary on the
+// whole text (begin = offset `start`): it reads a window from 2 bytes before `at` (the look-back of continued()),
+// 4 KiB first, and doubles it until the answer does not depend on the bytes past the window.
+bool find_boundary_in_file(int fd, std::size_t start, std::size_t at, std::size_t size, std::size_t& out) {
+    const std::size_t wb = at >= start + 2 ? at - 2 : start;
+    std::vector<char> w;
+    for (std::size_t len = std::size_t(4) << 10;; len *= 2) {
+        const std::size_t we = std::min(size, wb + len);
+        w.resize(we - wb);
+        if (!read_at(fd, w.data(), w.size(), wb)) return false;
+        const char* r = find_boundary(w.data(), w.data() + (at - wb), w.data() + w.size());
+        if (r < w.data() + w.size() || we == size) {
+            out = wb + static_cast<std::size_t>(r - w.data());
+            return true;
+        }
+    }
+}
 
 bool file_exists(const std::string& p) {
     struct stat st {};
@@ -1593,10 +1816,12 @@ inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& 
     return table[static_cast<std::size_t>(local)];
 }
 
-// Sizes v to exactly n elements. Large arrays are first reserved and marked for transparent huge pages, so
-// the first touch costs one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it).
+// Reserves exactly n elements. Large arrays are marked for transparent huge pages, so the first touch costs
+// one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it), and their page range is added
+// to `ranges` so the caller can have the kernel fault them in (zero them) on several threads before the
+// (single-threaded) resize writes them.
 template <class T>
-void alloc_exact(std::vector<T>& v, std::int64_t n) {
+void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
     v.reserve(count);
     const std::size_t bytes = count * sizeof(T);
@@ -1604,16 +1829,47 @@ void alloc_exact(std::vector<T>& v, std::int64_t n) {
         const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
-        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+        if (hi > lo) {
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+            ranges.emplace_back(lo, hi);
+        }
     }
-    v.resize(count);
 }
 
-Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::string& name, const ObjOptions& opt,
-                               const Releaser* release) {
+// Faults in the given page ranges for writing, in pieces of 8 MiB on up to `threads` threads
+// (MADV_POPULATE_WRITE, Linux 5.14; elsewhere, or if it fails, the pages are faulted by the first write as
+// before). Only the kernel touches the memory: no C++ object is accessed.
+void populate(const std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges, int threads) {
+#if defined(__linux__)
+    constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, possibly missing from older headers
+    constexpr std::uintptr_t kPiece = std::uintptr_t(8) << 20;
+    std::vector<std::pair<std::uintptr_t, std::uintptr_t>> pieces;
+    for (const auto& r : ranges)
+        for (std::uintptr_t a = r.first; a < r.second; a += kPiece) pieces.emplace_back(a, std::min(r.second, a + kPiece));
+    parallel_for(static_cast<std::int64_t>(pieces.size()), threads, [&](std::int64_t i) {
+        const auto& pc = pieces[static_cast<std::size_t>(i)];
+        ::madvise(reinterpret_cast<void*>(pc.first), pc.second - pc.first, kPopulateWrite);
+    });
+#else
+    (void)ranges;
+    (void)threads;
+#endif
+}
+
+Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, const ObjOptions& opt) {
     const std::string fname = name;
+    const std::size_t size = src.size;
+    // The header checks look at the first 4 KiB (after a BOM); a file source reads just those bytes here.
+    std::vector<char> head;
+    const char* data = src.data;
+    if (!data) {
+        head.resize(std::min(size, std::size_t(4096 + 3)));
+        if (!read_at(src.fd, head.data(), head.size(), 0))
+            return Error(fname, std::string("read failed: ") + std::strerror(errno));
+        data = head.data();
+    }
     const char* begin = data;
-    const char* end = data + size;
+    const char* end = data + (src.data ? size : head.size());
     if (size >= 2 && ((begin[0] == '\xFF' && begin[1] == '\xFE') || (begin[0] == '\xFE' && begin[1] == '\xFF')))
         return Error(fname, 1, 1, std::string("UTF-16 encoded file (byte order mark ") +
                                       (begin[0] == '\xFF' ? "FF FE" : "FE FF") +
@@ -1641,27 +1897,58 @@ Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::st
         }
     }
 
-    // Chunks.
+    // Chunks, as byte offsets [off, off_end) of the text.
     std::vector<ChunkResult> chunks;
+    const std::size_t start = static_cast<std::size_t>(begin - data);
     {
-        const char* p = begin;
-        while (p < end) {
-            const char* q = end;
-            if (opt.chunk_bytes > 0 && std::size_t(end - p) > opt.chunk_bytes)
-                q = find_boundary(begin, p + opt.chunk_bytes, end);
+        std::size_t p = start;
+        while (p < size) {
+            std::size_t q = size;
+            if (opt.chunk_bytes > 0 && size - p > opt.chunk_bytes) {
+                if (src.data) {
+                    q = static_cast<std::size_t>(
+                        find_boundary(src.data + start, src.data + p + opt.chunk_bytes, src.data + size) - src.data);
+                } else if (!find_boundary_in_file(src.fd, start, p + opt.chunk_bytes, size, q)) {
+                    return Error(fname, std::string("read failed: ") + std::strerror(errno));
+                }
+            }
             chunks.emplace_back();
-            chunks.back().begin = p;
-            chunks.back().end = q;
+            chunks.back().off = p;
+            chunks.back().off_end = q;
             p = q;
         }
     }
     const auto nchunks = static_cast<std::int64_t>(chunks.size());
     const int threads = opt.threads;
-    parallel_for(nchunks, threads, [&](std::int64_t i) {
-        ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
-        ch.count = prescan(ch.begin, ch.end);
-        if (release) (*release)(ch.begin, ch.end);
-    });
+    // Runs fn on every chunk with ch.begin/ch.end pointing at its text (in a pooled buffer for a file source).
+    BufferPool pool;
+    std::vector<int> read_errno(chunks.size(), 0);
+    auto over_chunks = [&](const std::function<void(ChunkResult&)>& fn) -> Status {
+        parallel_for(nchunks, threads, [&](std::int64_t i) {
+            ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
+            const std::size_t n = ch.off_end - ch.off;
+            if (src.data) {
+                ch.begin = src.data + ch.off;
+                ch.end = ch.begin + n;
+                fn(ch);
+                return;
+            }
+            BufferPool::Buffer b = pool.acquire(n);
+            if (!read_at(src.fd, b.data.get(), n, ch.off)) {
+                read_errno[static_cast<std::size_t>(i)] = errno ? errno : EIO;
+            } else {
+                ch.begin = b.data.get();
+                ch.end = ch.begin + n;
+                fn(ch);
+            }
+            ch.begin = ch.end = nullptr;
+            pool.release(std::move(b));
+        });
+        for (int e : read_errno)
+            if (e) return Error(fname, std::string("read failed: ") + std::strerror(e));
+        return Status::success();
+    };
+    if (Status st = over_chunks([](ChunkResult& ch) { ch.count = prescan(ch.begin, ch.end); }); !st) return st.error();
     Counts totals;
     for (auto& ch : chunks) {
         ch.base = totals;
@@ -1680,19 +1967,26 @@ Result<ObjResult> parse_buffer(const char* data, std::size_t size, const std::st
 
     ObjResult res;
     Mesh& m = res.mesh;
-    alloc_exact(m.positions, totals.v);
-    alloc_exact(m.texcoords, totals.vt);
-    alloc_exact(m.normals, totals.vn);
-    alloc_exact(m.triangles, totals.tris);
-    alloc_exact(m.lines, totals.segs);
-    alloc_exact(m.points, totals.points);
+    {
+        std::vector<std::pair<std::uintptr_t, std::uintptr_t>> ranges;
+        reserve_exact(m.positions, totals.v, ranges);
+        reserve_exact(m.texcoords, totals.vt, ranges);
+        reserve_exact(m.normals, totals.vn, ranges);
+        reserve_exact(m.triangles, totals.tris, ranges);
+        reserve_exact(m.lines, totals.segs, ranges);
+        reserve_exact(m.points, totals.points, ranges);
+        populate(ranges, threads);
+        m.positions.resize(static_cast<std::size_t>(totals.v));
+        m.texcoords.resize(static_cast<std::size_t>(totals.vt));
+        m.normals.resize(static_cast<std::size_t>(totals.vn));
+        m.triangles.resize(static_cast<std::size_t>(totals.tris));
+        m.lines.resize(static_cast<std::size_t>(totals.segs));
+        m.points.resize(static_cast<std::size_t>(totals.points));
+    }
     const Sinks sinks{m.positions.data(), m.texcoords.data(), m.normals.data(),
                       m.triangles.data(), m.lines.data(),     m.points.data()};
-    parallel_for(nchunks, threads, [&](std::int64_t i) {
-        ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
-        ChunkParser(ch, totals, sinks, opt).run();
-        if (release) (*release)(ch.begin, ch.end);
-    });
+    if (Status st = over_chunks([&](ChunkResult& ch) { ChunkParser(ch, totals, sinks, opt).run(); }); !st)
+        return st.error();
     for (auto& ch : chunks)
         if (ch.failed) return Error(fname, ch.error.line, ch.error.column, ch.error.message);
 
@@ -1896,7 +2190,10 @@ std::string dir_name(const std::string& path) {
 }  // namespace
 
 Result<ObjResult> parse_obj(std::string_view text, const std::string& name, const ObjOptions& options) {
-    return parse_buffer(text.data(), text.size(), name, options, nullptr);
+    TextSource src;
+    src.data = text.data();
+    src.size = text.size();
+    return parse_buffer(src, name, options);
 }
 
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options) {
@@ -1910,27 +2207,19 @@ Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& optio
         if (S_ISDIR(st.st_mode)) return Error(path, "is a directory, expected an OBJ file");
         auto bytes = read_file(path);  // empty or special files: plain read
         if (!bytes) return bytes.error();
-        return parse_buffer(reinterpret_cast<const char*>(bytes->data()), bytes->size(), path, opt, nullptr);
+        TextSource mem;
+        mem.data = reinterpret_cast<const char*>(bytes->data());
+        mem.size = bytes->size();
+        return parse_buffer(mem, path, opt);
     }
-    const auto size = static_cast<std::size_t>(st.st_size);
-    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    TextSource src;
+    src.fd = fd;
+    src.size = static_cast<std::size_t>(st.st_size);
+#if defined(POSIX_FADV_SEQUENTIAL)
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);  // a hint for the read-ahead of a file not yet cached
+#endif
+    auto r = parse_buffer(src, path, opt);
     ::close(fd);
-    if (map == MAP_FAILED) {
-        auto bytes = read_file(path);
-        if (!bytes) return bytes.error();
-        return parse_buffer(reinterpret_cast<const char*>(bytes->data()), bytes->size(), path, opt, nullptr);
-    }
-    ::madvise(map, size, MADV_SEQUENTIAL);
-    // Pages wholly inside a chunk are dropped from this process after each pass over the chunk; they stay in
-    // the page cache, so the next pass faults them back cheaply. Boundary pages are kept.
-    const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-    const Releaser release = [page](const char* a, const char* b) {
-        const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(a) + page - 1) & ~(page - 1);
-        const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(b) & ~(page - 1);
-        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_DONTNEED);
-    };
-    auto r = parse_buffer(static_cast<const char*>(map), size, path, opt, opt.chunk_bytes ? &release : nullptr);
-    ::munmap(map, size);
     return r;
 }
 
