@@ -216,20 +216,27 @@ struct Runs {
     std::vector<std::size_t> row;  // runs of row y are run[row[y] .. row[y + 1])
 };
 
-// Runs of pixels with (value != 0) == want.
-Runs extract_runs(ConstImageView bin, bool want, int threads) {
-    const int h = bin.height, w = bin.width, bands = band_count(h);
+void index_rows(Runs& r, int h) {
+    r.row.assign(static_cast<std::size_t>(h) + 1, 0);
+    for (const Run& q : r.run) ++r.row[static_cast<std::size_t>(q.y) + 1];
+    for (int y = 0; y < h; ++y) r.row[static_cast<std::size_t>(y) + 1] += r.row[static_cast<std::size_t>(y)];
+}
+
+// Runs of the pixels where inside(value) holds, in raster order (bands in parallel, merged in band order).
+template <class Inside>
+Runs runs_where(ConstImageView img, int threads, Inside inside) {
+    const int h = img.height, w = img.width, bands = band_count(h);
     std::vector<std::vector<Run>> local(static_cast<std::size_t>(bands));
     for_bands(h, threads, [&](int y0, int y1) {
         std::vector<Run>& out = local[static_cast<std::size_t>(y0 / kBand)];
         for (int y = y0; y < y1; ++y) {
-            const std::uint8_t* s = bin.row(y);
+            const std::uint8_t* s = img.row(y);
             int x = 0;
             while (x < w) {
-                while (x < w && (s[x] != 0) != want) ++x;
+                while (x < w && !inside(s[x])) ++x;
                 if (x == w) break;
                 int x0 = x;
-                while (x < w && (s[x] != 0) == want) ++x;
+                while (x < w && inside(s[x])) ++x;
                 out.push_back(Run{y, x0, x});
             }
         }
@@ -239,10 +246,13 @@ Runs extract_runs(ConstImageView bin, bool want, int threads) {
     for (const auto& l : local) total += l.size();
     r.run.reserve(total);
     for (const auto& l : local) r.run.insert(r.run.end(), l.begin(), l.end());
-    r.row.assign(static_cast<std::size_t>(h) + 1, 0);
-    for (const Run& q : r.run) ++r.row[static_cast<std::size_t>(q.y) + 1];
-    for (int y = 0; y < h; ++y) r.row[static_cast<std::size_t>(y) + 1] += r.row[static_cast<std::size_t>(y)];
+    index_rows(r, h);
     return r;
+}
+
+// Runs of pixels with (value != 0) == want.
+Runs extract_runs(ConstImageView bin, bool want, int threads) {
+    return runs_where(bin, threads, [want](std::uint8_t v) { return (v != 0) == want; });
 }
 
 int uf_find(std::vector<int>& p, int i) {
@@ -281,37 +291,7 @@ std::vector<int> label_runs(const Runs& r, int height, int connectivity) {
 
 // Runs of D > t, straight from the distance image (no binary image needed).
 Runs runs_above(ConstImageView dist, std::uint8_t t, int threads) {
-    const int h = dist.height, w = dist.width, bands = band_count(h);
-    std::vector<std::vector<Run>> local(static_cast<std::size_t>(bands));
-    for_bands(h, threads, [&](int y0, int y1) {
-        std::vector<Run>& out = local[static_cast<std::size_t>(y0 / kBand)];
-        for (int y = y0; y < y1; ++y) {
-            const std::uint8_t* s = dist.row(y);
-            int x = 0;
-            while (x < w) {
-                while (x < w && s[x] <= t) ++x;
-                if (x == w) break;
-                int x0 = x;
-                while (x < w && s[x] > t) ++x;
-                out.push_back(Run{y, x0, x});
-            }
-        }
-    });
-    Runs r;
-    std::size_t total = 0;
-    for (const auto& l : local) total += l.size();
-    r.run.reserve(total);
-    for (const auto& l : local) r.run.insert(r.run.end(), l.begin(), l.end());
-    r.row.assign(static_cast<std::size_t>(h) + 1, 0);
-    for (const Run& q : r.run) ++r.row[static_cast<std::size_t>(q.y) + 1];
-    for (int y = 0; y < h; ++y) r.row[static_cast<std::size_t>(y) + 1] += r.row[static_cast<std::size_t>(y)];
-    return r;
-}
-
-void index_rows(Runs& r, int h) {
-    r.row.assign(static_cast<std::size_t>(h) + 1, 0);
-    for (const Run& q : r.run) ++r.row[static_cast<std::size_t>(q.y) + 1];
-    for (int y = 0; y < h; ++y) r.row[static_cast<std::size_t>(y) + 1] += r.row[static_cast<std::size_t>(y)];
+    return runs_where(dist, threads, [t](std::uint8_t v) { return v > t; });
 }
 
 // The background runs of a row-sorted set of foreground runs: the gaps, including both image edges.
