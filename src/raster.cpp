@@ -662,10 +662,12 @@ void raster_unlit_tex_sse2(const DrawState& ds, const FragConsts& fc, int x0, in
 // binary64 (two registers of four) for extents ≤ 2^20 (|e| < 2^42). Texel indices are computed in 32-bit
 // lanes, so the kernel is used only for textures of fewer than 2^31 texels.
 struct Avx2EdgesI32 {
+    static constexpr int kRows = 1, kCols = 8;  // lane i = pixel (x + i, y)
     __m256i row[3], step8[3], sy[3], nb[3], e[3];
     static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 14) && ext_y <= (1 << 14); }
 };
 struct Avx2EdgesF64 {
+    static constexpr int kRows = 1, kCols = 8;
     __m256d row[3], step8[3], off_lo[3], off_hi[3], sy[3], nb[3], ea[3], eb[3];
     static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 20) && ext_y <= (1 << 20); }
 };
@@ -696,6 +698,59 @@ FACETEX_AVX2 inline void edges_step(Avx2EdgesI32& E) {
 }
 FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32& E) {
     for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.sy[k]);
+}
+
+// 4×2 blocks for narrow triangles (most of a dense mesh: rows of 2–4 pixels would leave most of an 8×1
+// group empty): lane i = pixel (x + (i & 3), y + (i >> 2)). Same int32 bound: the extra lanes reach at most
+// 3 pixels right and 1 pixel up of the rectangle.
+struct Avx2EdgesI32Block {
+    static constexpr int kRows = 2, kCols = 4;
+    __m256i row[3], step4[3], sy2[3], nb[3], e[3];
+    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return Avx2EdgesI32::fits(ext_x, ext_y); }
+};
+FACETEX_AVX2 inline void edges_init(Avx2EdgesI32Block& E, const FragConsts& fc, int x0, int y0) {
+    for (int k = 0; k < 3; ++k) {
+        const std::int32_t sx = -fc.edge[k].dy * kSubpixelScale, sy = fc.edge[k].dx * kSubpixelScale;
+        const std::int32_t e00 = static_cast<std::int32_t>(edge_at(fc.edge[k], x0, y0) + fc.edge[k].bias);
+        const __m256i off = _mm256_add_epi32(
+            _mm256_mullo_epi32(_mm256_set1_epi32(sx), _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3)),
+            _mm256_mullo_epi32(_mm256_set1_epi32(sy), _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1)));
+        E.row[k] = _mm256_add_epi32(_mm256_set1_epi32(e00), off);
+        E.step4[k] = _mm256_set1_epi32(4 * sx);
+        E.sy2[k] = _mm256_set1_epi32(2 * sy);
+        E.nb[k] = _mm256_set1_epi32(-static_cast<std::int32_t>(fc.edge[k].bias));
+    }
+}
+FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesI32Block& E) {
+    for (int k = 0; k < 3; ++k) E.e[k] = E.row[k];
+}
+FACETEX_AVX2 inline int edges_mask(const Avx2EdgesI32Block& E) {
+    const __m256i o = _mm256_or_si256(_mm256_or_si256(E.e[0], E.e[1]), E.e[2]);
+    return ~_mm256_movemask_ps(_mm256_castsi256_ps(o)) & 255;
+}
+FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesI32Block& E, int k) {
+    return _mm256_cvtepi32_ps(_mm256_add_epi32(E.e[k], E.nb[k]));
+}
+FACETEX_AVX2 inline void edges_step(Avx2EdgesI32Block& E) {
+    for (int k = 0; k < 3; ++k) E.e[k] = _mm256_add_epi32(E.e[k], E.step4[k]);
+}
+FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32Block& E) {
+    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.sy2[k]);
+}
+
+// Stores four lanes of one row: all four at once, or those of m4 (bit i = lane i).
+FACETEX_AVX2 inline void store_row4(std::uint8_t* color, float* depth, std::uint32_t* ids, int m4, __m128i c4, __m128 z4,
+                                    __m128i t4, bool write_depth) {
+    if (m4 == 15) {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(color), c4);
+        if (write_depth) _mm_storeu_ps(depth, z4);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ids), t4);
+        return;
+    }
+    const __m128i l4 = _mm_cmpgt_epi32(_mm_and_si128(_mm_set1_epi32(m4), _mm_setr_epi32(1, 2, 4, 8)), _mm_setzero_si128());
+    _mm_maskstore_epi32(reinterpret_cast<int*>(color), l4, c4);
+    if (write_depth) _mm_maskstore_ps(depth, l4, z4);
+    _mm_maskstore_epi32(reinterpret_cast<int*>(ids), l4, t4);
 }
 
 FACETEX_AVX2 inline void edges_init(Avx2EdgesF64& E, const FragConsts& fc, int x0, int y0) {
@@ -839,12 +894,21 @@ FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& f
     const int func = ds.depth_func == DepthFunc::less ? 0 : (ds.depth_func == DepthFunc::lequal ? 1 : 2);
     const bool write_depth = ds.depth_write;
     const int fb_w = ds.fb_w, fb_h = ds.fb_h;
-    for (int y = y0; y <= y1; ++y, edges_next_row(E)) {
+    constexpr int kRows = Edges::kRows, kCols = Edges::kCols;
+    for (int y = y0; y <= y1; y += kRows, edges_next_row(E)) {
         edges_begin_row(E);
         const std::size_t rowbase = std::size_t(fb_h - 1 - y) * std::size_t(fb_w);
-        for (int x = x0; x <= x1; x += 8, edges_step(E)) {
-            const int n_in = x1 - x + 1;  // lanes inside the rectangle (≥ 1)
-            int mask = edges_mask(E) & (n_in >= 8 ? 255 : (1 << n_in) - 1);
+        const bool row2 = kRows == 2 && y + 1 <= y1;  // the block's upper row is inside the rectangle
+        for (int x = x0; x <= x1; x += kCols, edges_step(E)) {
+            const int n_in = x1 - x + 1;  // columns inside the rectangle (≥ 1)
+            int valid;
+            if (kRows == 1) {
+                valid = n_in >= 8 ? 255 : (1 << n_in) - 1;
+            } else {
+                const int r4 = n_in >= 4 ? 15 : (1 << n_in) - 1;
+                valid = r4 | (row2 ? r4 << 4 : 0);
+            }
+            int mask = edges_mask(E) & valid;
             if (!mask) continue;
             const __m256 f0 = edges_f(E, 0), f1 = edges_f(E, 1), f2 = edges_f(E, 2);
             __m256 z = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(f0, zc0), _mm256_mul_ps(f1, zc1)), _mm256_mul_ps(f2, zc2));
@@ -852,8 +916,19 @@ FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& f
             const std::size_t idx = rowbase + std::size_t(x);
             // Masked load: lanes past x1 (a neighbour tile's pixels, which another thread may be writing) are
             // not read at all.
-            const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(n_in), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-            const __m256 zbv = n_in >= 8 ? _mm256_loadu_ps(depth + idx) : _mm256_maskload_ps(depth + idx, inside);
+            __m256 zbv;
+            if (kRows == 1) {
+                const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(n_in), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+                zbv = n_in >= 8 ? _mm256_loadu_ps(depth + idx) : _mm256_maskload_ps(depth + idx, inside);
+            } else {
+                // Window row y + 1 is the image row above (row 0 = top): index − fb_w, formed only when inside.
+                const __m128i in4 = _mm_cmpgt_epi32(_mm_set1_epi32(n_in), _mm_setr_epi32(0, 1, 2, 3));
+                const __m128 lo = n_in >= 4 ? _mm_loadu_ps(depth + idx) : _mm_maskload_ps(depth + idx, in4);
+                const __m128 hi = !row2 ? _mm_setzero_ps()
+                                        : (n_in >= 4 ? _mm_loadu_ps(depth + (idx - std::size_t(fb_w)))
+                                                     : _mm_maskload_ps(depth + (idx - std::size_t(fb_w)), in4));
+                zbv = _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+            }
             if (func == 0) mask &= _mm256_movemask_ps(_mm256_cmp_ps(z, zbv, _CMP_LT_OQ));
             else if (func == 1) mask &= _mm256_movemask_ps(_mm256_cmp_ps(z, zbv, _CMP_LE_OQ));
             if (!mask) continue;
@@ -878,7 +953,15 @@ FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& f
                 texel = bilinear8(tex, smp.wrap, Sv, Tv, lanes, mask);
             }
             texel = _mm256_or_si256(texel, alpha);
-            if (mask == 255) {
+            if (kRows == 2) {
+                store_row4(color + idx * 4, depth + idx, ids + idx, mask & 15, _mm256_castsi256_si128(texel),
+                           _mm256_castps256_ps128(z), _mm256_castsi256_si128(triv), write_depth);
+                if (mask >> 4) {
+                    const std::size_t up = idx - std::size_t(fb_w);
+                    store_row4(color + up * 4, depth + up, ids + up, mask >> 4, _mm256_extracti128_si256(texel, 1),
+                               _mm256_extractf128_ps(z, 1), _mm256_castsi256_si128(triv), write_depth);
+                }
+            } else if (mask == 255) {
                 _mm256_storeu_si256(reinterpret_cast<__m256i*>(color + idx * 4), texel);
                 if (write_depth) _mm256_storeu_ps(depth + idx, z);
                 _mm256_storeu_si256(reinterpret_cast<__m256i*>(ids + idx), triv);
@@ -890,6 +973,11 @@ FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& f
         }
     }
 }
+
+// Rectangles narrower than this use the 4×2 blocks: on the dense-sphere benchmark (rows of ~3 pixels,
+// 2.8 of 8 lanes used in 8×1 groups) widths below 16 gave the fewest instructions (callgrind: −3 % of the
+// whole run, ~−6 % of the frame) and the best times.
+constexpr int kBlockMaxWidth = 16;
 
 // The kernel level: FACETEX_SIMD=scalar|sse2|avx2 caps it (for tests and for porters comparing paths);
 // by default the best the CPU has.
@@ -931,6 +1019,11 @@ void raster_in_rect(const DrawState& ds, const Prim& p, int x0, int y0, int x1, 
         const bool nearest = ds.sampler.filter == Filter::nearest;
 #if defined(FACETEX_HAVE_AVX2_KERNEL)
         if (level >= 2 && ds.texture->texels.size() < (std::size_t(1) << 31)) {
+            if (Avx2EdgesI32Block::fits(maxX - minX, maxY - minY) && x1 - x0 < kBlockMaxWidth) {
+                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32Block>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                else raster_unlit_tex_avx2<false, Avx2EdgesI32Block>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                return;
+            }
             if (Avx2EdgesI32::fits(maxX - minX, maxY - minY)) {
                 if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
                 else raster_unlit_tex_avx2<false, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);

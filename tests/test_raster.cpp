@@ -596,7 +596,8 @@ TEST_CASE("determinism: a large tiled scene is identical for threads 1, 2, 7 and
     }
 }
 
-// The textured-unlit kernels (scalar, SSE2 with int32 or binary64 edge lanes, AVX2 likewise) chosen by
+// The textured-unlit kernels (scalar, SSE2 with int32 or binary64 edge lanes, AVX2 likewise, plus AVX2
+// 4×2 blocks for narrow rectangles) chosen by
 // FACETEX_SIMD must all give the reference path's bytes: small triangles (int32 lanes), tile-sized and
 // screen-sized ones (binary64 lanes), texcoords far outside [0, 1] (wrapping lanes), both filters, every
 // wrap, odd and 1-texel-wide textures, LESS/LEQUAL, depth writes on and off.
@@ -614,7 +615,8 @@ TEST_CASE("determinism: every SIMD kernel level gives the reference bytes", "[ra
         RenderParams p;
         p.proj = test_perspective(float(W) / float(H));
         p.view = glm::mat4(1.0f);
-        p.view[3][2] = variant % 2 ? -2.2f : -4.5f;
+        // Distance 1.4: the sphere overflows the target, so small triangles cross every border and row.
+        p.view[3][2] = variant % 4 == 2 ? -1.4f : (variant % 2 ? -2.2f : -4.5f);
         p.texture = variant % 3 == 0 ? &odd : (variant % 3 == 1 ? &checker : &thin);
         p.sampler.filter = variant % 4 == 3 ? Filter::nearest : Filter::bilinear;
         p.sampler.wrap = static_cast<Wrap>(variant % 3);
