@@ -220,6 +220,10 @@ TEST_CASE("parallel_for: nested loops, loops from several threads, exceptions an
     parallel_for(64, 2, [&](std::int64_t) { ++n; });
     CHECK(n.load() == 64);
     // A forked child (which has none of the parent's pool threads) runs parallel loops of its own.
+    if (test::under_emulator()) {
+        WARN("SKIP: fork of a multi-threaded process under qemu-user (unreliable in the emulator itself)");
+        return;
+    }
     const pid_t pid = ::fork();
     REQUIRE(pid >= 0);
     if (pid == 0) {

@@ -89,6 +89,14 @@ std::string check_reference(const std::string& case_name, const Image& img, cons
                                  command);
 }
 
+bool under_emulator() {
+#ifdef FACETEX_CLI_EMULATOR
+    return true;
+#else
+    return false;
+#endif
+}
+
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
     CliResult r;
     char out_tmpl[] = "/tmp/facetex-cli-out-XXXXXX";

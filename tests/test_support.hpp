@@ -34,6 +34,10 @@ struct CliResult {
 // Runs the facetex CLI built with the tests, with the given arguments (no shell), capturing stdout/stderr.
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds = 120);
 
+// True in cross builds whose tests run under an emulator (qemu-user, FACETEX_CLI_EMULATOR): it does not
+// follow exec() and cannot fork() a process that has other threads reliably.
+bool under_emulator();
+
 // A fresh directory under $TMPDIR, removed (recursively) on destruction.
 class TempDir {
 public:

@@ -4,8 +4,9 @@
 //       bilinear, repeat, 1024² target;
 //   (b) one full-screen textured quad (identity matrices), bilinear, repeat, 1024² target.
 // Each frame = clear + draw. Median of --frames frames after 3 warm-up frames, for 1 and 2 threads (or
-// --threads N only). The Mesa llvmpipe figures of the issue (same machine, GL harness to come) are printed
-// beside ours for reference; they were not measured in this run.
+// --threads N only). With --vs-gl [--rounds R] (default 3 rounds), each round measures facetex and then the
+// same scenes through Mesa llvmpipe (the GL variant), and the table gives per-round ratios and their median.
+// Without it the issue's llvmpipe figures are printed for reference (not measured in that run).
 #include "bench.hpp"
 #include "bench_raster_gl.hpp"
 
@@ -44,52 +45,94 @@ int run(const std::vector<std::string>& args) {
                 size, size);
     // Wall time is what the issue asks for; CPU time (all threads, median per frame) is printed too because the
     // machine's 2 cores are shared with other jobs: with 1 thread, CPU ms is close to the uncontended wall time.
-    row("case", {"threads", "wall ms/frame", "cpu ms/frame", "Mtri/s", "Mpixel/s", "fragments"});
+    const bool vs_gl = std::find(args.begin(), args.end(), "--vs-gl") != args.end();
+    // With --vs-gl, rounds of (facetex, then llvmpipe): this machine's speed drifts by tens of percent over
+    // seconds, so each ratio compares measurements taken moments apart and the table gives their median.
+    const int rounds = vs_gl ? std::max(1, std::stoi(arg(args, "--rounds", "3"))) : 1;
     Framebuffer fb(size, size);
     Rasterizer rast;
-    std::vector<RasterTiming> timings;  // for --vs-gl
-    for (int scene = 0; scene < 2; ++scene) {
-        if (scenes.find(scene == 0 ? 'a' : 'b') == std::string::npos) continue;
-        const Mesh& mesh = scene == 0 ? sphere : quad;
-        RenderParams p;
-        p.texture = &tex;
-        p.sampler = Sampler{Filter::bilinear, Wrap::repeat};
-        if (scene == 0) {
-            p.view = cam.view;
-            p.proj = cam.proj;
-        }
-        for (int threads : thread_counts) {
-            p.threads = threads;
-            p.clear = true;  // glClear + draw: each tile is cleared by the thread that draws it
-            bool ok = true;
-            auto frame = [&]() { ok = rast.draw(mesh, p, fb).ok() && ok; };
-            std::vector<double> cpu;
-            const double ms = median_ms([&]() {
-                const double c0 = cpu_ms();
-                frame();
-                cpu.push_back(cpu_ms() - c0);
-            }, frames, 3);
-            if (!ok) {
-                std::fprintf(stderr, "bench raster: draw failed\n");
-                return 1;
+    std::vector<std::vector<RasterTiming>> ours(static_cast<std::size_t>(rounds)), gl(static_cast<std::size_t>(rounds));
+    std::string renderer;
+    for (int round = 0; round < rounds; ++round) {
+        if (rounds > 1) std::printf("round %d of %d\n", round + 1, rounds);
+        row("case", {"threads", "wall ms/frame", "cpu ms/frame", "Mtri/s", "Mpixel/s", "fragments"});
+        for (int scene = 0; scene < 2; ++scene) {
+            if (scenes.find(scene == 0 ? 'a' : 'b') == std::string::npos) continue;
+            const Mesh& mesh = scene == 0 ? sphere : quad;
+            RenderParams p;
+            p.texture = &tex;
+            p.sampler = Sampler{Filter::bilinear, Wrap::repeat};
+            if (scene == 0) {
+                p.view = cam.view;
+                p.proj = cam.proj;
             }
-            std::sort(cpu.begin(), cpu.end());
-            const double cms = cpu[cpu.size() / 2];
-            std::uint64_t covered = 0;
-            for (std::uint32_t id : fb.triangle_id) covered += id != kNoIndex;
-            const double tris = double(mesh.triangles.size());
-            row(scene == 0 ? "(a) sphere 100,352 tris, bilinear" : "(b) full-screen quad, bilinear",
-                {std::to_string(threads), fmt(ms, 2), fmt(cms, 2), fmt(tris / ms / 1e3, 2), fmt(double(covered) / ms / 1e3, 1),
-                 std::to_string(covered)});
-            timings.push_back({scene == 0 ? 'a' : 'b', threads, ms, cms, covered});
+            for (int threads : thread_counts) {
+                p.threads = threads;
+                p.clear = true;  // glClear + draw: each tile is cleared by the thread that draws it
+                bool ok = true;
+                auto frame = [&]() { ok = rast.draw(mesh, p, fb).ok() && ok; };
+                std::vector<double> cpu;
+                const double ms = median_ms([&]() {
+                    const double c0 = cpu_ms();
+                    frame();
+                    cpu.push_back(cpu_ms() - c0);
+                }, frames, 3);
+                if (!ok) {
+                    std::fprintf(stderr, "bench raster: draw failed\n");
+                    return 1;
+                }
+                std::sort(cpu.begin(), cpu.end());
+                const double cms = cpu[cpu.size() / 2];
+                std::uint64_t covered = 0;
+                for (std::uint32_t id : fb.triangle_id) covered += id != kNoIndex;
+                const double tris = double(mesh.triangles.size());
+                row(scene == 0 ? "(a) sphere 100,352 tris, bilinear" : "(b) full-screen quad, bilinear",
+                    {std::to_string(threads), fmt(ms, 2), fmt(cms, 2), fmt(tris / ms / 1e3, 2),
+                     fmt(double(covered) / ms / 1e3, 1), std::to_string(covered)});
+                ours[std::size_t(round)].push_back({scene == 0 ? 'a' : 'b', threads, ms, cms, covered});
+            }
         }
+        if (vs_gl && !measure_gl(args, size, thread_counts, gl[std::size_t(round)], renderer)) return 1;
     }
     std::printf("cores available to this run (2 threads of fixed arithmetic): %.2f of 2\n", available_parallelism(2));
-    if (std::find(args.begin(), args.end(), "--vs-gl") != args.end()) return raster_vs_gl(args, size, timings);
-    std::printf("\nMesa llvmpipe (issue figures, this machine, not measured in this run):\n"
-                "  (a) 2 threads: 25.8 ms/frame with tuned glibc malloc, 87.8 ms untuned\n"
-                "  (b) 185-212 Mpixel/s\n"
-                "targets: (a) <= 12.9 ms at 2 threads; (b) >= 212 Mpixel/s\n");
+    if (!vs_gl) {
+        std::printf("\nMesa llvmpipe (issue figures, this machine, not measured in this run):\n"
+                    "  (a) 2 threads: 25.8 ms/frame with tuned glibc malloc, 87.8 ms untuned\n"
+                    "  (b) 185-212 Mpixel/s\n"
+                    "targets: (a) <= 12.9 ms at 2 threads; (b) >= 212 Mpixel/s (run with --vs-gl to measure llvmpipe now)\n");
+        return 0;
+    }
+    std::printf("\nMesa llvmpipe through the GL variant (native mode), same scenes, measured in each round right\n"
+                "after facetex (%s), LP_NUM_THREADS = threads,\n"
+                "GLIBC_TUNABLES=glibc.malloc.mmap_threshold=268435456:glibc.malloc.trim_threshold=1073741824.\n"
+                "Medians over %d rounds; ratio = llvmpipe time / facetex time (> 1: facetex is faster), by round and\n"
+                "its median.\n",
+                renderer.c_str(), rounds);
+    row("case", {"threads", "llvmpipe wall", "facetex wall", "wall ratio", "ratios by round", "cpu ratio"});
+    auto med = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    for (const RasterTiming& o : ours[0]) {
+        std::vector<double> lw, fw, wr, cr;
+        std::string by_round;
+        for (int r = 0; r < rounds; ++r)
+            for (const RasterTiming& g : gl[std::size_t(r)])
+                for (const RasterTiming& f : ours[std::size_t(r)])
+                    if (g.scene == o.scene && g.threads == o.threads && f.scene == o.scene && f.threads == o.threads) {
+                        lw.push_back(g.wall_ms);
+                        fw.push_back(f.wall_ms);
+                        wr.push_back(g.wall_ms / f.wall_ms);
+                        cr.push_back(g.cpu_ms / f.cpu_ms);
+                        by_round += (by_round.empty() ? "" : " ") + fmt(g.wall_ms / f.wall_ms, 2);
+                    }
+        if (wr.empty()) continue;
+        row(o.scene == 'a' ? "(a) sphere 100,352 tris" : "(b) full-screen quad",
+            {std::to_string(o.threads), fmt(med(lw), 2) + " ms", fmt(med(fw), 2) + " ms", fmt(med(wr), 2) + "x", by_round,
+             fmt(med(cr), 2) + "x"});
+    }
+    std::printf("llvmpipe runs vertex processing and binning on the calling thread besides its LP_NUM_THREADS\n"
+                "rasterizer threads. Targets: (a) wall ratio >= 2 at each thread count; (b) facetex Mpixel/s >= llvmpipe's.\n");
     return 0;
 }
 

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 namespace facetex::bench {
@@ -79,53 +80,38 @@ RegisterBenchmark reg({"raster-gl", "(child of raster --vs-gl) the raster scenes
 
 }  // namespace
 
-int raster_vs_gl(const std::vector<std::string>& args, int size, const std::vector<RasterTiming>& ours) {
+bool measure_gl(const std::vector<std::string>& args, int size, const std::vector<int>& threads,
+                std::vector<RasterTiming>& out, std::string& renderer) {
 #if !defined(FACETEX_HAVE_GL)
-    std::fprintf(stderr, "\nbench raster --vs-gl: facetex-bench was built without EGL/OpenGL (tools/gl not built)\n");
-    return 1;
-#endif
+    (void)args, (void)size, (void)threads, (void)out, (void)renderer;
+    std::fprintf(stderr, "bench raster --vs-gl: facetex-bench was built without EGL/OpenGL (tools/gl not built)\n");
+    return false;
+#else
     char self[4096];
     const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-    if (n <= 0) return 1;
+    if (n <= 0) return false;
     self[n] = '\0';
     const std::string frames = arg(args, "--frames", "30"), scenes = arg(args, "--scene", "ab");
-    std::vector<int> threads;
-    for (const RasterTiming& t : ours)
-        if (std::find(threads.begin(), threads.end(), t.threads) == threads.end()) threads.push_back(t.threads);
-    std::printf("\nMesa llvmpipe through the GL variant (native mode), same scenes, measured now; LP_NUM_THREADS =\n"
-                "threads, GLIBC_TUNABLES=%s:\n", kTunedMalloc);
-    row("case", {"threads", "llvmpipe wall", "llvmpipe cpu", "facetex wall", "facetex cpu", "wall ratio", "cpu ratio"});
-    int rc = 0;
     for (int t : threads) {
         const std::string cmd = "LP_NUM_THREADS=" + std::to_string(t) + " GLIBC_TUNABLES=" + kTunedMalloc + " '" + self +
                                 "' raster-gl --frames " + frames + " --scene " + scenes + " --size " + std::to_string(size);
         FILE* p = popen(cmd.c_str(), "r");
-        if (!p) return 1;
+        if (!p) return false;
         char line[512];
-        std::string renderer;
         while (std::fgets(line, sizeof line, p)) {
             char sc = 0;
             double wall = 0, cpu = 0;
-            if (std::sscanf(line, "gl %c %lf %lf", &sc, &wall, &cpu) == 3) {
-                for (const RasterTiming& o : ours)
-                    if (o.scene == sc && o.threads == t)
-                        row(sc == 'a' ? "(a) sphere 100,352 tris" : "(b) full-screen quad",
-                            {std::to_string(t), fmt(wall, 2) + " ms", fmt(cpu, 2) + " ms", fmt(o.wall_ms, 2) + " ms",
-                             fmt(o.cpu_ms, 2) + " ms", fmt(wall / o.wall_ms, 2) + "x", fmt(cpu / o.cpu_ms, 2) + "x"});
-            } else if (renderer.empty()) {
-                renderer = line;
-                std::printf("  [LP_NUM_THREADS=%d] %s", t, line);
-            }
+            if (std::sscanf(line, "gl %c %lf %lf", &sc, &wall, &cpu) == 3) out.push_back({sc, t, wall, cpu, 0});
+            else if (std::string(line).rfind("renderer ", 0) == 0) renderer = std::string(line + 9, std::strcspn(line + 9, "\n"));
         }
         const int st = pclose(p);
         if (st != 0) {
             std::fprintf(stderr, "bench raster --vs-gl: the GL child failed (status %d)\n", st);
-            rc = 1;
+            return false;
         }
     }
-    std::printf("ratio = llvmpipe time / facetex time (> 1: facetex is faster). llvmpipe runs vertex processing\n"
-                "and binning on the calling thread besides its LP_NUM_THREADS rasterizer threads.\n");
-    return rc;
+    return true;
+#endif
 }
 
 }  // namespace facetex::bench

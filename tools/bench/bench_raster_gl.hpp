@@ -20,8 +20,9 @@ struct RasterTiming {
 // Runs the same scenes through llvmpipe, one child process per thread count (`facetex-bench raster-gl` with
 // LP_NUM_THREADS = threads and the tuned glibc malloc of the raster issue,
 // GLIBC_TUNABLES=glibc.malloc.mmap_threshold=268435456:glibc.malloc.trim_threshold=1073741824, because
-// llvmpipe reads both at start-up), prints both side by side with the ratio llvmpipe / facetex and returns
-// the exit code (1 when the GL variant is not built or cannot run).
-int raster_vs_gl(const std::vector<std::string>& args, int size, const std::vector<RasterTiming>& ours);
+// llvmpipe reads both at start-up). Appends one timing per (scene, thread count) to `out` and sets
+// `renderer` to the driver's GL_RENDERER | GL_VERSION; false when the GL variant is not built or fails.
+bool measure_gl(const std::vector<std::string>& args, int size, const std::vector<int>& threads,
+                std::vector<RasterTiming>& out, std::string& renderer);
 
 }  // namespace facetex::bench
