@@ -661,81 +661,59 @@ void raster_unlit_tex_sse2(const DrawState& ds, const FragConsts& fc, int x0, in
 // int32 for extents ≤ 2^14 sub-pixel units (|e| ≤ 2·2^14·(2^14 + 7·2^8) < 2^30, lanes past x1 included),
 // binary64 (two registers of four) for extents ≤ 2^20 (|e| < 2^42). Texel indices are computed in 32-bit
 // lanes, so the kernel is used only for textures of fewer than 2^31 texels.
-struct Avx2EdgesI32 {
-    static constexpr int kRows = 1, kCols = 8;  // lane i = pixel (x + i, y)
-    __m256i row[3], step8[3], sy[3], nb[3], e[3];
-    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 14) && ext_y <= (1 << 14); }
-};
 struct Avx2EdgesF64 {
     static constexpr int kRows = 1, kCols = 8;
     __m256d row[3], step8[3], off_lo[3], off_hi[3], sy[3], nb[3], ea[3], eb[3];
     static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 20) && ext_y <= (1 << 20); }
 };
 
-FACETEX_AVX2 inline void edges_init(Avx2EdgesI32& E, const FragConsts& fc, int x0, int y0) {
-    for (int k = 0; k < 3; ++k) {
-        const std::int32_t sx = -fc.edge[k].dy * kSubpixelScale;
-        const std::int32_t e00 = static_cast<std::int32_t>(edge_at(fc.edge[k], x0, y0) + fc.edge[k].bias);
-        E.row[k] = _mm256_add_epi32(_mm256_set1_epi32(e00),
-                                    _mm256_mullo_epi32(_mm256_set1_epi32(sx), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
-        E.step8[k] = _mm256_set1_epi32(8 * sx);
-        E.sy[k] = _mm256_set1_epi32(fc.edge[k].dx * kSubpixelScale);
-        E.nb[k] = _mm256_set1_epi32(-static_cast<std::int32_t>(fc.edge[k].bias));
-    }
-}
-FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesI32& E) {
-    for (int k = 0; k < 3; ++k) E.e[k] = E.row[k];
-}
-FACETEX_AVX2 inline int edges_mask(const Avx2EdgesI32& E) {
-    const __m256i o = _mm256_or_si256(_mm256_or_si256(E.e[0], E.e[1]), E.e[2]);
-    return ~_mm256_movemask_ps(_mm256_castsi256_ps(o)) & 255;
-}
-FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesI32& E, int k) {
-    return _mm256_cvtepi32_ps(_mm256_add_epi32(E.e[k], E.nb[k]));
-}
-FACETEX_AVX2 inline void edges_step(Avx2EdgesI32& E) {
-    for (int k = 0; k < 3; ++k) E.e[k] = _mm256_add_epi32(E.e[k], E.step8[k]);
-}
-FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32& E) {
-    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.sy[k]);
-}
-
-// 4×2 blocks for narrow triangles (most of a dense mesh: rows of 2–4 pixels would leave most of an 8×1
-// group empty): lane i = pixel (x + (i & 3), y + (i >> 2)). Same int32 bound: the extra lanes reach at most
-// 3 pixels right and 1 pixel up of the rectangle.
-struct Avx2EdgesI32Block {
-    static constexpr int kRows = 2, kCols = 4;
-    __m256i row[3], step4[3], sy2[3], nb[3], e[3];
-    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return Avx2EdgesI32::fits(ext_x, ext_y); }
+// int32 edge lanes in one of two layouts: Rows = 1, lane i = pixel (x + i, y) (8×1 groups); Rows = 2,
+// lane i = pixel (x + (i & 3), y + (i >> 2)) (4×2 blocks, for narrow triangles: a dense mesh has rows of
+// 2–4 pixels, which would leave most of an 8×1 group empty). The lanes reach at most 7 pixels right (or 3
+// right and 1 up) of the rectangle, inside the bound above.
+template <int Rows>
+struct Avx2EdgesI32 {
+    static constexpr int kRows = Rows, kCols = 8 / Rows;
+    __m256i row[3], step[3], rowstep[3], nb[3], e[3];
+    static bool fits(std::int32_t ext_x, std::int32_t ext_y) { return ext_x <= (1 << 14) && ext_y <= (1 << 14); }
 };
-FACETEX_AVX2 inline void edges_init(Avx2EdgesI32Block& E, const FragConsts& fc, int x0, int y0) {
+template <int Rows>
+FACETEX_AVX2 inline void edges_init(Avx2EdgesI32<Rows>& E, const FragConsts& fc, int x0, int y0) {
+    constexpr int C = Avx2EdgesI32<Rows>::kCols;
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i dx = _mm256_and_si256(lane, _mm256_set1_epi32(C - 1));
+    const __m256i dy = _mm256_srli_epi32(lane, C == 8 ? 3 : 2);
     for (int k = 0; k < 3; ++k) {
         const std::int32_t sx = -fc.edge[k].dy * kSubpixelScale, sy = fc.edge[k].dx * kSubpixelScale;
         const std::int32_t e00 = static_cast<std::int32_t>(edge_at(fc.edge[k], x0, y0) + fc.edge[k].bias);
-        const __m256i off = _mm256_add_epi32(
-            _mm256_mullo_epi32(_mm256_set1_epi32(sx), _mm256_setr_epi32(0, 1, 2, 3, 0, 1, 2, 3)),
-            _mm256_mullo_epi32(_mm256_set1_epi32(sy), _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1)));
+        const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_set1_epi32(sx), dx),
+                                             _mm256_mullo_epi32(_mm256_set1_epi32(sy), dy));
         E.row[k] = _mm256_add_epi32(_mm256_set1_epi32(e00), off);
-        E.step4[k] = _mm256_set1_epi32(4 * sx);
-        E.sy2[k] = _mm256_set1_epi32(2 * sy);
+        E.step[k] = _mm256_set1_epi32(C * sx);
+        E.rowstep[k] = _mm256_set1_epi32(Rows * sy);
         E.nb[k] = _mm256_set1_epi32(-static_cast<std::int32_t>(fc.edge[k].bias));
     }
 }
-FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesI32Block& E) {
+template <int Rows>
+FACETEX_AVX2 inline void edges_begin_row(Avx2EdgesI32<Rows>& E) {
     for (int k = 0; k < 3; ++k) E.e[k] = E.row[k];
 }
-FACETEX_AVX2 inline int edges_mask(const Avx2EdgesI32Block& E) {
+template <int Rows>
+FACETEX_AVX2 inline int edges_mask(const Avx2EdgesI32<Rows>& E) {
     const __m256i o = _mm256_or_si256(_mm256_or_si256(E.e[0], E.e[1]), E.e[2]);
     return ~_mm256_movemask_ps(_mm256_castsi256_ps(o)) & 255;
 }
-FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesI32Block& E, int k) {
+template <int Rows>
+FACETEX_AVX2 inline __m256 edges_f(const Avx2EdgesI32<Rows>& E, int k) {
     return _mm256_cvtepi32_ps(_mm256_add_epi32(E.e[k], E.nb[k]));
 }
-FACETEX_AVX2 inline void edges_step(Avx2EdgesI32Block& E) {
-    for (int k = 0; k < 3; ++k) E.e[k] = _mm256_add_epi32(E.e[k], E.step4[k]);
+template <int Rows>
+FACETEX_AVX2 inline void edges_step(Avx2EdgesI32<Rows>& E) {
+    for (int k = 0; k < 3; ++k) E.e[k] = _mm256_add_epi32(E.e[k], E.step[k]);
 }
-FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32Block& E) {
-    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.sy2[k]);
+template <int Rows>
+FACETEX_AVX2 inline void edges_next_row(Avx2EdgesI32<Rows>& E) {
+    for (int k = 0; k < 3; ++k) E.row[k] = _mm256_add_epi32(E.row[k], E.rowstep[k]);
 }
 
 // Stores four lanes of one row: all four at once, or those of m4 (bit i = lane i).
@@ -1019,14 +997,14 @@ void raster_in_rect(const DrawState& ds, const Prim& p, int x0, int y0, int x1, 
         const bool nearest = ds.sampler.filter == Filter::nearest;
 #if defined(FACETEX_HAVE_AVX2_KERNEL)
         if (level >= 2 && ds.texture->texels.size() < (std::size_t(1) << 31)) {
-            if (Avx2EdgesI32Block::fits(maxX - minX, maxY - minY) && x1 - x0 < kBlockMaxWidth) {
-                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32Block>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-                else raster_unlit_tex_avx2<false, Avx2EdgesI32Block>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+            if (Avx2EdgesI32<2>::fits(maxX - minX, maxY - minY) && x1 - x0 < kBlockMaxWidth) {
+                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32<2>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                else raster_unlit_tex_avx2<false, Avx2EdgesI32<2>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
                 return;
             }
-            if (Avx2EdgesI32::fits(maxX - minX, maxY - minY)) {
-                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-                else raster_unlit_tex_avx2<false, Avx2EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+            if (Avx2EdgesI32<1>::fits(maxX - minX, maxY - minY)) {
+                if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32<1>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+                else raster_unlit_tex_avx2<false, Avx2EdgesI32<1>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
                 return;
             }
             if (Avx2EdgesF64::fits(maxX - minX, maxY - minY)) {

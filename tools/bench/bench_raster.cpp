@@ -35,10 +35,7 @@ int run(const std::vector<std::string>& args) {
     const std::string only = arg(args, "--threads", "");
     const std::string scenes = arg(args, "--scene", "ab");  // "a", "b" or "ab"
     const int size = std::stoi(arg(args, "--size", "1024"));  // target side (the issue: 1024)
-    const Mesh sphere = make_uv_sphere(256, 196, 1.0f);
-    const Mesh quad = make_quad({-1, -1, 0}, {2, 0, 0}, {0, 2, 0});
-    const Texture tex = make_texture(make_gradient_texture(1024, 1024).view());
-    const Camera cam = make_camera({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 45.0, 1.0, 10.0, size, size);
+    const RasterScenes rs = make_raster_scenes(size);
     std::vector<int> thread_counts = {1, 2};
     if (!only.empty()) thread_counts = {std::stoi(only)};
     std::printf("facetex bench raster: %d frames (median after 3 warm-up), %dx%d target, 1024^2 texture\n", frames,
@@ -58,14 +55,8 @@ int run(const std::vector<std::string>& args) {
         row("case", {"threads", "wall ms/frame", "cpu ms/frame", "Mtri/s", "Mpixel/s", "fragments"});
         for (int scene = 0; scene < 2; ++scene) {
             if (scenes.find(scene == 0 ? 'a' : 'b') == std::string::npos) continue;
-            const Mesh& mesh = scene == 0 ? sphere : quad;
-            RenderParams p;
-            p.texture = &tex;
-            p.sampler = Sampler{Filter::bilinear, Wrap::repeat};
-            if (scene == 0) {
-                p.view = cam.view;
-                p.proj = cam.proj;
-            }
+            const Mesh& mesh = scene == 0 ? rs.sphere : rs.quad;
+            RenderParams p = raster_scene_params(rs, scene);
             for (int threads : thread_counts) {
                 p.threads = threads;
                 p.clear = true;  // glClear + draw: each tile is cleared by the thread that draws it

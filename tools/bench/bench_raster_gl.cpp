@@ -45,19 +45,12 @@ int run_child(const std::vector<std::string>& args) {
         return 3;
     }
     std::printf("renderer %s | %s\n", (*ctx)->renderer().c_str(), (*ctx)->version().c_str());
-    const Mesh sphere = make_uv_sphere(256, 196, 1.0f);
-    const Mesh quad = make_quad({-1, -1, 0}, {2, 0, 0}, {0, 2, 0});
-    const Texture tex = make_texture(make_gradient_texture(1024, 1024).view());
-    const Camera cam = make_camera({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 45.0, 1.0, 10.0, size, size);
+    const RasterScenes rs = make_raster_scenes(size);
+    const Mesh& sphere = rs.sphere;
+    const Mesh& quad = rs.quad;
     for (int scene = 0; scene < 2; ++scene) {
         if (scenes.find(scene == 0 ? 'a' : 'b') == std::string::npos) continue;
-        RenderParams p;
-        p.texture = &tex;
-        p.sampler = Sampler{Filter::bilinear, Wrap::repeat};
-        if (scene == 0) {
-            p.view = cam.view;
-            p.proj = cam.proj;
-        }
+        const RenderParams p = raster_scene_params(rs, scene);
         // One upload, then frames × (clear + draw + glFinish); the first 3 frames are warm-up.
         std::vector<double> cpu;
         auto ms = gl::time_native(**ctx, scene == 0 ? sphere : quad, p, size, size, frames + 3, &cpu);
@@ -79,6 +72,26 @@ int run_child(const std::vector<std::string>& args) {
 RegisterBenchmark reg({"raster-gl", "(child of raster --vs-gl) the raster scenes through GL on this process's driver", run_child});
 
 }  // namespace
+
+RasterScenes make_raster_scenes(int size) {
+    RasterScenes s;
+    s.sphere = make_uv_sphere(256, 196, 1.0f);
+    s.quad = make_quad({-1, -1, 0}, {2, 0, 0}, {0, 2, 0});
+    s.tex = make_texture(make_gradient_texture(1024, 1024).view());
+    s.cam = make_camera({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 45.0, 1.0, 10.0, size, size);
+    return s;
+}
+
+RenderParams raster_scene_params(const RasterScenes& s, int scene) {
+    RenderParams p;
+    p.texture = &s.tex;
+    p.sampler = Sampler{Filter::bilinear, Wrap::repeat};
+    if (scene == 0) {
+        p.view = s.cam.view;
+        p.proj = s.cam.proj;
+    }
+    return p;
+}
 
 bool measure_gl(const std::vector<std::string>& args, int size, const std::vector<int>& threads,
                 std::vector<RasterTiming>& out, std::string& renderer) {

@@ -2,11 +2,26 @@
 // GL variant's native pipeline on Mesa llvmpipe, measured in the same run, with the ratio printed.
 #pragma once
 
+#include "facetex/camera.hpp"
+#include "facetex/mesh.hpp"
+#include "facetex/raster.hpp"
+
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace facetex::bench {
+
+// The benchmark's scenes, built the same way for facetex and for the GL child: the UV sphere (256 slices ×
+// 196 stacks, radius 1), the full-screen quad, the 1024² gradient texture, the camera at distance 3 (fovy 45°).
+struct RasterScenes {
+    Mesh sphere, quad;
+    Texture tex;
+    Camera cam;
+};
+RasterScenes make_raster_scenes(int size);
+// Scene 0 (sphere, through the camera) or 1 (quad, identity matrices): bilinear, repeat, the texture.
+RenderParams raster_scene_params(const RasterScenes& s, int scene);
 
 // One measured case of `bench raster`: scene 'a' (sphere) or 'b' (quad), thread count, medians per frame.
 struct RasterTiming {
