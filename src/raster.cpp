@@ -964,7 +964,7 @@ int simd_level() {
     const char* env = std::getenv("FACETEX_SIMD");
     if (!env) return cpu;
     const std::string v(env);
-    const int want = v == "scalar" ? 0 : (v == "sse2" ? 1 : 2);
+    const int want = v == "scalar" ? 0 : (v == "sse2" ? 1 : 2);  // "avx2" or anything else: no cap
     return want < cpu ? want : cpu;
 }
 #else
@@ -1226,6 +1226,8 @@ Status render(const Mesh& mesh, const RenderParams& params, Framebuffer& fb, Ren
     Rasterizer r;
     return r.draw(mesh, params, fb, stats);
 }
+
+int raster_simd_level() { return simd_level(); }
 
 Status apply_scene_words(const SceneWords& w, RenderParams& rp) {
     if (w.filter == "nearest") rp.sampler.filter = Filter::nearest;

@@ -1,4 +1,5 @@
 // Rasterizer rules (SPEC.md §5): fill rule, sub-pixel snapping, clipping, texture sampling, determinism.
+#include "facetex/camera.hpp"
 #include "facetex/raster.hpp"
 #include "facetex/shapes.hpp"
 
@@ -609,6 +610,21 @@ TEST_CASE("determinism: every SIMD kernel level gives the reference bytes", "[ra
     const Texture thin = make_texture(make_checkerboard(1, 37, 1, Rgba8{250, 3, 90, 255}, Rgba8{7, 200, 30, 255}).view());
     const Texture checker = make_texture(make_checkerboard(33, 17, 3, Rgba8{255, 255, 255, 255}, Rgba8{0, 0, 0, 255}).view());
     const char* levels[] = {"scalar", "sse2", "avx2"};
+    // The cap is obeyed, and on x86-64 the SIMD kernels really run (else this test would compare the scalar
+    // kernel with itself three times).
+    int expect_max = 0;
+    for (int i = 0; i < 3; ++i) {
+        ::setenv("FACETEX_SIMD", levels[i], 1);
+        const int level = raster_simd_level();
+        INFO("FACETEX_SIMD=" << levels[i] << " gives level " << level);
+        CHECK(level <= i);
+        CHECK(level >= expect_max);
+        expect_max = level;
+    }
+    ::unsetenv("FACETEX_SIMD");
+#if defined(__x86_64__)
+    CHECK(raster_simd_level() >= 1);
+#endif
     int cases = 0;
     for (int variant = 0; variant < 12; ++variant) {
         const int W = 211 + 17 * variant, H = 133 + 11 * variant;
@@ -660,6 +676,55 @@ TEST_CASE("depth: LESS keeps the first of equal depths, LEQUAL the last; depth e
     float first;  // PFM row 0 is the bottom row: window (0, 0)
     std::memcpy(&first, &pfm[header.size()], 4);
     CHECK(first == a.depth[at(W, H, 0, 0)]);
+}
+
+TEST_CASE("scene options: the parser shared by facetex render and facetex-gl", "[raster][errors]") {
+    auto o = parse_orbit_spec("fov=45,yaw=-30.5,dist=2.5");
+    REQUIRE(o.ok());
+    CHECK(o->yaw == -30.5);
+    CHECK(o->pitch == 0.0);
+    CHECK(o->dist == 2.5);
+    CHECK(o->fov == 45.0);
+    CHECK(parse_orbit_spec("yaw=1,roll=2").error().message == "unknown key 'roll' (yaw, pitch, dist, fov)");
+    CHECK(parse_orbit_spec("yaw=").error().message == "expected KEY=NUMBER items, got 'yaw='");
+    CHECK(parse_orbit_spec("yaw=1x").error().message == "expected KEY=NUMBER items, got 'yaw=1x'");
+    CHECK(parse_orbit_spec("yaw=inf").error().message == "expected KEY=NUMBER items, got 'yaw=inf'");
+    CHECK(parse_orbit_spec("pitch=90").error().message == "pitch must be in [-89.9, 89.9]");
+    CHECK(parse_orbit_spec("dist=0").error().message == "dist must be > 0");
+    CHECK(parse_orbit_spec("fov=180").error().message == "fov must be in (0, 180)");
+
+    auto sz = parse_target_size("211x97");
+    REQUIRE(sz.ok());
+    CHECK(sz->first == 211);
+    CHECK(sz->second == 97);
+    for (const char* bad : {"", "x", "211x", "x97", "0x5", "5x16385", "211X97", "21 1x97", "211x97x3"})
+        CHECK(parse_target_size(bad).error().message == "expected WxH, each 1..16384");
+
+    RenderParams rp;
+    REQUIRE(apply_scene_words(SceneWords{"nearest", "mirror", "back", "lambert"}, rp).ok());
+    CHECK(rp.sampler.filter == Filter::nearest);
+    CHECK(rp.sampler.wrap == Wrap::mirror);
+    CHECK(rp.cull == Cull::back);
+    CHECK(rp.shade == Shade::lambert);
+    const Status bad_wrap = apply_scene_words(SceneWords{"bilinear", "tile", "none", "unlit"}, rp);
+    CHECK(bad_wrap.error().file == "--wrap");
+    CHECK(bad_wrap.error().message == "expected repeat, clamp or mirror");
+    CHECK(apply_scene_words(SceneWords{"cubic", "repeat", "none", "unlit"}, rp).error().file == "--filter");
+    CHECK(apply_scene_words(SceneWords{"nearest", "repeat", "all", "unlit"}, rp).error().file == "--cull");
+    CHECK(apply_scene_words(SceneWords{"nearest", "repeat", "none", "phong"}, rp).error().file == "--shade");
+
+    // Orbit framing when no camera file is given (default 512x512), the file's camera with --size otherwise.
+    const std::vector<glm::vec3> pts = {{-1, -2, 0}, {3, 1, 0.5f}};
+    auto cam = scene_camera(pts, "", "", std::nullopt, OrbitSpec{});
+    REQUIRE(cam.ok());
+    CHECK(cam->width == 512);
+    CHECK(cam->height == 512);
+    const Camera expect = orbit_camera({-1, -2, 0}, {3, 1, 0.5f}, 0.0, 0.0, 0.0, 30.0, 512, 512);
+    CHECK(std::memcmp(&cam->view, &expect.view, sizeof expect.view) == 0);
+    CHECK(std::memcmp(&cam->proj, &expect.proj, sizeof expect.proj) == 0);
+    auto missing = scene_camera(pts, "/nonexistent/cameras.json", "", std::make_pair(64, 32), OrbitSpec{});
+    REQUIRE_FALSE(missing.ok());
+    CHECK(missing.error().file == "/nonexistent/cameras.json");
 }
 
 TEST_CASE("errors: bad meshes, framebuffers and parameters give exact messages", "[raster][errors]") {

@@ -201,6 +201,11 @@ struct SceneWords {
 };
 Status apply_scene_words(const SceneWords& words, RenderParams& rp);
 
+// The SIMD level of the fast path's textured-unlit kernels for a draw started now: 0 scalar, 1 SSE2,
+// 2 AVX2 — the best this CPU has, capped by $FACETEX_SIMD (scalar | sse2 | avx2; any other value: no cap).
+// Every level gives the same bytes; this only tells which one runs (benchmarks print it).
+int raster_simd_level();
+
 // Optional per-pixel attribute export of the reference path (off by default; it never changes the colour,
 // depth or id planes): for the fragment that was last written to each pixel (depth test passed), the
 // interpolated attributes exactly as the fragment stage used them (§5.7 — the same binary32 arithmetic, so

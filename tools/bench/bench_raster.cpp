@@ -85,7 +85,8 @@ int run(const std::vector<std::string>& args) {
         }
         if (vs_gl && !measure_gl(args, size, thread_counts, gl[std::size_t(round)], renderer)) return 1;
     }
-    std::printf("cores available to this run (2 threads of fixed arithmetic): %.2f of 2\n", available_parallelism(2));
+    std::printf("cores available to this run (2 threads of fixed arithmetic): %.2f of 2; kernels: %s\n",
+                available_parallelism(2), raster_simd_level() == 2 ? "AVX2" : (raster_simd_level() == 1 ? "SSE2" : "scalar"));
     if (!vs_gl) {
         std::printf("\nMesa llvmpipe (issue figures, this machine, not measured in this run):\n"
                     "  (a) 2 threads: 25.8 ms/frame with tuned glibc malloc, 87.8 ms untuned\n"
