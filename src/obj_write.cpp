@@ -12,6 +12,7 @@
 
 #include <charconv>
 #include <cstring>
+#include <functional>
 
 namespace facetex {
 
@@ -69,27 +70,15 @@ inline std::uint32_t bits(float f) {
 
 namespace {
 
-// Rebuilds the ring of the polygon whose triangles are tris[0..k-1]; empty when the triangles are not the
-// output of the triangulator for any rotation of a ring.
-std::vector<CornerKey> rebuild_ring(const Mesh& m, const Triangle* tris, std::size_t k) {
-    std::vector<CornerKey> ring = {corner(tris[k - 1], 0), corner(tris[k - 1], 1), corner(tris[k - 1], 2)};
-    for (std::size_t i = k - 1; i-- > 0;) {
-        const CornerKey a = corner(tris[i], 0), e = corner(tris[i], 1), b = corner(tris[i], 2);
-        bool done = false;
-        for (std::size_t j = 0; j < ring.size() && !done; ++j) {
-            if (ring[j] == a && ring[(j + 1) % ring.size()] == b) {
-                ring.insert(ring.begin() + static_cast<std::ptrdiff_t>(j + 1), e);
-                done = true;
-            }
-        }
-        if (!done) return {};
-    }
+// The rotation of `ring` whose triangulation gives exactly tris[0..k-1]; empty when none does.
+// Rotations starting at the first triangle's first corner are tried first (always right for fans).
+std::vector<CornerKey> matching_rotation(const Mesh& m, const Triangle* tris, std::size_t k,
+                                         const std::vector<CornerKey>& ring) {
     const std::size_t n = ring.size();
     std::vector<glm::vec3> pos(n);
     std::vector<int> out, rem;
     std::vector<obj_detail::P2> pts;
     std::vector<CornerKey> rot(n);
-    // Rotations starting at the first triangle's first corner are tried first (always right for fans).
     for (int pass = 0; pass < 2; ++pass) {
         for (std::size_t r = 0; r < n; ++r) {
             const bool starts = ring[r] == corner(tris[0], 0);
@@ -107,6 +96,35 @@ std::vector<CornerKey> rebuild_ring(const Mesh& m, const Triangle* tris, std::si
         }
     }
     return {};
+}
+
+// Rebuilds the ring of the polygon whose triangles are tris[0..k-1]; empty when the triangles are not the
+// output of the triangulator for any rotation of a ring. Each ear (a, e, b), last first, puts e back between
+// an adjacent a, b of the ring. A polygon with repeated corners can offer several such places: they are
+// tried in ring order, depth first, up to kMaxRings complete rings (then the polygon is written as
+// separate triangles, which keeps the geometry but not the polygon id).
+std::vector<CornerKey> rebuild_ring(const Mesh& m, const Triangle* tris, std::size_t k) {
+    constexpr int kMaxRings = 256;
+    std::vector<CornerKey> ring = {corner(tris[k - 1], 0), corner(tris[k - 1], 1), corner(tris[k - 1], 2)};
+    std::vector<CornerKey> found;
+    int rings_left = kMaxRings;
+    // place(i): put back the ears of tris[0..i-1], then check the finished ring.
+    std::function<bool(std::size_t)> place = [&](std::size_t i) -> bool {
+        if (i == 0) {
+            found = matching_rotation(m, tris, k, ring);
+            return !found.empty() || --rings_left <= 0;
+        }
+        const CornerKey a = corner(tris[i - 1], 0), e = corner(tris[i - 1], 1), b = corner(tris[i - 1], 2);
+        for (std::size_t j = 0; j < ring.size(); ++j) {
+            if (!(ring[j] == a && ring[(j + 1) % ring.size()] == b)) continue;
+            ring.insert(ring.begin() + static_cast<std::ptrdiff_t>(j + 1), e);
+            if (place(i - 1)) return true;
+            ring.erase(ring.begin() + static_cast<std::ptrdiff_t>(j + 1));
+        }
+        return false;
+    };
+    place(k - 1);
+    return found;
 }
 
 struct StateWriter {

@@ -395,6 +395,19 @@ TEST_CASE("obj: writer keeps names ending in a backslash (fuzzer finding)", "[ob
     CHECK(mesh_difference(a.mesh, b->mesh) == "");
 }
 
+TEST_CASE("obj: writer keeps polygons with repeated corners as one polygon (fuzzer finding)", "[obj]") {
+    // Ear clipping of "1 2 4 2 5 4" gives ears whose corners appear twice in the ring; putting the ears back
+    // must try every place, else the polygon is written as separate triangles and its id is lost.
+    auto a = ok("v 0 0 0\nv 2 2 0\nv 0 0.5 5\nv -2 1 0\nv 0 3 0\nf 1 2  -2 2 5 4\nf 1 2 5 4 4\n");
+    REQUIRE(a.mesh.triangles.size() == 7);
+    const std::string text = encode_obj(a.mesh, "");
+    CHECK(text.find("f 1 2 4 2 5 4\n") != std::string::npos);
+    CHECK(text.find("f 1 2 5 4 4\n") != std::string::npos);
+    auto b = parse_obj(text, "rt.obj", opts());
+    REQUIRE(b.ok());
+    CHECK(mesh_difference(a.mesh, b->mesh) == "");
+}
+
 TEST_CASE("obj: obj-info CLI", "[obj]") {
     test::TempDir dir;
     test::write_text(dir.file("q.obj"), std::string(kQuad) + "vt 0 0\nvn 0 0 1\no x\ng a\nf 1 2 3 4\nl 1 2 3\np 1\nvw 1\n");
