@@ -100,13 +100,30 @@ std::vector<CornerKey> matching_rotation(const Mesh& m, const Triangle* tris, st
 
 // Rebuilds the ring of the polygon whose triangles are tris[0..k-1]; empty when the triangles are not the
 // output of the triangulator for any rotation of a ring. Each ear (a, e, b), last first, puts e back between
-// an adjacent a, b of the ring. A polygon with repeated corners can offer several such places: they are
-// tried in ring order, depth first, up to kMaxRings complete rings (then the polygon is written as
-// separate triangles, which keeps the geometry but not the polygon id).
+// an adjacent a, b of the ring: one place when no corner repeats, so a single pass (any polygon size). A
+// polygon with repeated corners can offer several places; when the single pass (first place each time)
+// fails, small polygons (≤ kMaxSearchTriangles triangles, so the recursion stays shallow) try them all in
+// ring order, depth first, up to kMaxRings complete rings. A polygon not rebuilt is written as separate
+// triangles, which keeps the geometry but not the polygon id.
 std::vector<CornerKey> rebuild_ring(const Mesh& m, const Triangle* tris, std::size_t k) {
+    constexpr std::size_t kMaxSearchTriangles = 256;
     constexpr int kMaxRings = 256;
-    std::vector<CornerKey> ring = {corner(tris[k - 1], 0), corner(tris[k - 1], 1), corner(tris[k - 1], 2)};
+    const std::vector<CornerKey> start = {corner(tris[k - 1], 0), corner(tris[k - 1], 1), corner(tris[k - 1], 2)};
+    std::vector<CornerKey> ring = start;
+    bool placed = true;
+    for (std::size_t i = k - 1; i-- > 0 && placed;) {
+        const CornerKey a = corner(tris[i], 0), e = corner(tris[i], 1), b = corner(tris[i], 2);
+        placed = false;
+        for (std::size_t j = 0; j < ring.size() && !placed; ++j)
+            if (ring[j] == a && ring[(j + 1) % ring.size()] == b) {
+                ring.insert(ring.begin() + static_cast<std::ptrdiff_t>(j + 1), e);
+                placed = true;
+            }
+    }
     std::vector<CornerKey> found;
+    if (placed) found = matching_rotation(m, tris, k, ring);
+    if (!found.empty() || k > kMaxSearchTriangles) return found;
+    ring = start;
     int rings_left = kMaxRings;
     // place(i): put back the ears of tris[0..i-1], then check the finished ring.
     std::function<bool(std::size_t)> place = [&](std::size_t i) -> bool {
