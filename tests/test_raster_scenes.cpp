@@ -1,6 +1,7 @@
 // Rasterizer scenes: golden hashes (procedural always, shared meshes when present), the camera format
 // (including the capture files), the `render` CLI, and a differential check against Mesa llvmpipe's renders.
 #include "facetex/camera.hpp"
+#include "facetex/color.hpp"
 #include "facetex/image.hpp"
 #include "facetex/io.hpp"
 #include "facetex/obj.hpp"
@@ -11,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -198,6 +200,77 @@ TEST_CASE("golden: spot cow and Lee Perry-Smith head", "[raster][golden][shared]
         const auto want = encode_depth_pfm(fb);
         CHECK(*pfm == want);
     }
+}
+
+// Where the LPS head's features land in a front render: the centroid row of its lips (saturated pinkish red:
+// OpenCV hue ≤ 2 or ≥ 176 of 180, S ≥ 100, V ≥ 110; the brows' brown has hue ~5) and of its brows and lashes
+// (the 2000 darkest pixels), against the row of the nose tip (the vertex nearest the camera, the head looking
+// along +Z). Rows grow downwards.
+struct FaceRows {
+    double nose = 0, lips = 0, dark = 0;
+};
+FaceRows face_rows(const Mesh& m, const Camera& cam, const Framebuffer& fb) {
+    FaceRows r;
+    std::size_t tip = 0;
+    for (std::size_t i = 1; i < m.positions.size(); ++i)
+        if (m.positions[i].z > m.positions[tip].z) tip = i;
+    const glm::vec4 c = cam.proj * (cam.view * glm::vec4(m.positions[tip], 1.0f));
+    r.nose = (1.0 - (static_cast<double>(c.y) / static_cast<double>(c.w))) * 0.5 * cam.height;
+    struct Px {
+        int key;
+        int y;
+    };
+    std::vector<Px> red, dark;
+    const int W = fb.width(), H = fb.height();
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + x;
+            if (fb.triangle_id[i] == kNoIndex) continue;
+            const std::uint8_t* p = &fb.color.data[i * 4];
+            const Hsv8 h = rgb_to_hsv8(p[0], p[1], p[2]);
+            if ((h.h <= 2 || h.h >= 176) && h.s >= 100 && h.v >= 110) red.push_back(Px{0, y});
+            dark.push_back(Px{static_cast<int>(h.v), y});
+        }
+    auto centroid = [](std::vector<Px>& v, std::size_t n) {
+        std::stable_sort(v.begin(), v.end(), [](const Px& a, const Px& b) { return a.key < b.key; });
+        n = std::min(n, v.size());
+        double sum = 0;
+        for (std::size_t k = 0; k < n; ++k) sum += v[k].y;
+        return n ? sum / static_cast<double>(n) : -1.0;
+    };
+    r.lips = centroid(red, red.size());
+    r.dark = centroid(dark, 2000);
+    return r;
+}
+
+TEST_CASE("LPS head: lips below the nose tip and brows above it in a front render (texture v not flipped)", "[raster][shared]") {
+    auto data = facetex::test::shared_data_or_skip("Lee Perry-Smith mesh");
+    if (!data) return;
+    Mesh m = test_read_obj(*data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
+    auto img = load_image(*data + "/meshes/lee_perry_smith/Map-COL.jpg");
+    REQUIRE(img.ok());
+    const Texture tex = make_texture(img->view());
+    auto cam = load_camera(*data + "/captures/lps_flat/photos/cameras.json", "front");
+    REQUIRE(cam.ok());
+    RenderParams p;
+    p.view = cam->view;
+    p.proj = cam->proj;
+    p.texture = &tex;
+    const FaceRows ok = face_rows(m, *cam, render_checked(m, p, cam->width, cam->height));
+    INFO("nose tip row " << ok.nose << ", lips " << ok.lips << ", darkest pixels " << ok.dark);
+    // Measured 2026-12-20 on the corrected file: nose tip 398.7, lips 465.0, darkest 2000 pixels 375.5 (of 1024
+    // rows); on the flipped file lips 524, darkest pixels 573.
+    CHECK(ok.lips > ok.nose);
+    CHECK(ok.lips < ok.nose + 0.1 * cam->height);
+    CHECK(ok.dark < ok.nose);
+    // The file as it was before 2026-12-20 (v = 1 − v): the same check must fail, lips on the chin and brows
+    // on the neck.
+    for (glm::vec3& t : m.texcoords) t.y = 1.0f - t.y;
+    const FaceRows bad = face_rows(m, *cam, render_checked(m, p, cam->width, cam->height));
+    INFO("flipped: lips " << bad.lips << ", darkest pixels " << bad.dark);
+    CHECK_FALSE((bad.lips > bad.nose && bad.lips < bad.nose + 0.1 * cam->height && bad.dark < bad.nose));
+    CHECK(bad.lips > bad.nose + 0.1 * cam->height);
+    CHECK(bad.dark > bad.nose);
 }
 
 TEST_CASE("llvmpipe differential: LPS truth renders match in coverage and colour", "[raster][shared][gl]") {
