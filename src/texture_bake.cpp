@@ -423,8 +423,14 @@ namespace {
 
 // The seam-aware labelling of best_view (SPEC.md §6.7). Nodes: triangles some view sees (score > 0);
 // edges: shared mesh edges between two such triangles. Integer costs:
-//   data(t, v)   = ⌊Kd · (area_t / mean area) · (1 − score_tv / (65535 · n_t)) + 0.5⌋, or kMrfInfinity when
-//                  score_tv = 0 (n_t: texels of t; Kd = mrf_data_weight);
+//   data(t, v)   = ⌊Kd · (area_t / mean area) · (1 − score_tv / (65535 · n_t)) + 0.5⌋ (n_t: texels of t;
+//                  Kd = mrf_data_weight); when score_tv = 0 (v sees none of t) ⌊Kd · (area_t / mean area) · U
+//                  + 0.5⌋ with U = mrf_unseen_factor, or kMrfInfinity when U = 0. Inside eye and lip slits and
+//                  nostrils many triangles are seen by one view only; with "cannot" there, every such triangle
+//                  forces a seam against its neighbours' view, right inside the feature. At U times the cost of
+//                  a weight-0 sample, a view may take them instead, and their texels come from that view's
+//                  hole-filled layer (stage F): colours continued from its own neighbourhood, not another
+//                  photo's. Both data costs are capped at kMrfInfinity / 16;
 //   V_e(a, b)    = ⌊256 · len_e / mean len + 0.5⌋ · (Σ_k Σ_c |c_a,k − c_b,k| + λ · Σ_k g_k) for a ≠ b, over
 //                  8 points k on the edge (4 on each side, in each triangle's own UVs), c = gain-applied samples
 //                  of the texel there (765 for a point either view misses), g = the photo-structure feature
@@ -466,9 +472,10 @@ void label_seam_mrf(const Mesh& mesh, int T, std::size_t NV, const std::vector<s
         const std::size_t t = tri_of[k];
         for (std::size_t v = 0; v < NV; ++v) {
             const std::uint64_t sc = score[t * NV + v];
-            if (!sc) continue;
+            if (!sc && o.mrf_unseen_factor == 0) continue;
             const double q = static_cast<double>(sc) / (65535.0 * static_cast<double>(ntex[t]));
-            const double c = (static_cast<double>(o.mrf_data_weight) * (area[k] / mean_area)) * (1.0 - std::min(1.0, q));
+            const double c = (static_cast<double>(o.mrf_data_weight) * (area[k] / mean_area)) *
+                             (sc ? 1.0 - std::min(1.0, q) : static_cast<double>(o.mrf_unseen_factor));
             data[k * NV + v] = std::min<std::int64_t>(kMrfInfinity / 16, static_cast<std::int64_t>(std::floor(c + 0.5)));
         }
     }
@@ -639,7 +646,10 @@ void label_seam_mrf(const Mesh& mesh, int T, std::size_t NV, const std::vector<s
     std::vector<std::int32_t> label(n);
     for (std::size_t k = 0; k < n; ++k) label[k] = choice[tri_of[k]];
     const MrfStats st = alpha_expansion(n, static_cast<int>(NV), data, medges, pairwise, label, o.mrf_cycles);
-    for (std::size_t k = 0; k < n; ++k) choice[tri_of[k]] = label[k];
+    for (std::size_t k = 0; k < n; ++k) {
+        choice[tri_of[k]] = label[k];
+        if (!score[tri_of[k] * NV + static_cast<std::size_t>(label[k])]) ++rep.mrf_unseen_triangles;
+    }
     rep.mrf_energy_initial = st.energy_initial;
     rep.mrf_energy_final = st.energy_final;
     rep.mrf_cycles_run = st.cycles;
@@ -663,6 +673,7 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     o.mrf_data_weight = options.mrf_data_weight;
     o.mrf_feature_weight = options.mrf_feature_weight;
     o.mrf_feature_floor = options.mrf_feature_floor;
+    o.mrf_unseen_factor = options.mrf_unseen_factor;
     o.seam_regions = options.seam_regions;
     o.gutter_px = options.gutter_px;
     o.threads = options.threads;
@@ -926,7 +937,9 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
             const std::uint32_t tri = texel_tri[i];
             if (tri == kNoIndex || choice[tri] < 0) continue;
             const std::size_t c = static_cast<std::size_t>(choice[tri]);
-            if (samples[i * NV + c].w) {
+            if (samples[i * NV + c].w || !score[static_cast<std::size_t>(tri) * NV + c]) {
+                // Seen by the chosen view, or a triangle the chosen view sees nowhere (mrf_unseen_factor):
+                // that view's layer, hole-filled there, owns the texel.
                 weights[i * NV + c] = kWeightOne;
             } else {
                 // The chosen view misses this texel (edge of its visibility): fall back to the others' weights.
@@ -949,8 +962,8 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
                 std::uint64_t W = 0, acc[3] = {0, 0, 0};
                 for (std::size_t v = 0; v < NV; ++v) {
                     const std::uint64_t w = weights[i * NV + v];
-                    if (!w) continue;
                     const Sample& sm = samples[i * NV + v];
+                    if (!w || !sm.w) continue;  // one level has no filled layers: unseen texels stay holes
                     for (int k = 0; k < 3; ++k)
                         acc[k] += w * apply_gain(sm.rgb[k], inverse[v].q[static_cast<std::size_t>(k)]);
                     W += w;
@@ -968,10 +981,10 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
             ImageT<std::uint16_t> M(T, T, 1);
             for (std::size_t i = 0; i < texels; ++i) {
                 const Sample& sm = samples[i * NV + v];
+                M.data[i] = weights[i * NV + v];  // also where the layer is hole-filled (unseen-view labels)
                 if (!sm.w) continue;
                 for (int k = 0; k < 3; ++k) L.data[i * 3 + static_cast<std::size_t>(k)] = apply_gain(sm.rgb[k], inverse[v].q[static_cast<std::size_t>(k)]);
                 valid.data[i] = 255;
-                M.data[i] = weights[i * NV + v];
             }
             // Low bands of a layer reach beyond where it has data: fill those texels smoothly so they do not
             // bleed black into the blend.

@@ -876,6 +876,7 @@ Result<Json> run_texture_job(const TextureJob& job) {
             sm.set("mrf_energy_initial", num(static_cast<double>(R.mrf_energy_initial)));
             sm.set("mrf_energy_final", num(static_cast<double>(R.mrf_energy_final)));
             sm.set("mrf_cycles", num(R.mrf_cycles_run));
+            sm.set("unseen_view_triangles", num(static_cast<double>(R.mrf_unseen_triangles)));
         }
         seam.set("mesh_seam", sm);
     }

@@ -64,6 +64,7 @@ Json texture_job_to_json(const TextureJob& job) {
     o.set("mrf_data_weight", Json::number(b.mrf_data_weight));
     o.set("mrf_feature_weight", Json::number(b.mrf_feature_weight));
     o.set("mrf_feature_floor", Json::number(b.mrf_feature_floor));
+    o.set("mrf_unseen_factor", Json::number(b.mrf_unseen_factor));
     Json regs = Json::array();
     for (const SeamRegion& sr : b.seam_regions) {
         Json rj = Json::object();
@@ -197,6 +198,7 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
                 else if (bk == "mrf_data_weight") r.integer(bv, bk, 0, 1 << 24, b.mrf_data_weight);
                 else if (bk == "mrf_feature_weight") r.integer(bv, bk, 0, 1 << 10, b.mrf_feature_weight);
                 else if (bk == "mrf_feature_floor") r.integer(bv, bk, 0, 1 << 12, b.mrf_feature_floor);
+                else if (bk == "mrf_unseen_factor") r.integer(bv, bk, 0, 64, b.mrf_unseen_factor);
                 else if (bk == "seam_regions") {
                     if (!bv.is_array()) r.fail(bv, "\"seam_regions\" must be an array");
                     b.seam_regions.clear();

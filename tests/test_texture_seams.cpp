@@ -140,6 +140,7 @@ TEST_CASE("the seam options round-trip through the job record", "[texture]") {
     j.bake.mrf_data_weight = 1000;
     j.bake.mrf_feature_weight = 7;
     j.bake.mrf_feature_floor = 3;
+    j.bake.mrf_unseen_factor = 9;
     j.bake.seam_regions.push_back(SeamRegion{"mouth", {-1.0, -0.5, 1.0}, {1.0, 0.25, 2.5}, false});
     j.bake.seam_regions.push_back(SeamRegion{"eye", {0.25, 0.5, 0.0}, {0.5, 0.75, 0.0}, true});
     const std::string a = texture_job_to_json(j).dump();
@@ -152,6 +153,7 @@ TEST_CASE("the seam options round-trip through the job record", "[texture]") {
     CHECK(back->bake.seam_rule == SeamRule::majority);
     CHECK(back->bake.mrf_feature_weight == 7);
     CHECK(back->bake.mrf_feature_floor == 3);
+    CHECK(back->bake.mrf_unseen_factor == 9);
     REQUIRE(back->bake.seam_regions.size() == 2);
     CHECK(back->bake.seam_regions[0].name == "mouth");
     CHECK(back->bake.seam_regions[0].hi.z == 2.5);

@@ -147,6 +147,9 @@ struct BakeOptions {
     int mrf_data_weight = 8388608;           // mrf: data cost of a mean-area triangle seen at weight 0 vs 1
     int mrf_feature_weight = 512;            // mrf: photo-structure term per unit of colour difference
     int mrf_feature_floor = 0;               // mrf: structure below this (per point) costs nothing
+    int mrf_unseen_factor = 4;               // mrf: a view that sees none of a triangle may take it at this
+                                             // many times a weight-0 view's data cost (0 = it cannot); its
+                                             // texels then come from that view's hole-filled layer
     std::vector<SeamRegion> seam_regions;    // report only: seam length inside each box
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
@@ -185,6 +188,7 @@ struct BakeReport {
     std::vector<double> seam_length_in_region;
     std::int64_t mrf_energy_initial = 0, mrf_energy_final = 0;  // mrf: energy of the argmax and the result
     int mrf_cycles_run = 0;
+    std::uint64_t mrf_unseen_triangles = 0;  // mrf: triangles labelled with a view that sees none of them
     int blend_levels = 0;
 };
 

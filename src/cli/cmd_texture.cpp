@@ -77,6 +77,7 @@ int run(Args& args, Context& ctx) {
     job.bake.mrf_data_weight = static_cast<int>(args.option_int("--seam-data-weight", 0, 1 << 24).value_or(job.bake.mrf_data_weight));
     job.bake.mrf_feature_weight = static_cast<int>(args.option_int("--seam-feature-weight", 0, 1 << 10).value_or(job.bake.mrf_feature_weight));
     job.bake.mrf_feature_floor = static_cast<int>(args.option_int("--seam-feature-floor", 0, 1 << 12).value_or(job.bake.mrf_feature_floor));
+    job.bake.mrf_unseen_factor = static_cast<int>(args.option_int("--seam-unseen-factor", 0, 64).value_or(job.bake.mrf_unseen_factor));
     {
         // --seam-regions "NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;..." (report only: seam length inside each)
         const std::string regs = args.option_or("--seam-regions", "");
@@ -232,7 +233,9 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "                          steps and high photo gradients: eyes, brows, lips) or the older\n"
                      "                          neighbour-majority smoothing; --seam-data-weight N (8388608),\n"
                      "                          --seam-feature-weight N (512),\n"
-                     "                          --seam-feature-floor N (0) tune the MRF\n"
+                     "                          --seam-feature-floor N (0), --seam-unseen-factor N (4: a view\n"
+                     "                          may take a triangle it does not see at N times a weight-0 cost;\n"
+                     "                          0 = never) tune the MRF\n"
                      "  --seam-regions \"NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;...\"  report the mesh seam length\n"
                      "                          inside boxes (mesh coordinates) or texture rectangles\n"
                      "  --gain auto|none|left=G,front=G,right=G   automatic gain compensation (default),\n"
