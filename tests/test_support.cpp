@@ -170,9 +170,11 @@ TempDir::TempDir() {
 
 TempDir::~TempDir() { remove_tree(path_); }
 
-std::vector<std::string> TempDir::list() const {
+std::vector<std::string> TempDir::list() const { return list_dir(path_); }
+
+std::vector<std::string> list_dir(const std::string& path) {
     std::vector<std::string> names;
-    DIR* d = ::opendir(path_.c_str());
+    DIR* d = ::opendir(path.c_str());
     if (!d) return names;
     while (dirent* e = ::readdir(d)) {
         std::string n = e->d_name;

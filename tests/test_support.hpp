@@ -53,6 +53,9 @@ private:
     std::string path_;
 };
 
+// Names of the entries of any directory, sorted (empty when it cannot be read).
+std::vector<std::string> list_dir(const std::string& path);
+
 std::string read_text(const std::string& path);
 void write_text(const std::string& path, const std::string& text);
 
