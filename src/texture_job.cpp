@@ -1,5 +1,5 @@
-// The texturing job (facetex/texture_job.hpp): inputs validated first, everything written into a private
-// staging directory, which replaces OUTDIR by rename only when complete.
+// The texturing job (facetex/texture_job.hpp): OUTDIR and inputs validated first, everything written into a
+// staging directory, which replaces OUTDIR only when complete (io.hpp OutputDir).
 #include "facetex/texture_job.hpp"
 
 #include "facetex/blend.hpp"
@@ -16,10 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <dirent.h>
 #include <fstream>
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace facetex {
 
@@ -33,64 +30,28 @@ std::uint64_t peak_rss() {
     return 0;
 }
 
-void remove_tree(const std::string& path) {
-    if (DIR* d = ::opendir(path.c_str())) {
-        while (dirent* e = ::readdir(d)) {
-            const std::string n = e->d_name;
-            if (n == "." || n == "..") continue;
-            const std::string p = path + "/" + n;
-            struct stat st {};
-            if (::lstat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) remove_tree(p);
-            else ::unlink(p.c_str());
+// An OUTDIR written by facetex texture before output markers existed (io.hpp OutputDir): report.json names
+// its renders and figures; with the fixed files that is everything it wrote.
+std::optional<std::vector<std::string>> unmarked_texture_output(const std::string& dir) {
+    auto rep = load_json(dir + "/report.json");
+    if (!rep) return std::nullopt;
+    const Json* version = rep->find("facetex_version");
+    const Json* job = rep->find("job");
+    const Json* renders = rep->find("renders");
+    const Json* figures = rep->find("figures");
+    if (!version || !version->is_string() || !job || !job->is_object() || !renders || !renders->is_array() ||
+        !figures || !figures->is_array())
+        return std::nullopt;
+    std::vector<std::string> files = {"model.obj", "model.mtl", "texture.png", "report.json", "renders/", "figures/"};
+    for (const Json* list : {renders, figures})
+        for (const Json& f : list->items()) {
+            if (!f.is_string()) return std::nullopt;
+            const std::string& n = f.as_string();
+            if (n.rfind("renders/", 0) != 0 && n.rfind("figures/", 0) != 0) return std::nullopt;
+            files.push_back(n);
         }
-        ::closedir(d);
-    }
-    ::rmdir(path.c_str());
+    return files;
 }
-
-// A staging directory beside OUTDIR; removed unless commit() moved it into place.
-class Staging {
-public:
-    explicit Staging(std::string out) : out_(std::move(out)) {
-        while (out_.size() > 1 && out_.back() == '/') out_.pop_back();
-        dir_ = out_ + ".tmp-" + std::to_string(::getpid());
-    }
-    ~Staging() {
-        if (!committed_) remove_tree(dir_);
-    }
-    Status create() {
-        remove_tree(dir_);
-        auto parent = out_.find_last_of('/') == std::string::npos ? std::string(".") : out_.substr(0, out_.find_last_of('/'));
-        struct stat st {};
-        if (::stat(parent.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-            return Error(out_, "parent directory " + parent + " does not exist");
-        if (::stat(out_.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) return Error(out_, "exists and is not a directory");
-        for (const char* sub : {"", "/renders", "/figures"}) {
-            Status s = make_directories(dir_ + sub);
-            if (!s) return s;
-        }
-        return Status::success();
-    }
-    std::string path(const std::string& rel) const { return dir_ + "/" + rel; }
-    // Moves the staging directory to OUTDIR; an old OUTDIR is moved aside first and removed afterwards.
-    Status commit() {
-        struct stat st {};
-        const std::string old = out_ + ".old-" + std::to_string(::getpid());
-        const bool had = ::stat(out_.c_str(), &st) == 0;
-        if (had && ::rename(out_.c_str(), old.c_str()) != 0) return Error(out_, "cannot replace the existing directory");
-        if (::rename(dir_.c_str(), out_.c_str()) != 0) {
-            if (had) ::rename(old.c_str(), out_.c_str());
-            return Error(out_, "cannot move the results into place");
-        }
-        committed_ = true;
-        if (had) remove_tree(old);
-        return Status::success();
-    }
-
-private:
-    std::string out_, dir_;
-    bool committed_ = false;
-};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -201,7 +162,7 @@ Result<Json> evaluate_truth(const Mesh& mesh, const Texture& tex, const std::vec
 
 }  // namespace
 
-Result<Json> run_texture_job(const TextureJob& job) {
+Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     using clock = std::chrono::steady_clock;
     const auto t_start = clock::now();
     Json timings = Json::object();
@@ -211,6 +172,17 @@ Result<Json> run_texture_job(const TextureJob& job) {
     if (job.view_names.size() != NV) return Error("internal: view names and photos differ in count");
     if (!job.matte_paths.empty() && job.matte_paths.size() != NV) return Error("give a matte for every photo or none");
     if (job.out_dir.empty()) return Error("no output directory given (-o OUTDIR)");
+    OutputDirOptions oo;
+    oo.generator = "facetex texture";
+    oo.force = job.force;
+    oo.unmarked_files = unmarked_texture_output;
+    OutputDir stage(job.out_dir, oo);
+    // OUTDIR first, before any work: refused, nothing is read. A job with on_prepared (the viewer) may
+    // write nothing; commit() inspects OUTDIR again in any case.
+    if (!job.on_prepared) {
+        Status s = stage.check();
+        if (!s) return s.error();
+    }
 
     // ---- inputs (all validated before anything is written) ----
     auto t0 = clock::now();
@@ -564,8 +536,9 @@ Result<Json> run_texture_job(const TextureJob& job) {
 
     // ---- outputs into the staging directory ----
     t0 = clock::now();
-    Staging stage(job.out_dir);
-    Status st = stage.create();
+    Status st = stage.stage();
+    for (const char* sub : {"renders", "figures"})
+        if (st) st = make_directories(stage.path(sub));
     if (!st) return st.error();
     st = save_png(stage.path("texture.png"), B.texture.view());
     if (!st) return st.error();
@@ -890,6 +863,7 @@ Result<Json> run_texture_job(const TextureJob& job) {
     if (!st) return st.error();
     st = stage.commit();
     if (!st) return st.error();
+    if (outcome) *outcome = stage.outcome();
     return rep;
 }
 

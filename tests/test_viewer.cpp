@@ -10,6 +10,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
+#include <sys/stat.h>
 
 using namespace facetex;
 using facetex::test::run_cli;
@@ -220,6 +222,34 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     e = texture_job_from_json(*unk, "r.json");
     REQUIRE_FALSE(e);
     CHECK(e.error().to_string() == "r.json:1:12: error: unknown job member \"colour\"");
+}
+
+TEST_CASE("view --mesh -o: a directory holding a user's file is refused and --force is passed on", "[viewer]") {
+    const Capture& c = capture();
+    TempDir d;
+    const std::string mine = d.file("mine");
+    REQUIRE(::mkdir(mine.c_str(), 0755) == 0);
+    facetex::test::write_text(mine + "/thesis.txt", "draft\n");
+    std::vector<std::string> a = {"view"};
+    a.insert(a.end(), c.texture_args.begin() + 3, c.texture_args.end());  // without "--threads 2 texture"
+    a.insert(a.end(), {"-o", mine});
+    auto r = run_cli(a);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "facetex: " + mine + ": error: exists and holds files facetex did not write: thesis.txt; use "
+                   "--force to replace it (the old directory is then kept as " + mine + ".old-1)\n");
+    CHECK(d.list() == std::vector<std::string>{"mine"});
+    CHECK(facetex::test::list_dir(mine) == std::vector<std::string>{"thesis.txt"});
+    // With --force texture runs (the window then fails without a display, or is not built: not tested here).
+    const char* display = std::getenv("DISPLAY");
+    const std::string saved = display ? display : "";
+    ::unsetenv("DISPLAY");
+    a.push_back("--force");
+    r = run_cli(a);
+    if (display) ::setenv("DISPLAY", saved.c_str(), 1);
+    INFO(r.err);
+    CHECK(facetex::test::read_text(mine + ".old-1/thesis.txt") == "draft\n");
+    CHECK(facetex::test::file_exists(mine + "/model.obj"));
+    CHECK(facetex::test::file_exists(mine + "/.facetex"));
 }
 
 TEST_CASE("viewer: opening a directory without a usable report.json", "[viewer]") {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "facetex/common.hpp"
+#include "facetex/io.hpp"
 #include "facetex/json.hpp"
 #include "facetex/texture.hpp"
 
@@ -33,7 +34,8 @@ struct TextureJob {
     std::string landmarks_path;             // {"views": {"left": [{"vertex": ID, "x": X, "y": Y}, ...], ...}}
     std::string truth_dir;                  // optional: truth_cameras.json + truth_*.png + truth_mask_*.png
     std::string truth_texture_path;         // optional: ground-truth texture for the upper bound
-    std::string out_dir;
+    std::string out_dir;                    // replaced whole, by the rules of io.hpp OutputDir
+    bool force = false;                     // --force: an OUTDIR facetex may not replace is moved aside
     BakeOptions bake;
     std::string method = "pinhole";         // "pinhole" (cameras) or "thesis" (the thesis' projection)
     std::string config_path;                // thesis parameters (JSON, SPEC.md §6.4); optional
@@ -50,11 +52,14 @@ struct TextureJob {
 };
 
 // Runs the job; on success OUTDIR holds model.obj, model.mtl, texture.png, renders/, figures/, report.json
-// and the report is returned. On any error nothing is left in OUTDIR (an existing OUTDIR is untouched).
-Result<Json> run_texture_job(const TextureJob& job);
+// (and the marker .facetex, io.hpp) and the report is returned. OUTDIR is checked before any work (io.hpp
+// OutputDir::check: a directory holding files facetex did not write is refused unless job.force). On any
+// error nothing is left in OUTDIR (an existing OUTDIR is untouched). `outcome`, when given, receives what
+// replacing OUTDIR did (old directory moved aside, entries carried over, leftovers removed).
+Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome = nullptr);
 
 // The job's inputs and options as JSON (report.json "job"; src/texture_job_json.cpp): every TextureJob field
-// except on_prepared, relative paths made absolute against the current directory, so the job can be run
+// except on_prepared, out_dir and force (where and how it is written, not what), relative paths made absolute against the current directory, so the job can be run
 // again from any directory (`facetex view OUTDIR`). texture_job_from_json reads it back (errors carry
 // file:line:col); texture_job_from_json(texture_job_to_json(j)) runs the same bake as j.
 Json texture_job_to_json(const TextureJob& job);

@@ -40,6 +40,16 @@ void Context::info(const std::string& msg) const {
     std::fprintf(stderr, "%s\n", msg.c_str());
 }
 
+void report_output_dir(const Context& ctx, const OutputDirOutcome& o, const std::string& out_dir) {
+    for (const std::string& p : o.removed_leftovers) ctx.info("removed " + p + ", left by an interrupted run");
+    if (!o.moved_aside.empty()) ctx.info("the old " + out_dir + " is now " + o.moved_aside + " (--force)");
+    if (!o.carried_over.empty()) {
+        std::string s;
+        for (const std::string& c : o.carried_over) s += (s.empty() ? "" : ", ") + c;
+        ctx.info("kept in " + out_dir + " (not written by facetex): " + s);
+    }
+}
+
 int report(const Error& e) {
     std::fprintf(stderr, "facetex: %s\n", e.to_string().c_str());
     return kExitData;

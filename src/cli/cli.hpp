@@ -9,6 +9,7 @@
 #pragma once
 
 #include "facetex/common.hpp"
+#include "facetex/io.hpp"
 
 #include <functional>
 #include <optional>
@@ -92,6 +93,10 @@ const std::vector<Command>& commands();
 std::string executable_dir();
 // execv(path, [path, args...]); returns only when the exec failed (errno set).
 void exec_program(const std::string& path, const std::vector<std::string>& args);
+
+// Informational lines (unless --quiet) for what replacing an output directory did (io.hpp OutputDir):
+// staging leftovers removed, the old directory moved aside by --force, foreign entries carried over.
+void report_output_dir(const Context& ctx, const OutputDirOutcome& outcome, const std::string& out_dir);
 
 // Prints "facetex: " + e.to_string() to stderr and returns kExitData.
 int report(const Error& e);

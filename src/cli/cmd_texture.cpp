@@ -65,6 +65,7 @@ int run(Args& args, Context& ctx) {
     job.truth_dir = args.option_or("--truth", "");
     job.truth_texture_path = args.option_or("--truth-texture", "");
     job.out_dir = args.option_or("-o", args.option_or("--output", ""));
+    job.force = args.flag("--force");
     job.bake.texture_size = static_cast<int>(args.option_int("--texture-size", 16, 8192).value_or(2048));
     const std::string assign = args.option_or("--assign", "weighted");
     if (assign == "weighted") job.bake.assign = ViewAssign::weighted;
@@ -186,8 +187,10 @@ int run(Args& args, Context& ctx) {
     job.threads = ctx.threads;
 
     ctx.progress("texturing");
-    auto rep = run_texture_job(job);
+    OutputDirOutcome outcome;
+    auto rep = run_texture_job(job, &outcome);
     if (!rep) return report(rep.error());
+    report_output_dir(ctx, outcome, job.out_dir);
     if (json) {
         out(rep->dump() + "\n");
     } else if (!ctx.quiet) {
@@ -214,8 +217,13 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "usage: facetex texture --mesh M.obj --left L.png --front F.png --right R.png --cameras C.json\n"
                      "                       -o OUTDIR [options]\n\n"
                      "Writes OUTDIR/model.obj, model.mtl, texture.png, renders/, figures/ (sheet.png = all\n"
-                     "figures labelled) and report.json, atomically: on any error OUTDIR is left as it was.\n\n"
+                     "figures labelled) and report.json, atomically: on any error OUTDIR is left as it was.\n"
+                     "An existing OUTDIR is replaced only when it is empty or an earlier facetex texture output\n"
+                     "(its .facetex marker lists what it wrote); anything else in such an output (notes, the\n"
+                     "viewer's gains.json) is carried over. Any other directory is refused before any work.\n\n"
                      "options:\n"
+                     "  --force                 replace an OUTDIR that would be refused: the old directory is\n"
+                     "                          moved aside to OUTDIR.old-N (first free N), never deleted\n"
                      "  --method pinhole|thesis pinhole cameras (default) or the thesis' split + projection (3.5)\n"
                      "  --config P.json         thesis parameters (SPEC.md §3.1: degreeL, degreeR, xprp, yprp, zprp,\n"
                      "                          zvp, face_min, face_max, views {left|front|right: scale, offset});\n"

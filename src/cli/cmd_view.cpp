@@ -34,7 +34,7 @@ int run(Args& args, Context& ctx) {
                 texture_argv.push_back(o);
                 texture_argv.push_back(v);
             }
-        for (const char* f : {"--no-figures", "--no-despill"})
+        for (const char* f : {"--no-figures", "--no-despill", "--force"})
             if (args.flag(f)) texture_argv.push_back(f);
         out_dir = args.option_or("-o", args.option_or("--output", ""));
         if (out_dir.empty()) throw UsageError("with --mesh, give -o OUTDIR (the texture job's output, then viewed)");
@@ -82,7 +82,8 @@ RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on
                      "       facetex view --mesh M.obj --left L --front F --right R --cameras C.json -o OUTDIR\n"
                      "                    [facetex texture options] [--size N]\n\n"
                      "Opens a window on OUTDIR (the output of facetex texture; with --mesh, facetex texture runs\n"
-                     "first with the same options). The model is drawn by the facetex CPU rasterizer and blitted;\n"
+                     "first with the same options, --force included, and the same rules for an existing OUTDIR).\n"
+                     "The model is drawn by the facetex CPU rasterizer and blitted;\n"
                      "the texture is re-blended from the job's own sampled photos whenever a gain changes.\n\n"
                      "mouse: drag = rotate, wheel = zoom\n"
                      "keys:  1 2 3  select the left / middle / right part\n"
