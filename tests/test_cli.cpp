@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -195,4 +196,69 @@ TEST_CASE("kill -9 during a large save leaves the old file or the complete new o
         CHECK(back->data == img.data);
     }
     CHECK(names.size() == (has_png ? 2u : 1u));
+}
+
+TEST_CASE("head and synth -o DIR: a user's file is refused or carried over and never lost", "[cli]") {
+    const std::vector<std::vector<std::string>> commands = {
+        {"head", "--texture-size", "16", "--columns", "8", "--rows", "8"},
+        {"synth", "--procedural", "--size", "16", "--supersample", "1"}};
+    for (const auto& cmd : commands) {
+        INFO(cmd[0]);
+        test::TempDir tmp;
+        const std::string mine = tmp.file("mine");
+        REQUIRE(::mkdir(mine.c_str(), 0755) == 0);
+        test::write_text(mine + "/thesis.txt", "draft\n");
+        auto with = [&](std::vector<std::string> extra) {
+            std::vector<std::string> a = cmd;
+            a.insert(a.end(), extra.begin(), extra.end());
+            return a;
+        };
+        // Refused before any work, nothing written.
+        auto r = run_cli(with({"-o", mine}));
+        CHECK(r.exit_code == 1);
+        CHECK(r.err == "facetex: " + mine + ": error: exists and holds files facetex did not write: thesis.txt; use "
+                       "--force to replace it (the old directory is then kept as " + mine + ".old-1)\n");
+        CHECK(tmp.list() == std::vector<std::string>{"mine"});
+        CHECK(test::list_dir(mine) == std::vector<std::string>{"thesis.txt"});
+        // --force: the old directory moved aside whole.
+        r = run_cli(with({"-o", mine, "--force"}));
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        CHECK(r.err.find("the old " + mine + " is now " + mine + ".old-1 (--force)\n") == 0);
+        CHECK(test::read_text(mine + ".old-1/thesis.txt") == "draft\n");
+        CHECK(test::file_exists(mine + "/texture.png"));
+        CHECK_FALSE(test::file_exists(mine + "/thesis.txt"));
+        // Its own output again: replaced, with a user's file in it carried over.
+        test::write_text(mine + "/notes.txt", "notes\n");
+        r = run_cli(with({"-o", mine}));
+        REQUIRE(r.exit_code == 0);
+        CHECK(r.err.find("kept in " + mine + " (not written by facetex): notes.txt\n") == 0);
+        CHECK(test::read_text(mine + "/notes.txt") == "notes\n");
+        CHECK(tmp.list() == std::vector<std::string>{"mine", "mine.old-1"});
+        // A symlink or a file at DIR: clear errors, even with --force.
+        REQUIRE(::symlink("mine", tmp.file("link").c_str()) == 0);
+        r = run_cli(with({"-o", tmp.file("link"), "--force"}));
+        CHECK(r.exit_code == 1);
+        CHECK(r.err == "facetex: " + tmp.file("link") + ": error: is a symbolic link (to mine); facetex replaces "
+                       "OUTDIR whole and does not follow links: give the directory itself or a new path\n");
+        test::write_text(tmp.file("file"), "x");
+        r = run_cli(with({"-o", tmp.file("file"), "--force"}));
+        CHECK(r.exit_code == 1);
+        CHECK(r.err == "facetex: " + tmp.file("file") + ": error: exists and is not a directory\n");
+        CHECK(test::read_text(tmp.file("file")) == "x");
+    }
+    // One command's output is not another's to replace.
+    test::TempDir tmp;
+    auto r = run_cli({"head", "--texture-size", "16", "-o", tmp.file("h")});
+    REQUIRE(r.exit_code == 0);
+    r = run_cli({"synth", "--procedural", "--size", "16", "-o", tmp.file("h")});
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "facetex: " + tmp.file("h") + ": error: exists and holds the output of facetex head (head.json, "
+                   "texture.png), not of facetex synth; use --force to replace it (the old directory is then kept as " +
+                   tmp.file("h") + ".old-1)\n");
+    // A head output written before markers existed is recognised by its head.json.
+    REQUIRE(::unlink(tmp.file("h/.facetex").c_str()) == 0);
+    r = run_cli({"head", "--texture-size", "16", "--quiet", "-o", tmp.file("h")});
+    CHECK(r.exit_code == 0);
+    CHECK(test::file_exists(tmp.file("h/.facetex")));
 }

@@ -10,6 +10,17 @@
 namespace facetex::cli {
 namespace {
 
+// A DIR written by facetex head before output markers existed: head.json says so and names its files.
+std::optional<std::vector<std::string>> unmarked_head_output(const std::string& dir) {
+    auto j = load_json(dir + "/head.json");
+    if (!j) return std::nullopt;
+    const Json* g = j->find("generator");
+    if (!g || !g->is_string() || g->as_string() != "facetex head") return std::nullopt;
+    std::vector<std::string> files = {"head.json", "texture.png"};
+    if (j->find("checker")) files.push_back("checker.png");
+    return files;
+}
+
 int run(Args& args, Context& ctx) {
     auto dir = args.option("-o");
     if (!dir) dir = args.option("--output");
@@ -19,17 +30,27 @@ int run(Args& args, Context& ctx) {
     hp.columns = static_cast<int>(args.option_int("--columns", 8, 4096).value_or(128));
     hp.rows = static_cast<int>(args.option_int("--rows", 8, 4096).value_or(64));
     const auto checker = args.option_int("--checker", 1, 4096);
+    const bool force = args.flag("--force");
     args.positionals(0, 0);
     if (!dir) throw UsageError("missing -o DIR");
     if (hp.columns % 4 != 0) throw UsageError("--columns must be a multiple of 4");
     if (hp.rows % 2 != 0) throw UsageError("--rows must be even");
     if (checker && *checker > hp.texture_size) throw UsageError("--checker must be at most --texture-size");
 
+    // DIR first, before any work (io.hpp OutputDir: replaced whole, never deleting what facetex did not write).
+    OutputDirOptions oo;
+    oo.generator = "facetex head";
+    oo.force = force;
+    oo.create_parents = true;
+    oo.unmarked_files = unmarked_head_output;
+    OutputDir output(*dir, oo);
+    if (auto s = output.check(); !s) return report(s.error());
+
     const Mesh mesh = procedural_head_mesh(hp);
     const ProceduralHeadStats st = mesh_topology_stats(mesh);
     const Image tex = procedural_head_texture(hp);
-    if (auto s = make_directories(*dir); !s) return report(s.error());
-    if (auto s = save_png(*dir + "/texture.png", tex.view()); !s) return report(s.error());
+    if (auto s = output.stage(); !s) return report(s.error());
+    if (auto s = save_png(output.path("texture.png"), tex.view()); !s) return report(s.error());
     Json j = Json::object();
     j.set("generator", Json::string("facetex head"));
     j.set("columns", Json::number(hp.columns));
@@ -60,7 +81,7 @@ int run(Args& args, Context& ctx) {
         const std::uint8_t a[3] = {235, 235, 235}, b[3] = {40, 40, 40}, line[3] = {220, 30, 30};
         const int cells = static_cast<int>(*checker);
         const Image ck = procedural_checker_texture(hp.texture_size, hp.texture_size, cells, cells, a, b, line);
-        if (auto s = save_png(*dir + "/checker.png", ck.view()); !s) return report(s.error());
+        if (auto s = save_png(output.path("checker.png"), ck.view()); !s) return report(s.error());
         Json c = Json::object();
         c.set("file", Json::string("checker.png"));
         c.set("cells", Json::number(cells));
@@ -68,7 +89,9 @@ int run(Args& args, Context& ctx) {
         j.set("checker", c);
     }
     const std::string text = j.dump() + "\n";
-    if (auto s = write_file_atomic(*dir + "/head.json", text); !s) return report(s.error());
+    if (auto s = write_file_atomic(output.path("head.json"), text); !s) return report(s.error());
+    if (auto s = output.commit(); !s) return report(s.error());
+    report_output_dir(ctx, output.outcome(), *dir);
     if (ctx.json) out(text);
     else ctx.info("wrote " + *dir + "/texture.png and " + *dir + "/head.json (" + std::to_string(st.triangles) +
                   " triangles, closed: " + (st.boundary_edges == 0 ? "yes" : "no") + ")");
@@ -77,7 +100,7 @@ int run(Args& args, Context& ctx) {
 
 RegisterCommand reg({"head", "write the procedural head's texture and mesh statistics",
                      "usage: facetex head -o DIR [--texture-size N] [--seed S] [--columns N] [--rows N] "
-                     "[--checker CELLS]\n\n"
+                     "[--checker CELLS] [--force]\n\n"
                      "Generates the built-in procedural head (SPEC.md 3.5: a closed, counter-clockwise, +Z-facing,\n"
                      "+Y-up head sized like the Lee Perry-Smith scan, no external files) and writes\n"
                      "  DIR/texture.png  its skin texture (RGB, N x N, default 1024; --seed changes the noise)\n"
@@ -85,7 +108,10 @@ RegisterCommand reg({"head", "write the procedural head's texture and mesh stati
                      "                   bounding box and the SHA-256 of the texture's pixel bytes\n"
                      "  DIR/checker.png  with --checker CELLS: a CELLS x CELLS checkerboard of the same size\n"
                      "--columns (multiple of 4, default 128) and --rows (even, default 64) set the mesh grid:\n"
-                     "triangles = 2 * columns * (rows - 1). Files are written atomically.\n",
+                     "triangles = 2 * columns * (rows - 1). DIR is written whole (a staging directory beside\n"
+                     "it, renamed into place when complete): an existing DIR is replaced only when empty or an\n"
+                     "earlier facetex head output (other entries in it are carried over); any other is refused\n"
+                     "before any work, unless --force, which moves it aside to DIR.old-N.\n",
                      run});
 
 }  // namespace

@@ -14,6 +14,7 @@ int run(Args& args, Context& ctx) {
     auto mesh_path = args.option("--mesh");
     auto tex_path = args.option("--texture");
     const std::string dir = args.option_or("-o", args.option_or("--output", ""));
+    const bool force = args.flag("--force");
     SynthOptions o;
     if (auto y = args.option("--yaw")) {
         auto v = parse_double_list(*y);
@@ -40,12 +41,20 @@ int run(Args& args, Context& ctx) {
     if (mesh_path && !tex_path) throw UsageError("--mesh needs --texture T.png");
     o.threads = ctx.threads;
 
+    // DIR first, before any work (io.hpp OutputDir: replaced whole, never deleting what facetex did not write).
+    OutputDirOptions oo;
+    oo.generator = "facetex synth";
+    oo.force = force;
+    oo.create_parents = true;
+    OutputDir out(dir, oo);
+    if (Status st = out.check(); !st) return report(st.error());
+
     Mesh mesh;
     Image tex;
     if (procedural) {
         mesh = procedural_head_mesh();
         tex = procedural_head_texture();
-        Status st = make_directories(dir);
+        Status st = out.stage();
         if (!st) return report(st.error());
         // The procedural subject is written too, so `facetex texture --mesh DIR/mesh.obj` can use it.
         Material m;
@@ -53,14 +62,14 @@ int run(Args& args, Context& ctx) {
         m.Kd = glm::vec3(1.0f);
         m.has_Kd = true;
         m.maps.emplace_back("map_Kd", "texture.png");
-        Mesh out = mesh;
-        out.materials = {m};
-        for (auto& t : out.triangles) t.material = 0;
+        Mesh subject = mesh;
+        subject.materials = {m};
+        for (auto& t : subject.triangles) t.material = 0;
         ObjWriteOptions wo;
         wo.mtl_name = "mesh.mtl";
-        st = write_obj(dir + "/mesh.obj", out, wo);
+        st = write_obj(out.path("mesh.obj"), subject, wo);
         if (!st) return report(st.error());
-        st = save_png(dir + "/texture.png", tex.view());
+        st = save_png(out.path("texture.png"), tex.view());
         if (!st) return report(st.error());
     } else {
         auto m = load_obj(*mesh_path);
@@ -71,8 +80,11 @@ int run(Args& args, Context& ctx) {
         tex = std::move(*t);
     }
     ctx.progress("rendering");
-    Status st = synthesize_capture(mesh, tex, o, dir);
+    Status st = out.stage();
+    if (st) st = synthesize_capture(mesh, tex, o, out.staging_dir());
+    if (st) st = out.commit();
     if (!st) return report(st.error());
+    report_output_dir(ctx, out.outcome(), dir);
     ctx.info("wrote " + dir + "/{" + [&] {
         std::string s;
         for (std::size_t i = 0; i < o.names.size(); ++i) s += (i ? "," : "") + o.names[i];
@@ -84,12 +96,16 @@ int run(Args& args, Context& ctx) {
 RegisterCommand reg({"synth", "render a synthetic three-view green-screen capture with exact cameras and truth",
                      "usage: facetex synth (--mesh M.obj --texture T.png | --procedural) -o DIR\n"
                      "                     [--yaw -45,0,45] [--gains 0.85,1,1.15] [--size 1024] [--seed S]\n"
-                     "                     [--supersample K]\n\n"
+                     "                     [--supersample K] [--force]\n\n"
                      "Renders the textured mesh with the facetex rasterizer (K×K supersampled, default 2) onto an\n"
                      "uneven green backdrop (gradient, noise, soft shadow, green spill on edge pixels), one exposure\n"
                      "gain per view. Writes DIR/left.png, front.png, right.png, matte/ (true alpha), cameras.json,\n"
                      "and truth/ (unlit gain-1 renders from yaw -60..60 with masks and truth_cameras.json).\n"
-                     "--procedural uses the built-in procedural head and also writes DIR/mesh.obj, texture.png.\n",
+                     "--procedural uses the built-in procedural head and also writes DIR/mesh.obj, texture.png.\n"
+                     "DIR is written whole (a staging directory beside it, renamed into place when complete): an\n"
+                     "existing DIR is replaced only when empty or an earlier facetex synth output (other entries\n"
+                     "in it are carried over); any other is refused before any work, unless --force, which\n"
+                     "moves it aside to DIR.old-N.\n",
                      run});
 
 }  // namespace
