@@ -50,7 +50,8 @@ Status make_directories(const std::string& path);
 //     files its marker lists are replaced; every other entry in it (a user's notes, the viewer's gains.json)
 //     is carried over into the new OUTDIR unchanged (hard links made before the swap, so the same inodes
 //     and bytes; they stay unlisted, so they are carried again next time), then the two directories are
-//     exchanged atomically (renameat2 RENAME_EXCHANGE) and the old one removed;
+//     exchanged atomically (renameat2 RENAME_EXCHANGE) and the old one removed (a file system without
+//     RENAME_EXCHANGE: the old one is renamed to OUTDIR.old-N first, which a kill there leaves behind, whole);
 //   * anything else (entries facetex did not write, another generator's output): refused before any work
 //     with "exists and holds files facetex did not write: a, b, ...; use --force to replace it (...)";
 //     with `force` the old directory is renamed aside to OUTDIR.old-N (the first free N >= 1), never deleted.
