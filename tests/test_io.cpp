@@ -180,7 +180,7 @@ TEST_CASE("output dir: facetex's own output is replaced and everything else in i
     CHECK(read_text(out + "/notes.txt") == "my notes");
 }
 
-TEST_CASE("output dir: another generator's output, a symlink, a file and . are clear errors", "[io]") {
+TEST_CASE("output dir: another generator's output or a symlink or a file or . is a clear error", "[io]") {
     test::TempDir tmp;
     const std::string out = tmp.file("cap");
     REQUIRE(write_output(out, "x", gen()).ok());
@@ -234,7 +234,7 @@ TEST_CASE("output dir: an error before commit leaves OUTDIR untouched and no sta
     CHECK(read_text(out + "/a.txt") == "old");
 }
 
-TEST_CASE("output dir: staging leftovers of dead runs are removed by the next run, nothing else", "[io]") {
+TEST_CASE("output dir: the next run removes staging leftovers of dead runs and nothing else", "[io]") {
     test::TempDir tmp;
     const std::string out = tmp.file("out");
     auto mk = [&](const std::string& name, bool marker, bool other) {
