@@ -1,6 +1,8 @@
-// Private to the rasterizer: the SPEC.md §5 arithmetic shared by the fast path (raster.cpp) and the reference
-// path (raster_ref.cpp). Everything here decides bytes; the two paths differ only in how they traverse
-// triangles and pixels (binning, tiles, incremental edge stepping, threads), never in this arithmetic.
+// Private to the fast rasterizer path (raster.cpp) and the GL variant's exact mode (tools/gl), which does the
+// vertex stage, clipping and set-up on the CPU with this code: the SPEC.md §5 arithmetic of the fast path.
+// Everything here decides bytes. The reference path (raster_ref.cpp) does NOT include this header: it is
+// SPEC.md §5 written a second time from the text, so that a mistake here shows up as a difference between
+// the two paths instead of being copied into both.
 #pragma once
 
 #include "facetex/raster.hpp"
@@ -92,7 +94,7 @@ inline glm::vec4 transform(const glm::mat4& m, const glm::vec3& p) {
     return r;
 }
 
-// Validates the draw and fills DrawState. Shared so both paths reject exactly the same inputs.
+// Validates the draw (validate_draw, raster_validate.hpp) and fills DrawState.
 Status prepare_draw(const Mesh& mesh, const RenderParams& p, const Framebuffer& fb, DrawState& ds);
 
 // Attributes of corner k of triangle t (SPEC.md §5.7): texcoords, colour or normal per shade mode; the face

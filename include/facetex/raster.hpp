@@ -17,7 +17,9 @@
 //     repeat / clamp-to-edge / mirrored repeat; OBJ v = 0 is the bottom row (flipped in the sampler only).
 // Two implementations produce the same bytes: render() (binned into 64×64 tiles, one thread per tile,
 // triangles in submission order within each tile) and render_reference() (per-pixel edge tests over each
-// triangle's bounding box, one thread, no binning) — tests check they agree.
+// triangle's bounding box, one thread, no binning, written separately from SPEC.md §5 and sharing none of the
+// fast path's byte-deciding code) — tests check they agree, and tools/mutation-check that they would notice a
+// small mistake in the fast path.
 #pragma once
 
 #include "facetex/common.hpp"
@@ -223,9 +225,11 @@ struct AttributeExport {
     std::vector<float> values;  // width * height * kChannels
 };
 
-// The slow, obvious path (SPEC.md §5 read literally): for every triangle in order, every pixel of its
-// bounding box is tested with freshly computed edge functions. Same bytes as render(). With `attrs`, also
-// fills it (resized to the framebuffer, NaN where nothing is written) — see AttributeExport.
+// The slow, obvious path (SPEC.md §5 read literally, src/raster_ref.cpp): for every triangle in order, every
+// pixel of its bounding box is tested with freshly computed edge functions. Its vertex stage, clipper, set-up,
+// sampler and shading are its own (only the input checks are shared with render()), so comparing the two
+// tests each against the other. Same bytes as render(). With `attrs`, also fills it (resized to the
+// framebuffer, NaN where nothing is written) — see AttributeExport.
 Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffer& fb,
                         RenderStats* stats = nullptr, AttributeExport* attrs = nullptr);
 
