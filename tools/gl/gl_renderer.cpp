@@ -122,8 +122,9 @@ void fill_gpu_prim(const Prim& p, const FragConsts& fc, GpuPrim& g) {
     g.bbox[3] = p.by1;
 }
 
-// The vertex stage, clipping and set-up of SPEC.md §5.1–5.5 with the library's own code (the loop of
-// render_reference()), collecting every primitive that reaches the fragment stage, in submission order.
+// The vertex stage, clipping and set-up of SPEC.md §5.1–5.5 with the library's own code (the fast path's
+// raster_internal.hpp, as render() does), collecting every primitive that reaches the fragment stage, in
+// submission order.
 std::vector<GpuPrim> setup_on_cpu(const Mesh& mesh, const DrawState& ds) {
     std::vector<GpuPrim> out;
     out.reserve(mesh.triangles.size());
