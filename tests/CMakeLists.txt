@@ -20,6 +20,7 @@ target_compile_definitions(facetex_test_support PUBLIC
   FACETEX_SHARED_DATA_DEFAULT="${FACETEX_SHARED_DATA}"
   FACETEX_CLI_PATH="$<TARGET_FILE:facetex_cli>")
 add_dependencies(facetex_test_support facetex_cli)
+set(_emu "")
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   # qemu-user does not follow exec(): tests start the CLI through the emulator themselves.
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emu)
@@ -50,6 +51,18 @@ foreach(stage ${_stages})
     target_compile_definitions(test_${stage} PRIVATE FACETEX_HAVE_TINYOBJ=1)
     target_link_libraries(test_${stage} PRIVATE PkgConfig::TINYOBJ)
   endif()
-  catch_discover_tests(test_${stage} PROPERTIES LABELS ${stage}
+  # -w NoTests: a CTest test whose filter matches no Catch2 case fails (Catch2 would exit 0 without it).
+  catch_discover_tests(test_${stage} EXTRA_ARGS -w NoTests PROPERTIES LABELS ${stage}
     ENVIRONMENT "FACETEX_SHARED_DATA=${FACETEX_SHARED_DATA}")
+  string(APPEND _test_binaries "${stage}\t$<TARGET_FILE:test_${stage}>\n")
 endforeach()
+
+# Both sides listed and compared: every Catch2 case is exactly one CTest test, every CTest test runs with
+# -w NoTests, and no test name holds ';' ',' '[' or ']' (tests/check_test_list.cmake).
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test-binaries.txt CONTENT "${_test_binaries}")
+add_test(NAME catch2_list_matches_ctest
+         COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DLIST=${CMAKE_CURRENT_BINARY_DIR}/test-binaries.txt
+                 -DTESTFILE=${CMAKE_CURRENT_BINARY_DIR}/CTestTestfile.cmake
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/test-list-check "-DEMULATOR=${_emu}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_list.cmake)
+set_tests_properties(catch2_list_matches_ctest PROPERTIES LABELS suite)

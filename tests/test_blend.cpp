@@ -91,7 +91,7 @@ TEST_CASE("default_blend_levels", "[blend]") {
     CHECK(default_blend_levels(5120, 2048) == 8);
 }
 
-TEST_CASE("gains: quantisation and application; a manual gain of 1.0 is the identity", "[blend][gain]") {
+TEST_CASE("gains: quantisation and application - a manual gain of 1.0 is the identity", "[blend][gain]") {
     CHECK(quantize_gain(1.0) == 65536u);
     CHECK(quantize_gain(0.5) == 32768u);
     CHECK(quantize_gain(-3.0) == 0u);
@@ -436,7 +436,7 @@ TEST_CASE("GainModel::opencv reproduces cv::detail::GainCompensator", "[blend][g
 #endif
 }
 
-TEST_CASE("gain solve: isolated layers keep gain 1, errors are reported", "[blend][gain]") {
+TEST_CASE("gain solve: isolated layers keep gain 1 and errors are reported", "[blend][gain]") {
     OverlapStat st;
     st.i = 0;
     st.j = 2;

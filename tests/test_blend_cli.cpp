@@ -85,7 +85,7 @@ TEST_CASE("facetex pyr down|up writes the OpenCV-exact pyramid step", "[blend][c
     CHECK_FALSE(test::file_exists(dir.file("x.png")));
 }
 
-TEST_CASE("facetex blend: two exposures with auto gains, JSON report, golden hash", "[blend][cli]") {
+TEST_CASE("facetex blend: two exposures with auto gains - JSON report and golden hash", "[blend][cli]") {
     test::TempDir dir;
     const Image base = base_picture(61, 43);
     save(dir.file("a.png"), base);
@@ -133,7 +133,7 @@ TEST_CASE("facetex blend: two exposures with auto gains, JSON report, golden has
     CHECK(unc->channels == 1);
 }
 
-TEST_CASE("facetex blend: offsets on a canvas, manual gains, uncovered pixels, thread independence", "[blend][cli]") {
+TEST_CASE("facetex blend: offsets on a canvas - manual gains - uncovered pixels - thread independence", "[blend][cli]") {
     test::TempDir dir;
     const Image base = base_picture(61, 43);
     Image a(40, 43, 3), b(40, 43, 3);

@@ -40,7 +40,7 @@ std::string sz(int w, int h, int c) { return std::to_string(w) + "x" + std::to_s
 
 }  // namespace
 
-TEST_CASE("pyr_down/pyr_up equal the committed OpenCV vectors (odd, tiny and thin sizes)", "[blend][pyramid]") {
+TEST_CASE("pyr_down/pyr_up equal the committed OpenCV vectors (odd + tiny + thin sizes)", "[blend][pyramid]") {
     const int sizes[][3] = {{1, 1, 3}, {2, 5, 1}, {5, 2, 4}, {13, 7, 3}, {7, 13, 1}, {31, 17, 4}, {64, 3, 3}, {3, 64, 1}};
     int checked = 0;
     for (const auto& s : sizes) {

@@ -36,7 +36,7 @@ std::string png_with_size(std::uint32_t w, std::uint32_t h) {
 }
 }  // namespace
 
-TEST_CASE("facetex --help, --version and exit codes", "[cli]") {
+TEST_CASE("facetex --help --version and exit codes", "[cli]") {
     auto h = run_cli({"--help"});
     CHECK(h.exit_code == 0);
     CHECK(h.out.find("usage: facetex") != std::string::npos);
@@ -63,7 +63,7 @@ TEST_CASE("facetex --help, --version and exit codes", "[cli]") {
     CHECK(missing.err.find("missing argument") != std::string::npos);
 }
 
-TEST_CASE("image-info reports a valid image, text and JSON", "[cli]") {
+TEST_CASE("image-info reports a valid image as text and JSON", "[cli]") {
     test::TempDir dir;
     Image img = noise(37, 23, 4, 7);
     REQUIRE(save_png(dir.file("a.png"), img.view()).ok());
@@ -75,7 +75,7 @@ TEST_CASE("image-info reports a valid image, text and JSON", "[cli]") {
     CHECK(j.out.find("\"width\": 37") != std::string::npos);
 }
 
-TEST_CASE("image-info on bad files exits 1 with a clear message, quickly", "[cli]") {
+TEST_CASE("image-info on bad files exits 1 with a clear message quickly", "[cli]") {
     test::TempDir dir;
     Image img = noise(64, 40, 3, 3);
     auto png = encode_png(img.view());

@@ -195,7 +195,7 @@ TEST_CASE("parallel_for visits every item once for any thread count", "[image]")
     }
 }
 
-TEST_CASE("parallel_for: nested loops, loops from several threads, exceptions and fork all work on the pool",
+TEST_CASE("parallel_for: nested loops + loops from several threads + exceptions + fork all work on the pool",
           "[image]") {
     // Nested: the inner loop finds the pool busy and uses threads of its own.
     std::vector<std::atomic<int>> hits(40 * 30);

@@ -72,7 +72,7 @@ const char* kQuad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
 
 }  // namespace
 
-TEST_CASE("obj: v with 3, 4 (w), 6 (rgb) and 7 (w rgb) numbers", "[obj]") {
+TEST_CASE("obj: v with 3 / 4 (w) / 6 (rgb) / 7 (w rgb) numbers", "[obj]") {
     auto r = ok("v 1 2 3\nv 4 5 6 0.5\n");
     REQUIRE(r.mesh.positions.size() == 2);
     CHECK(r.mesh.positions[1] == glm::vec3(4, 5, 6));
@@ -88,14 +88,14 @@ TEST_CASE("obj: v with 3, 4 (w), 6 (rgb) and 7 (w rgb) numbers", "[obj]") {
     CHECK(err("v 1 2 3 4 5 6 7 8\n") == "t.obj:1:17: error: too many numbers after 'v': expected at most 7");
 }
 
-TEST_CASE("obj: colours on only some vertices get (1,1,1) with a warning", "[obj]") {
+TEST_CASE("obj: colours on only some vertices get (1 1 1) with a warning", "[obj]") {
     auto r = ok("v 0 0 0 1 0 0\nv 1 0 0\n");
     REQUIRE(r.mesh.colors.size() == 2);
     CHECK(r.mesh.colors[1] == glm::vec3(1.0f));
     CHECK(warnings(r) == "t.obj: warning: 1 of 2 vertices have no colour; they get (1, 1, 1)\n");
 }
 
-TEST_CASE("obj: vt with 1 to 3 numbers, vn with 3", "[obj]") {
+TEST_CASE("obj: vt with 1 to 3 numbers and vn with 3", "[obj]") {
     auto r = ok("vt 0.5\nvt 0.25 0.75\nvt 1 2 3\nvn 0 0 1\n");
     REQUIRE(r.mesh.texcoords.size() == 3);
     CHECK(r.mesh.texcoords[0] == glm::vec3(0.5f, 0, 0));
@@ -107,7 +107,7 @@ TEST_CASE("obj: vt with 1 to 3 numbers, vn with 3", "[obj]") {
     CHECK(err("vn 1 2\n") == "t.obj:1:7: error: expected 3 numbers (x y z) after 'vn', found 2");
 }
 
-TEST_CASE("obj: numbers are correctly rounded, accept '+', reject malformed ones with the column", "[obj]") {
+TEST_CASE("obj: numbers are correctly rounded - accept '+' - reject malformed ones with the column", "[obj]") {
     auto r = ok("v +1.5 -2.e1 .5e-1\nv 1e-50 -1e-50 3.4028235e38\nv 0.1 16777217 1E2\nv 1.00000005960464477539062500001 0 0\n");
     const auto& p = r.mesh.positions;
     CHECK(p[0] == glm::vec3(1.5f, -20.0f, 0.05f));
@@ -127,7 +127,7 @@ TEST_CASE("obj: numbers are correctly rounded, accept '+', reject malformed ones
     CHECK(err("v 0 0 0#c\n") == "t.obj:1:7: error: malformed number '0#c': expected a decimal number");
 }
 
-TEST_CASE("obj: inf and nan: warning in lenient mode, error in strict mode", "[obj]") {
+TEST_CASE("obj: inf and nan: warning in lenient mode - error in strict mode", "[obj]") {
     auto r = ok("v inf -nan 1e39\nv 1.#IND -1.#INF 0\n");
     CHECK(std::isinf(r.mesh.positions[0].x));
     CHECK(std::isnan(r.mesh.positions[0].y));
@@ -143,7 +143,7 @@ TEST_CASE("obj: inf and nan: warning in lenient mode, error in strict mode", "[o
     CHECK(err("v 0 nan 0\n", true) == "t.obj:1:5: error: non-finite number 'nan' (strict mode)");
 }
 
-TEST_CASE("obj: the four face forms, negative indices, mixed forms", "[obj]") {
+TEST_CASE("obj: the four face forms - negative indices - mixed forms", "[obj]") {
     const std::string attrs = std::string(kQuad) + "vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\nvn 0 0 -1\n";
     auto r = ok(attrs + "f 1 2 3\nf 1/1 2/2 3/3\nf 1//1 2//2 3//1\nf 1/1/2 2/2/2 3/3/2\nf -4/-3/-2 -3/-2/-1 -2/-1/-1\n");
     const auto& t = r.mesh.triangles;
@@ -172,7 +172,7 @@ TEST_CASE("obj: the four face forms, negative indices, mixed forms", "[obj]") {
     CHECK(err(attrs + "f 1/ 2/ 3/\n", true) == "t.obj:10:5: error: empty texcoord index after '/' (strict mode)");
 }
 
-TEST_CASE("obj: every bad index is an error with its line and column, in both modes", "[obj]") {
+TEST_CASE("obj: every bad index is an error with its line and column in both modes", "[obj]") {
     const std::string q = kQuad;
     for (bool strict : {false, true}) {
         CHECK(err(q + "f 1 2 0\n", strict) == "t.obj:5:7: error: position index 0 is invalid: OBJ indices start at 1 (negative ones count back)");
@@ -202,7 +202,7 @@ TEST_CASE("obj: faces with fewer than 3 corners", "[obj]") {
     CHECK(err(std::string(kQuad) + "f 1 2\n", true) == "t.obj:5:1: error: face with 2 corners (at least 3 needed) (strict mode)");
 }
 
-TEST_CASE("obj: polygons: convex fan, concave ear clipping, polygon ids", "[obj]") {
+TEST_CASE("obj: polygons: convex fan - concave ear clipping - polygon ids", "[obj]") {
     // Convex pentagon: a fan from corner 0.
     auto r = ok("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n");
     REQUIRE(r.mesh.triangles.size() == 3);
@@ -246,7 +246,7 @@ TEST_CASE("obj: l and p are kept as segments and points", "[obj]") {
     CHECK(err(std::string(kQuad) + "p 1/1\n") == "t.obj:5:4: error: unexpected '/' in 'p' corner '1/1': expected v, v/vt, v//vn or v/vt/vn");
 }
 
-TEST_CASE("obj: o, g (several names), s, usemtl state per element", "[obj]") {
+TEST_CASE("obj: o / g (several names) / s / usemtl state per element", "[obj]") {
     auto r = ok(std::string(kQuad) +
                 "f 1 2 3\no Head piece\ng a b\ns 2\nusemtl skin\nf 1 2 3\ng\ns off\nusemtl\nl 1 2\no Head piece\ng a  b\np 4\n");
     const auto& t = r.mesh.triangles;
@@ -262,7 +262,7 @@ TEST_CASE("obj: o, g (several names), s, usemtl state per element", "[obj]") {
     CHECK(err("usemtl\n", true) == "t.obj:1:7: error: 'usemtl' without a material name (strict mode)");
 }
 
-TEST_CASE("obj: lexical details: comments, CRLF, CR, BOM, tabs, continuation, last line, long lines", "[obj]") {
+TEST_CASE("obj: lexical details: comments / CRLF / CR / BOM / tabs / continuation / last line / long lines", "[obj]") {
     auto a = ok("\xEF\xBB\xBF# c\r\nv 0 0 0 # trailing\r\nv\t1\t0\t0\rv 0 \\\n 1 \\\r\n 0\n\n  f 1 2 3");
     REQUIRE(a.mesh.positions.size() == 3);
     CHECK(a.mesh.positions[2] == glm::vec3(0, 1, 0));
@@ -307,7 +307,7 @@ TEST_CASE("obj: warnings are capped and counted", "[obj]") {
     CHECK(r2->warnings[6].to_string() == "t.obj:8:1: warning: unknown statement 'xx' skipped");
 }
 
-TEST_CASE("obj: non-OBJ, binary and UTF-16 input are errors", "[obj]") {
+TEST_CASE("obj: non-OBJ / binary / UTF-16 input are errors", "[obj]") {
     CHECK(err("hello world\nthis is text\n") == "t.obj:1:1: error: not an OBJ file: no OBJ statement found (first statement 'hello')");
     CHECK(err(std::string("\x89PNG\r\n\x1a\n\0\0", 10)) == "t.obj:2:1: error: byte 0x1a is not text: a binary file, not an OBJ file");
     CHECK(err(std::string("\xFF\xFEv\0 \0", 6)) == "t.obj:1:1: error: UTF-16 encoded file (byte order mark FF FE): OBJ must be UTF-8 or ASCII (convert with iconv -f UTF-16 -t UTF-8)");
@@ -321,7 +321,7 @@ TEST_CASE("obj: non-OBJ, binary and UTF-16 input are errors", "[obj]") {
     CHECK(comments.warning_count == 0);
 }
 
-TEST_CASE("obj: mtllib and MTL materials, missing files and unknown materials", "[obj]") {
+TEST_CASE("obj: mtllib and MTL materials - missing files and unknown materials", "[obj]") {
     test::TempDir dir;
     test::write_text(dir.file("a b.mtl"), "# x\nnewmtl skin\nKa 0.1 0.2 0.3\nKd 0.5\nKs 1 1 1\nNs 10\nd 0.5\nTr 0.25\nillum 2\n"
                                           "map_Kd -s 1 2 1 -clamp on face skin.png\nbump -bm 0.3 n.png\nPr 0.5\nnewmtl  eye \nKd 0 0 1\n");
@@ -435,7 +435,7 @@ TEST_CASE("obj: obj-info CLI", "[obj]") {
     CHECK(missing.exit_code == 1);
 }
 
-TEST_CASE("obj: load_obj_file reads chunks like parse_obj, also where a boundary search must widen its window", "[obj]") {
+TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundary search must widen its window", "[obj]") {
     // Chunk boundaries of a file are searched in windows read from the file (4 KiB, doubled as needed); lines
     // of 100 KiB and more, continuations, CRLF and lone CR around them must give the same chunks' content.
     std::string s = "\xEF\xBB\xBFv 0 0 0\r\nv 1 0 0\nv 1 1 0\rv 0 1 0\n";

@@ -114,7 +114,7 @@ std::vector<std::string> corpus_obj_files(const std::string& dir) {
 
 }  // namespace
 
-TEST_CASE("obj corpus: counts match tinyobjloader except the listed, explained differences", "[obj]") {
+TEST_CASE("obj corpus: counts match tinyobjloader except the listed and explained differences", "[obj]") {
     auto data = test::shared_data_or_skip("obj corpus");
     if (!data) return;
     const std::string dir = corpus_dir();
@@ -160,7 +160,7 @@ TEST_CASE("obj corpus: counts match tinyobjloader except the listed, explained d
     CHECK(expected.empty());
 }
 
-TEST_CASE("obj corpus: chunked parallel parse == serial parse on every file; round trip is exact", "[obj]") {
+TEST_CASE("obj corpus: chunked parallel parse == serial parse on every file - round trip is exact", "[obj]") {
     auto data = test::shared_data_or_skip("obj corpus");
     if (!data) return;
     const std::string dir = corpus_dir();
@@ -231,7 +231,7 @@ TEST_CASE("obj corpus: every prefix of a few files parses or errors cleanly", "[
     }
 }
 
-TEST_CASE("obj: a large generated mesh parses identically serial and chunked on 1, 2 and 4 threads", "[obj]") {
+TEST_CASE("obj: a large generated mesh parses identically serial and chunked on 1 / 2 / 4 threads", "[obj]") {
     // 160 x 120 grid: v with colour, vt, vn; faces alternate forms, relative and absolute indices, quads (some
     // concave), groups/materials switching, CRLF and continuation lines, so chunk boundaries hit everything.
     const int W = 160, H = 120;

@@ -155,7 +155,7 @@ TEST_CASE("facetex-gl --mode exact: same PNG and depth bytes as facetex render",
     }
 }
 
-TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float, 1/x, a/b and sqrt are correctly rounded", "[oracle]") {
+TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float / 1/x / a/b / sqrt are correctly rounded", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
     const Run r = run("facetex-gl", {"--self-test"});
@@ -165,7 +165,7 @@ TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float, 1/x, a/b and
     CHECK(run("facetex-gl", {"--self-test", "x.obj"}).code == 2);
 }
 
-TEST_CASE("facetex-oracle: scene list, usage errors, skip code", "[oracle]") {
+TEST_CASE("facetex-oracle: scene list - usage errors - skip code", "[oracle]") {
     if (!test::file_exists(build_dir() + "/facetex-oracle")) {
         WARN("SKIP: facetex-oracle not built");
         return;
@@ -188,7 +188,7 @@ TEST_CASE("facetex-oracle: scene list, usage errors, skip code", "[oracle]") {
     CHECK(r.out.find("facetex-oracle: SKIP: the GL variant cannot run here (/nonexistent/facetex-gl)") == 0);
 }
 
-TEST_CASE("facetex-oracle: one scene, both modes, table written", "[oracle]") {
+TEST_CASE("facetex-oracle: one scene - both modes - table written", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
     const std::string t = dir.path() + "/t.tsv";

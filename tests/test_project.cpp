@@ -65,7 +65,7 @@ TEST_CASE("thesis perspective (3.5): hand-computed values", "[project]") {
     CHECK(untouched == glm::dvec2(7.0, 7.0));
 }
 
-TEST_CASE("thesis rotation about y: exact at multiples of 90 degrees, centre honoured", "[project]") {
+TEST_CASE("thesis rotation about y: exact at multiples of 90 degrees - centre honoured", "[project]") {
     // R_y(90): +X goes to -Z, -X (the subject's right cheek) comes to the front (+Z).
     CHECK(thesis_rotate_y({1.0, 2.0, 0.0}, 90.0, 0.0, 0.0) == glm::dvec3(0.0, 2.0, -1.0));
     CHECK(thesis_rotate_y({-1.0, 0.5, 0.0}, 90.0, 0.0, 0.0) == glm::dvec3(0.0, 0.5, 1.0));
@@ -242,7 +242,7 @@ TEST_CASE("thesis errors", "[project]") {
     CHECK(thesis_parametrize(dot, raw).error().message == "thesis: the middle part projects to a single point");
 }
 
-TEST_CASE("thesis on the procedural head: every triangle once, parts symmetric", "[project]") {
+TEST_CASE("thesis on the procedural head: every triangle once - parts symmetric", "[project]") {
     const Mesh head = procedural_head_mesh();
     auto r = thesis_parametrize(head, {});
     REQUIRE(r.ok());
@@ -410,7 +410,7 @@ TEST_CASE("thesis parameter file and landmark file", "[project]") {
     CHECK(lerr(R"({"view": {}})") == "L.json:1:10: error: landmarks: unknown member 'view' (expected views)");
 }
 
-TEST_CASE("orbit camera: the cameras.json convention, roll", "[project]") {
+TEST_CASE("orbit camera: the cameras.json convention and roll", "[project]") {
     OrbitCamera o;
     o.yaw_deg = -45.0;
     o.distance = 21.1065926;
@@ -446,7 +446,7 @@ TEST_CASE("orbit camera: the cameras.json convention, roll", "[project]") {
     CHECK(pinhole_orbit(o).error().message == "orbit camera: distance must be positive, got 0");
 }
 
-TEST_CASE("thesis charts atlas: three cells, margins, per-part texcoords", "[project]") {
+TEST_CASE("thesis charts atlas: three cells - margins - per-part texcoords", "[project]") {
     Mesh m = grid_mesh();
     ThesisParams p;
     p.has_face_min = p.has_face_max = true;

@@ -80,7 +80,7 @@ TEST_CASE("landmark fit recovers a known camera from noiseless points", "[projec
     LandmarkFitOptions o;
     o.width = 1024;
     o.height = 768;
-    SECTION("square pixels, principal point at the centre (defaults)") {
+    SECTION("square pixels and principal point at the centre (defaults)") {
         auto fit = fit_camera_landmarks(head, lm, o);
         REQUIRE(fit.ok());
         CHECK(fit->rms_px < 1e-6);

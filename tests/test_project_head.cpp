@@ -29,7 +29,7 @@ std::vector<std::uint8_t> le_bytes(const std::vector<glm::vec3>& v) {
 
 }  // namespace
 
-TEST_CASE("procedural head: closed, consistently wound, outward, head-sized", "[project]") {
+TEST_CASE("procedural head: closed - consistently wound - outward - head-sized", "[project]") {
     const Mesh m = procedural_head_mesh();
     const ProceduralHeadStats s = mesh_topology_stats(m);
     CHECK(s.vertices == 128 * 63 + 2);
@@ -109,7 +109,7 @@ TEST_CASE("procedural head: reference hashes and determinism", "[project]") {
     CHECK(procedural_head_texture(small).data == procedural_head_texture(small).data);
 }
 
-TEST_CASE("checkerboard texture: cells, lines, odd sizes", "[project]") {
+TEST_CASE("checkerboard texture: cells - lines - odd sizes", "[project]") {
     const std::uint8_t a[3] = {250, 250, 250}, b[3] = {30, 30, 30}, line[3] = {255, 0, 0};
     const Image img = procedural_checker_texture(13, 7, 3, 2, a, b, line);
     REQUIRE(img.width == 13);
@@ -134,7 +134,7 @@ TEST_CASE("checkerboard texture: cells, lines, odd sizes", "[project]") {
     CHECK(check_reference("project/checker_256", big, "procedural_checker_texture(256, 256, 16, 16)") == "");
 }
 
-TEST_CASE("cylindrical unwrap: exact u at the cardinal directions, seam duplicates", "[project]") {
+TEST_CASE("cylindrical unwrap: exact u at the cardinal directions - seam duplicates", "[project]") {
     // An asymmetric octagonal prism around the y axis: ring vertices at angles 0, 45, ... from +Z toward +X.
     Mesh m;
     const float r = 1.0f, h = 0.70710678f;

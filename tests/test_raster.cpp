@@ -222,7 +222,7 @@ TEST_CASE("sub-pixel: moving a triangle by 1/256 px changes coverage exactly as 
     CHECK(changes > 2);
 }
 
-TEST_CASE("sub-pixel: snapping rounds window x*256 to nearest, ties to even", "[raster][subpixel]") {
+TEST_CASE("sub-pixel: snapping rounds window x times 256 to nearest - ties to even", "[raster][subpixel]") {
     // A vertical left edge at x = 10.5 + 0.5/256 (a tie) snaps to 10.5 (even 2688); at 10.5 + 1.5/256 it snaps
     // to 10.5 + 2/256 (even 2690). Column 10 (centre 10.5) is covered only in the first case.
     const int W = 32, H = 32;
@@ -235,7 +235,7 @@ TEST_CASE("sub-pixel: snapping rounds window x*256 to nearest, ties to even", "[
     }
 }
 
-TEST_CASE("culling: GL winding, counter-clockwise is front", "[raster]") {
+TEST_CASE("culling: GL winding - counter-clockwise is front", "[raster]") {
     const int W = 16, H = 16;
     Mesh ccw = window_mesh({{2, 2}, {14, 2}, {2, 14}}, {{0, 1, 2}}, W, H);
     Mesh cw = window_mesh({{2, 2}, {14, 2}, {2, 14}}, {{0, 2, 1}}, W, H);
@@ -310,7 +310,7 @@ TEST_CASE("clipping: a triangle crossing the near plane renders as its pre-clipp
     CHECK(same_fb(a, r));
 }
 
-TEST_CASE("clipping: vertices at w = 0, w ~ 0 and behind the eye produce no garbage", "[raster][clip]") {
+TEST_CASE("clipping: vertices at w = 0 / w ~ 0 / behind the eye produce no garbage", "[raster][clip]") {
     const int W = 64, H = 48;
     for (float zc : {0.0f, 1e-30f, -1e-30f, 1e-7f, 0.5f, 5.0f, 1e30f}) {
         Mesh m;
@@ -582,7 +582,7 @@ TEST_CASE("determinism: fast path equals the reference path and any thread count
     CHECK(scenes == 24);
 }
 
-TEST_CASE("determinism: a large tiled scene is identical for threads 1, 2, 7 and 64", "[raster][determinism]") {
+TEST_CASE("determinism: a large tiled scene is identical for threads 1 / 2 / 7 / 64", "[raster][determinism]") {
     const Mesh sphere = make_uv_sphere(96, 64, 1.0f);
     const Texture tex = make_texture(make_checkerboard(64, 32, 4, Rgba8{250, 240, 10, 255}, Rgba8{10, 20, 200, 255}).view());
     RenderParams p = textured_view(517.0f / 389.0f, 2.6f, tex);
@@ -658,7 +658,7 @@ TEST_CASE("determinism: every SIMD kernel level gives the reference bytes", "[ra
     CHECK(cases == 12 * 3 * 2);
 }
 
-TEST_CASE("depth: LESS keeps the first of equal depths, LEQUAL the last; depth export is PFM", "[raster]") {
+TEST_CASE("depth: LESS keeps the first of equal depths and LEQUAL the last - depth export is PFM", "[raster]") {
     const int W = 16, H = 8;
     Mesh m = window_mesh({{0, 0}, {16, 0}, {0, 8}, {16, 8}}, {{0, 1, 2}, {2, 1, 3}, {0, 1, 3}}, W, H, 0.5f);
     RenderParams p = flat_params();
@@ -727,7 +727,7 @@ TEST_CASE("scene options: the parser shared by facetex render and facetex-gl", "
     CHECK(missing.error().file == "/nonexistent/cameras.json");
 }
 
-TEST_CASE("errors: bad meshes, framebuffers and parameters give exact messages", "[raster][errors]") {
+TEST_CASE("errors: bad meshes / framebuffers / parameters give exact messages", "[raster][errors]") {
     Mesh m = window_mesh({{0, 0}, {16, 0}, {0, 8}}, {{0, 1, 2}}, 16, 16);
     m.triangles[0].p[2] = 7;
     Framebuffer fb(16, 16);
@@ -815,7 +815,7 @@ TEST_CASE("clipping: a grid crossing the near plane and the guard band stays wat
     }
 }
 
-TEST_CASE("attribute export: off by default, same planes, the sampler's own (u, v), exact derivatives", "[raster]") {
+TEST_CASE("attribute export: off by default - same planes - the sampler's own (u v) - exact derivatives", "[raster]") {
     const Mesh sphere = make_uv_sphere(24, 16, 1.0f);
     const Texture tex = make_texture(make_checkerboard(37, 29, 3, Rgba8{250, 240, 10, 255}, Rgba8{10, 20, 200, 255}).view());
     RenderParams p = textured_view(131.0f / 97.0f, 2.4f, tex);

@@ -315,7 +315,7 @@ TEST_CASE("camera: capture files load with their exact matrices and poses", "[ra
     CHECK((*truth)[0].name == "-60");
 }
 
-TEST_CASE("camera: JSON round trip is bit exact; errors carry line and column", "[raster][camera]") {
+TEST_CASE("camera: JSON round trip is bit exact - errors carry line and column", "[raster][camera]") {
     const Camera c = make_camera({0.25, 1.5, 7.0}, {0.0, 0.1, 0.0}, {0.0, 1.0, 0.0}, 33.0, 0.7, 19.0, 301, 217);
     auto doc = parse_json(camera_to_json(c));
     REQUIRE(doc.ok());

@@ -155,7 +155,7 @@ std::uint64_t spill_pixels(const Image& cutout, const Image& matte, int r, int t
 
 }  // namespace
 
-TEST_CASE("segment synthetic: IoU >= 0.99, boundary error <= 1 px, hole filled, dust removed, despilled",
+TEST_CASE("segment synthetic: IoU >= 0.99 - boundary error <= 1 px - hole filled - dust removed - despilled",
           "[segment]") {
     for (auto [w, h, seed] : {std::tuple<int, int, std::uint32_t>{301, 223, 1u}, {257, 311, 7u}, {160, 121, 3u}}) {
         Scene s = synthetic_scene(w, h, seed);
@@ -199,7 +199,7 @@ TEST_CASE("segment synthetic: every method and measure separates the subject", "
         }
 }
 
-TEST_CASE("segment: fast path equals the reference path byte for byte, any thread count", "[segment]") {
+TEST_CASE("segment: fast path equals the reference path byte for byte at any thread count", "[segment]") {
     Scene s = synthetic_scene(157, 133, 5u);
     // RGBA input too: alpha must be ignored.
     Image rgba(s.rgb.width, s.rgb.height, 4);
@@ -242,7 +242,7 @@ TEST_CASE("segment: fast path equals the reference path byte for byte, any threa
     }
 }
 
-TEST_CASE("segment: soft band formula, key given, fixed threshold", "[segment]") {
+TEST_CASE("segment: soft band formula - key given - fixed threshold", "[segment]") {
     // 9x7 image: key green everywhere, a 3x3 grey square in the middle.
     Image img(9, 7, 3);
     for (int y = 0; y < 7; ++y)
@@ -289,7 +289,7 @@ TEST_CASE("segment: soft band formula, key given, fixed threshold", "[segment]")
     CHECK(r->report.soft_pixels == 0);
 }
 
-TEST_CASE("segment errors: not a green screen, no foreground, bad options", "[segment]") {
+TEST_CASE("segment errors: not a green screen - no foreground - bad options", "[segment]") {
     Image grey(31, 17, 3, 90);
     auto r = segment_green_screen(grey.view());
     REQUIRE(!r.ok());
@@ -364,7 +364,7 @@ TEST_CASE("segment border_median and morphology building blocks", "[segment]") {
     CHECK(erode_square(full.view(), 2).data == full.data);
 }
 
-TEST_CASE("segment captures (OpenGL renders): IoU >= 0.99 with the true matte, no spill near the edge",
+TEST_CASE("segment captures (OpenGL renders): IoU >= 0.99 with the true matte - no spill near the edge",
           "[segment][captures]") {
     auto root = test::shared_data_or_skip("captures/lps_flat/photos");
     if (!root) return;
@@ -400,7 +400,7 @@ TEST_CASE("segment captures (OpenGL renders): IoU >= 0.99 with the true matte, n
         }
 }
 
-TEST_CASE("segment skull photos (dark, not green): auto key fails clearly, a given dark key segments",
+TEST_CASE("segment skull photos (dark not green): auto key fails clearly - a given dark key segments",
           "[segment][photos]") {
     auto root = test::shared_data_or_skip("photos/skull_ccby");
     if (!root) return;
@@ -429,7 +429,7 @@ TEST_CASE("segment skull photos (dark, not green): auto key fails clearly, a giv
     }
 }
 
-TEST_CASE("segment CLI: golden hashes on the synthetic scene, JSON report, errors", "[segment][cli]") {
+TEST_CASE("segment CLI: golden hashes on the synthetic scene - JSON report - errors", "[segment][cli]") {
     test::TempDir dir;
     Scene s = synthetic_scene(301, 223, 1u);
     const std::string in = dir.file("synth.png");
@@ -497,7 +497,7 @@ TEST_CASE("segment CLI: golden hashes on the synthetic scene, JSON report, error
     CHECK(!test::file_exists(dir.file("x.png")));
 }
 
-TEST_CASE("segment: tiny and degenerate images, fast == reference, never a crash", "[segment]") {
+TEST_CASE("segment: tiny and degenerate images - fast == reference - never a crash", "[segment]") {
     std::uint32_t seed = 99;
     auto next = [&] {
         seed = seed * 1664525u + 1013904223u;

@@ -56,7 +56,7 @@ Image lcg_image(int w, int h, int c, std::uint32_t seed) {
 
 }  // namespace
 
-TEST_CASE("hsv tables: integer rounding equals OpenCV's double rounding, no ties", "[segment][color]") {
+TEST_CASE("hsv tables: integer rounding equals OpenCV's double rounding - no ties", "[segment][color]") {
     const std::int32_t* sdiv = hsv_sdiv_table();
     const std::int32_t* h180 = hsv_hdiv_table(HueRange::deg180);
     const std::int32_t* h256 = hsv_hdiv_table(HueRange::full256);
@@ -83,7 +83,7 @@ TEST_CASE("hsv tables: integer rounding equals OpenCV's double rounding, no ties
     CHECK(h256[3] == 58254);
 }
 
-TEST_CASE("rgb->hsv 8-bit: all 2^24 colours hash to OpenCV 4.6 (both kernels, both ranges)", "[segment][color]") {
+TEST_CASE("rgb->hsv 8-bit: all 2^24 colours hash to OpenCV 4.6 (both kernels and both ranges)", "[segment][color]") {
     Image img = all_colours();
     CHECK(sha256_hex(img.data.data(), img.data.size()) ==
           "95eeb80877c99cdcb38755b9bb5ed29066bf70e870ea6eff9ee30285bd4cd5b7");
@@ -101,7 +101,7 @@ TEST_CASE("rgb->hsv 8-bit: all 2^24 colours hash to OpenCV 4.6 (both kernels, bo
     INFO("kernel: " << hsv_kernel_name());
 }
 
-TEST_CASE("rgb->hsv 8-bit: RGBA input, odd widths and row tails match the reference", "[segment][color]") {
+TEST_CASE("rgb->hsv 8-bit: RGBA input - odd widths and row tails match the reference", "[segment][color]") {
     for (int w : {1, 15, 16, 17, 37, 63}) {
         for (int c : {3, 4}) {
             Image img = lcg_image(w, 5, c, static_cast<std::uint32_t>(w * 7 + c));
@@ -129,7 +129,7 @@ TEST_CASE("rgb->hsv 8-bit: RGBA input, odd widths and row tails match the refere
     CHECK(a.data == b.data);
 }
 
-TEST_CASE("rgb->hsv: the 10k OpenCV CSV (8-bit both ranges, float within 2e-5)", "[segment][color]") {
+TEST_CASE("rgb->hsv: the 10k OpenCV CSV (8-bit both ranges - float within 2e-5)", "[segment][color]") {
     auto root = test::shared_data_or_skip("opencv-reference/rgb2hsv_10k.csv");
     if (!root) return;
     auto rows = read_csv(*root + "/opencv-reference/rgb2hsv_10k.csv");
@@ -258,7 +258,7 @@ TEST_CASE("differential: cv::cvtColor RGB2HSV(_FULL) and HSV2RGB on random image
 }
 #endif
 
-TEST_CASE("reference/segment/hsv_ref.csv (tools/gen/gen_segment_ref, OpenCV): forward exact, inverse = scalar",
+TEST_CASE("reference/segment/hsv_ref.csv: forward exact - inverse = scalar (made by tools/gen/gen_segment_ref with OpenCV)",
           "[segment][color]") {
     auto rows = read_csv(test::source_path("reference/segment/hsv_ref.csv"));
     REQUIRE(rows.size() == 4097);  // the '#' provenance line is skipped as the header; the column header is row 0

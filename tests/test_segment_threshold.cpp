@@ -139,7 +139,7 @@ TEST_CASE("channel_histogram with a mask counts only masked pixels", "[segment][
     CHECK(all[0] == 1);
 }
 
-TEST_CASE("reference/segment/otsu_ref.csv (tools/gen/gen_segment_ref, OpenCV): 48 Otsu thresholds", "[segment][threshold]") {
+TEST_CASE("reference/segment/otsu_ref.csv: 48 Otsu thresholds (made by tools/gen/gen_segment_ref with OpenCV)", "[segment][threshold]") {
     std::ifstream f(test::source_path("reference/segment/otsu_ref.csv"));
     REQUIRE(f.good());
     std::string line;

@@ -52,7 +52,7 @@ bool exists(const std::string& p) {
 
 }  // namespace
 
-TEST_CASE("synth --procedural then texture: outputs, gains, coverage, no green", "[texture]") {
+TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no green", "[texture]") {
     const std::string cap = capture().path();
     for (const char* f : {"left.png", "front.png", "right.png", "cameras.json", "mesh.obj", "texture.png",
                           "matte/left.png", "truth/truth_cameras.json", "truth/truth_0.png", "truth/truth_mask_0.png"})
@@ -102,7 +102,7 @@ TEST_CASE("synth --procedural then texture: outputs, gains, coverage, no green",
     CHECK(bound - psnr < 1.5);
 }
 
-TEST_CASE("texture: --threads 1 and 2 write the same bytes; golden hashes", "[texture]") {
+TEST_CASE("texture: --threads 1 and 2 write the same bytes - golden hashes", "[texture]") {
     const std::string cap = capture().path();
     test::TempDir out;
     for (const char* t : {"1", "2"}) {
@@ -515,7 +515,7 @@ const char* const kLpsSeamRegions =
     "eye_r_box=-0.813,-1.103,0.895,-0.044,-0.41,2.07;"
     "eye_l_box=-0.065,-1.122,0.88,0.639,-0.413,2.048";
 
-TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth, majority smoothing crosses them", "[texture]") {
+TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth - majority smoothing crosses them", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
     const std::string d = *data;
@@ -561,7 +561,7 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth, majority s
     for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
 }
 
-TEST_CASE("texture --assign best-view: MRF seams, same bytes for --threads 1 and 2, seam in report", "[texture]") {
+TEST_CASE("texture --assign best-view: MRF seams - same bytes for --threads 1 and 2 - seam in report", "[texture]") {
     const std::string cap = capture().path();
     test::TempDir out;
     for (const char* t : {"1", "2"}) {

@@ -63,7 +63,7 @@ std::vector<std::uint8_t> bytes_of(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("viewer: gain keys step by exactly 1/32 and clamp to [1/32, 16]", "[viewer]") {
+TEST_CASE("viewer: gain keys step by exactly 1/32 and clamp to 1/32..16", "[viewer]") {
     ViewerState s = three_views();
     CHECK(viewer_key(s, '1') == kViewerRedraw);
     CHECK(s.part == 0);
@@ -91,7 +91,7 @@ TEST_CASE("viewer: gain keys step by exactly 1/32 and clamp to [1/32, 16]", "[vi
     CHECK(viewer_key(s, '0') == kViewerRedraw);
 }
 
-TEST_CASE("viewer: toggles, save, quit and unbound keys", "[viewer]") {
+TEST_CASE("viewer: toggles - save - quit and unbound keys", "[viewer]") {
     ViewerState s = three_views();
     CHECK(viewer_key(s, 'a') == (kViewerRebake | kViewerRedraw));
     CHECK_FALSE(s.automatic);
@@ -109,7 +109,7 @@ TEST_CASE("viewer: toggles, save, quit and unbound keys", "[viewer]") {
     CHECK(viewer_key(t, 27) == kViewerQuit);
 }
 
-TEST_CASE("viewer: parts map to views by name, else by order of three", "[viewer]") {
+TEST_CASE("viewer: parts map to views by name - else by order of three", "[viewer]") {
     ViewerState s;
     s.view_names = {"right", "front", "left"};
     s.gains = {1, 1, 1};
@@ -143,7 +143,7 @@ TEST_CASE("viewer: mouse drag and wheel", "[viewer]") {
     CHECK(viewer_wheel(s, 0) == kViewerNone);
 }
 
-TEST_CASE("viewer: gains.json text, round trip and errors", "[viewer]") {
+TEST_CASE("viewer: gains.json text - round trip and errors", "[viewer]") {
     ViewerState s = three_views();
     s.gains = {1.0625, 1.0, 0.90625};
     s.automatic = false;
@@ -285,7 +285,7 @@ TEST_CASE("viewer: 1 + + s saves gains.json and the texture facetex texture --ga
     REQUIRE(st);
 }
 
-TEST_CASE("viewer: automatic off, blending display toggle and the saved texture", "[viewer]") {
+TEST_CASE("viewer: automatic off - blending display toggle and the saved texture", "[viewer]") {
     const Capture& c = capture();
     TempDir d;
     const std::string out = d.file("out"), again = d.file("again");
@@ -312,7 +312,7 @@ TEST_CASE("viewer: automatic off, blending display toggle and the saved texture"
     CHECK(bytes_of(again + "/texture.png") == bytes_of(out + "/texture.png"));
 }
 
-TEST_CASE("viewer: frames are the rasterizer's pixels, with the status band below", "[viewer]") {
+TEST_CASE("viewer: frames are the rasterizer's pixels with the status band below", "[viewer]") {
     const Capture& c = capture();
     TempDir d;
     const std::string out = d.file("out");

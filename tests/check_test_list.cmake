@@ -1,0 +1,155 @@
+# The CTest test `catch2_list_matches_ctest`: every Catch2 test case is one CTest test and every CTest test
+# runs one Catch2 test case. catch_discover_tests turns each line of `test_STAGE --list-test-names-only` into
+# a CTest test whose filter is that name; a name with ';' becomes two CTest tests (CMake's list separator)
+# whose filters match no case, and Catch2 then exits 0 — the case never runs. This script lists both sides
+# and fails on any difference:
+#   - Catch2: `test_STAGE --list-test-names-only` for each test executable (through the emulator in cross
+#     builds); names must not contain ';' ',' '[' or ']' (list separator, Catch2 test-spec syntax), and a
+#     name longer than 79 characters has its first ": " early (Catch2 hangs wrapping it otherwise);
+#   - CTest: `ctest --show-only=json-v1` over tests/CTestTestfile.cmake (the discovered tests, run from a
+#     scratch folder so the outer ctest's Testing/ log is left alone); every entry must also carry
+#     `-w NoTests`, so a filter that matches nothing fails instead of passing.
+#
+#   cmake -DCTEST=ctest -DLIST=test-binaries.txt -DTESTFILE=build/tests/CTestTestfile.cmake -DWORK=DIR
+#         [-DEMULATOR="qemu-aarch64 -L /usr/aarch64-linux-gnu"] -P check_test_list.cmake
+# LIST has one line per test executable: STAGE<TAB>PATH.
+cmake_minimum_required(VERSION 3.25)
+foreach(v CTEST LIST TESTFILE WORK)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "check_test_list.cmake: -D${v}=... missing")
+  endif()
+endforeach()
+separate_arguments(emu UNIX_COMMAND "${EMULATOR}")
+
+# Names go into CMake lists below: ';' '[' ']' would split or group list elements, so they are replaced by
+# visible markers first (and reported as errors).
+function(escape_names text out)
+  string(REPLACE ";" "<SEMICOLON>" text "${text}")
+  string(REPLACE "[" "<LBRACKET>" text "${text}")
+  string(REPLACE "]" "<RBRACKET>" text "${text}")
+  set(${out} "${text}" PARENT_SCOPE)
+endfunction()
+
+set(errors 0)
+set(others "")
+set(total_catch 0)
+set(total_ctest 0)
+file(STRINGS "${LIST}" binaries)
+set(paths "")
+foreach(entry IN LISTS binaries)
+  string(REGEX REPLACE "^([^\t]*)\t(.*)$" "\\1" stage "${entry}")
+  string(REGEX REPLACE "^([^\t]*)\t(.*)$" "\\2" path "${entry}")
+  list(APPEND paths "${path}")
+  set(stage_of_${path} "${stage}")
+  execute_process(COMMAND ${emu} "${path}" --list-test-names-only OUTPUT_VARIABLE out ERROR_VARIABLE err
+                  RESULT_VARIABLE rc)
+  if(NOT rc MATCHES "^[0-9]+$")
+    message(SEND_ERROR "test_${stage}: --list-test-names-only failed (${rc}): ${err}")
+    math(EXPR errors "${errors} + 1")
+    continue()
+  endif()
+  escape_names("${out}" out)
+  string(REPLACE "\n" ";" names "${out}")
+  list(FILTER names EXCLUDE REGEX "^$")
+  foreach(n IN LISTS names)
+    if(n MATCHES "<SEMICOLON>|,|<LBRACKET>|<RBRACKET>")
+      message(SEND_ERROR "test_${stage}: test case name with ';' ',' '[' or ']' (CTest would split it or "
+                         "Catch2 would read it as a test spec): \"${n}\"")
+      math(EXPR errors "${errors} + 1")
+    endif()
+    # Catch2 v2's console reporter wraps a failing case's name at 79 columns and indents the continuation
+    # lines to just after its first ": "; with too few columns left it loops forever (seen with ": " at
+    # column 77). Names longer than 79 characters keep their first ": " within the first 58 characters.
+    string(LENGTH "${n}" len)
+    string(FIND "${n}" ": " colon)
+    if(len GREATER 79 AND colon GREATER 57)
+      message(SEND_ERROR "test_${stage}: name longer than 79 characters with its first ': ' at column ${colon} "
+                         "(Catch2 would hang printing it when the case fails): \"${n}\"")
+      math(EXPR errors "${errors} + 1")
+    endif()
+  endforeach()
+  list(LENGTH names n_catch)
+  math(EXPR total_catch "${total_catch} + ${n_catch}")
+  list(SORT names)
+  set(catch_${stage} "${names}")
+  set(ctest_${stage} "")
+endforeach()
+
+file(REMOVE_RECURSE "${WORK}")
+file(MAKE_DIRECTORY "${WORK}")
+file(WRITE "${WORK}/CTestTestfile.cmake" "include([==[${TESTFILE}]==])\n")
+execute_process(COMMAND "${CTEST}" --show-only=json-v1 WORKING_DIRECTORY "${WORK}" OUTPUT_VARIABLE json
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ctest --show-only=json-v1 failed (${rc})")
+endif()
+string(REPLACE ";" "<SEMICOLON>" json "${json}")
+string(JSON n_tests LENGTH "${json}" tests)
+if(n_tests GREATER 0)
+  math(EXPR last "${n_tests} - 1")
+  foreach(i RANGE ${last})
+    string(JSON t GET "${json}" tests ${i})
+    string(JSON name GET "${t}" name)
+    escape_names("${name}" name)
+    string(JSON n_args LENGTH "${t}" command)
+    set(stage "")
+    set(warn_no_tests FALSE)
+    set(prev "")
+    math(EXPR last_arg "${n_args} - 1")
+    foreach(k RANGE ${last_arg})
+      string(JSON a GET "${t}" command ${k})
+      if(DEFINED stage_of_${a})
+        set(stage "${stage_of_${a}}")
+      endif()
+      if(prev STREQUAL "-w" AND a STREQUAL "NoTests")
+        set(warn_no_tests TRUE)
+      endif()
+      set(prev "${a}")
+    endforeach()
+    if(stage STREQUAL "")
+      # Not a Catch2 test (this check itself, scripts): the Catch2 side below still needs all its cases.
+      list(APPEND others "${name}")
+      continue()
+    endif()
+    if(NOT warn_no_tests)
+      message(SEND_ERROR "CTest test \"${name}\" (test_${stage}) runs without -w NoTests")
+      math(EXPR errors "${errors} + 1")
+    endif()
+    list(APPEND ctest_${stage} "${name}")
+    math(EXPR total_ctest "${total_ctest} + 1")
+  endforeach()
+endif()
+
+foreach(path IN LISTS paths)
+  set(stage "${stage_of_${path}}")
+  list(SORT ctest_${stage})
+  set(only_catch "${catch_${stage}}")
+  set(only_ctest "${ctest_${stage}}")
+  if(NOT "${ctest_${stage}}" STREQUAL "")
+    list(REMOVE_ITEM only_catch ${ctest_${stage}})
+  endif()
+  if(NOT "${catch_${stage}}" STREQUAL "")
+    list(REMOVE_ITEM only_ctest ${catch_${stage}})
+  endif()
+  foreach(n IN LISTS only_catch)
+    message(SEND_ERROR "test_${stage}: Catch2 case \"${n}\" is no CTest test (it never runs under ctest)")
+    math(EXPR errors "${errors} + 1")
+  endforeach()
+  foreach(n IN LISTS only_ctest)
+    message(SEND_ERROR "test_${stage}: CTest test \"${n}\" matches no Catch2 case")
+    math(EXPR errors "${errors} + 1")
+  endforeach()
+  list(LENGTH catch_${stage} a)
+  list(LENGTH ctest_${stage} b)
+  if(NOT a EQUAL b)
+    message(SEND_ERROR "test_${stage}: ${a} Catch2 cases, ${b} CTest tests")
+    math(EXPR errors "${errors} + 1")
+  endif()
+endforeach()
+list(LENGTH paths n_bin)
+if(errors GREATER 0)
+  message(FATAL_ERROR "check_test_list: ${errors} problems (${n_bin} executables, ${total_catch} Catch2 cases, "
+                      "${total_ctest} CTest tests)")
+endif()
+message(STATUS "check_test_list: ${n_bin} executables, ${total_catch} Catch2 cases = ${total_ctest} CTest tests, "
+               "each run with -w NoTests; other tests here: ${others}")
