@@ -3,13 +3,16 @@
 #include "facetex/sha256.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <dirent.h>
 #include <fcntl.h>
 #include <fstream>
 #include <signal.h>
 #include <sstream>
+#include <stdexcept>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -164,11 +167,15 @@ TempDir::TempDir() {
     std::string tmpl = std::string(t && *t ? t : "/tmp") + "/facetex-test-XXXXXX";
     std::vector<char> buf(tmpl.begin(), tmpl.end());
     buf.push_back(0);
+    // Never fall back to another path: the destructor deletes path_ recursively.
     char* p = ::mkdtemp(buf.data());
-    path_ = p ? p : "/tmp";
+    if (!p) throw std::runtime_error("TempDir: cannot create a directory from " + tmpl + ": " + std::strerror(errno));
+    path_ = p;
 }
 
-TempDir::~TempDir() { remove_tree(path_); }
+TempDir::~TempDir() {
+    if (!path_.empty()) remove_tree(path_);
+}
 
 std::vector<std::string> TempDir::list() const {
     std::vector<std::string> names;

@@ -38,7 +38,9 @@ CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds = 12
 // follow exec() and cannot fork() a process that has other threads reliably.
 bool under_emulator();
 
-// A fresh directory under $TMPDIR, removed (recursively) on destruction.
+// A fresh directory under $TMPDIR (default /tmp), removed (recursively) on destruction. When it cannot be
+// created the constructor throws std::runtime_error (the test fails with the reason); it never uses an
+// existing directory.
 class TempDir {
 public:
     TempDir();
