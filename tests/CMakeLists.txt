@@ -34,11 +34,23 @@ foreach(src ${FACETEX_TEST_SOURCES})
   if(name STREQUAL "test_main" OR name STREQUAL "test_support")
     continue()
   endif()
+  # The GL variant's and the viewer window's tests drive executables built by tools/ (facetex-gl,
+  # facetex-oracle, facetex-viewer). Without tools/ they are not compiled at all, so a build that leaves the
+  # tools out (the sanitizer and determinism-matrix legs) has no such tests rather than ones passing on a
+  # skip; with tools/, a missing EGL, GLUT or Xvfb is a skip on a workstation and a failure in CI.
+  if(NOT FACETEX_BUILD_TOOLS AND (name STREQUAL "test_oracle" OR name STREQUAL "test_viewer_xvfb"))
+    list(APPEND _left_out ${name})
+    continue()
+  endif()
   string(REGEX REPLACE "^test_([a-z0-9]+).*$" "\\1" stage ${name})
   list(APPEND _stages ${stage})
   list(APPEND _stage_sources_${stage} ${src})
 endforeach()
 list(REMOVE_DUPLICATES _stages)
+if(_left_out)
+  list(JOIN _left_out " and " _left_out)
+  message(STATUS "facetex: FACETEX_BUILD_TOOLS=OFF: ${_left_out} not built (they need tools/)")
+endif()
 foreach(stage ${_stages})
   add_executable(test_${stage} ${_stage_sources_${stage}})
   target_link_libraries(test_${stage} PRIVATE facetex_test_support)

@@ -1,5 +1,6 @@
 // The test support itself (tests/test_support.cpp): a temporary directory that cannot be created fails the
-// test (it never falls back to an existing folder, which its destructor would delete).
+// test (it never falls back to an existing folder, which its destructor would delete), and a missing
+// component is a skip on a workstation but a failure in CI.
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>
@@ -27,6 +28,8 @@ struct ScopedEnv {
     }
 };
 
+const char* const kProbe = "support: a check that needs the shared data (hidden - run by the CI test below)";
+
 }  // namespace
 
 TEST_CASE("TempDir: a directory that cannot be created fails the test and deletes nothing", "[cli][support]") {
@@ -45,4 +48,32 @@ TEST_CASE("TempDir: a directory that cannot be created fails the test and delete
                           "No such file or directory");
     }
     CHECK(test::file_exists("/tmp"));
+}
+
+TEST_CASE(kProbe, "[.][support]") {
+    auto data = test::shared_data_or_skip("support probe");
+    if (!data) return;
+    CHECK(test::file_exists(*data + "/README.md"));
+}
+
+TEST_CASE("missing shared data: SKIP on a workstation - a failure under CI=true", "[cli][support]") {
+    auto probe = [](const std::string& ci) {
+        return test::run_self({kProbe, "-w", "NoTests", "-r", "compact"},
+                              {"FACETEX_SHARED_DATA=/nonexistent-facetex-data", "CI=" + ci});
+    };
+    test::CliResult r = probe("");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.out.find("SKIP: support probe: shared data not found") != std::string::npos);
+    CHECK(probe("false").exit_code == 0);
+    r = probe("true");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code != 0);
+    CHECK(r.out.find("required component missing in CI (CI is set, so this is a failure, not a skip): support probe: "
+                     "shared data not found") != std::string::npos);
+    CHECK(r.out.find("SKIP") == std::string::npos);
+    // A filter that matches no case fails under -w NoTests (how every CTest test is run).
+    r = test::run_self({"no such test case", "-w", "NoTests", "-r", "compact"}, {});
+    CHECK(r.exit_code != 0);
+    CHECK(r.out.find("No test cases matched 'no such test case'") != std::string::npos);
 }

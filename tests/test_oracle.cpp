@@ -1,7 +1,9 @@
 // The GL variant (tools/gl: facetex-gl) and the oracle harness (facetex-oracle): command-line contracts and
 // byte-exactness of --mode exact on small asymmetric scenes. GL work runs on Mesa llvmpipe
-// (LIBGL_ALWAYS_SOFTWARE=1); when no EGL display can be created the GL cases print SKIP and pass. The full
-// suite is the CTest test oracle_llvmpipe (tools/gl/CMakeLists.txt).
+// (LIBGL_ALWAYS_SOFTWARE=1). When facetex-gl was not built (no EGL/OpenGL found) or no EGL display can be
+// created the GL cases warn SKIP and return, except in CI (CI=true), where that is a failure
+// (test::skip_unless_ci). Built only with FACETEX_BUILD_TOOLS (tests/CMakeLists.txt). The full suite is the
+// CTest test oracle_llvmpipe (tools/gl/CMakeLists.txt).
 #include <catch2/catch.hpp>
 
 #include "test_support.hpp"
@@ -15,6 +17,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -53,16 +56,16 @@ Run run(const std::string& exe, const std::vector<std::string>& args, const std:
 
 bool gl_built() { return test::file_exists(build_dir() + "/facetex-gl"); }
 
-// True when facetex-gl can create its context; otherwise prints SKIP.
+// True when facetex-gl can create its context; otherwise test::skip_unless_ci (a failure in CI).
 bool gl_or_skip(const test::TempDir& dir) {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built (EGL/OpenGL not found)");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found: apt-get install libegl-dev libopengl-dev)");
         return false;
     }
     REQUIRE(write_obj(dir.path() + "/probe.obj", make_quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0})).ok());
     const Run r = run("facetex-gl", {dir.path() + "/probe.obj", "--size", "3x2", "-o", dir.path() + "/probe.png"});
     if (r.code == 3) {
-        WARN("SKIP: no EGL display / GL 4.5 core context: " + r.out);
+        test::skip_unless_ci("no EGL display / GL 4.5 core context: " + r.out);
         return false;
     }
     REQUIRE(r.code == 0);
@@ -79,7 +82,7 @@ std::string slurp(const std::string& path) {
 
 TEST_CASE("facetex-gl: usage errors exit 2 with the reason", "[oracle]") {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found)");
         return;
     }
     Run r = run("facetex-gl", {"mesh.obj"});
@@ -98,7 +101,7 @@ TEST_CASE("facetex-gl: usage errors exit 2 with the reason", "[oracle]") {
 
 TEST_CASE("facetex-gl: no EGL display exits 3 with a message", "[oracle]") {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found)");
         return;
     }
     // glvnd finds no vendor library: eglInitialize fails whatever the machine has.
@@ -167,7 +170,7 @@ TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float / 1/x / a/b /
 
 TEST_CASE("facetex-oracle: scene list - usage errors - skip code", "[oracle]") {
     if (!test::file_exists(build_dir() + "/facetex-oracle")) {
-        WARN("SKIP: facetex-oracle not built");
+        test::skip_unless_ci("facetex-oracle not built (EGL/OpenGL not found)");
         return;
     }
     test::TempDir dir;
@@ -241,3 +244,4 @@ TEST_CASE("facetex-oracle: the native verdict catches a port that renders someth
         CHECK(f[13] == (c.pass ? "pass" : "FAIL"));
     }
 }
+

@@ -130,7 +130,7 @@ TEST_CASE("golden: spot cow and Lee Perry-Smith head", "[raster][golden][shared]
     const std::string spot = *data + "/meshes/spot/spot.obj";
     const std::string lps = *data + "/meshes/lee_perry_smith/LeePerrySmith.obj";
     if (!facetex::test::file_exists(spot) || !facetex::test::file_exists(lps)) {
-        WARN("SKIP: spot or Lee Perry-Smith mesh missing");
+        facetex::test::skip_unless_ci("spot or Lee Perry-Smith mesh missing in the shared data");
         return;
     }
     facetex::test::TempDir tmp;
@@ -209,7 +209,7 @@ TEST_CASE("llvmpipe differential: LPS truth renders match in coverage and colour
     if (!data) return;
     const std::string dir = *data + "/captures/lps_lit/truth";
     if (!facetex::test::file_exists(dir + "/truth_cameras.json")) {
-        WARN("SKIP: " << dir << " missing");
+        facetex::test::skip_unless_ci(dir + " missing");
         return;
     }
     const Mesh m = test_read_obj(*data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
@@ -271,7 +271,7 @@ TEST_CASE("camera: capture files load with their exact matrices and poses", "[ra
     if (!data) return;
     const std::string path = *data + "/captures/lps_flat/photos/cameras.json";
     if (!facetex::test::file_exists(path)) {
-        WARN("SKIP: " << path << " missing");
+        facetex::test::skip_unless_ci(path + " missing");
         return;
     }
     auto cams = load_cameras(path);

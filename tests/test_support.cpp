@@ -2,6 +2,8 @@
 
 #include "facetex/sha256.hpp"
 
+#include <catch2/catch.hpp>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -31,12 +33,21 @@ std::optional<std::string> shared_data() {
     return std::nullopt;
 }
 
+bool in_ci() {
+    const char* ci = std::getenv("CI");
+    return ci && *ci && std::strcmp(ci, "0") != 0 && std::strcmp(ci, "false") != 0;
+}
+
+void skip_unless_ci(const std::string& what) {
+    if (in_ci()) FAIL("required component missing in CI (CI is set, so this is a failure, not a skip): " << what);
+    WARN("SKIP: " << what);
+}
+
 std::optional<std::string> shared_data_or_skip(const std::string& what) {
     auto p = shared_data();
     if (!p)
-        std::printf("SKIP: %s: shared data not found (set FACETEX_SHARED_DATA or -DFACETEX_SHARED_DATA to "
-                    "../shared/data)\n",
-                    what.c_str());
+        skip_unless_ci(what + ": shared data not found (set FACETEX_SHARED_DATA or -DFACETEX_SHARED_DATA to "
+                              "../shared/data)");
     return p;
 }
 
@@ -100,18 +111,31 @@ bool under_emulator() {
 #endif
 }
 
-CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
+namespace {
+// Runs exe (through the emulator of a cross build when `emulate`) with args, no shell, stdin /dev/null,
+// capturing stdout and stderr; env entries NAME=VALUE are set (NAME= with an empty value unsets) in the
+// child only.
+CliResult run_process(const std::string& exe, const std::vector<std::string>& args,
+                      const std::vector<std::string>& env, int timeout_seconds) {
     CliResult r;
     char out_tmpl[] = "/tmp/facetex-cli-out-XXXXXX";
     char err_tmpl[] = "/tmp/facetex-cli-err-XXXXXX";
     int out_fd = ::mkstemp(out_tmpl);
     int err_fd = ::mkstemp(err_tmpl);
+    if (out_fd < 0 || err_fd < 0)
+        throw std::runtime_error(std::string("run_cli: cannot create a capture file in /tmp: ") + std::strerror(errno));
     pid_t pid = ::fork();
     if (pid == 0) {
         ::dup2(out_fd, 1);
         ::dup2(err_fd, 2);
         int devnull = ::open("/dev/null", O_RDONLY);
         ::dup2(devnull, 0);
+        for (const std::string& e : env) {
+            const std::size_t eq = e.find('=');
+            const std::string name = e.substr(0, eq), value = eq == std::string::npos ? "" : e.substr(eq + 1);
+            if (value.empty()) ::unsetenv(name.c_str());
+            else ::setenv(name.c_str(), value.c_str(), 1);
+        }
         // Cross builds run the tests under qemu-user, which does not follow exec(): the emulator command
         // comes from FACETEX_CLI_EMULATOR (space-separated, defined by tests/CMakeLists.txt for cross builds).
         std::vector<std::string> a;
@@ -122,7 +146,7 @@ CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
             while (words >> w) a.push_back(w);
         }
 #endif
-        a.push_back(FACETEX_CLI_PATH);
+        a.push_back(exe);
         a.insert(a.end(), args.begin(), args.end());
         std::vector<char*> argv;
         for (auto& s : a) argv.push_back(s.data());
@@ -142,6 +166,18 @@ CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
     ::unlink(out_tmpl);
     ::unlink(err_tmpl);
     return r;
+}
+}  // namespace
+
+CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
+    return run_process(FACETEX_CLI_PATH, args, {}, timeout_seconds);
+}
+
+CliResult run_self(const std::vector<std::string>& args, const std::vector<std::string>& env, int timeout_seconds) {
+    char buf[4096];
+    const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+    if (n <= 0) throw std::runtime_error("run_self: cannot read /proc/self/exe");
+    return run_process(std::string(buf, static_cast<std::size_t>(n)), args, env, timeout_seconds);
 }
 
 namespace {

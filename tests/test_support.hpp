@@ -9,8 +9,15 @@
 
 namespace facetex::test {
 
+// True when the suite runs in CI: the environment variable CI is set (CI=true), and not to 0 or false.
+bool in_ci();
+// A component the test needs is missing (shared data, facetex-gl or an EGL context, Xvfb, ...). In CI the
+// test fails here (Catch2 FAIL, which ends the test case); elsewhere it warns "SKIP: what" and returns, and
+// the caller returns. So CI can never pass on a skipped check.
+void skip_unless_ci(const std::string& what);
+
 // ../shared/data (or $FACETEX_SHARED_DATA) when it exists, else nullopt. Tests that need it call
-// shared_data_or_skip() which prints "SKIP: ..." and returns nullopt.
+// shared_data_or_skip(), which calls skip_unless_ci() and returns nullopt when the data is absent.
 std::optional<std::string> shared_data();
 std::optional<std::string> shared_data_or_skip(const std::string& what);
 bool file_exists(const std::string& path);
@@ -33,6 +40,10 @@ struct CliResult {
 };
 // Runs the facetex CLI built with the tests, with the given arguments (no shell), capturing stdout/stderr.
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds = 120);
+// Runs this test executable itself (through the emulator in cross builds) with args and environment
+// changes NAME=VALUE (NAME= unsets), e.g. one hidden test case under CI=true.
+CliResult run_self(const std::vector<std::string>& args, const std::vector<std::string>& env,
+                   int timeout_seconds = 120);
 
 // True in cross builds whose tests run under an emulator (qemu-user, FACETEX_CLI_EMULATOR): it does not
 // follow exec() and cannot fork() a process that has other threads reliably.

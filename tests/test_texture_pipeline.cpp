@@ -445,11 +445,10 @@ TEST_CASE("texture --align silhouette finds the cameras without any given", "[te
     CHECK(psnr[1] > 15.0);
 }
 
+// Not compiled under AddressSanitizer (the LPS silhouette search takes minutes there): the release legs run
+// it, and the sanitizer leg has no such test instead of one that passes on a skip.
+#if !defined(__SANITIZE_ADDRESS__)
 TEST_CASE("texture --align silhouette --search-fov on lps_flat reaches 38 dB", "[texture]") {
-#if defined(__SANITIZE_ADDRESS__)
-    std::printf("SKIP: the LPS silhouette search takes minutes under AddressSanitizer; run in the release leg\n");
-    return;
-#endif
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
     const std::string d = *data;
@@ -471,6 +470,7 @@ TEST_CASE("texture --align silhouette --search-fov on lps_flat reaches 38 dB", "
         CHECK(std::fabs(v.find("fovy_deg")->as_number() - 30.0) < 0.5);
     }
 }
+#endif
 
 TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB of the upper bound", "[texture]") {
     auto data = test::shared_data_or_skip("LPS mesh and texture");

@@ -1,6 +1,7 @@
 // The real window under a virtual X server: Xvfb (Debian xvfb), keys sent with xdotool, the window read
-// back with xwd (x11-apps). Skips with a message when those tools or the facetex-viewer binary are missing
-// or the server cannot start.
+// back with xwd (x11-apps). When those tools or the facetex-viewer binary are missing or the server cannot
+// start it warns SKIP and returns, except in CI (CI=true), where that is a failure (test::skip_unless_ci).
+// Built only with FACETEX_BUILD_TOOLS (tests/CMakeLists.txt), which builds facetex-viewer where GLUT is found.
 #include "facetex/camera.hpp"
 #include "facetex/io.hpp"
 #include "facetex/viewer.hpp"
@@ -98,13 +99,13 @@ bool decode_xwd(const std::vector<std::uint8_t>& d, Image& out) {
 TEST_CASE("viewer window under Xvfb: keys 1 + + s q save the gains and the screen shows the rasterizer's model", "[viewer]") {
     for (const char* tool : {"Xvfb", "xdotool", "xwd"})
         if (!have_tool(tool)) {
-            WARN(std::string("SKIP: ") + tool + " not found (apt-get install xvfb xdotool x11-apps)");
+            facetex::test::skip_unless_ci(std::string(tool) + " not found (apt-get install xvfb xdotool x11-apps)");
             return;
         }
     const std::string cli = FACETEX_CLI_PATH;
     const std::string viewer = cli.substr(0, cli.find_last_of('/')) + "/facetex-viewer";
     if (!facetex::test::file_exists(viewer)) {
-        WARN("SKIP: " + viewer + " was not built (needs OpenGL and GLUT: apt-get install freeglut3-dev)");
+        facetex::test::skip_unless_ci(viewer + " was not built (needs OpenGL and GLUT: apt-get install freeglut3-dev)");
         return;
     }
     TempDir d;
@@ -116,7 +117,7 @@ TEST_CASE("viewer window under Xvfb: keys 1 + + s q save the gains and the scree
     wait_for(5, [&] { return !trim(read_text(d.file("xvfb.pid"))).empty(); });
     xvfb.pid = static_cast<pid_t>(std::atol(read_text(d.file("xvfb.pid")).c_str()));
     if (!wait_for(20, [&] { return !trim(read_text(d.file("display"))).empty(); })) {
-        WARN("SKIP: Xvfb did not start: " + read_text(d.file("xvfb.log")));
+        facetex::test::skip_unless_ci("Xvfb did not start: " + read_text(d.file("xvfb.log")));
         return;
     }
     const std::string display = "DISPLAY=:" + trim(read_text(d.file("display"))) + " ";
