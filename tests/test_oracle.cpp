@@ -245,3 +245,61 @@ TEST_CASE("facetex-oracle: the native verdict catches a port that renders someth
     }
 }
 
+// --expect against a table of another driver compares nothing: a note without --require-match, a failure
+// with it (as CTest's oracle_llvmpipe runs it); against its own table it passes, and a changed row fails.
+TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a failure under --require-match", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    const std::string t = dir.path() + "/t.tsv";
+    const std::vector<std::string> base = {"--work", dir.path() + "/w", "--scene", "wrap_mirror_bilinear"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> a = base;
+        a.insert(a.end(), extra.begin(), extra.end());
+        return run("facetex-oracle", a);
+    };
+    Run r = with({"--table", t});
+    REQUIRE(r.code == 0);
+    const std::string own = slurp(t);
+    r = with({"--expect", t, "--require-match"});
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("facetex-oracle: 2 rows compared with " + t + ", 0 differ, 0 without a reference row, 0 "
+                     "reference rows not run\n") != std::string::npos);
+    // Another renderer: the same rows, but not comparable.
+    std::string other = own;
+    const std::size_t g = other.find("# GL_RENDERER\t");
+    REQUIRE(g != std::string::npos);
+    other.replace(g, other.find('\n', g) - g, "# GL_RENDERER\tSome GPU 1.0");
+    test::write_text(dir.path() + "/other.tsv", other);
+    r = with({"--expect", dir.path() + "/other.tsv"});
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("facetex-oracle: not compared: " + dir.path() + "/other.tsv was made with GL_RENDERER 'Some GPU "
+                     "1.0'") != std::string::npos);
+    r = with({"--expect", dir.path() + "/other.tsv", "--require-match"});
+    INFO(r.out);
+    CHECK(r.code == 1);
+    CHECK(r.out.find("(--require-match: FAIL)") != std::string::npos);
+    // The same renderer, one value changed: the row differs.
+    std::string changed = own;
+    const std::size_t row = changed.find("\nwrap_mirror_bilinear\texact\t3125\t");
+    REQUIRE(row != std::string::npos);
+    changed.replace(row, std::strlen("\nwrap_mirror_bilinear\texact\t3125\t"), "\nwrap_mirror_bilinear\texact\t3126\t");
+    test::write_text(dir.path() + "/changed.tsv", changed);
+    r = with({"--expect", dir.path() + "/changed.tsv", "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("row differs") != std::string::npos);
+    // A reference without this run's rows compares nothing.
+    test::write_text(dir.path() + "/empty.tsv", own.substr(0, own.find("\nwrap_mirror_bilinear\t") + 1));
+    r = with({"--expect", dir.path() + "/empty.tsv"});
+    CHECK(r.code == 0);
+    r = with({"--expect", dir.path() + "/empty.tsv", "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("no reference row for wrap_mirror_bilinear\texact") != std::string::npos);
+    // --require-match needs --expect; with no GL context it fails instead of exiting 77.
+    CHECK(run("facetex-oracle", {"--work", dir.path() + "/w", "--require-match"}).code == 2);
+    r = run("facetex-oracle", {"--work", dir.path() + "/w", "--gl", "/nonexistent/facetex-gl", "--expect", t,
+                               "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("facetex-oracle: FAIL (--require-match: nothing compared): the GL variant cannot run here") == 0);
+}

@@ -13,15 +13,16 @@ add_executable(facetex_oracle oracle_main.cpp)
 set_target_properties(facetex_oracle PROPERTIES OUTPUT_NAME facetex-oracle RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(facetex_oracle PRIVATE facetex facetex_flags)
 
-# CTest: the whole suite on Mesa llvmpipe (software, surfaceless EGL), label `oracle`; exit 77 (no EGL display
-# or GL 4.5 context) is reported as a skip. The table is written to the build folder and checked against
-# reference/gl-llvmpipe.tsv when that was made with the same llvmpipe and Mesa version.
+# CTest: the whole suite on Mesa llvmpipe (software, surfaceless EGL), label `oracle`. The table is written to
+# the build folder and compared with reference/gl-llvmpipe.tsv under --require-match: another llvmpipe or Mesa
+# version ("not compared"), a row missing on either side, or no EGL display / GL 4.5 context fails the test
+# instead of passing without a comparison (regenerate the reference as reference/CHANGES.md says).
 if(FACETEX_BUILD_TESTS)
   enable_testing()
   add_test(NAME oracle_llvmpipe
            COMMAND facetex_oracle --facetex $<TARGET_FILE:facetex_cli> --gl $<TARGET_FILE:facetex_gl_cli>
                    --data ${FACETEX_SHARED_DATA} --table ${CMAKE_BINARY_DIR}/gl-llvmpipe.tsv
-                   --expect ${CMAKE_SOURCE_DIR}/reference/gl-llvmpipe.tsv)
-  set_tests_properties(oracle_llvmpipe PROPERTIES LABELS oracle SKIP_RETURN_CODE 77 TIMEOUT 600
+                   --expect ${CMAKE_SOURCE_DIR}/reference/gl-llvmpipe.tsv --require-match)
+  set_tests_properties(oracle_llvmpipe PROPERTIES LABELS oracle TIMEOUT 600
                        ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;GALLIUM_DRIVER=llvmpipe;EGL_PLATFORM=surfaceless")
 endif()

@@ -2,7 +2,8 @@
 // (`facetex render`) and the GL variant (`facetex-gl --mode exact|native`), compares them and prints a table.
 //
 //   facetex-oracle [--facetex PATH] [--gl PATH] [--data DIR] [--work DIR] [--modes exact,native]
-//                  [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv] [--list]
+//                  [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv [--require-match]]
+//                  [--list]
 //
 // Per scene and mode: coverage mismatches (pixels covered — alpha ≠ 0 — in one image and not the other),
 // max channel difference over pixels covered by both, pixels beyond ±1, pixels outside the precision
@@ -14,8 +15,12 @@
 //            (or interpolated colour) over the coordinate neighbourhood its stated precision allows
 //            (kNativeTolerance, SPEC.md §7.4).
 // Before the scenes (exact mode) it runs `facetex-gl --self-test` (the shader arithmetic, bit for bit).
+// --expect REF.tsv compares the rows with a reference table made with the same GL_RENDERER and GL_VERSION;
+// with another driver it says "not compared", which --require-match (used by CTest) makes a failure, as it
+// does a row without a reference row, a reference row the full suite did not produce, and a machine where
+// the GL variant cannot run.
 // Exit: 0 all pass, 1 a comparison failed or a tool failed, 2 usage error, 77 no EGL display / GL 4.5 context
-// (the CTest skip code; the message says why).
+// (the CTest skip code; the message says why; 1 under --require-match).
 #include "facetex/camera.hpp"
 #include "facetex/detmath.hpp"
 #include "facetex/image.hpp"
@@ -47,7 +52,8 @@ using namespace facetex;
 
 constexpr const char* kUsage =
     "usage: facetex-oracle [--facetex PATH] [--gl PATH] [--data DIR] [--work DIR] [--modes exact,native]\n"
-    "                      [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv] [--list]\n\n"
+    "                      [--scene NAME]... [--gl-arg ARG]... [--table OUT.tsv] [--expect REF.tsv [--require-match]]\n"
+    "                      [--list]\n\n"
     "Renders every scene of the suite with `facetex render` (the CPU oracle) and `facetex-gl` (the GL variant,\n"
     "--mode exact and --mode native), compares them and prints one row per scene and mode. Procedural scenes\n"
     "(shared edges, slivers, near-plane crossings, guard band, magnified and minified textures, every wrap mode\n"
@@ -57,7 +63,11 @@ constexpr const char* kUsage =
     "  --facetex, --gl  the two executables (default: next to facetex-oracle)\n"
     "  --table          also write the table as TSV, headed by the GL renderer and version\n"
     "  --expect         compare the rows with REF.tsv (reference/gl-llvmpipe.tsv) when it names the same\n"
-    "                   GL_RENDERER and GL_VERSION; any differing row fails\n"
+    "                   GL_RENDERER and GL_VERSION; any differing row fails; with another driver the rows are\n"
+    "                   \"not compared\" (a note, exit status unchanged)\n"
+    "  --require-match  with --expect: fail unless the rows were compared: another GL_RENDERER or GL_VERSION, a\n"
+    "                   row missing on either side (the reference's rows only for the full suite) or no GL\n"
+    "                   context (instead of exit 77) fail\n"
     "  --gl-arg         one more argument for facetex-gl in native mode, after the scene's (repeatable; the\n"
     "                   last value of an option wins): checks that the verdict catches a port that renders\n"
     "                   something else, e.g. --gl-arg --wrap --gl-arg clamp\n"
@@ -65,7 +75,8 @@ constexpr const char* kUsage =
     "have 0 coverage mismatches and 0 covered pixels outside +-1 of the interval of the oracle's own texture\n"
     "lookups over the texel neighbourhood the stated coordinate precision allows: per axis 2^-9 px times the\n"
     "oracle's derivatives, 2^-20 relative and 2^-8 texel (vertex colour and Lambert likewise; SPEC.md section\n"
-    "7.4). Exit 0 all pass, 1 any failure, 2 usage, 77 no EGL display or GL 4.5 context (skip).\n";
+    "7.4). Exit 0 all pass, 1 any failure, 2 usage, 77 no EGL display or GL 4.5 context (skip; 1 under\n"
+    "--require-match).\n";
 
 struct Scene {
     std::string name;
@@ -355,9 +366,10 @@ std::vector<std::string> lines_of(const std::string& s) {
 }
 
 // --expect FILE: when FILE was made with the same GL_RENDERER and GL_VERSION, every row present in both
-// tables (keyed by scene and mode) must be identical; with another driver it only prints a note. Returns the
-// number of mismatching rows.
-int check_expected(const std::string& path, const std::string& tsv) {
+// tables (keyed by scene and mode) must be identical; with another driver it prints "not compared". With
+// `require` (--require-match) "not compared" is a failure, and so is a row of this run that FILE lacks and,
+// when the whole suite ran (`full_suite`), a row of FILE this run lacks. Returns the number of failures.
+int check_expected(const std::string& path, const std::string& tsv, bool require, bool full_suite) {
     const std::string ref = slurp(path);
     if (ref.empty()) {
         std::fprintf(stderr, "facetex-oracle: --expect %s: cannot read it\n", path.c_str());
@@ -366,22 +378,30 @@ int check_expected(const std::string& path, const std::string& tsv) {
     const auto a = lines_of(ref), b = lines_of(tsv);
     auto header = [](const std::vector<std::string>& l, const char* key) {
         for (const auto& x : l)
-            if (x.rfind(key, 0) == 0) return x;
+            if (x.rfind(key, 0) == 0) return x.substr(std::min(x.size(), std::strlen(key) + 1));
         return std::string();
     };
-    if (header(a, "# GL_RENDERER") != header(b, "# GL_RENDERER") || header(a, "# GL_VERSION") != header(b, "# GL_VERSION")) {
-        std::printf("facetex-oracle: note: %s was made with another GL driver; rows not compared\n", path.c_str());
-        return 0;
+    const std::string ra = header(a, "# GL_RENDERER"), rb = header(b, "# GL_RENDERER");
+    const std::string va = header(a, "# GL_VERSION"), vb = header(b, "# GL_VERSION");
+    if (ra != rb || va != vb) {
+        std::printf("facetex-oracle: not compared: %s was made with GL_RENDERER '%s', GL_VERSION '%s'; this run has "
+                    "'%s', '%s'%s\n",
+                    path.c_str(), ra.c_str(), va.c_str(), rb.c_str(), vb.c_str(),
+                    require ? " (--require-match: FAIL)" : " (note only; --require-match would fail)");
+        return require ? 1 : 0;
     }
     auto key = [](const std::string& l) {
         const std::size_t t1 = l.find('\t');
         return t1 == std::string::npos ? l : l.substr(0, l.find('\t', t1 + 1));
     };
-    int bad = 0, compared = 0;
+    auto is_row = [](const std::string& l) { return !l.empty() && l[0] != '#' && l.rfind("scene\t", 0) != 0; };
+    int bad = 0, compared = 0, only_run = 0, only_ref = 0;
     for (const auto& lb : b) {
-        if (lb.empty() || lb[0] == '#' || lb.rfind("scene\t", 0) == 0) continue;
+        if (!is_row(lb)) continue;
+        bool found = false;
         for (const auto& la : a)
-            if (!la.empty() && la[0] != '#' && key(la) == key(lb)) {
+            if (is_row(la) && key(la) == key(lb)) {
+                found = true;
                 ++compared;
                 if (la != lb) {
                     std::printf("facetex-oracle: %s: row differs\n  expected: %s\n  got:      %s\n", path.c_str(),
@@ -389,8 +409,27 @@ int check_expected(const std::string& path, const std::string& tsv) {
                     ++bad;
                 }
             }
+        if (!found) {
+            ++only_run;
+            std::printf("facetex-oracle: %s: no reference row for %s\n", path.c_str(), key(lb).c_str());
+        }
     }
-    std::printf("facetex-oracle: %d rows compared with %s, %d differ\n", compared, path.c_str(), bad);
+    for (const auto& la : a) {
+        if (!is_row(la)) continue;
+        bool found = false;
+        for (const auto& lb : b) found = found || (is_row(lb) && key(la) == key(lb));
+        if (!found) {
+            ++only_ref;
+            if (full_suite) std::printf("facetex-oracle: %s: reference row %s not produced\n", path.c_str(), key(la).c_str());
+        }
+    }
+    std::printf("facetex-oracle: %d rows compared with %s, %d differ, %d without a reference row, %d reference rows "
+                "not run\n",
+                compared, path.c_str(), bad, only_run, only_ref);
+    if (require) {
+        bad += only_run + (full_suite ? only_ref : 0);
+        if (compared == 0) bad += 1;
+    }
     return bad;
 }
 
@@ -580,7 +619,7 @@ int run(int argc, char** argv) {
     std::string data = std::getenv("FACETEX_SHARED_DATA") ? std::getenv("FACETEX_SHARED_DATA") : "";
     std::string modes = "exact,native", expect;
     std::vector<std::string> only, gl_extra;
-    bool list = false;
+    bool list = false, require_match = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto val = [&]() -> std::string {
@@ -599,6 +638,7 @@ int run(int argc, char** argv) {
         else if (a == "--gl-arg") gl_extra.push_back(val());
         else if (a == "--table") table = val();
         else if (a == "--expect") expect = val();
+        else if (a == "--require-match") require_match = true;
         else if (a == "--list") list = true;
         else if (a == "-h" || a == "--help") {
             std::fputs(kUsage, stdout);
@@ -607,6 +647,10 @@ int run(int argc, char** argv) {
             std::fprintf(stderr, "facetex-oracle: unknown argument %s\n\n%s", a.c_str(), kUsage);
             return 2;
         }
+    }
+    if (require_match && expect.empty()) {
+        std::fprintf(stderr, "facetex-oracle: --require-match needs --expect REF.tsv\n");
+        return 2;
     }
     if (modes != "exact,native" && modes != "native,exact" && modes != "exact" && modes != "native") {
         std::fprintf(stderr, "facetex-oracle: --modes: expected exact, native or exact,native\n");
@@ -642,9 +686,10 @@ int run(int argc, char** argv) {
     const int irc = run_tool({glbin, suite[0].args[0], "--info", "--size", "1x1", "-o", work + "/probe.png"}, info_log);
     const std::string info = slurp(info_log);
     if (irc == 3 || irc == -1) {
-        std::fprintf(stderr, "facetex-oracle: SKIP: the GL variant cannot run here (%s): %s", glbin.c_str(),
+        std::fprintf(stderr, "facetex-oracle: %s: the GL variant cannot run here (%s): %s",
+                     require_match ? "FAIL (--require-match: nothing compared)" : "SKIP", glbin.c_str(),
                      irc == -1 ? "cannot execute\n" : info.c_str());
-        return 77;
+        return require_match ? 1 : 77;
     }
     if (irc != 0) {
         std::fprintf(stderr, "facetex-oracle: facetex-gl --info failed (exit %d): %s", irc, info.c_str());
@@ -838,7 +883,8 @@ int run(int argc, char** argv) {
         }
     }
     if (!table.empty() && !must(write_file_atomic(table, tsv.data(), tsv.size()))) return 1;
-    if (!expect.empty()) failures += check_expected(expect, tsv);
+    if (!expect.empty())
+        failures += check_expected(expect, tsv, require_match, only.empty() && modes.find(',') != std::string::npos);
     std::printf("facetex-oracle: %s (%d failing)\n", failures ? "FAIL" : "all scenes pass", failures);
     return failures ? 1 : 0;
 }
