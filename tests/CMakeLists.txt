@@ -77,4 +77,6 @@ add_test(NAME catch2_list_matches_ctest
                  -DTESTFILE=${CMAKE_CURRENT_BINARY_DIR}/CTestTestfile.cmake
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/test-list-check "-DEMULATOR=${_emu}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_list.cmake)
-set_tests_properties(catch2_list_matches_ctest PROPERTIES LABELS suite)
+# tools/determinism-matrix's cross-leg check on fabricated rows: a missing or differing golden case fails.
+add_test(NAME determinism_matrix_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_matrix_compare.sh)
+set_tests_properties(catch2_list_matches_ctest determinism_matrix_compare PROPERTIES LABELS suite)
