@@ -418,31 +418,142 @@ TEST_CASE("texture --align landmarks recovers the cameras from 2D-3D points", "[
     CHECK(r.err.find(out.file("few.json") + ": error: view \"left\": landmark fit:") != std::string::npos);
 }
 
-TEST_CASE("texture --align silhouette finds the cameras without any given", "[texture]") {
+namespace {
+
+// Pooled PSNR (yaw −30…30, against the capture's truth renders) of `facetex texture` on the procedural
+// capture with the given photo and camera arguments (--left L --front F --right R, then --cameras C or
+// --align ...); the report is left in `out`.
+double procedural_bake_psnr(const std::string& cap, const std::string& out, const std::vector<std::string>& inputs) {
+    std::vector<std::string> args = {"--quiet", "--threads", "2", "texture", "--mesh", cap + "/mesh.obj"};
+    args.insert(args.end(), inputs.begin(), inputs.end());
+    args.insert(args.end(), {"--texture-size", "512", "--turntable", "0", "--render-size", "96", "--truth",
+                             cap + "/truth", "--no-figures", "-o", out});
+    auto r = run_cli(args);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return report_of(out).find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+}
+
+std::vector<std::string> photos(const std::string& cap, bool swapped = false) {
+    return {"--left", cap + (swapped ? "/right.png" : "/left.png"), "--front", cap + "/front.png", "--right",
+            cap + (swapped ? "/left.png" : "/right.png")};
+}
+
+// The capture's true cameras with camera `view` turned by `deg` of yaw about its target (eye on the same
+// circle, same up, lens and clip planes), written as a camera file.
+std::string cameras_with_yaw_error(const std::string& cap, std::size_t view, double deg, const std::string& path) {
+    auto cams = load_cameras(cap + "/cameras.json");
+    REQUIRE(cams.ok());
+    REQUIRE(view < cams->size());
+    std::string doc = "{\"views\": [";
+    for (std::size_t v = 0; v < cams->size(); ++v) {
+        Camera c = (*cams)[v];
+        REQUIRE(c.has_pose);
+        if (v == view) {
+            const double a = deg * 3.14159265358979323846 / 180.0;
+            const glm::dvec3 d = c.eye - c.target;
+            const glm::dvec3 eye(c.target.x + d.x * std::cos(a) + d.z * std::sin(a), c.eye.y,
+                                 c.target.z - d.x * std::sin(a) + d.z * std::cos(a));
+            const std::string name = c.name;
+            c = make_camera(eye, c.target, c.up, c.fovy_deg, c.near, c.far, c.width, c.height);
+            c.name = name;
+        }
+        doc += (v ? ", " : "") + camera_to_json(c);
+    }
+    test::write_text(path, doc + "]}\n");
+    return path;
+}
+
+// The bar for cameras found without any given, relative to the independent truth: the bake within 1 dB of
+// the bake with the true cameras, and at least 26 dB. On the procedural capture a yaw error of 0.5° on any
+// one camera costs at most 0.53 dB, 1° 0.7–1.6 dB, 2° 1.6–3.0 dB; photos of the left and right swapped 9.3 dB.
+bool near_true_cameras(double psnr, double psnr_true) { return psnr >= psnr_true - 1.0 && psnr >= 26.0; }
+
+// The bake with the true cameras and the one with --align silhouette, each made once per test process.
+const std::string& bake_dir(bool silhouette) {
+    static test::TempDir dir;
+    static bool made[2] = {false, false};
+    const std::string cap = capture().path();
+    if (!made[silhouette]) {
+        auto a = photos(cap);
+        if (silhouette) a.insert(a.end(), {"--align", "silhouette"});
+        else a.insert(a.end(), {"--cameras", cap + "/cameras.json"});
+        procedural_bake_psnr(cap, dir.file(silhouette ? "sil" : "true"), a);
+        made[silhouette] = true;
+    }
+    static const std::string paths[2] = {dir.file("true"), dir.file("sil")};
+    return paths[silhouette];
+}
+double bake_psnr(bool silhouette) {
+    return report_of(bake_dir(silhouette)).find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+}
+
+}  // namespace
+
+// The bar itself must fail on broken inputs and pass on the true ones: swapped photos, and a 2° yaw error on
+// each camera in turn, fail it; a 0.5° error passes it.
+TEST_CASE("texture camera bar: within 1 dB of the true cameras - swapped photos and a 2 degree yaw error fail it",
+          "[texture]") {
     const std::string cap = capture().path();
     test::TempDir out;
-    std::vector<double> psnr;
-    for (int mode = 0; mode < 2; ++mode) {
-        auto args = texture_args(cap, out.file(mode ? "sil" : "cams"));
-        if (mode) {
-            args.erase(args.begin() + 9, args.begin() + 11);  // no --cameras
-            args.insert(args.end(), {"--align", "silhouette"});
-        }
-        args.insert(args.end(), {"--truth", cap + "/truth", "--no-figures"});
-        args.insert(args.begin(), "--quiet");
-        auto r = run_cli(args);
-        INFO(r.err);
-        REQUIRE(r.exit_code == 0);
-        Json rep = report_of(out.file(mode ? "sil" : "cams"));
-        psnr.push_back(rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number());
-        if (mode)
-            for (const Json& v : rep.find("alignment")->find("views")->items()) CHECK(v.find("iou")->as_number() > 0.99);
+    const double p_true = bake_psnr(false);
+    INFO("true cameras: " << p_true << " dB");
+    CHECK(p_true >= 28.0);
+    CHECK(near_true_cameras(p_true, p_true));
+    auto a = photos(cap, true);
+    a.insert(a.end(), {"--cameras", cap + "/cameras.json"});
+    const double p_swap = procedural_bake_psnr(cap, out.file("swap"), a);
+    INFO("left and right photos swapped: " << p_swap << " dB");
+    CHECK_FALSE(near_true_cameras(p_swap, p_true));
+    // 2° on each camera in turn fails; 0.5° on the front camera (the most sensitive) passes.
+    const std::pair<std::size_t, double> errors[] = {{0, 2.0}, {1, 2.0}, {2, 2.0}, {1, 0.5}};
+    for (const auto& [v, deg] : errors) {
+        const std::string name = "yaw" + std::to_string(v) + "_" + std::to_string(int(deg * 10));
+        auto b = photos(cap);
+        b.insert(b.end(), {"--cameras", cameras_with_yaw_error(cap, v, deg, out.file(name + ".json"))});
+        const double p = procedural_bake_psnr(cap, out.file(name), b);
+        INFO("camera " << v << " yaw error " << deg << " deg: " << p << " dB");
+        CHECK(near_true_cameras(p, p_true) == (deg < 1.0));
     }
-    // The procedural head is nearly an ellipsoid: its silhouette matches to IoU > 0.99 but leaves the front
-    // camera's pitch (against the target height) loosely determined, so the bake is only roughly right here;
-    // the LPS bust, whose shoulders and profile pin the pose, is held to 38 dB in the next test.
-    INFO("PSNR with true cameras " << psnr[0] << " dB, with silhouette-fitted cameras " << psnr[1] << " dB");
-    CHECK(psnr[1] > 15.0);
+}
+
+// The silhouette fit held to the same bar, and its cameras to the true ones. On the procedural head the fit
+// finds the left and right cameras (yaw within 0.94°, pitch within 1.6°) but not the front one: it ends at
+// pitch 13.2° (true 0°) with IoU 0.9938, where the true pose has IoU 0.9961 — the search stops short of the
+// truth, and the bake is 19.1 dB against 29.8 dB. This case states the requirement and is expected to fail
+// ([!shouldfail]) until the search finds the front camera; then CTest reports it failing and the tag goes.
+TEST_CASE("texture --align silhouette: within 1 dB of the true cameras without any given (known defect - the front pitch)",
+          "[texture][!shouldfail]") {
+    const double p_true = bake_psnr(false), p_fit = bake_psnr(true);
+    INFO("PSNR with true cameras " << p_true << " dB, with silhouette-fitted cameras " << p_fit << " dB");
+    CHECK(near_true_cameras(p_fit, p_true));
+    const Json* views = report_of(bake_dir(true)).find("alignment")->find("views");
+    REQUIRE(views->size() == 3);
+    CHECK(std::fabs((*views)[1].find("pitch_deg")->as_number()) <= 2.0);
+}
+
+// What the fit does find, against the true cameras (yaw −45 / 0 / 45, pitch 0, distance r / sin 15°):
+// every silhouette to IoU > 0.99, every yaw within 1.5° (a 2° error fails), the left and right pitch within
+// 2° and every distance within 1% (measured: yaw 0.94 / 0.72 / 0.48° off, side pitch 0.28 / 1.56°,
+// distance +0.39 / −0.15 / +0.30%).
+TEST_CASE("texture --align silhouette: yaw - distance and the side views' pitch match the true cameras", "[texture]") {
+    auto cams = load_cameras(capture().path() + "/cameras.json");
+    REQUIRE(cams.ok());
+    const Json* views = report_of(bake_dir(true)).find("alignment")->find("views");
+    REQUIRE(views->size() == 3);
+    const double want_yaw[3] = {-45.0, 0.0, 45.0};
+    for (std::size_t v = 0; v < 3; ++v) {
+        const Json& f = (*views)[v];
+        const glm::dvec3 d = (*cams)[v].eye - (*cams)[v].target;
+        const double dist = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        INFO(f.find("view")->as_string() << ": yaw " << f.find("yaw_deg")->as_number() << " pitch "
+                                         << f.find("pitch_deg")->as_number() << " distance "
+                                         << f.find("distance")->as_number() << " (true " << dist << ")");
+        CHECK(f.find("iou")->as_number() > 0.99);
+        CHECK(std::fabs(f.find("yaw_deg")->as_number() - want_yaw[v]) <= 1.5);
+        CHECK(std::fabs(f.find("distance")->as_number() / dist - 1.0) <= 0.01);
+        if (v != 1) CHECK(std::fabs(f.find("pitch_deg")->as_number()) <= 2.0);
+    }
 }
 
 // Not compiled under AddressSanitizer (the LPS silhouette search takes minutes there): the release legs run
@@ -472,7 +583,12 @@ TEST_CASE("texture --align silhouette --search-fov on lps_flat reaches 38 dB", "
 }
 #endif
 
-TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB of the upper bound", "[texture]") {
+// Held to the independent truth, the truth renders of the true texture: at least 42 dB (44.5 measured), and
+// within 3 dB of the upper bound (ideal photos baked the same way; 1.3 dB measured). Both limits sit between
+// the real capture and the broken ones that the test also bakes: the left and right photos swapped (28.4 dB,
+// 17.4 dB below the bound) and a 2° yaw error on the right camera (39.9 dB, 5.9 dB below its bound).
+TEST_CASE("texture through synth on the LPS head (lps_flat scale): 42 dB - within 3 dB of the upper bound - broken inputs fail",
+          "[texture]") {
     auto data = test::shared_data_or_skip("LPS mesh and texture");
     if (!data) return;
     const std::string d = *data, mesh = d + "/meshes/lee_perry_smith/LeePerrySmith.obj",
@@ -482,17 +598,34 @@ TEST_CASE("texture through synth on the LPS head (lps_flat scale): within 1.5 dB
     INFO(s.err);
     REQUIRE(s.exit_code == 0);
     const std::string cap = out.file("cap");
-    auto r = run_cli({"--quiet", "texture", "--mesh", mesh, "--left", cap + "/left.png", "--front", cap + "/front.png",
-                      "--right", cap + "/right.png", "--cameras", cap + "/cameras.json", "--truth", cap + "/truth",
-                      "--truth-texture", tex, "--no-figures", "--turntable", "0", "-o", out.file("res")}, 600);
-    INFO(r.err);
-    REQUIRE(r.exit_code == 0);
-    Json rep = report_of(out.file("res"));
-    const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
-    const double bound = rep.find("truth")->find("upper_bound_pooled_psnr_db_yaw_pm30")->as_number();
-    INFO("pooled PSNR " << psnr << " dB, upper bound " << bound << " dB");
-    CHECK(bound - psnr <= 1.5);
-    CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
+    struct Bake {
+        double psnr, bound;
+        bool pass;
+    };
+    auto bake = [&](const std::string& name, bool swapped, const std::string& cameras) {
+        std::vector<std::string> a = {"--quiet", "texture", "--mesh", mesh};
+        for (const std::string& x : photos(cap, swapped)) a.push_back(x);
+        a.insert(a.end(), {"--cameras", cameras, "--truth", cap + "/truth", "--truth-texture", tex, "--no-figures",
+                           "--turntable", "0", "-o", out.file(name)});
+        auto r = run_cli(a, 600);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        Json rep = report_of(out.file(name));
+        const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+        const double bound = rep.find("truth")->find("upper_bound_pooled_psnr_db_yaw_pm30")->as_number();
+        CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
+        return Bake{psnr, bound, psnr >= 42.0 && bound - psnr <= 3.0};
+    };
+    const Bake real = bake("res", false, cap + "/cameras.json");
+    INFO("pooled PSNR " << real.psnr << " dB, upper bound " << real.bound << " dB");
+    CHECK(real.psnr >= 42.0);
+    CHECK(real.bound - real.psnr <= 3.0);
+    const Bake swapped = bake("swapped", true, cap + "/cameras.json");
+    INFO("photos swapped: " << swapped.psnr << " dB, upper bound " << swapped.bound << " dB");
+    CHECK_FALSE(swapped.pass);
+    const Bake yaw = bake("yaw2", false, cameras_with_yaw_error(cap, 2, 2.0, out.file("yaw2.json")));
+    INFO("right camera 2 deg off: " << yaw.psnr << " dB, upper bound " << yaw.bound << " dB");
+    CHECK_FALSE(yaw.pass);
 }
 
 // Eye and mouth regions of the LPS head (report only; the labelling never sees them), defined once.
