@@ -527,7 +527,8 @@ TEST_CASE("texture --align silhouette: within 1 dB of the true cameras without a
     const double p_true = bake_psnr(false), p_fit = bake_psnr(true);
     INFO("PSNR with true cameras " << p_true << " dB, with silhouette-fitted cameras " << p_fit << " dB");
     CHECK(near_true_cameras(p_fit, p_true));
-    const Json* views = report_of(bake_dir(true)).find("alignment")->find("views");
+    const Json rep = report_of(bake_dir(true));  // keeps the report alive for `views`
+    const Json* views = rep.find("alignment")->find("views");
     REQUIRE(views->size() == 3);
     CHECK(std::fabs((*views)[1].find("pitch_deg")->as_number()) <= 2.0);
 }
@@ -539,7 +540,8 @@ TEST_CASE("texture --align silhouette: within 1 dB of the true cameras without a
 TEST_CASE("texture --align silhouette: yaw - distance and the side views' pitch match the true cameras", "[texture]") {
     auto cams = load_cameras(capture().path() + "/cameras.json");
     REQUIRE(cams.ok());
-    const Json* views = report_of(bake_dir(true)).find("alignment")->find("views");
+    const Json rep = report_of(bake_dir(true));  // keeps the report alive for `views`
+    const Json* views = rep.find("alignment")->find("views");
     REQUIRE(views->size() == 3);
     const double want_yaw[3] = {-45.0, 0.0, 45.0};
     for (std::size_t v = 0; v < 3; ++v) {
