@@ -20,6 +20,7 @@ target_compile_definitions(facetex_test_support PUBLIC
   FACETEX_SHARED_DATA_DEFAULT="${FACETEX_SHARED_DATA}"
   FACETEX_CLI_PATH="$<TARGET_FILE:facetex_cli>")
 add_dependencies(facetex_test_support facetex_cli)
+set(_emu "")
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   # qemu-user does not follow exec(): tests start the CLI through the emulator themselves.
   list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _emu)
@@ -33,11 +34,23 @@ foreach(src ${FACETEX_TEST_SOURCES})
   if(name STREQUAL "test_main" OR name STREQUAL "test_support")
     continue()
   endif()
+  # The GL variant's and the viewer window's tests drive executables built by tools/ (facetex-gl,
+  # facetex-oracle, facetex-viewer). Without tools/ they are not compiled at all, so a build that leaves the
+  # tools out (the sanitizer and determinism-matrix legs) has no such tests rather than ones passing on a
+  # skip; with tools/, a missing EGL, GLUT or Xvfb is a skip on a workstation and a failure in CI.
+  if(NOT FACETEX_BUILD_TOOLS AND (name STREQUAL "test_oracle" OR name STREQUAL "test_viewer_xvfb"))
+    list(APPEND _left_out ${name})
+    continue()
+  endif()
   string(REGEX REPLACE "^test_([a-z0-9]+).*$" "\\1" stage ${name})
   list(APPEND _stages ${stage})
   list(APPEND _stage_sources_${stage} ${src})
 endforeach()
 list(REMOVE_DUPLICATES _stages)
+if(_left_out)
+  list(JOIN _left_out " and " _left_out)
+  message(STATUS "facetex: FACETEX_BUILD_TOOLS=OFF: ${_left_out} not built (they need tools/)")
+endif()
 foreach(stage ${_stages})
   add_executable(test_${stage} ${_stage_sources_${stage}})
   target_link_libraries(test_${stage} PRIVATE facetex_test_support)
@@ -50,6 +63,20 @@ foreach(stage ${_stages})
     target_compile_definitions(test_${stage} PRIVATE FACETEX_HAVE_TINYOBJ=1)
     target_link_libraries(test_${stage} PRIVATE PkgConfig::TINYOBJ)
   endif()
-  catch_discover_tests(test_${stage} PROPERTIES LABELS ${stage}
+  # -w NoTests: a CTest test whose filter matches no Catch2 case fails (Catch2 would exit 0 without it).
+  catch_discover_tests(test_${stage} EXTRA_ARGS -w NoTests PROPERTIES LABELS ${stage}
     ENVIRONMENT "FACETEX_SHARED_DATA=${FACETEX_SHARED_DATA}")
+  string(APPEND _test_binaries "${stage}\t$<TARGET_FILE:test_${stage}>\n")
 endforeach()
+
+# Both sides listed and compared: every Catch2 case is exactly one CTest test, every CTest test runs with
+# -w NoTests, and no test name holds ';' ',' '[' or ']' (tests/check_test_list.cmake).
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test-binaries.txt CONTENT "${_test_binaries}")
+add_test(NAME catch2_list_matches_ctest
+         COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DLIST=${CMAKE_CURRENT_BINARY_DIR}/test-binaries.txt
+                 -DTESTFILE=${CMAKE_CURRENT_BINARY_DIR}/CTestTestfile.cmake
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/test-list-check "-DEMULATOR=${_emu}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_list.cmake)
+# tools/determinism-matrix's cross-leg check on fabricated rows: a missing or differing golden case fails.
+add_test(NAME determinism_matrix_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_matrix_compare.sh)
+set_tests_properties(catch2_list_matches_ctest determinism_matrix_compare PROPERTIES LABELS suite)

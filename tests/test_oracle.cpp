@@ -1,7 +1,9 @@
 // The GL variant (tools/gl: facetex-gl) and the oracle harness (facetex-oracle): command-line contracts and
 // byte-exactness of --mode exact on small asymmetric scenes. GL work runs on Mesa llvmpipe
-// (LIBGL_ALWAYS_SOFTWARE=1); when no EGL display can be created the GL cases print SKIP and pass. The full
-// suite is the CTest test oracle_llvmpipe (tools/gl/CMakeLists.txt).
+// (LIBGL_ALWAYS_SOFTWARE=1). When facetex-gl was not built (no EGL/OpenGL found) or no EGL display can be
+// created the GL cases warn SKIP and return, except in CI (CI=true), where that is a failure
+// (test::skip_unless_ci). Built only with FACETEX_BUILD_TOOLS (tests/CMakeLists.txt). The full suite is the
+// CTest test oracle_llvmpipe (tools/gl/CMakeLists.txt).
 #include <catch2/catch.hpp>
 
 #include "test_support.hpp"
@@ -15,6 +17,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -53,16 +56,16 @@ Run run(const std::string& exe, const std::vector<std::string>& args, const std:
 
 bool gl_built() { return test::file_exists(build_dir() + "/facetex-gl"); }
 
-// True when facetex-gl can create its context; otherwise prints SKIP.
+// True when facetex-gl can create its context; otherwise test::skip_unless_ci (a failure in CI).
 bool gl_or_skip(const test::TempDir& dir) {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built (EGL/OpenGL not found)");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found: apt-get install libegl-dev libopengl-dev)");
         return false;
     }
     REQUIRE(write_obj(dir.path() + "/probe.obj", make_quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0})).ok());
     const Run r = run("facetex-gl", {dir.path() + "/probe.obj", "--size", "3x2", "-o", dir.path() + "/probe.png"});
     if (r.code == 3) {
-        WARN("SKIP: no EGL display / GL 4.5 core context: " + r.out);
+        test::skip_unless_ci("no EGL display / GL 4.5 core context: " + r.out);
         return false;
     }
     REQUIRE(r.code == 0);
@@ -79,7 +82,7 @@ std::string slurp(const std::string& path) {
 
 TEST_CASE("facetex-gl: usage errors exit 2 with the reason", "[oracle]") {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found)");
         return;
     }
     Run r = run("facetex-gl", {"mesh.obj"});
@@ -98,7 +101,7 @@ TEST_CASE("facetex-gl: usage errors exit 2 with the reason", "[oracle]") {
 
 TEST_CASE("facetex-gl: no EGL display exits 3 with a message", "[oracle]") {
     if (!gl_built()) {
-        WARN("SKIP: facetex-gl not built");
+        test::skip_unless_ci("facetex-gl not built (EGL/OpenGL not found)");
         return;
     }
     // glvnd finds no vendor library: eglInitialize fails whatever the machine has.
@@ -155,7 +158,7 @@ TEST_CASE("facetex-gl --mode exact: same PNG and depth bytes as facetex render",
     }
 }
 
-TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float, 1/x, a/b and sqrt are correctly rounded", "[oracle]") {
+TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float / 1/x / a/b / sqrt are correctly rounded", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
     const Run r = run("facetex-gl", {"--self-test"});
@@ -165,9 +168,9 @@ TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float, 1/x, a/b and
     CHECK(run("facetex-gl", {"--self-test", "x.obj"}).code == 2);
 }
 
-TEST_CASE("facetex-oracle: scene list, usage errors, skip code", "[oracle]") {
+TEST_CASE("facetex-oracle: scene list - usage errors - skip code", "[oracle]") {
     if (!test::file_exists(build_dir() + "/facetex-oracle")) {
-        WARN("SKIP: facetex-oracle not built");
+        test::skip_unless_ci("facetex-oracle not built (EGL/OpenGL not found)");
         return;
     }
     test::TempDir dir;
@@ -188,7 +191,7 @@ TEST_CASE("facetex-oracle: scene list, usage errors, skip code", "[oracle]") {
     CHECK(r.out.find("facetex-oracle: SKIP: the GL variant cannot run here (/nonexistent/facetex-gl)") == 0);
 }
 
-TEST_CASE("facetex-oracle: one scene, both modes, table written", "[oracle]") {
+TEST_CASE("facetex-oracle: one scene - both modes - table written", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
     const std::string t = dir.path() + "/t.tsv";
@@ -240,4 +243,63 @@ TEST_CASE("facetex-oracle: the native verdict catches a port that renders someth
         CHECK((f[6] == "0") == c.pass);
         CHECK(f[13] == (c.pass ? "pass" : "FAIL"));
     }
+}
+
+// --expect against a table of another driver compares nothing: a note without --require-match, a failure
+// with it (as CTest's oracle_llvmpipe runs it); against its own table it passes, and a changed row fails.
+TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a failure under --require-match", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    const std::string t = dir.path() + "/t.tsv";
+    const std::vector<std::string> base = {"--work", dir.path() + "/w", "--scene", "wrap_mirror_bilinear"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> a = base;
+        a.insert(a.end(), extra.begin(), extra.end());
+        return run("facetex-oracle", a);
+    };
+    Run r = with({"--table", t});
+    REQUIRE(r.code == 0);
+    const std::string own = slurp(t);
+    r = with({"--expect", t, "--require-match"});
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("facetex-oracle: 2 rows compared with " + t + ", 0 differ, 0 without a reference row, 0 "
+                     "reference rows not run\n") != std::string::npos);
+    // Another renderer: the same rows, but not comparable.
+    std::string other = own;
+    const std::size_t g = other.find("# GL_RENDERER\t");
+    REQUIRE(g != std::string::npos);
+    other.replace(g, other.find('\n', g) - g, "# GL_RENDERER\tSome GPU 1.0");
+    test::write_text(dir.path() + "/other.tsv", other);
+    r = with({"--expect", dir.path() + "/other.tsv"});
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("facetex-oracle: not compared: " + dir.path() + "/other.tsv was made with GL_RENDERER 'Some GPU "
+                     "1.0'") != std::string::npos);
+    r = with({"--expect", dir.path() + "/other.tsv", "--require-match"});
+    INFO(r.out);
+    CHECK(r.code == 1);
+    CHECK(r.out.find("(--require-match: FAIL)") != std::string::npos);
+    // The same renderer, one value changed: the row differs.
+    std::string changed = own;
+    const std::size_t row = changed.find("\nwrap_mirror_bilinear\texact\t3125\t");
+    REQUIRE(row != std::string::npos);
+    changed.replace(row, std::strlen("\nwrap_mirror_bilinear\texact\t3125\t"), "\nwrap_mirror_bilinear\texact\t3126\t");
+    test::write_text(dir.path() + "/changed.tsv", changed);
+    r = with({"--expect", dir.path() + "/changed.tsv", "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("row differs") != std::string::npos);
+    // A reference without this run's rows compares nothing.
+    test::write_text(dir.path() + "/empty.tsv", own.substr(0, own.find("\nwrap_mirror_bilinear\t") + 1));
+    r = with({"--expect", dir.path() + "/empty.tsv"});
+    CHECK(r.code == 0);
+    r = with({"--expect", dir.path() + "/empty.tsv", "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("no reference row for wrap_mirror_bilinear\texact") != std::string::npos);
+    // --require-match needs --expect; with no GL context it fails instead of exiting 77.
+    CHECK(run("facetex-oracle", {"--work", dir.path() + "/w", "--require-match"}).code == 2);
+    r = run("facetex-oracle", {"--work", dir.path() + "/w", "--gl", "/nonexistent/facetex-gl", "--expect", t,
+                               "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("facetex-oracle: FAIL (--require-match: nothing compared): the GL variant cannot run here") == 0);
 }
