@@ -17,21 +17,7 @@ using namespace facetex;
 
 namespace {
 
-// A mesh whose vertices are given in WINDOW coordinates (pixels, origin bottom-left) of a W×H target when
-// rendered with identity view/proj: x_ndc = (x − W/2)/(W/2) is exact for W a power of two and x a multiple of
-// 1/256, so the snapped coordinate is exactly 256·x.
-Mesh window_mesh(const std::vector<glm::vec2>& pts, const std::vector<std::array<Index, 3>>& tris, int W, int H,
-                 float z = 0.0f) {
-    Mesh m;
-    for (const glm::vec2& p : pts)
-        m.positions.emplace_back((p.x - float(W) / 2) / (float(W) / 2), (p.y - float(H) / 2) / (float(H) / 2), z);
-    for (const auto& t : tris) {
-        Triangle tr;
-        for (int k = 0; k < 3; ++k) tr.p[k] = t[std::size_t(k)];
-        m.triangles.push_back(tr);
-    }
-    return m;
-}
+using facetex::test::window_mesh;
 
 RenderParams flat_params() {
     RenderParams p;

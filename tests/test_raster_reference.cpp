@@ -19,21 +19,7 @@ using namespace facetex;
 
 namespace {
 
-// Vertices in WINDOW coordinates (pixels, origin bottom-left) of a W×H target drawn with identity view and
-// proj: for W, H powers of two and x, y multiples of 1/512 every step of the vertex stage is exact, so the
-// snapped coordinate is exactly rne(256·x).
-Mesh window_mesh(const std::vector<glm::vec2>& pts, const std::vector<std::array<Index, 3>>& tris, int W, int H,
-                 float z = 0.0f) {
-    Mesh m;
-    for (const glm::vec2& p : pts)
-        m.positions.emplace_back((p.x - float(W) / 2) / (float(W) / 2), (p.y - float(H) / 2) / (float(H) / 2), z);
-    for (const auto& t : tris) {
-        Triangle tr;
-        for (int k = 0; k < 3; ++k) tr.p[k] = t[std::size_t(k)];
-        m.triangles.push_back(tr);
-    }
-    return m;
-}
+using facetex::test::window_mesh;
 
 // Window pixel (x, y) → index in the framebuffer planes (row 0 = top).
 std::size_t at(int W, int H, int x, int y) { return std::size_t(H - 1 - y) * std::size_t(W) + std::size_t(x); }

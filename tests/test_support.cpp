@@ -12,6 +12,8 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <signal.h>
 #include <sstream>
 #include <stdexcept>
@@ -226,6 +228,33 @@ std::vector<std::string> list_dir(const std::string& path) {
     ::closedir(d);
     std::sort(names.begin(), names.end());
     return names;
+}
+
+Mesh window_mesh(const std::vector<glm::vec2>& pts, const std::vector<std::array<Index, 3>>& tris, int W, int H,
+                 float z) {
+    Mesh m;
+    for (const glm::vec2& p : pts)
+        m.positions.emplace_back((p.x - float(W) / 2) / (float(W) / 2), (p.y - float(H) / 2) / (float(H) / 2), z);
+    for (const auto& t : tris) {
+        Triangle tr;
+        for (int k = 0; k < 3; ++k) tr.p[k] = t[std::size_t(k)];
+        m.triangles.push_back(tr);
+    }
+    return m;
+}
+
+const std::string& procedural_capture(int size) {
+    static std::map<int, std::pair<std::unique_ptr<TempDir>, std::string>> made;
+    auto it = made.find(size);
+    if (it == made.end()) {
+        auto dir = std::make_unique<TempDir>();
+        const std::string path = dir->file("cap");
+        auto r = run_cli({"--quiet", "synth", "--procedural", "--size", std::to_string(size), "-o", path});
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        it = made.emplace(size, std::make_pair(std::move(dir), path)).first;
+    }
+    return it->second.second;
 }
 
 }  // namespace facetex::test

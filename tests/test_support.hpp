@@ -2,6 +2,9 @@
 #pragma once
 
 #include "facetex/image.hpp"
+#include "facetex/mesh.hpp"
+
+#include <array>
 
 #include <optional>
 #include <string>
@@ -65,6 +68,15 @@ public:
 private:
     std::string path_;
 };
+
+// A mesh whose vertices are given in WINDOW coordinates (pixels, origin bottom-left) of a W×H target when
+// rendered with identity view and proj: x_ndc = (x − W/2)/(W/2) is exact for W a power of two and x a multiple
+// of 1/512, so the snapped coordinate is exactly rne(256·x).
+Mesh window_mesh(const std::vector<glm::vec2>& pts, const std::vector<std::array<Index, 3>>& tris, int W, int H,
+                 float z = 0.0f);
+
+// The directory of a `facetex synth --procedural --size SIZE` capture, made once per test process and size.
+const std::string& procedural_capture(int size);
 
 // Names of the entries of any directory, sorted (empty when it cannot be read).
 std::vector<std::string> list_dir(const std::string& path);

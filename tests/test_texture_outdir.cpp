@@ -17,21 +17,10 @@ using facetex::test::run_cli;
 
 namespace {
 
-// A small procedural capture (128² photos) per test process.
-const test::TempDir& capture() {
-    static test::TempDir dir;
-    static bool made = false;
-    if (!made) {
-        auto r = run_cli({"--quiet", "synth", "--procedural", "--size", "128", "-o", dir.file("cap")});
-        REQUIRE(r.exit_code == 0);
-        made = true;
-    }
-    return dir;
-}
 
 // A fast job: 64² atlas, no turntable, no figures.
 std::vector<std::string> small_job(const std::string& out, std::vector<std::string> extra = {}) {
-    const std::string cap = capture().file("cap");
+    const std::string cap = test::procedural_capture(128);
     std::vector<std::string> a = {"texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png", "--front",
                                   cap + "/front.png", "--right", cap + "/right.png", "--cameras", cap + "/cameras.json",
                                   "--texture-size", "64", "--turntable", "0", "--render-size", "16", "--no-figures"};
@@ -128,7 +117,7 @@ TEST_CASE("texture into its own output: replaced as before and a user's files in
     check_complete_output(out);
     CHECK(test::read_text(out + "/notes.txt") == "my notes\n");
     // A directory of another facetex command's output (here the capture itself) is refused.
-    const std::string cap = capture().file("cap");
+    const std::string cap = test::procedural_capture(128);
     r = run_cli(small_job(cap));
     CHECK(r.exit_code == 1);
     CHECK(r.err.find("facetex: " + cap + ": error: exists and holds the output of facetex synth (cameras.json, "

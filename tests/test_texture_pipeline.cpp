@@ -21,17 +21,6 @@ using facetex::test::run_cli;
 
 namespace {
 
-// One small procedural capture per test process (256² photos), shared by the tests below.
-const test::TempDir& capture() {
-    static test::TempDir dir;
-    static bool made = false;
-    if (!made) {
-        auto r = run_cli({"--quiet", "synth", "--procedural", "--size", "256", "-o", dir.path()});
-        REQUIRE(r.exit_code == 0);
-        made = true;
-    }
-    return dir;
-}
 
 std::vector<std::string> texture_args(const std::string& cap, const std::string& out) {
     return {"texture",     "--mesh",   cap + "/mesh.obj", "--left",  cap + "/left.png", "--front",
@@ -53,7 +42,7 @@ bool exists(const std::string& p) {
 }  // namespace
 
 TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no green", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     for (const char* f : {"left.png", "front.png", "right.png", "cameras.json", "mesh.obj", "texture.png",
                           "matte/left.png", "truth/truth_cameras.json", "truth/truth_0.png", "truth/truth_mask_0.png"})
         CHECK(exists(cap + "/" + f));
@@ -103,7 +92,7 @@ TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no gree
 }
 
 TEST_CASE("texture: --threads 1 and 2 write the same bytes - golden hashes", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir out;
     for (const char* t : {"1", "2"}) {
         auto args = texture_args(cap, out.file(std::string("t") + t));
@@ -129,7 +118,7 @@ TEST_CASE("texture: --threads 1 and 2 write the same bytes - golden hashes", "[t
 }
 
 TEST_CASE("texture: bad inputs are clear errors and leave nothing in OUTDIR", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir tmp;
     const std::string out = tmp.file("out");
     auto expect_error = [&](std::vector<std::string> args, const std::string& message) {
@@ -208,7 +197,7 @@ TEST_CASE("texture on the independent OpenGL captures (lps_flat): PSNR and gains
 }
 
 TEST_CASE("texture --method thesis and --uv cylindrical run and report", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir out;
     {
         auto args = texture_args(cap, out.file("thesis"));
@@ -346,7 +335,7 @@ TEST_CASE("checker lines stay aligned across seams: ICT head and MediaPipe face"
 }
 
 TEST_CASE("texture --align landmarks recovers the cameras from 2D-3D points", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir out;
     auto mesh = load_obj(cap + "/mesh.obj");
     REQUIRE(mesh.ok());
@@ -473,7 +462,7 @@ bool near_true_cameras(double psnr, double psnr_true) { return psnr >= psnr_true
 const std::string& bake_dir(bool silhouette) {
     static test::TempDir dir;
     static bool made[2] = {false, false};
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     if (!made[silhouette]) {
         auto a = photos(cap);
         if (silhouette) a.insert(a.end(), {"--align", "silhouette"});
@@ -494,7 +483,7 @@ double bake_psnr(bool silhouette) {
 // each camera in turn, fail it; a 0.5° error passes it.
 TEST_CASE("texture camera bar: within 1 dB of the true cameras - swapped photos and a 2 degree yaw error fail it",
           "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir out;
     const double p_true = bake_psnr(false);
     INFO("true cameras: " << p_true << " dB");
@@ -538,7 +527,7 @@ TEST_CASE("texture --align silhouette: within 1 dB of the true cameras without a
 // 2° and every distance within 1% (measured: yaw 0.94 / 0.72 / 0.48° off, side pitch 0.28 / 1.56°,
 // distance +0.39 / −0.15 / +0.30%).
 TEST_CASE("texture --align silhouette: yaw - distance and the side views' pitch match the true cameras", "[texture]") {
-    auto cams = load_cameras(capture().path() + "/cameras.json");
+    auto cams = load_cameras(test::procedural_capture(256) + "/cameras.json");
     REQUIRE(cams.ok());
     const Json rep = report_of(bake_dir(true));  // keeps the report alive for `views`
     const Json* views = rep.find("alignment")->find("views");
@@ -707,7 +696,7 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
 }
 
 TEST_CASE("texture --assign best-view: MRF seams - same bytes for --threads 1 and 2 - seam in report", "[texture]") {
-    const std::string cap = capture().path();
+    const std::string cap = test::procedural_capture(256);
     test::TempDir out;
     for (const char* t : {"1", "2"}) {
         auto args = texture_args(cap, out.file(std::string("t") + t));
