@@ -5,7 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 add_executable(fuzz_obj fuzz_obj.cpp
   ${CMAKE_SOURCE_DIR}/src/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj_write.cpp ${CMAKE_SOURCE_DIR}/src/io.cpp
-  ${CMAKE_SOURCE_DIR}/src/parallel.cpp ${CMAKE_SOURCE_DIR}/src/common.cpp)
+  ${CMAKE_SOURCE_DIR}/src/json.cpp ${CMAKE_SOURCE_DIR}/src/parallel.cpp ${CMAKE_SOURCE_DIR}/src/common.cpp)
 target_include_directories(fuzz_obj PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(fuzz_obj SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
 target_compile_definitions(fuzz_obj PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
