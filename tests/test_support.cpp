@@ -230,6 +230,14 @@ std::vector<std::string> list_dir(const std::string& path) {
     return names;
 }
 
+bool cli_under_emulator() {
+#ifdef FACETEX_CLI_EMULATOR
+    return true;
+#else
+    return false;
+#endif
+}
+
 Mesh window_mesh(const std::vector<glm::vec2>& pts, const std::vector<std::array<Index, 3>>& tris, int W, int H,
                  float z) {
     Mesh m;

@@ -19,6 +19,11 @@ bool in_ci();
 // the caller returns. So CI can never pass on a skipped check.
 void skip_unless_ci(const std::string& what);
 
+// True in cross builds whose tests run the CLI under qemu-user (FACETEX_CLI_EMULATOR): a command that
+// re-executes facetex itself (view --mesh runs facetex texture) cannot run there, since qemu-user does not
+// follow exec().
+bool cli_under_emulator();
+
 // ../shared/data (or $FACETEX_SHARED_DATA) when it exists, else nullopt. Tests that need it call
 // shared_data_or_skip(), which calls skip_unless_ci() and returns nullopt when the data is absent.
 std::optional<std::string> shared_data();
