@@ -673,7 +673,9 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     o.mrf_data_weight = options.mrf_data_weight;
     o.mrf_feature_weight = options.mrf_feature_weight;
     o.mrf_feature_floor = options.mrf_feature_floor;
-    o.mrf_unseen_factor = options.mrf_unseen_factor;
+    // An unseen-view label takes its texels from that view's hole-filled layer; one blend level builds no
+    // layers, so there a view may never take a triangle it does not see.
+    o.mrf_unseen_factor = options.blend_levels == 1 ? 0 : options.mrf_unseen_factor;
     o.seam_regions = options.seam_regions;
     o.gutter_px = options.gutter_px;
     o.threads = options.threads;
@@ -962,8 +964,8 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
                 std::uint64_t W = 0, acc[3] = {0, 0, 0};
                 for (std::size_t v = 0; v < NV; ++v) {
                     const std::uint64_t w = weights[i * NV + v];
+                    if (!w) continue;
                     const Sample& sm = samples[i * NV + v];
-                    if (!w || !sm.w) continue;  // one level has no filled layers: unseen texels stay holes
                     for (int k = 0; k < 3; ++k)
                         acc[k] += w * apply_gain(sm.rgb[k], inverse[v].q[static_cast<std::size_t>(k)]);
                     W += w;

@@ -689,6 +689,16 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     // the next line guards what is reached.
     CHECK_NOFAIL(mrf.in_regions < 0.1);
     CHECK(mrf.in_regions < 0.5);
+    // With one blend level there are no hole-filled layers, so no view takes a triangle it does not see (the
+    // default run above takes some: checked in run()).
+    auto r1 = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
+                       d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
+                       "--right", d + "/captures/lps_flat/photos/right.png", "--cameras",
+                       d + "/captures/lps_flat/photos/cameras.json", "--assign", "best-view", "--blend-levels", "1",
+                       "--no-figures", "--turntable", "0", "-o", out.file("one_level")}, 600);
+    INFO(r1.err);
+    REQUIRE(r1.exit_code == 0);
+    CHECK(report_of(out.file("one_level")).find("seams")->find("mesh_seam")->find("unseen_view_triangles")->as_number() == 0);
     CHECK(mrf.length < 0.6 * maj.length);
     CHECK(mrf.psnr > maj.psnr - 0.1);
     CHECK(mrf.psnr >= 43.0);
@@ -722,4 +732,5 @@ TEST_CASE("texture --assign best-view: MRF seams - same bytes for --threads 1 an
     double tris = 0;
     for (std::size_t v = 0; v < 3; ++v) tris += (*rep.find("views"))[v].find("triangles")->as_number();
     CHECK(tris > 0);
+    CHECK(report_of(out.file("one_level")).find("seams")->find("mesh_seam")->find("unseen_view_triangles")->as_number() == 0);
 }

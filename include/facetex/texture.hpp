@@ -150,6 +150,7 @@ struct BakeOptions {
     int mrf_unseen_factor = 4;               // mrf: a view that sees none of a triangle may take it at this
                                              // many times a weight-0 view's data cost (0 = it cannot); its
                                              // texels then come from that view's hole-filled layer
+                                             // (0 is used with blend_levels = 1, which has no layers)
     std::vector<SeamRegion> seam_regions;    // report only: seam length inside each box
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
