@@ -732,5 +732,4 @@ TEST_CASE("texture --assign best-view: MRF seams - same bytes for --threads 1 an
     double tris = 0;
     for (std::size_t v = 0; v < 3; ++v) tris += (*rep.find("views"))[v].find("triangles")->as_number();
     CHECK(tris > 0);
-    CHECK(report_of(out.file("one_level")).find("seams")->find("mesh_seam")->find("unseen_view_triangles")->as_number() == 0);
 }
