@@ -60,9 +60,18 @@ endif()
 find_package(Threads REQUIRED)
 
 # ---------------------------------------------------------------------------------------------------
-# Library: every src/*.cpp is one stage (see README "Pipeline").
+# Library: one folder per stage, src/<stage>/*.cpp (README "Reading the code"); src/cli/ is the CLI.
 # ---------------------------------------------------------------------------------------------------
-file(GLOB FACETEX_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(FACETEX_STAGES base obj segment camera blend raster texture job synth viewer)
+set(FACETEX_LIB_SOURCES "")
+foreach(stage ${FACETEX_STAGES})
+  file(GLOB _stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.cpp)
+  list(APPEND FACETEX_LIB_SOURCES ${_stage_sources})
+endforeach()
+file(GLOB _stray CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp)
+if(_stray)
+  message(FATAL_ERROR "facetex: source files outside a stage folder (move them into src/<stage>/): ${_stray}")
+endif()
 add_library(facetex ${FACETEX_LIB_SOURCES})
 add_library(facetex::facetex ALIAS facetex)
 target_include_directories(facetex

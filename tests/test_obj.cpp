@@ -4,7 +4,7 @@
 
 #include "facetex/obj.hpp"
 
-#include "../src/obj_internal.hpp"
+#include "../src/obj/obj_internal.hpp"
 
 #include <catch2/catch.hpp>
 

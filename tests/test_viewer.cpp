@@ -227,7 +227,7 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
 TEST_CASE("view --mesh -o: a directory holding a user's file is refused and --force is passed on", "[viewer]") {
     if (facetex::test::cli_under_emulator()) {
         // Not a missing component: view --mesh re-executes facetex for the texture job, which qemu-user does not
-        // follow. The OUTDIR rule itself runs on this leg in test_texture_outdir.cpp.
+        // follow. The OUTDIR rule itself runs on this leg in test_job_outdir.cpp.
         WARN("not run under qemu-user: view --mesh re-executes facetex");
         return;
     }

@@ -22,7 +22,7 @@ file(GLOB FACETEX_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/be
 add_executable(facetex_bench ${FACETEX_BENCH_SOURCES})
 set_target_properties(facetex_bench PROPERTIES OUTPUT_NAME facetex-bench RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(facetex_bench PRIVATE facetex facetex_flags)
-target_include_directories(facetex_bench PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(facetex_bench PRIVATE ${CMAKE_SOURCE_DIR}/src/raster)
 if(OpenCV_FOUND)
   target_compile_definitions(facetex_bench PRIVATE FACETEX_HAVE_OPENCV=1)
   target_link_libraries(facetex_bench PRIVATE ${OpenCV_LIBS})

@@ -3,7 +3,7 @@
 // libm's sin/cos/atan differ in the last bit between glibc versions, musl, CUDA and GLSL, so facetex never
 // lets them decide an output byte. These functions use only IEEE-754 binary64 +, −, ×, ÷, sqrt and fmod
 // (all correctly rounded or exact, hence identical everywhere under -ffp-contract=off), evaluated in the
-// fixed order written in src/detmath.cpp and SPEC.md §0.5. Accuracy: |error| < 4e-16 (a few ulp); they
+// fixed order written in src/base/detmath.cpp and SPEC.md §0.5. Accuracy: |error| < 4e-16 (a few ulp); they
 // are deterministic, not correctly rounded.
 #pragma once
 

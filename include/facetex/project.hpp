@@ -3,7 +3,7 @@
 // fit (normalised DLT + Levenberg–Marquardt, landmark files) and the cylindrical UV unwrap. SPEC.md §3 states
 // every formula; this header states the contracts.
 //
-// Everything here is binary64 with the operation order written in src/project.cpp and SPEC.md §3 (builds use
+// Everything here is binary64 with the operation order written in src/camera/project.cpp and SPEC.md §3 (builds use
 // -ffp-contract=off). The only elementary functions are sqrt and facetex's own det_sin_deg/det_cos_deg/
 // det_tan_deg/det_atan2 (detmath.hpp), so results are bit-identical on every conforming platform.
 //

@@ -225,7 +225,7 @@ struct AttributeExport {
     std::vector<float> values;  // width * height * kChannels
 };
 
-// The slow, obvious path (SPEC.md §5 read literally, src/raster_ref.cpp): for every triangle in order, every
+// The slow, obvious path (SPEC.md §5 read literally, src/raster/raster_ref.cpp): for every triangle in order, every
 // pixel of its bounding box is tested with freshly computed edge functions. Its vertex stage, clipper, set-up,
 // sampler and shading are its own (only the input checks are shared with render()), so comparing the two
 // tests each against the other. Same bytes as render(). With `attrs`, also fills it (resized to the

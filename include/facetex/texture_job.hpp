@@ -58,7 +58,7 @@ struct TextureJob {
 // replacing OUTDIR did (old directory moved aside, entries carried over, leftovers removed).
 Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome = nullptr);
 
-// The job's inputs and options as JSON (report.json "job"; src/texture_job_json.cpp): every TextureJob field
+// The job's inputs and options as JSON (report.json "job"; src/job/texture_job_json.cpp): every TextureJob field
 // except on_prepared, out_dir and force (where and how it is written, not what), relative paths made absolute against the current directory, so the job can be run
 // again from any directory (`facetex view OUTDIR`). texture_job_from_json reads it back (errors carry
 // file:line:col); texture_job_from_json(texture_job_to_json(j)) runs the same bake as j.

@@ -4,9 +4,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FACETEX_FUZZ=ON needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
 endif()
 add_executable(fuzz_obj fuzz_obj.cpp
-  ${CMAKE_SOURCE_DIR}/src/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj_write.cpp ${CMAKE_SOURCE_DIR}/src/io.cpp
-  ${CMAKE_SOURCE_DIR}/src/json.cpp ${CMAKE_SOURCE_DIR}/src/parallel.cpp ${CMAKE_SOURCE_DIR}/src/common.cpp)
-target_include_directories(fuzz_obj PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
+  ${CMAKE_SOURCE_DIR}/src/obj/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_write.cpp ${CMAKE_SOURCE_DIR}/src/base/io.cpp
+  ${CMAKE_SOURCE_DIR}/src/base/json.cpp ${CMAKE_SOURCE_DIR}/src/base/parallel.cpp ${CMAKE_SOURCE_DIR}/src/base/common.cpp)
+target_include_directories(fuzz_obj PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/obj)
 target_include_directories(fuzz_obj SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
 target_compile_definitions(fuzz_obj PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 target_compile_options(fuzz_obj PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all

@@ -3,7 +3,7 @@
 # the library never links GL. GL_GLEXT_PROTOTYPES binds the GL 4.5 entry points through libOpenGL or libGL.
 add_library(facetex_gl STATIC gl_renderer.cpp)
 target_link_libraries(facetex_gl PUBLIC facetex ${FACETEX_GL_LIBRARY} OpenGL::EGL PRIVATE facetex_flags)
-target_include_directories(facetex_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(facetex_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR}/src/raster)
 
 add_executable(facetex_gl_cli gl_main.cpp)
 set_target_properties(facetex_gl_cli PROPERTIES OUTPUT_NAME facetex-gl RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
