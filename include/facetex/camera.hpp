@@ -88,4 +88,27 @@ Result<Camera> load_camera(const std::string& path, const std::string& name = ""
 std::string camera_to_json(const Camera& cam);
 Status save_camera(const std::string& path, const Camera& cam);
 
+// conversions used by the job and the silhouette fit
+// (appended by the job refactor of issue 14: the intrinsics -> GL camera the job built inline, and the mesh
+// bounding sphere it and align_silhouette each computed.)
+
+struct PinholeCamera;  // project.hpp
+
+// The sphere around the axis-aligned bounding box of `positions`, in binary64: lo/hi the per-axis min/max of
+// the positions widened to binary64, centre = (lo + hi)·0.5, half = (hi − lo)·0.5 (the box's half extents),
+// radius = √((half.x² + half.y²) + half.z²) (half the box diagonal). Contract: positions not empty.
+struct BoundingSphere {
+    glm::dvec3 centre{0.0}, half{0.0};
+    double radius = 0.0;
+};
+BoundingSphere bounding_sphere(const std::vector<glm::vec3>& positions);
+
+// The OpenGL camera of a pinhole camera (SPEC.md §6.2, --align landmarks): view = pinhole_to_gl_view rounded
+// to binary32 per element; projection (binary64, then rounded) with W, H the image size,
+//   P[0][0] = 2fx/W, P[1][1] = 2fy/H, P[2][0] = 1 − 2cx/W, P[2][1] = 2cy/H − 1, P[2][3] = −1,
+//   P[2][2] = −(f+n)/(f−n), P[3][2] = −2fn/(f−n),
+// near/far from the sphere (centre, radius) of what it looks at: z_c = the centre's depth along the optical
+// axis, n = max(z_c − 1.5r, z_c/100), f = z_c + 1.5r. The name is left empty, has_pose false.
+Camera camera_from_pinhole(const PinholeCamera& pc, const glm::dvec3& centre, double radius);
+
 }  // namespace facetex

@@ -3,8 +3,10 @@
 
 #include "facetex/detmath.hpp"
 #include "facetex/io.hpp"
+#include "facetex/project.hpp"  // PinholeCamera, pinhole_to_gl_view (camera_from_pinhole)
 #include "facetex/raster.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -310,6 +312,44 @@ Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::
     }
     return orbit_camera(lo, hi, orbit.yaw, orbit.pitch, orbit.dist, orbit.fov, size ? size->first : 512,
                         size ? size->second : 512);
+}
+
+// conversions used by the job and the silhouette fit (camera.hpp)
+
+BoundingSphere bounding_sphere(const std::vector<glm::vec3>& positions) {
+    glm::dvec3 lo(1e300), hi(-1e300);
+    for (const auto& p : positions) {
+        lo = glm::min(lo, glm::dvec3(p));
+        hi = glm::max(hi, glm::dvec3(p));
+    }
+    BoundingSphere s;
+    s.centre = (lo + hi) * 0.5;
+    s.half = (hi - lo) * 0.5;
+    s.radius = std::sqrt(((s.half.x * s.half.x) + (s.half.y * s.half.y)) + (s.half.z * s.half.z));
+    return s;
+}
+
+Camera camera_from_pinhole(const PinholeCamera& pc, const glm::dvec3& centre, double radius) {
+    Camera c;
+    c.width = pc.width;
+    c.height = pc.height;
+    double vm[16];
+    pinhole_to_gl_view(pc, vm);
+    for (int i = 0; i < 16; ++i) c.view[i / 4][i % 4] = static_cast<float>(vm[i]);
+    // Distance of the mesh centre along the optical axis bounds near and far.
+    const double zc = -((((pc.R[2][0] * centre.x) + (pc.R[2][1] * centre.y)) + (pc.R[2][2] * centre.z)) + pc.t[2]);
+    const double n = std::max(zc - (1.5 * radius), zc / 100.0), f = zc + (1.5 * radius);
+    const double W = pc.width, H = pc.height;
+    glm::dmat4 P(0.0);
+    P[0][0] = (2.0 * pc.fx) / W;
+    P[1][1] = (2.0 * pc.fy) / H;
+    P[2][0] = 1.0 - ((2.0 * pc.cx) / W);
+    P[2][1] = ((2.0 * pc.cy) / H) - 1.0;
+    P[2][2] = -((f + n) / (f - n));
+    P[2][3] = -1.0;
+    P[3][2] = -((2.0 * f * n) / (f - n));
+    c.proj = glm::mat4(P);
+    return c;
 }
 
 }  // namespace facetex

@@ -51,13 +51,9 @@ Camera pose_camera(const Pose& q, double target_z, double radius, int w, int h) 
 Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, const SilhouetteOptions& o) {
     if (matte.channels != 1 || matte.empty()) return Error("silhouette: the matte must be one channel");
     if (mesh.triangles.empty()) return Error("silhouette: mesh has no faces");
-    glm::dvec3 lo(1e300), hi(-1e300);
-    for (const auto& p : mesh.positions) {
-        lo = glm::min(lo, glm::dvec3(p));
-        hi = glm::max(hi, glm::dvec3(p));
-    }
-    const glm::dvec3 centre = (lo + hi) * 0.5, half = (hi - lo) * 0.5;
-    const double radius = std::sqrt(((half.x * half.x) + (half.y * half.y)) + (half.z * half.z));
+    const BoundingSphere sphere = bounding_sphere(mesh.positions);
+    const glm::dvec3 centre = sphere.centre, half = sphere.half;
+    const double radius = sphere.radius;
     // Start: the given yaw, level, distance so that the mesh's height fills the matte's foreground height.
     int y0 = matte.height, y1 = -1;
     for (int y = 0; y < matte.height; ++y)
