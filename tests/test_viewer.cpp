@@ -194,8 +194,8 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     j.view_names = {"left", "front"};
     j.photo_paths = {"/l.png", "/f.png"};
     j.cameras_path = "/c.json";
-    j.method = "thesis";
-    j.uv = "charts";
+    j.method = ProjectionMethod::thesis;
+    j.uv = UvAtlas::charts;
     j.despill = false;
     j.bake.texture_size = 1000;
     j.bake.assign = ViewAssign::best_view;

@@ -8,10 +8,41 @@
 #include "facetex/texture.hpp"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace facetex {
+
+// ---- the job's modes: parsed once where the job is read (the CLI, texture_job_from_json), written back as
+// the same words by texture_job_to_json and report.json. parse_*() returns nullopt for any other word (the
+// caller words the error: a usage error in the CLI, file:line:col in the JSON reader).
+
+// --align: where the cameras come from (SPEC.md §6.2).
+enum class AlignMode {
+    none,        // "none": given, --cameras C.json (the default)
+    landmarks,   // "landmarks": fitted per photo to >= 6 2D-3D landmarks, --landmarks L.json (SPEC.md §3.3)
+    silhouette,  // "silhouette": per photo the orbit camera whose mesh silhouette matches its matte
+};
+const char* to_string(AlignMode m);
+std::optional<AlignMode> parse_align_mode(const std::string& word);
+
+// --method: how a texel finds its photo pixel.
+enum class ProjectionMethod {
+    pinhole,  // "pinhole": through the cameras (the default)
+    thesis,   // "thesis": the thesis' split into three parts and its projection (SPEC.md §3.1)
+};
+const char* to_string(ProjectionMethod m);
+std::optional<ProjectionMethod> parse_projection_method(const std::string& word);
+
+// --uv: the atlas the texture is baked into.
+enum class UvAtlas {
+    mesh,         // "mesh": the OBJ's own texture coordinates (the default)
+    cylindrical,  // "cylindrical": a cylindrical unwrap (SPEC.md §3.4)
+    charts,       // "charts": the thesis' three planar charts packed in one atlas
+};
+const char* to_string(UvAtlas m);
+std::optional<UvAtlas> parse_uv_atlas(const std::string& word);
 
 // What finish_bake needs, as the job prepared it (the parametrized mesh, the views after segmentation, the
 // job's bake options and the sampled cache). Valid only during TextureJob::on_prepared.
@@ -28,7 +59,7 @@ struct TextureJob {
     std::vector<std::string> photo_paths;   // one per view, all the same size
     std::vector<std::string> matte_paths;   // empty, or one per view (given mattes skip segmentation)
     std::string cameras_path;               // camera JSON (facetex format or captures' cameras.json)
-    std::string align = "none";             // "none" (cameras_path), "landmarks" (landmarks_path), "silhouette"
+    AlignMode align = AlignMode::none;      // none (cameras_path), landmarks (landmarks_path), silhouette
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg
     std::string landmarks_path;             // {"views": {"left": [{"vertex": ID, "x": X, "y": Y}, ...], ...}}
@@ -37,10 +68,11 @@ struct TextureJob {
     std::string out_dir;                    // replaced whole, by the rules of io.hpp OutputDir
     bool force = false;                     // --force: an OUTDIR facetex may not replace is moved aside
     BakeOptions bake;
-    std::string method = "pinhole";         // "pinhole" (cameras) or "thesis" (the thesis' projection)
+    ProjectionMethod method = ProjectionMethod::pinhole;
     std::string config_path;                // thesis parameters (JSON, SPEC.md §6.4); optional
-    std::string uv = "mesh";                // "mesh" (the OBJ's texcoords) or "cylindrical"
-    std::string gain_reference;             // view whose gain is 1 ("" = "front" when present, "none")
+    UvAtlas uv = UvAtlas::mesh;
+    // Not a mode but a view name: the view whose gain is 1 ("" = "front" when present; "none" = no view).
+    std::string gain_reference;
     bool despill = true;                    // despill photos before sampling (segmentation path)
     int turntable = 8;                      // novel views in renders/ (0 = none)
     int render_size = 512;                  // turntable render size
@@ -58,10 +90,14 @@ struct TextureJob {
 // replacing OUTDIR did (old directory moved aside, entries carried over, leftovers removed).
 Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome = nullptr);
 
-// The job's inputs and options as JSON (report.json "job"; src/job/texture_job_json.cpp): every TextureJob field
-// except on_prepared, out_dir and force (where and how it is written, not what), relative paths made absolute against the current directory, so the job can be run
-// again from any directory (`facetex view OUTDIR`). texture_job_from_json reads it back (errors carry
-// file:line:col); texture_job_from_json(texture_job_to_json(j)) runs the same bake as j.
+// The job's inputs and options as JSON (report.json "job"; src/job/texture_job_json.cpp), the modes by the
+// words of to_string() above: every TextureJob field except on_prepared, out_dir and force (where and how it
+// is written, not what) and, as today's report.json has it, align, fovy_deg, search_fov, landmarks_path and
+// threads; relative paths made absolute against the current directory, so the job can be run again from any
+// directory (`facetex view OUTDIR`). texture_job_from_json reads it back (errors carry
+// file:line:col); texture_job_from_json(texture_job_to_json(j)) runs the same bake as j when j.align is none
+// (a landmark or silhouette job's record names no cameras: a known gap; its fitted cameras are report.json
+// "cameras").
 Json texture_job_to_json(const TextureJob& job);
 Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& file);
 

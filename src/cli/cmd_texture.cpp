@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <string>
 
 namespace facetex::cli {
@@ -45,8 +47,65 @@ std::vector<double> parse_gains(const std::string& s, const std::vector<std::str
     return g;
 }
 
-int run(Args& args, Context& ctx) {
+// --seam-regions "NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;..." (report only: seam length inside each).
+std::vector<SeamRegion> parse_seam_regions(const std::string& regs) {
+    std::vector<SeamRegion> out;
+    std::size_t p = 0;
+    while (p < regs.size()) {
+        std::size_t q = regs.find(';', p);
+        if (q == std::string::npos) q = regs.size();
+        const std::string item = regs.substr(p, q - p);
+        p = q + 1;
+        if (item.empty()) continue;
+        const std::size_t eq = item.find('=');
+        if (eq == std::string::npos || eq == 0) throw UsageError("--seam-regions: expected NAME=x0,y0,z0,x1,y1,z1 or NAME=u0,v0,u1,v1, got '" + item + "'");
+        SeamRegion sr;
+        sr.name = item.substr(0, eq);
+        // 6 numbers: a box in mesh coordinates; 4: a rectangle u0,v0,u1,v1 in texture coordinates.
+        const int count = static_cast<int>(std::count(item.begin() + static_cast<std::ptrdiff_t>(eq), item.end(), ',')) + 1;
+        if (count != 6 && count != 4) throw UsageError("--seam-regions: expected 6 or 4 numbers in '" + item + "'");
+        double c[6] = {0, 0, 0, 0, 0, 0};
+        std::size_t at = eq + 1;
+        for (int k = 0; k < count; ++k) {
+            std::size_t used = 0;
+            try {
+                c[k] = std::stod(item.substr(at), &used);
+            } catch (...) {
+                throw UsageError("--seam-regions: bad number in '" + item + "'");
+            }
+            at += used;
+            if (k < count - 1) {
+                if (at >= item.size() || item[at] != ',') throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
+                ++at;
+            }
+        }
+        if (at != item.size()) throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
+        if (count == 6) {
+            sr.lo = glm::dvec3(c[0], c[1], c[2]);
+            sr.hi = glm::dvec3(c[3], c[4], c[5]);
+        } else {
+            sr.uv = true;
+            sr.lo = glm::dvec3(c[0], c[1], 0.0);
+            sr.hi = glm::dvec3(c[2], c[3], 0.0);
+        }
+        out.push_back(sr);
+    }
+    return out;
+}
+
+// The command line as read: the job, and what is applied to it after the options are all read.
+struct TextureArgs {
     TextureJob job;
+    std::optional<std::string> mattes_dir;  // --mattes DIR: DIR/NAME.png per view
+    std::string gain = "auto";              // --gain auto|none|gains
+    std::optional<std::string> gain_adjust, gains_file;
+    bool json = false;                      // --json: print report.json
+};
+
+// The inputs: --mesh, the photos, --mattes, --config, --landmarks, --fovy, --search-fov, --cameras, --truth,
+// --truth-texture, -o, --force.
+void parse_inputs(Args& args, TextureArgs& a) {
+    TextureJob& job = a.job;
     job.mesh_path = args.option_or("--mesh", "");
     const char* names[3] = {"left", "front", "right"};
     for (const char* n : names) {
@@ -56,16 +115,21 @@ int run(Args& args, Context& ctx) {
             job.photo_paths.push_back(*p);
         }
     }
-    auto mattes_dir = args.option("--mattes");
-    const std::string config = args.option_or("--config", "");
-    const std::string landmarks = args.option_or("--landmarks", "");
-    const double fovy = args.option_double("--fovy", 1.0, 170.0).value_or(30.0);
-    const bool search_fov = args.flag("--search-fov");
+    a.mattes_dir = args.option("--mattes");
+    job.config_path = args.option_or("--config", "");
+    job.landmarks_path = args.option_or("--landmarks", "");
+    job.fovy_deg = args.option_double("--fovy", 1.0, 170.0).value_or(30.0);
+    job.search_fov = args.flag("--search-fov");
     job.cameras_path = args.option_or("--cameras", "");
     job.truth_dir = args.option_or("--truth", "");
     job.truth_texture_path = args.option_or("--truth-texture", "");
     job.out_dir = args.option_or("-o", args.option_or("--output", ""));
     job.force = args.flag("--force");
+}
+
+// The bake's options, --texture-size to --no-despill (--gain's word kept in a.gain).
+void parse_bake_options(Args& args, TextureArgs& a) {
+    TextureJob& job = a.job;
     job.bake.texture_size = static_cast<int>(args.option_int("--texture-size", 16, 8192).value_or(2048));
     const std::string assign = args.option_or("--assign", "weighted");
     if (assign == "weighted") job.bake.assign = ViewAssign::weighted;
@@ -79,138 +143,116 @@ int run(Args& args, Context& ctx) {
     job.bake.mrf_feature_weight = static_cast<int>(args.option_int("--seam-feature-weight", 0, 1 << 10).value_or(job.bake.mrf_feature_weight));
     job.bake.mrf_feature_floor = static_cast<int>(args.option_int("--seam-feature-floor", 0, 1 << 12).value_or(job.bake.mrf_feature_floor));
     job.bake.mrf_unseen_factor = static_cast<int>(args.option_int("--seam-unseen-factor", 0, 64).value_or(job.bake.mrf_unseen_factor));
-    {
-        // --seam-regions "NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;..." (report only: seam length inside each)
-        const std::string regs = args.option_or("--seam-regions", "");
-        std::size_t p = 0;
-        while (p < regs.size()) {
-            std::size_t q = regs.find(';', p);
-            if (q == std::string::npos) q = regs.size();
-            const std::string item = regs.substr(p, q - p);
-            p = q + 1;
-            if (item.empty()) continue;
-            const std::size_t eq = item.find('=');
-            if (eq == std::string::npos || eq == 0) throw UsageError("--seam-regions: expected NAME=x0,y0,z0,x1,y1,z1 or NAME=u0,v0,u1,v1, got '" + item + "'");
-            SeamRegion sr;
-            sr.name = item.substr(0, eq);
-            // 6 numbers: a box in mesh coordinates; 4: a rectangle u0,v0,u1,v1 in texture coordinates.
-            const int count = static_cast<int>(std::count(item.begin() + static_cast<std::ptrdiff_t>(eq), item.end(), ',')) + 1;
-            if (count != 6 && count != 4) throw UsageError("--seam-regions: expected 6 or 4 numbers in '" + item + "'");
-            double c[6] = {0, 0, 0, 0, 0, 0};
-            std::size_t at = eq + 1;
-            for (int k = 0; k < count; ++k) {
-                std::size_t used = 0;
-                try {
-                    c[k] = std::stod(item.substr(at), &used);
-                } catch (...) {
-                    throw UsageError("--seam-regions: bad number in '" + item + "'");
-                }
-                at += used;
-                if (k < count - 1) {
-                    if (at >= item.size() || item[at] != ',') throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
-                    ++at;
-                }
-            }
-            if (at != item.size()) throw UsageError("--seam-regions: expected 6 numbers in '" + item + "'");
-            if (count == 6) {
-                sr.lo = glm::dvec3(c[0], c[1], c[2]);
-                sr.hi = glm::dvec3(c[3], c[4], c[5]);
-            } else {
-                sr.uv = true;
-                sr.lo = glm::dvec3(c[0], c[1], 0.0);
-                sr.hi = glm::dvec3(c[2], c[3], 0.0);
-            }
-            job.bake.seam_regions.push_back(sr);
-        }
-    }
-    const std::string gain = args.option_or("--gain", "auto");
+    job.bake.seam_regions = parse_seam_regions(args.option_or("--seam-regions", ""));
+    a.gain = args.option_or("--gain", "auto");
     job.bake.blend_levels = static_cast<int>(args.option_int("--blend-levels", 1, 16).value_or(0));
     job.turntable = static_cast<int>(args.option_int("--turntable", 0, 360).value_or(8));
     job.render_size = static_cast<int>(args.option_int("--render-size", 16, 8192).value_or(512));
     job.bake.feather_px = static_cast<int>(args.option_int("--feather", 1, 1000).value_or(job.bake.feather_px));
     job.figures = !args.flag("--no-figures");
     job.despill = !args.flag("--no-despill");
+}
+
+// The whole command line into a TextureJob; UsageError for anything wrong in it. The modes are parsed here,
+// once (texture_job.hpp).
+TextureArgs parse_texture_args(Args& args, Context& ctx) {
+    TextureArgs a;
+    parse_inputs(args, a);
+    parse_bake_options(args, a);
     const std::string method = args.option_or("--method", "pinhole");
     const std::string uv = args.option_or("--uv", "mesh");
     const std::string align = args.option_or("--align", "none");
-    bool json = args.flag("--json") || ctx.json;
-    auto gain_adjust = args.option("--gain-adjust");
-    auto gains_file = args.option("--gains-file");
+    a.json = args.flag("--json") || ctx.json;
+    a.gain_adjust = args.option("--gain-adjust");
+    a.gains_file = args.option("--gains-file");
     args.positionals(0, 0);
 
-    if (method != "pinhole" && method != "thesis") throw UsageError("--method: expected pinhole or thesis");
-    if (uv != "mesh" && uv != "cylindrical" && uv != "charts") throw UsageError("--uv: expected mesh, cylindrical or charts");
-    job.method = method;
-    job.uv = uv;
-    job.config_path = config;
-    if (align != "none" && align != "landmarks" && align != "silhouette")
-        throw UsageError("--align: expected none, landmarks or silhouette");
-    job.fovy_deg = fovy;
-    job.search_fov = search_fov;
-    job.align = align;
-    job.landmarks_path = landmarks;
+    TextureJob& job = a.job;
+    const auto m = parse_projection_method(method);
+    if (!m) throw UsageError("--method: expected pinhole or thesis");
+    const auto u = parse_uv_atlas(uv);
+    if (!u) throw UsageError("--uv: expected mesh, cylindrical or charts");
+    job.method = *m;
+    job.uv = *u;
+    const auto al = parse_align_mode(align);
+    if (!al) throw UsageError("--align: expected none, landmarks or silhouette");
+    job.align = *al;
     if (job.mesh_path.empty()) throw UsageError("missing --mesh M.obj");
     if (job.photo_paths.empty()) throw UsageError("missing photos: --left L --front F --right R");
     if (job.out_dir.empty()) throw UsageError("missing -o OUTDIR");
-    if (gain == "auto") job.bake.gains = GainMode::automatic;
-    else if (gain == "none") job.bake.gains = GainMode::none;
+    if (a.gain == "auto") job.bake.gains = GainMode::automatic;
+    else if (a.gain == "none") job.bake.gains = GainMode::none;
     else {
         job.bake.gains = GainMode::none;
-        job.bake.manual_gains = parse_gains(gain, job.view_names);
+        job.bake.manual_gains = parse_gains(a.gain, job.view_names);
     }
-    if (gain_adjust) job.bake.manual_gains = parse_gains(*gain_adjust, job.view_names);
-    if (gains_file) {
-        const std::string* gf = &*gains_file;
-        // {"gains": {"left": 1.1, "front": 1, "right": 0.95}}: manual multipliers on top of the automatic
-        // gains (what the viewer's 's' key saves).
-        auto doc = load_json(*gf);
-        if (!doc) return report(doc.error());
-        const Json* g = doc->find("gains");
-        if (!g || !g->is_object()) return report(Error(*gf, 1, 1, "expected {\"gains\": {\"left\": G, ...}}"));
-        std::vector<double> m(job.view_names.size(), 1.0);
-        for (const auto& [name, val] : g->members()) {
-            std::size_t i = 0;
-            while (i < job.view_names.size() && job.view_names[i] != name) ++i;
-            if (i == job.view_names.size()) return report(Error(*gf, val.line, val.column, "unknown view \"" + name + "\""));
-            if (!val.is_number() || !(val.as_number() > 0.0) || val.as_number() > 16.0)
-                return report(Error(*gf, val.line, val.column, "gain must be a number in (0, 16]"));
-            m[i] = val.as_number();
-        }
-        job.bake.manual_gains = m;
-        // Optional "automatic": false = the viewer's 'a' key turned gain compensation off (as --gain none).
-        if (const Json* a = doc->find("automatic")) {
-            if (!a->is_bool()) return report(Error(*gf, a->line, a->column, "\"automatic\" must be true or false"));
-            job.bake.gains = a->as_bool() ? GainMode::automatic : GainMode::none;
-        }
-    }
-    if (mattes_dir)
-        for (const auto& n : job.view_names) job.matte_paths.push_back(*mattes_dir + "/" + n + ".png");
+    if (a.gain_adjust) job.bake.manual_gains = parse_gains(*a.gain_adjust, job.view_names);
+    if (a.mattes_dir)
+        for (const auto& n : job.view_names) job.matte_paths.push_back(*a.mattes_dir + "/" + n + ".png");
     job.threads = ctx.threads;
+    return a;
+}
 
+// --gains-file {"gains": {"left": 1.1, "front": 1, "right": 0.95}}: manual multipliers on top of the
+// automatic gains (what the viewer's 's' key saves).
+Status read_gains_file(const std::string& gf, TextureJob& job) {
+    auto doc = load_json(gf);
+    if (!doc) return doc.error();
+    const Json* g = doc->find("gains");
+    if (!g || !g->is_object()) return Error(gf, 1, 1, "expected {\"gains\": {\"left\": G, ...}}");
+    std::vector<double> m(job.view_names.size(), 1.0);
+    for (const auto& [name, val] : g->members()) {
+        std::size_t i = 0;
+        while (i < job.view_names.size() && job.view_names[i] != name) ++i;
+        if (i == job.view_names.size()) return Error(gf, val.line, val.column, "unknown view \"" + name + "\"");
+        if (!val.is_number() || !(val.as_number() > 0.0) || val.as_number() > 16.0)
+            return Error(gf, val.line, val.column, "gain must be a number in (0, 16]");
+        m[i] = val.as_number();
+    }
+    job.bake.manual_gains = m;
+    // Optional "automatic": false = the viewer's 'a' key turned gain compensation off (as --gain none).
+    if (const Json* a = doc->find("automatic")) {
+        if (!a->is_bool()) return Error(gf, a->line, a->column, "\"automatic\" must be true or false");
+        job.bake.gains = a->as_bool() ? GainMode::automatic : GainMode::none;
+    }
+    return Status::success();
+}
+
+// What was written (and the truth PSNRs) on stderr, or report.json on stdout with --json.
+void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
+    const TextureJob& job = a.job;
+    if (a.json) {
+        out(rep.dump() + "\n");
+        return;
+    }
+    if (ctx.quiet) return;
+    std::string s = "wrote " + job.out_dir + "/model.obj, model.mtl, texture.png, renders/, figures/, report.json\n";
+    if (job.figures) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
+    if (const Json* t = rep.find("truth"); t && t->is_object()) {
+        if (const Json* p = t->find("pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
+            char b[96];
+            std::snprintf(b, sizeof b, "pooled PSNR vs truth (yaw -30..30): %.2f dB\n", p->as_number());
+            s += b;
+        }
+        if (const Json* p = t->find("upper_bound_pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
+            char b[96];
+            std::snprintf(b, sizeof b, "upper bound (ideal photos, same bake): %.2f dB\n", p->as_number());
+            s += b;
+        }
+    }
+    std::fputs(s.c_str(), stderr);
+}
+
+int run(Args& args, Context& ctx) {
+    TextureArgs a = parse_texture_args(args, ctx);
+    if (a.gains_file)
+        if (Status s = read_gains_file(*a.gains_file, a.job); !s) return report(s.error());
     ctx.progress("texturing");
     OutputDirOutcome outcome;
-    auto rep = run_texture_job(job, &outcome);
+    auto rep = run_texture_job(a.job, &outcome);
     if (!rep) return report(rep.error());
-    report_output_dir(ctx, outcome, job.out_dir);
-    if (json) {
-        out(rep->dump() + "\n");
-    } else if (!ctx.quiet) {
-        std::string s = "wrote " + job.out_dir + "/model.obj, model.mtl, texture.png, renders/, figures/, report.json\n";
-        if (job.figures) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
-        if (const Json* t = rep->find("truth"); t && t->is_object()) {
-            if (const Json* p = t->find("pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
-                char b[96];
-                std::snprintf(b, sizeof b, "pooled PSNR vs truth (yaw -30..30): %.2f dB\n", p->as_number());
-                s += b;
-            }
-            if (const Json* p = t->find("upper_bound_pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
-                char b[96];
-                std::snprintf(b, sizeof b, "upper bound (ideal photos, same bake): %.2f dB\n", p->as_number());
-                s += b;
-            }
-        }
-        std::fputs(s.c_str(), stderr);
-    }
+    report_output_dir(ctx, outcome, a.job.out_dir);
+    print_result(ctx, a, *rep);
     return kExitOk;
 }
 

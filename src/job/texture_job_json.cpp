@@ -4,10 +4,65 @@
 // baking something else.
 #include "facetex/texture_job.hpp"
 
+#include "job_steps.hpp"
+
+#include <cassert>
 #include <climits>
+#include <utility>
 #include <unistd.h>
 
 namespace facetex {
+
+// ---- the job's modes: one word per value, the same in the CLI, the job record and report.json
+
+namespace {
+
+template <class E>
+using ModeWord = std::pair<E, const char*>;
+
+constexpr ModeWord<AlignMode> kAlignWords[] = {
+    {AlignMode::none, "none"}, {AlignMode::landmarks, "landmarks"}, {AlignMode::silhouette, "silhouette"}};
+constexpr ModeWord<ProjectionMethod> kMethodWords[] = {
+    {ProjectionMethod::pinhole, "pinhole"}, {ProjectionMethod::thesis, "thesis"}};
+constexpr ModeWord<UvAtlas> kUvWords[] = {
+    {UvAtlas::mesh, "mesh"}, {UvAtlas::cylindrical, "cylindrical"}, {UvAtlas::charts, "charts"}};
+// The bake's modes (texture.hpp), as the job record and report.json spell them.
+constexpr ModeWord<ViewAssign> kAssignWords[] = {{ViewAssign::weighted, "weighted"}, {ViewAssign::best_view, "best-view"}};
+constexpr ModeWord<GainMode> kGainWords[] = {{GainMode::automatic, "automatic"}, {GainMode::none, "none"}};
+constexpr ModeWord<SeamRule> kSeamWords[] = {{SeamRule::mrf, "mrf"}, {SeamRule::majority, "majority"}};
+
+// Contract: every value of E is in the table.
+template <class E, std::size_t N>
+const char* word_of(const ModeWord<E> (&table)[N], E value) {
+    for (const auto& [v, w] : table)
+        if (v == value) return w;
+    assert(false && "a mode value without its word");
+    return table[0].second;
+}
+
+template <class E, std::size_t N>
+std::optional<E> value_of(const ModeWord<E> (&table)[N], const std::string& word) {
+    for (const auto& [v, w] : table)
+        if (word == w) return v;
+    return std::nullopt;
+}
+
+}  // namespace
+
+const char* to_string(AlignMode m) { return word_of(kAlignWords, m); }
+std::optional<AlignMode> parse_align_mode(const std::string& word) { return value_of(kAlignWords, word); }
+const char* to_string(ProjectionMethod m) { return word_of(kMethodWords, m); }
+std::optional<ProjectionMethod> parse_projection_method(const std::string& word) { return value_of(kMethodWords, word); }
+const char* to_string(UvAtlas m) { return word_of(kUvWords, m); }
+std::optional<UvAtlas> parse_uv_atlas(const std::string& word) { return value_of(kUvWords, word); }
+
+namespace job_steps {
+
+const char* assign_word(ViewAssign a) { return word_of(kAssignWords, a); }
+const char* seam_rule_word(SeamRule r) { return word_of(kSeamWords, r); }
+const char* gain_mode_word(GainMode g) { return word_of(kGainWords, g); }
+
+}  // namespace job_steps
 
 namespace {
 
@@ -35,9 +90,9 @@ Json texture_job_to_json(const TextureJob& job) {
     j.set("cameras", Json::string(absolute(job.cameras_path)));
     j.set("truth", Json::string(absolute(job.truth_dir)));
     j.set("truth_texture", Json::string(absolute(job.truth_texture_path)));
-    j.set("method", Json::string(job.method));
+    j.set("method", Json::string(to_string(job.method)));
     j.set("config", Json::string(absolute(job.config_path)));
-    j.set("uv", Json::string(job.uv));
+    j.set("uv", Json::string(to_string(job.uv)));
     j.set("gain_reference", Json::string(job.gain_reference));
     j.set("despill", Json::boolean(job.despill));
     j.set("turntable", Json::number(job.turntable));
@@ -46,19 +101,19 @@ Json texture_job_to_json(const TextureJob& job) {
     const BakeOptions& b = job.bake;
     Json o = Json::object();
     o.set("texture_size", Json::number(b.texture_size));
-    o.set("assign", Json::string(b.assign == ViewAssign::weighted ? "weighted" : "best-view"));
+    o.set("assign", Json::string(job_steps::assign_word(b.assign)));
     o.set("grazing_cos", Json::number(b.grazing_cos));
     o.set("cos_power", Json::number(b.cos_power));
     o.set("feather_px", Json::number(b.feather_px));
     o.set("matte_min", Json::number(b.matte_min));
     o.set("depth_tolerance", Json::number(b.depth_tolerance));
-    o.set("gains", Json::string(b.gains == GainMode::automatic ? "automatic" : "none"));
+    o.set("gains", Json::string(job_steps::gain_mode_word(b.gains)));
     o.set("reference_view", Json::number(b.reference_view));
     Json mg = Json::array();
     for (double g : b.manual_gains) mg.push(Json::number(g));
     o.set("manual_gains", mg);
     o.set("blend_levels", Json::number(b.blend_levels));
-    o.set("seam_rule", Json::string(b.seam_rule == SeamRule::mrf ? "mrf" : "majority"));
+    o.set("seam_rule", Json::string(job_steps::seam_rule_word(b.seam_rule)));
     o.set("smoothing_passes", Json::number(b.smoothing_passes));
     o.set("mrf_cycles", Json::number(b.mrf_cycles));
     o.set("mrf_data_weight", Json::number(b.mrf_data_weight));
@@ -128,7 +183,84 @@ struct Reader {
         }
         return true;
     }
+    // A mode word: `parse` gives its value; any other word fails with "NAME must be EXPECTED".
+    template <class E>
+    bool mode(const Json& v, const std::string& name, std::optional<E> (*parse)(const std::string&),
+              const std::string& expected, E& out) {
+        std::string s;
+        if (!str(v, name, s)) return false;
+        const std::optional<E> m = parse(s);
+        if (!m) return fail(v, "\"" + name + "\" must be " + expected);
+        out = *m;
+        return true;
+    }
 };
+
+std::optional<ViewAssign> parse_assign(const std::string& s) { return value_of(kAssignWords, s); }
+std::optional<GainMode> parse_gains(const std::string& s) { return value_of(kGainWords, s); }
+std::optional<SeamRule> parse_seam_rule(const std::string& s) { return value_of(kSeamWords, s); }
+
+// "seam_regions": [{"name": S, "lo": [x, y, z], "hi": [x, y, z], "uv": B}, ...] into b.seam_regions.
+void read_seam_regions(Reader& r, const Json& bv, std::vector<SeamRegion>& out) {
+    if (!bv.is_array()) r.fail(bv, "\"seam_regions\" must be an array");
+    out.clear();
+    for (std::size_t i = 0; r.ok && i < bv.size(); ++i) {
+        const Json& rj = bv[i];
+        SeamRegion sr;
+        const Json* nm = rj.is_object() ? rj.find("name") : nullptr;
+        const Json* lo = rj.is_object() ? rj.find("lo") : nullptr;
+        const Json* hi = rj.is_object() ? rj.find("hi") : nullptr;
+        if (!nm || !lo || !hi || !lo->is_array() || !hi->is_array() || lo->size() != 3 || hi->size() != 3) {
+            r.fail(rj, "a seam region is {\"name\": S, \"lo\": [x, y, z], \"hi\": [x, y, z]}");
+            break;
+        }
+        r.str(*nm, "name", sr.name);
+        for (std::size_t c = 0; r.ok && c < 3; ++c) {
+            r.number((*lo)[c], "lo", sr.lo[static_cast<int>(c)]);
+            r.number((*hi)[c], "hi", sr.hi[static_cast<int>(c)]);
+        }
+        if (const Json* uvj = rj.find("uv")) r.boolean(*uvj, "uv", sr.uv);
+        out.push_back(sr);
+    }
+}
+
+// The "bake" member into b, stopping at the first error (r.ok false).
+void read_bake_options(Reader& r, const Json& v, BakeOptions& b) {
+    if (!v.is_object()) {
+        r.fail(v, "\"bake\" must be an object");
+        return;
+    }
+    for (const auto& [bk, bv] : v.members()) {
+        if (bk == "texture_size") r.integer(bv, bk, 16, 8192, b.texture_size);
+        else if (bk == "assign") r.mode(bv, bk, parse_assign, "\"weighted\" or \"best-view\"", b.assign);
+        else if (bk == "grazing_cos") r.number(bv, bk, b.grazing_cos);
+        else if (bk == "cos_power") r.integer(bv, bk, 0, 64, b.cos_power);
+        else if (bk == "feather_px") r.integer(bv, bk, 0, 1000, b.feather_px);
+        else if (bk == "matte_min") r.integer(bv, bk, 0, 255, b.matte_min);
+        else if (bk == "depth_tolerance") r.number(bv, bk, b.depth_tolerance);
+        else if (bk == "gains") r.mode(bv, bk, parse_gains, "\"automatic\" or \"none\"", b.gains);
+        else if (bk == "reference_view") r.integer(bv, bk, -1, 1 << 20, b.reference_view);
+        else if (bk == "manual_gains") {
+            if (!bv.is_array()) r.fail(bv, "\"manual_gains\" must be an array of numbers");
+            b.manual_gains.clear();
+            for (std::size_t i = 0; r.ok && i < bv.size(); ++i) {
+                double g = 0.0;
+                if (r.number(bv[i], bk, g)) b.manual_gains.push_back(g);
+            }
+        } else if (bk == "blend_levels") r.integer(bv, bk, 0, 16, b.blend_levels);
+        else if (bk == "smoothing_passes") r.integer(bv, bk, 0, 1000, b.smoothing_passes);
+        else if (bk == "seam_rule") r.mode(bv, bk, parse_seam_rule, "\"mrf\" or \"majority\"", b.seam_rule);
+        else if (bk == "mrf_cycles") r.integer(bv, bk, 0, 1000, b.mrf_cycles);
+        else if (bk == "mrf_data_weight") r.integer(bv, bk, 0, 1 << 24, b.mrf_data_weight);
+        else if (bk == "mrf_feature_weight") r.integer(bv, bk, 0, 1 << 10, b.mrf_feature_weight);
+        else if (bk == "mrf_feature_floor") r.integer(bv, bk, 0, 1 << 12, b.mrf_feature_floor);
+        else if (bk == "mrf_unseen_factor") r.integer(bv, bk, 0, 64, b.mrf_unseen_factor);
+        else if (bk == "seam_regions") read_seam_regions(r, bv, b.seam_regions);
+        else if (bk == "gutter_px") r.integer(bv, bk, 0, 1000, b.gutter_px);
+        else r.fail(bv, "unknown bake option \"" + bk + "\"");
+        if (!r.ok) break;
+    }
+}
 
 }  // namespace
 
@@ -144,90 +276,16 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         else if (k == "cameras") r.str(v, k, job.cameras_path);
         else if (k == "truth") r.str(v, k, job.truth_dir);
         else if (k == "truth_texture") r.str(v, k, job.truth_texture_path);
-        else if (k == "method") r.str(v, k, job.method);
+        else if (k == "method") r.mode(v, k, parse_projection_method, "\"pinhole\" or \"thesis\"", job.method);
         else if (k == "config") r.str(v, k, job.config_path);
-        else if (k == "uv") r.str(v, k, job.uv);
+        else if (k == "uv") r.mode(v, k, parse_uv_atlas, "\"mesh\", \"cylindrical\" or \"charts\"", job.uv);
         else if (k == "gain_reference") r.str(v, k, job.gain_reference);
         else if (k == "despill") r.boolean(v, k, job.despill);
         else if (k == "turntable") r.integer(v, k, 0, 360, job.turntable);
         else if (k == "render_size") r.integer(v, k, 16, 8192, job.render_size);
         else if (k == "figures") r.boolean(v, k, job.figures);
-        else if (k == "bake") {
-            if (!v.is_object()) {
-                r.fail(v, "\"bake\" must be an object");
-                break;
-            }
-            BakeOptions& b = job.bake;
-            for (const auto& [bk, bv] : v.members()) {
-                std::string s;
-                if (bk == "texture_size") r.integer(bv, bk, 16, 8192, b.texture_size);
-                else if (bk == "assign") {
-                    if (r.str(bv, bk, s)) {
-                        if (s == "weighted") b.assign = ViewAssign::weighted;
-                        else if (s == "best-view") b.assign = ViewAssign::best_view;
-                        else r.fail(bv, "\"assign\" must be \"weighted\" or \"best-view\"");
-                    }
-                } else if (bk == "grazing_cos") r.number(bv, bk, b.grazing_cos);
-                else if (bk == "cos_power") r.integer(bv, bk, 0, 64, b.cos_power);
-                else if (bk == "feather_px") r.integer(bv, bk, 0, 1000, b.feather_px);
-                else if (bk == "matte_min") r.integer(bv, bk, 0, 255, b.matte_min);
-                else if (bk == "depth_tolerance") r.number(bv, bk, b.depth_tolerance);
-                else if (bk == "gains") {
-                    if (r.str(bv, bk, s)) {
-                        if (s == "automatic") b.gains = GainMode::automatic;
-                        else if (s == "none") b.gains = GainMode::none;
-                        else r.fail(bv, "\"gains\" must be \"automatic\" or \"none\"");
-                    }
-                } else if (bk == "reference_view") r.integer(bv, bk, -1, 1 << 20, b.reference_view);
-                else if (bk == "manual_gains") {
-                    if (!bv.is_array()) r.fail(bv, "\"manual_gains\" must be an array of numbers");
-                    b.manual_gains.clear();
-                    for (std::size_t i = 0; r.ok && i < bv.size(); ++i) {
-                        double g = 0.0;
-                        if (r.number(bv[i], bk, g)) b.manual_gains.push_back(g);
-                    }
-                } else if (bk == "blend_levels") r.integer(bv, bk, 0, 16, b.blend_levels);
-                else if (bk == "smoothing_passes") r.integer(bv, bk, 0, 1000, b.smoothing_passes);
-                else if (bk == "seam_rule") {
-                    if (r.str(bv, bk, s)) {
-                        if (s == "mrf") b.seam_rule = SeamRule::mrf;
-                        else if (s == "majority") b.seam_rule = SeamRule::majority;
-                        else r.fail(bv, "\"seam_rule\" must be \"mrf\" or \"majority\"");
-                    }
-                } else if (bk == "mrf_cycles") r.integer(bv, bk, 0, 1000, b.mrf_cycles);
-                else if (bk == "mrf_data_weight") r.integer(bv, bk, 0, 1 << 24, b.mrf_data_weight);
-                else if (bk == "mrf_feature_weight") r.integer(bv, bk, 0, 1 << 10, b.mrf_feature_weight);
-                else if (bk == "mrf_feature_floor") r.integer(bv, bk, 0, 1 << 12, b.mrf_feature_floor);
-                else if (bk == "mrf_unseen_factor") r.integer(bv, bk, 0, 64, b.mrf_unseen_factor);
-                else if (bk == "seam_regions") {
-                    if (!bv.is_array()) r.fail(bv, "\"seam_regions\" must be an array");
-                    b.seam_regions.clear();
-                    for (std::size_t i = 0; r.ok && i < bv.size(); ++i) {
-                        const Json& rj = bv[i];
-                        SeamRegion sr;
-                        const Json* nm = rj.is_object() ? rj.find("name") : nullptr;
-                        const Json* lo = rj.is_object() ? rj.find("lo") : nullptr;
-                        const Json* hi = rj.is_object() ? rj.find("hi") : nullptr;
-                        if (!nm || !lo || !hi || !lo->is_array() || !hi->is_array() || lo->size() != 3 || hi->size() != 3) {
-                            r.fail(rj, "a seam region is {\"name\": S, \"lo\": [x, y, z], \"hi\": [x, y, z]}");
-                            break;
-                        }
-                        r.str(*nm, "name", sr.name);
-                        for (std::size_t c = 0; r.ok && c < 3; ++c) {
-                            r.number((*lo)[c], "lo", sr.lo[static_cast<int>(c)]);
-                            r.number((*hi)[c], "hi", sr.hi[static_cast<int>(c)]);
-                        }
-                        if (const Json* uvj = rj.find("uv")) r.boolean(*uvj, "uv", sr.uv);
-                        b.seam_regions.push_back(sr);
-                    }
-                }
-                else if (bk == "gutter_px") r.integer(bv, bk, 0, 1000, b.gutter_px);
-                else r.fail(bv, "unknown bake option \"" + bk + "\"");
-                if (!r.ok) break;
-            }
-        } else {
-            r.fail(v, "unknown job member \"" + k + "\"");
-        }
+        else if (k == "bake") read_bake_options(r, v, job.bake);
+        else r.fail(v, "unknown job member \"" + k + "\"");
         if (!r.ok) break;
     }
     if (!r.ok) return r.err;

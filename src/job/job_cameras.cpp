@@ -1,0 +1,196 @@
+// The job's cameras (job_steps.hpp, SPEC.md §6.2): given (--cameras), fitted to landmarks (--align
+// landmarks) or searched against the mattes (--align silhouette, after segmentation).
+#include "job_steps.hpp"
+
+#include "facetex/project.hpp"
+
+#include <algorithm>
+
+namespace facetex::job_steps {
+
+namespace {
+
+// 4x4 determinant in binary64 (cofactor expansion, fixed order) to reject singular camera matrices.
+double det4(const glm::mat4& m32) {
+    const glm::dmat4 m(m32);
+    auto det3 = [&](int c0, int c1, int c2, int r0, int r1, int r2) {
+        return (m[c0][r0] * ((m[c1][r1] * m[c2][r2]) - (m[c2][r1] * m[c1][r2]))) -
+               (m[c1][r0] * ((m[c0][r1] * m[c2][r2]) - (m[c2][r1] * m[c0][r2]))) +
+               (m[c2][r0] * ((m[c0][r1] * m[c1][r2]) - (m[c1][r1] * m[c0][r2])));
+    };
+    return (((m[0][0] * det3(1, 2, 3, 1, 2, 3)) - (m[1][0] * det3(0, 2, 3, 1, 2, 3))) +
+            (m[2][0] * det3(0, 1, 3, 1, 2, 3))) -
+           (m[3][0] * det3(0, 1, 2, 1, 2, 3));
+}
+
+struct LandmarkCameras {
+    std::vector<Camera> cameras;  // one per view, in view order
+    Json views;                   // report.json "alignment" "views"
+};
+
+// Each photo's camera from >= 6 landmarks: normalised DLT + Levenberg–Marquardt (project.hpp), then the
+// OpenGL matrices of that pinhole camera (near/far from the mesh's bounding sphere, camera.hpp).
+Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views) {
+    if (job.landmarks_path.empty()) return Error("--align landmarks needs --landmarks L.json");
+    auto doc = load_json(job.landmarks_path);
+    if (!doc) return doc.error();
+    auto lv = landmarks_from_json(*doc, job.landmarks_path);
+    if (!lv) return lv.error();
+    const BoundingSphere sphere = bounding_sphere(mesh.positions);
+    LandmarkCameras out;
+    out.views = Json::array();
+    for (const BakeView& view : views) {
+        const LandmarkView* found = nullptr;
+        for (const auto& l : *lv)
+            if (l.name == view.name) found = &l;
+        if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + view.name + "\"");
+        LandmarkFitOptions fo;
+        fo.width = view.photo.width;
+        fo.height = view.photo.height;
+        auto fit = fit_camera_landmarks(mesh, found->points, fo);
+        if (!fit) return Error(job.landmarks_path, "view \"" + view.name + "\": " + fit.error().message);
+        Camera c = camera_from_pinhole(fit->camera, sphere.centre, sphere.radius);
+        c.name = view.name;
+        out.cameras.push_back(c);
+        Json j = Json::object();
+        j.set("view", Json::string(view.name));
+        j.set("landmarks", num(static_cast<double>(found->points.size())));
+        j.set("rms_px", num(fit->rms_px));
+        j.set("dlt_rms_px", num(fit->dlt_rms_px));
+        j.set("focal_px", num(fit->camera.fx));
+        out.views.push(j);
+    }
+    return out;
+}
+
+// --align silhouette: the cameras come from the mattes, after segmentation; placeholders of the photo size
+// until then.
+std::vector<Camera> silhouette_placeholders(const std::vector<BakeView>& views) {
+    std::vector<Camera> out;
+    for (const BakeView& view : views) {
+        Camera c = orbit_camera(glm::vec3(-1.0f), glm::vec3(1.0f), 0.0, 0.0, 0.0, 30.0, view.photo.width,
+                                view.photo.height);
+        c.name = view.name;
+        out.push_back(c);
+    }
+    return out;
+}
+
+// Capture files state each photo's exposure ("gain"); the report sets the recovered one beside it. A file
+// that is not JSON or has no such members gives 0 (none) for every view.
+std::vector<double> exposures_in_cameras_file(const std::string& path, const std::vector<BakeView>& views) {
+    std::vector<double> file_gain(views.size(), 0.0);
+    if (auto doc = load_json(path); doc)
+        if (const Json* vs = doc->find("views"); vs && vs->is_array())
+            for (const Json& vj : vs->items()) {
+                const Json* n = vj.find("name");
+                const Json* g = vj.find("gain");
+                if (!n || !n->is_string() || !g || !g->is_number()) continue;
+                for (std::size_t v = 0; v < views.size(); ++v)
+                    if (views[v].name == n->as_string()) file_gain[v] = g->as_number();
+            }
+    return file_gain;
+}
+
+// Each view's camera: the one of its name, else (as many cameras as views) the one at its index.
+Status match_cameras(const TextureJob& job, const std::vector<Camera>& cams, std::vector<BakeView>& views) {
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const Camera* found = nullptr;
+        for (const Camera& c : cams)
+            if (c.name == views[v].name) found = &c;
+        if (!found && cams.size() == views.size()) found = &cams[v];
+        if (!found) return Error(job.cameras_path, "no camera named \"" + views[v].name + "\"");
+        if (det4(found->view) == 0.0 || det4(found->proj) == 0.0)
+            return Error(job.cameras_path, "camera \"" + views[v].name + "\" has a singular view or projection matrix");
+        if (found->width != views[v].photo.width || found->height != views[v].photo.height)
+            return Error(job.cameras_path, "camera \"" + views[v].name + "\" is " + std::to_string(found->width) + "x" +
+                                               std::to_string(found->height) + " but its photo is " +
+                                               std::to_string(views[v].photo.width) + "x" +
+                                               std::to_string(views[v].photo.height));
+        views[v].camera = *found;
+    }
+    return Status::success();
+}
+
+SilhouetteOptions silhouette_options(const BakeView& view, double fovy_deg, bool search_fov, int threads) {
+    SilhouetteOptions so;
+    so.yaw_deg = view.name == "left" ? -45.0 : (view.name == "right" ? 45.0 : 0.0);
+    so.fovy_deg = fovy_deg;
+    so.search_fov = search_fov;
+    so.threads = threads;
+    return so;
+}
+
+// --search-fov: every photo first searches its own field of view, starting at job.fovy_deg; the fields
+// found, in ascending order (their median is then the shared one).
+Result<std::vector<double>> search_fields_of_view(const TextureJob& job, const Mesh& mesh,
+                                                  const std::vector<BakeView>& views) {
+    std::vector<double> found;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], job.fovy_deg, true, job.threads));
+        if (!fit) return Error(job.photo_paths[v], fit.error().message);
+        found.push_back(fit->fovy_deg);
+    }
+    std::sort(found.begin(), found.end());
+    return found;
+}
+
+}  // namespace
+
+Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views) {
+    JobCameras out;
+    out.alignment = Json::object();
+    out.alignment.set("mode", Json::string(to_string(job.align)));
+    std::vector<Camera> fitted;
+    if (job.align == AlignMode::landmarks) {
+        auto lm = fit_landmark_cameras(job, mesh, views);
+        if (!lm) return lm.error();
+        fitted = std::move(lm->cameras);
+        out.alignment.set("views", lm->views);
+    } else if (job.align == AlignMode::silhouette) {
+        fitted = silhouette_placeholders(views);
+    }
+    if (job.align == AlignMode::none && job.cameras_path.empty())
+        return Error("no cameras given (--cameras C.json, or --align landmarks)");
+    auto cams = job.align == AlignMode::none ? load_cameras(job.cameras_path) : Result<std::vector<Camera>>(fitted);
+    if (!cams) return cams.error();
+    out.file_gain = job.align == AlignMode::none ? exposures_in_cameras_file(job.cameras_path, views)
+                                                 : std::vector<double>(views.size(), 0.0);
+    if (Status s = match_cameras(job, *cams, views); !s) return s.error();
+    return out;
+}
+
+Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment) {
+    Json per = Json::array();
+    // With --search-fov every photo first searches its own field of view; the photos share one lens,
+    // so the median of those is then fixed for the final fit of every photo (a frontal bust alone
+    // separates focal length from distance poorly).
+    double fovy = job.fovy_deg;
+    if (job.search_fov) {
+        auto found = search_fields_of_view(job, mesh, views);
+        if (!found) return found.error();
+        const std::vector<double>& f = *found;
+        fovy = f.size() % 2 ? f[f.size() / 2] : 0.5 * (f[f.size() / 2 - 1] + f[f.size() / 2]);
+        alignment.set("fovy_per_photo_search", vec_json(f));
+    }
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], fovy, false, job.threads));
+        if (!fit) return Error(job.photo_paths[v], fit.error().message);
+        views[v].camera = fit->camera;
+        views[v].camera.name = views[v].name;
+        Json j = Json::object();
+        j.set("view", Json::string(views[v].name));
+        j.set("iou", num(fit->iou));
+        j.set("yaw_deg", num(fit->yaw_deg));
+        j.set("pitch_deg", num(fit->pitch_deg));
+        j.set("roll_deg", num(fit->roll_deg));
+        j.set("distance", num(fit->distance));
+        j.set("fovy_deg", num(fit->fovy_deg));
+        j.set("evaluations", num(fit->evaluations));
+        per.push(j);
+    }
+    alignment.set("views", per);
+    return Status::success();
+}
+
+}  // namespace facetex::job_steps

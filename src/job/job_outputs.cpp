@@ -1,0 +1,113 @@
+// The job's bake and its outputs (job_steps.hpp): prepare_bake → (on_prepared) → finish_bake, then
+// texture.png, model.obj + model.mtl and renders/ into the staging directory.
+#include "job_steps.hpp"
+
+#include "facetex/obj.hpp"
+
+#include <cstdio>
+
+namespace facetex::job_steps {
+
+namespace {
+
+// The view whose automatic gain is 1: job.gain_reference by name ("none": no view); when neither it nor
+// the bake options name one, "front" if there is such a view.
+Status set_gain_reference(const TextureJob& job, const std::vector<BakeView>& views, BakeOptions& bo) {
+    if (bo.reference_view < 0 && job.gain_reference.empty()) {
+        for (std::size_t v = 0; v < views.size(); ++v)
+            if (views[v].name == "front") bo.reference_view = static_cast<int>(v);
+    } else if (!job.gain_reference.empty() && job.gain_reference != "none") {
+        for (std::size_t v = 0; v < views.size(); ++v)
+            if (views[v].name == job.gain_reference) bo.reference_view = static_cast<int>(v);
+        if (bo.reference_view < 0) return Error("--gain-reference: no view named \"" + job.gain_reference + "\"");
+    }
+    return Status::success();
+}
+
+// model.obj + model.mtl: the mesh (with the atlas it was baked into) with one material mapping texture.png.
+Status write_model(const OutputDir& stage, const Mesh& mesh) {
+    Mesh out_mesh = mesh;
+    Material mat;
+    mat.name = "facetex";
+    mat.Kd = glm::vec3(1.0f, 1.0f, 1.0f);
+    mat.has_Kd = true;
+    mat.illum = 1;
+    mat.maps.emplace_back("map_Kd", "texture.png");
+    out_mesh.materials = {mat};
+    for (Triangle& t : out_mesh.triangles) t.material = 0;
+    ObjWriteOptions wo;
+    wo.mtl_name = "model.mtl";
+    return write_obj(stage.path("model.obj"), out_mesh, wo);
+}
+
+// renders/NAME.png of a camera's view of the textured mesh; the name appended to `renders`.
+Status save_render(const OutputDir& stage, const std::string& name, const Mesh& mesh, const Texture& tex,
+                   const Camera& cam, int threads, Json& renders) {
+    auto fb = render_textured(mesh, tex, cam, threads);
+    if (!fb) return fb.error();
+    Status st = save_png(stage.path(name), fb->color.view());
+    if (!st) return st;
+    renders.push(Json::string(name));
+    return Status::success();
+}
+
+}  // namespace
+
+Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
+                           const ThesisBake& thesis) {
+    JobBake b;
+    b.options = job.bake;
+    b.options.threads = job.threads;
+    if (job.method == ProjectionMethod::thesis) b.options.thesis = &thesis;
+    if (Status s = set_gain_reference(job, views, b.options); !s) return s.error();
+    auto cache = prepare_bake(mesh, views, b.options);
+    if (!cache) return cache.error();
+    b.cache = std::move(*cache);
+    if (job.on_prepared && !job.on_prepared(PreparedBake{mesh, views, b.options, *b.cache})) {
+        b.stopped = true;
+        return b;
+    }
+    auto baked = finish_bake(*b.cache, b.options);
+    if (!baked) return baked.error();
+    b.result = std::move(*baked);
+    return b;
+}
+
+Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
+                              const std::vector<BakeView>& views, const BakeResult& baked) {
+    Status st = stage.stage();
+    for (const char* sub : {"renders", "figures"})
+        if (st) st = make_directories(stage.path(sub));
+    if (!st) return st.error();
+    st = save_png(stage.path("texture.png"), baked.texture.view());
+    if (!st) return st.error();
+    st = write_model(stage, mesh);
+    if (!st) return st.error();
+
+    Outputs out;
+    out.texture = make_texture(baked.texture.view());
+    out.renders = Json::array();
+    for (const BakeView& view : views) {
+        st = save_render(stage, "renders/view_" + view.name + ".png", mesh, out.texture, view.camera, job.threads,
+                         out.renders);
+        if (!st) return st.error();
+    }
+    glm::vec3 bmin(1e30f), bmax(-1e30f);
+    for (const auto& p : mesh.positions) {
+        bmin = glm::min(bmin, p);
+        bmax = glm::max(bmax, p);
+    }
+    out.bmin = bmin;
+    out.bmax = bmax;
+    for (int i = 0; i < job.turntable; ++i) {
+        const double yaw = -180.0 + (360.0 * i) / job.turntable;
+        Camera c = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size);
+        char name[64];
+        std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
+        st = save_render(stage, name, mesh, out.texture, c, job.threads, out.renders);
+        if (!st) return st.error();
+    }
+    return out;
+}
+
+}  // namespace facetex::job_steps

@@ -1,0 +1,166 @@
+// The steps of the texturing job (private to src/job/): run_texture_job (texture_job.cpp) calls them top to
+// bottom, each a function from its inputs to its result, the result holding its part of report.json.
+//
+//   check_job, load_job_mesh, load_photos           job_inputs.cpp
+//   set_cameras (given / landmarks / silhouette start), align_silhouettes          job_cameras.cpp
+//   load_truth_inputs, evaluate_against_truth       job_truth.cpp
+//   segment_views                                   job_segment.cpp
+//   parametrize (uv atlas, the thesis' parts)       job_parametrize.cpp
+//   bake_views (prepare_bake, on_prepared, finish_bake), write_outputs            job_outputs.cpp
+//   write_figures                                   job_figures.cpp
+//   make_report, finish_report                      job_report.cpp
+//
+// Errors are returned as they come (the first one wins); nothing reaches OUTDIR before write_outputs, and
+// only OutputDir::commit() makes it visible.
+#pragma once
+
+#include "facetex/camera.hpp"
+#include "facetex/io.hpp"
+#include "facetex/json.hpp"
+#include "facetex/raster.hpp"
+#include "facetex/texture.hpp"
+#include "facetex/texture_job.hpp"
+
+#include <glm/vec3.hpp>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace facetex::job_steps {
+
+// ---- shared helpers (job_inputs.cpp, texture_job_json.cpp) ----
+
+using Clock = std::chrono::steady_clock;
+
+// report.json "timings": each step's seconds under its key, in the order the steps ran.
+struct Timings {
+    Json json = Json::object();
+    Clock::time_point t0 = Clock::now();
+    void start() { t0 = Clock::now(); }
+    void stop(const char* key);  // json[key] = seconds since start()
+};
+double seconds_since(Clock::time_point t0);
+
+Json num(double v);
+Json vec_json(const std::vector<double>& v);
+// A PSNR as report.json writes it: the number, or "inf" for identical images.
+Json psnr_json(const ErrorStats& s);
+
+// The words of the bake's modes in the job record and report.json (texture_job_json.cpp).
+const char* assign_word(ViewAssign a);   // "weighted", "best-view"
+const char* seam_rule_word(SeamRule r);  // "mrf", "majority"
+const char* gain_mode_word(GainMode g);  // "automatic", "none"
+
+// The RGB channels of an RGBA image.
+Image rgba_to_rgb(const Image& img);
+// A fresh transparent framebuffer of the camera's size with the mesh drawn by draw_textured().
+Result<Framebuffer> render_textured(const Mesh& mesh, const Texture& tex, const Camera& cam, int threads,
+                                    bool wireframe = false);
+
+// ---- 1. inputs (job_inputs.cpp) ----
+
+// The checks that need no file: photos given, one name per photo, a matte per photo or none, an OUTDIR.
+Status check_job(const TextureJob& job);
+// OutputDir's rules for OUTDIR (generator "facetex texture", job.force, outputs written before markers).
+OutputDirOptions texture_output_options(const TextureJob& job);
+// The mesh; an error when it has no faces.
+Result<Mesh> load_job_mesh(const TextureJob& job);
+// One view per photo (name, RGB photo); every photo must have the first one's size.
+Result<std::vector<BakeView>> load_photos(const TextureJob& job);
+
+// ---- 2. cameras (job_cameras.cpp) ----
+
+struct JobCameras {
+    Json alignment;                 // report.json "alignment": "mode" (+ landmarks: "views")
+    std::vector<double> file_gain;  // per view: the exposure ("gain") the cameras file states, 0 = none
+};
+// Sets views[v].camera: from job.cameras_path (matched by name, else by order), fitted to the landmarks,
+// or (silhouette) a placeholder of the photo's size until align_silhouettes. Every camera is checked
+// (non-singular matrices, the photo's size).
+Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views);
+// --align silhouette, after segmentation: each view's camera searched against its matte (with
+// job.search_fov first the shared field of view); appends "fovy_per_photo_search" and "views" to alignment.
+Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment);
+
+// ---- truth (job_truth.cpp) ----
+
+struct TruthView {
+    std::string name, file, mask;
+    double yaw = 0.0;
+    Camera camera;
+};
+struct TruthInputs {
+    std::vector<TruthView> views;  // job.truth_dir's truth_cameras.json (empty: no truth)
+    Texture texture;               // job.truth_texture_path (empty texels: none)
+};
+Result<TruthInputs> load_truth_inputs(const TextureJob& job);
+
+// ---- 3. segmentation (job_segment.cpp) ----
+
+struct Segmentation {
+    Json json;                     // report.json "segmentation"
+    std::vector<Image> cutouts;    // per view: the RGBA cut-out (empty with given mattes)
+    std::vector<Image> originals;  // per view: the photo as loaded when the despilled one replaced it, else empty
+};
+// Sets views[v].matte (given or keyed) and, with despill, views[v].photo = the cut-out's RGB.
+Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views);
+
+// ---- 4. parametrization (job_parametrize.cpp) ----
+
+struct Parametrization {
+    Json json;          // report.json "parametrization"
+    Mesh source_mesh;   // the mesh with its own UVs (the ground-truth texture's), before any unwrap
+    ThesisBake thesis;  // --method thesis / --uv charts: the parts, their views and affine maps
+};
+// The atlas (mesh UVs, cylindrical unwrap or the thesis' charts: mesh's texcoords replaced) and, with
+// --method thesis, each part's map into its photo (given by job.config_path or fitted to the cameras).
+Result<Parametrization> parametrize(const TextureJob& job, Mesh& mesh, const std::vector<BakeView>& views);
+
+// ---- 5. bake and outputs (job_outputs.cpp) ----
+
+struct JobBake {
+    BakeOptions options;   // job.bake with threads, the gain reference view and (thesis) the parts
+    BakeCachePtr cache;
+    BakeResult result;
+    bool stopped = false;  // job.on_prepared returned false: nothing baked, nothing to write
+};
+// prepare_bake, job.on_prepared, finish_bake. `thesis` must outlive the result (options.thesis points to it).
+Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
+                           const ThesisBake& thesis);
+
+struct Outputs {
+    Texture texture;            // the baked texture, as the renders sample it
+    Json renders;               // report.json "renders"
+    glm::vec3 bmin{0.0f}, bmax{0.0f};  // the mesh's binary32 bounding box (turntable and novel-view cameras)
+};
+// Stages OUTDIR and writes texture.png, model.obj + model.mtl and renders/ (each camera, the turntable).
+Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
+                              const std::vector<BakeView>& views, const BakeResult& baked);
+
+// ---- 6. truth evaluation (job_truth.cpp) ----
+
+// report.json "truth" (null without truth views): PSNR of the result's renders against the truth views and,
+// with a ground-truth texture, of that texture and of the upper bound (ideal photos, the same bake).
+Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& truth, const Mesh& mesh,
+                                    const Mesh& source_mesh, const Texture& texture,
+                                    const std::vector<BakeView>& views, const BakeOptions& options);
+
+// ---- 7. figures (job_figures.cpp) ----
+
+// figures/*.png and figures/sheet.png (nothing without job.figures); report.json "figures".
+Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
+                           const std::vector<BakeView>& views, const Segmentation& seg,
+                           const Parametrization& param, const JobBake& bake, const Outputs& out);
+
+// ---- 8. report (job_report.cpp) ----
+
+// report.json up to "figures", members in their fixed order.
+Json make_report(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
+                 const JobCameras& cameras, const Segmentation& seg, const Parametrization& param,
+                 const JobBake& bake, const Json& truth, const Outputs& out, const Json& figures);
+// Adds "timings" (with total_s since t_start) and "peak_rss_bytes".
+void finish_report(Json& report, Timings& timings, Clock::time_point t_start);
+
+}  // namespace facetex::job_steps
