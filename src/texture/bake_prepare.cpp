@@ -1,0 +1,418 @@
+// Sampling the views into the bake's cache (SPEC.md §6.3–6.5): the atlas rasterized in UV space, per view
+// its z-buffer and usable-pixel distance map, per texel and view a photo sample and its weight.
+//
+// Per texel of the mesh's UV atlas: its triangle (rasterized in UV space by the facetex rasterizer, so the
+// coverage rule is the renderer's), its 3D point and normal (binary64, fixed order), then for every view:
+// projection into the photo, visibility against that view's z-buffer, a weight from the view angle and the
+// distance to matte/occlusion edges, and a bilinear photo sample (the renderer's sampler). Every loop writes
+// only its own row's outputs; the result never depends on threads.
+#include "bake_internal.hpp"
+
+#include "facetex/parallel.hpp"
+#include "facetex/raster.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace facetex {
+
+std::vector<glm::dvec3> vertex_normals(const Mesh& mesh) {
+    const std::size_t nv = mesh.positions.size();
+    std::vector<glm::dvec3> n(nv, glm::dvec3(0.0));
+    bool own = !mesh.normals.empty() && !mesh.triangles.empty();
+    for (const Triangle& t : mesh.triangles)
+        for (int k = 0; k < 3 && own; ++k)
+            if (t.n[k] == kNoIndex || t.n[k] >= mesh.normals.size()) own = false;
+    for (const Triangle& t : mesh.triangles) {
+        if (own) {
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec3& m = mesh.normals[t.n[k]];
+                n[t.p[k]] = n[t.p[k]] + glm::dvec3(m.x, m.y, m.z);
+            }
+            continue;
+        }
+        const glm::dvec3 a(mesh.positions[t.p[0]]), b(mesh.positions[t.p[1]]), c(mesh.positions[t.p[2]]);
+        const glm::dvec3 e1 = b - a, e2 = c - a;
+        // Cross product written out: its length is twice the area, so the sum is area-weighted.
+        const glm::dvec3 f((e1.y * e2.z) - (e1.z * e2.y), (e1.z * e2.x) - (e1.x * e2.z), (e1.x * e2.y) - (e1.y * e2.x));
+        for (int k = 0; k < 3; ++k) n[t.p[k]] = n[t.p[k]] + f;
+    }
+    for (auto& v : n) {
+        const double len = std::sqrt(((v.x * v.x) + (v.y * v.y)) + (v.z * v.z));
+        v = len > 0.0 ? glm::dvec3(v.x / len, v.y / len, v.z / len) : glm::dvec3(0.0, 0.0, 1.0);
+    }
+    return n;
+}
+
+namespace bake {
+
+Status check_manual_gains(std::size_t given, std::size_t views) {
+    if (given != 0 && given != views)
+        return Error("manual gains: " + std::to_string(given) + " given for " + std::to_string(views) + " views");
+    return Status::success();
+}
+
+Status check_bake_inputs(const Mesh& mesh, const std::vector<BakeView>& views, const BakeOptions& o) {
+    const int T = o.texture_size;
+    if (views.empty()) return Error("no views to bake from");
+    if (views.size() > static_cast<std::size_t>(kMaxBlendLayers)) return Error("too many views");
+    if (T < 16 || T > 8192) return Error("texture size " + std::to_string(T) + " is outside 16..8192");
+    if (Status st = check_manual_gains(o.manual_gains.size(), views.size()); !st) return st;
+    if (o.cos_power < 0 || o.cos_power > 8 || o.feather_px < 1 || o.feather_px > 1000 || o.gutter_px < 0)
+        return Error("bake options out of range");
+    for (const BakeView& v : views) {
+        if (v.photo.channels != 3) return Error(v.name, "photo must be RGB (3 channels)");
+        if (v.photo.width != v.camera.width || v.photo.height != v.camera.height)
+            return Error(v.name, "photo is " + std::to_string(v.photo.width) + "x" + std::to_string(v.photo.height) +
+                                     " but its camera is " + std::to_string(v.camera.width) + "x" +
+                                     std::to_string(v.camera.height));
+        if (v.matte.channels != 1 || v.matte.width != v.photo.width || v.matte.height != v.photo.height)
+            return Error(v.name, "matte must be 1 channel of the photo's size");
+    }
+    const std::size_t np = mesh.positions.size(), nt = mesh.texcoords.size();
+    std::uint64_t textured = 0;
+    for (const Triangle& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+            if (t.p[k] >= np) return Error("triangle position index out of range");
+            if (t.t[k] != kNoIndex && t.t[k] >= nt) return Error("triangle texcoord index out of range");
+        }
+    for (const Triangle& t : mesh.triangles)
+        if (t.t[0] != kNoIndex && t.t[1] != kNoIndex && t.t[2] != kNoIndex) ++textured;
+    if (textured == 0) return Error("mesh has no triangles with texture coordinates (use --uv cylindrical)");
+    return Status::success();
+}
+
+// ---- A. the atlas: which triangle covers each texel centre (rasterized in UV space) -------------------------
+
+Result<UvAtlas> rasterize_atlas(const Mesh& mesh, int T, int threads) {
+    // Texcoords outside [0, 1] (wrapped atlases such as the cylindrical seam duplicates, sampled with
+    // GL_REPEAT) are baked where the sampler reads them: a triangle reaching past an edge is rasterized again
+    // shifted by a whole texture, so both sides of the wrap are covered.
+    UvAtlas out;
+    Mesh uv;
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+        const Triangle& t = mesh.triangles[i];
+        if (t.t[0] == kNoIndex || t.t[1] == kNoIndex || t.t[2] == kNoIndex) continue;
+        float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+        for (int k = 0; k < 3; ++k)
+            for (int a = 0; a < 2; ++a) {
+                lo[a] = std::min(lo[a], mesh.texcoords[t.t[k]][a]);
+                hi[a] = std::max(hi[a], mesh.texcoords[t.t[k]][a]);
+            }
+        if (!(lo[0] >= -8.0f && hi[0] <= 9.0f && lo[1] >= -8.0f && hi[1] <= 9.0f))
+            return Error("triangle " + std::to_string(i) + " has texcoords outside [-8, 9]");
+        // Integer shifts that bring some part of the triangle's box into [0, 1].
+        for (int sy = -static_cast<int>(std::floor(hi[1])); sy <= -static_cast<int>(std::floor(lo[1])); ++sy)
+            for (int sx = -static_cast<int>(std::floor(hi[0])); sx <= -static_cast<int>(std::floor(lo[0])); ++sx) {
+                Triangle u;
+                for (int k = 0; k < 3; ++k) {
+                    const glm::vec3& tc = mesh.texcoords[t.t[k]];
+                    u.p[k] = static_cast<Index>(uv.positions.size());
+                    // NDC = 2·uv − 1; OBJ v = 0 is the bottom row and so is window y = 0: no flip here.
+                    uv.positions.push_back(glm::vec3((2.0f * (tc.x + static_cast<float>(sx))) - 1.0f,
+                                                     (2.0f * (tc.y + static_cast<float>(sy))) - 1.0f, 0.0f));
+                }
+                uv.triangles.push_back(u);
+                out.copies.push_back(UvCopy{static_cast<std::uint32_t>(i), static_cast<float>(sx), static_cast<float>(sy)});
+            }
+    }
+    Framebuffer atlas(T, T);
+    RenderParams rp;
+    rp.cull = Cull::none;
+    rp.depth_func = DepthFunc::always;  // overlapping charts: the later triangle wins, as in submission order
+    rp.shade = Shade::flat;
+    rp.threads = threads;
+    Status st = render(uv, rp, atlas);
+    if (!st) return st.error();
+    const std::size_t texels = static_cast<std::size_t>(T) * T;
+    out.texel_tri.assign(texels, kNoIndex);
+    out.texel_copy.assign(texels, kNoIndex);
+    for (std::size_t i = 0; i < texels; ++i)
+        if (atlas.triangle_id[i] != kNoIndex) {
+            out.texel_copy[i] = atlas.triangle_id[i];
+            out.texel_tri[i] = out.copies[atlas.triangle_id[i]].tri;
+        }
+    return out;
+}
+
+double bounding_box_diagonal(const Mesh& mesh) {
+    glm::dvec3 bmin(1e300), bmax(-1e300);
+    for (const auto& p : mesh.positions) {
+        bmin = glm::min(bmin, glm::dvec3(p));
+        bmax = glm::max(bmax, glm::dvec3(p));
+    }
+    const glm::dvec3 ext = bmax - bmin;
+    return std::sqrt(((ext.x * ext.x) + (ext.y * ext.y)) + (ext.z * ext.z));
+}
+
+// ---- B. per view: z-buffer, usable-pixel distance map, photo as a texture -------------------------------------
+
+namespace {
+
+// Eye-space distance (−z_eye) of a window depth d in [0, 1] for an OpenGL projection.
+double eye_distance_of_depth(const glm::dmat4& proj, double d) {
+    const double zn = (2.0 * d) - 1.0;
+    const double A = proj[2][2], B = proj[3][2];
+    if (proj[2][3] == 0.0) return -((zn - B) / A);  // orthographic
+    return B / (zn + A);
+}
+
+// Two-pass 3-4 chamfer distance (in thirds of a pixel) to the nearest pixel with bad != 0, capped.
+std::vector<std::uint16_t> chamfer_distance(const std::vector<std::uint8_t>& bad, int w, int h, int cap) {
+    std::vector<std::uint16_t> d(bad.size());
+    for (std::size_t i = 0; i < bad.size(); ++i) d[i] = bad[i] ? 0 : static_cast<std::uint16_t>(cap);
+    auto at = [&](int x, int y) -> std::uint16_t& { return d[static_cast<std::size_t>(y) * w + x]; };
+    auto relax = [&](int x, int y, int nx, int ny, int cost) {
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h) return;
+        const int v = at(nx, ny) + cost;
+        if (v < at(x, y)) at(x, y) = static_cast<std::uint16_t>(v);
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            relax(x, y, x - 1, y, 3);
+            relax(x, y, x, y - 1, 3);
+            relax(x, y, x - 1, y - 1, 4);
+            relax(x, y, x + 1, y - 1, 4);
+        }
+    for (int y = h - 1; y >= 0; --y)
+        for (int x = w - 1; x >= 0; --x) {
+            relax(x, y, x + 1, y, 3);
+            relax(x, y, x, y + 1, 3);
+            relax(x, y, x + 1, y + 1, 4);
+            relax(x, y, x - 1, y + 1, 4);
+        }
+    return d;
+}
+
+// Photo pixels no sample may come from: matte < matte_min, no surface (pinhole cameras only), or a depth
+// step of more than 4·depth_tol to the right or lower neighbour; then the right and lower neighbours of each
+// such pixel too. 1 = unusable.
+std::vector<std::uint8_t> unusable_pixels(const Image& matte, const Framebuffer& fb, const glm::dmat4& proj,
+                                          const BakeOptions& o, double depth_tol) {
+    const int W = fb.width(), H = fb.height();
+    std::vector<std::uint8_t> bad(static_cast<std::size_t>(W) * H, 0);
+    std::vector<double> dist_eye(bad.size(), 0.0);
+    for (std::size_t i = 0; i < bad.size(); ++i)
+        dist_eye[i] = fb.triangle_id[i] == kNoIndex ? 0.0 : eye_distance_of_depth(proj, fb.depth[i]);
+    const double step = 4.0 * depth_tol;  // a depth step larger than this between neighbours is an occlusion edge
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + x;
+            bool b = matte.data[i] < o.matte_min || (!o.thesis && fb.triangle_id[i] == kNoIndex);
+            if (!b && x + 1 < W && fb.triangle_id[i + 1] != kNoIndex &&
+                std::fabs(dist_eye[i + 1] - dist_eye[i]) > step)
+                b = true;
+            if (!b && y + 1 < H && fb.triangle_id[i + W] != kNoIndex &&
+                std::fabs(dist_eye[i + W] - dist_eye[i]) > step)
+                b = true;
+            if (b) bad[i] = 1;
+        }
+    // Mark both sides of a depth step: the far side of an occlusion edge is the risky one.
+    std::vector<std::uint8_t> bad2 = bad;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x)
+            if (bad[static_cast<std::size_t>(y) * W + x]) {
+                if (x + 1 < W) bad2[static_cast<std::size_t>(y) * W + x + 1] = 1;
+                if (y + 1 < H) bad2[static_cast<std::size_t>(y + 1) * W + x] = 1;
+            }
+    return bad2;
+}
+
+}  // namespace
+
+Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t index, const BakeOptions& o,
+                              double depth_tol) {
+    ViewData d;
+    d.view = glm::dmat4(in.camera.view);
+    d.proj = glm::dmat4(in.camera.proj);
+    // Eye position from the inverse view matrix's translation: eye = −Rᵀ·t.
+    const glm::dmat4& V = d.view;
+    for (int k = 0; k < 3; ++k)
+        d.eye[k] = -(((V[k][0] * V[3][0]) + (V[k][1] * V[3][1])) + (V[k][2] * V[3][2]));
+    d.fb = Framebuffer(in.camera.width, in.camera.height);
+    if (o.thesis)
+        for (int k = 0; k < 3; ++k)
+            if (o.thesis->view_of_part[static_cast<std::size_t>(k)] == static_cast<int>(index)) d.part = k;
+    RenderParams rp;
+    rp.view = in.camera.view;
+    rp.proj = in.camera.proj;
+    rp.cull = Cull::none;
+    rp.shade = Shade::flat;
+    rp.threads = o.threads;
+    if (!o.thesis) {
+        Status st = render(mesh, rp, d.fb);
+        if (!st) return Error(in.name, st.error().message);
+    }
+    d.dist = chamfer_distance(unusable_pixels(in.matte, d.fb, d.proj, o, depth_tol), in.camera.width,
+                              in.camera.height, 3 * o.feather_px);
+    d.photo = make_texture(in.photo.view());
+    return d;
+}
+
+// ---- C. per texel and view: sample and weight -------------------------------------------------------------
+
+namespace {
+
+// clip = proj·(view·[p 1]) in binary64, sums left to right.
+glm::dvec4 project_point(const glm::dmat4& view, const glm::dmat4& proj, const glm::dvec3& p) {
+    auto mul = [](const glm::dmat4& m, const glm::dvec4& v) {
+        glm::dvec4 r;
+        for (int k = 0; k < 4; ++k) r[k] = (((m[0][k] * v.x) + (m[1][k] * v.y)) + (m[2][k] * v.z)) + (m[3][k] * v.w);
+        return r;
+    };
+    return mul(proj, mul(view, glm::dvec4(p, 1.0)));
+}
+
+// Surface point and unit normal of a texel.
+struct TexelPoint {
+    glm::dvec3 P{0.0}, N{0.0};
+};
+
+// §6.4: the point of triangle t at the centre of texel (x, y) of the UV copy ut, and its interpolated
+// normal. False when the triangle's UV area or the normal is 0.
+bool texel_point(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const Triangle& t, const UvCopy& ut,
+                 int x, int y, double inv_T, TexelPoint& out) {
+    // Texel centre in UV: u = (x + 0.5)/T, v = 1 − (y + 0.5)/T (row 0 = top = v 1).
+    const double u = ((static_cast<double>(x) + 0.5) * inv_T) - static_cast<double>(ut.du);
+    const double vv = (1.0 - ((static_cast<double>(y) + 0.5) * inv_T)) - static_cast<double>(ut.dv);
+    const glm::dvec3 t0(mesh.texcoords[t.t[0]]), t1(mesh.texcoords[t.t[1]]), t2(mesh.texcoords[t.t[2]]);
+    const double area = ((t1.x - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (t1.y - t0.y));
+    if (area == 0.0) return false;
+    double b1 = (((u - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (vv - t0.y))) / area;
+    double b2 = (((t1.x - t0.x) * (vv - t0.y)) - ((u - t0.x) * (t1.y - t0.y))) / area;
+    b1 = std::min(1.0, std::max(0.0, b1));
+    b2 = std::min(1.0 - b1, std::max(0.0, b2));
+    const double b0 = (1.0 - b1) - b2;
+    const glm::dvec3 p0(mesh.positions[t.p[0]]), p1(mesh.positions[t.p[1]]), p2(mesh.positions[t.p[2]]);
+    const glm::dvec3 P = ((p0 * b0) + (p1 * b1)) + (p2 * b2);
+    glm::dvec3 N = ((normals[t.p[0]] * b0) + (normals[t.p[1]] * b1)) + (normals[t.p[2]] * b2);
+    const double nl = std::sqrt(((N.x * N.x) + (N.y * N.y)) + (N.z * N.z));
+    if (nl == 0.0) return false;
+    out.P = P;
+    out.N = glm::dvec3(N.x / nl, N.y / nl, N.z / nl);
+    return true;
+}
+
+// The photo's bilinear sample at (px, py) with weight wq (≥ 1, capped at kWeightOne).
+Sample photo_sample(const Texture& photo, double px, double py, const Sampler& bilinear, std::uint32_t wq) {
+    const std::uint32_t rgba = sample_image(photo, static_cast<float>(px), static_cast<float>(py), bilinear);
+    Sample s;
+    s.rgb[0] = static_cast<std::uint8_t>(rgba & 255u);
+    s.rgb[1] = static_cast<std::uint8_t>((rgba >> 8) & 255u);
+    s.rgb[2] = static_cast<std::uint8_t>((rgba >> 16) & 255u);
+    s.w = static_cast<std::uint16_t>(std::min<std::uint32_t>(wq, kWeightOne));
+    return s;
+}
+
+// Thesis method: the texel lies within seam_band of the x extent from a split plane (gain statistics).
+bool near_split_plane(const ThesisBake& th, const glm::dvec3& P) {
+    const double xr = th.result.face_max - th.result.face_min;
+    const double band = th.seam_band * (xr > 0.0 ? xr : 1.0);
+    return std::fabs(P.x - th.result.face_min) < band || std::fabs(P.x - th.result.face_max) < band;
+}
+
+// Thesis method, one view d (of a part): P through (3.5) after the part's rotation, then the part's affine map
+// to photo pixels; no z-buffer, no view angle: weight = the feather term only. False: nothing seen.
+bool sample_thesis_view(const ThesisBake& th, const ViewData& d, const glm::dvec3& P, int cap,
+                        const Sampler& bilinear, Sample& out) {
+    const int W = d.fb.width(), H = d.fb.height();
+    const double he = th.result.half_extent;
+    glm::dvec3 n((P.x - th.result.center.x) / he, (P.y - th.result.center.y) / he, (P.z - th.result.center.z) / he);
+    if (d.part == 0) n = thesis_rotate_y(n, th.params.degreeL, th.params.centerL_x, th.params.centerL_z);
+    if (d.part == 2) n = thesis_rotate_y(n, th.params.degreeR, th.params.centerR_x, th.params.centerR_z);
+    glm::dvec2 xy;
+    if (!thesis_perspective(n, th.params, &xy)) return false;
+    const std::array<double, 4>& a = th.affine[static_cast<std::size_t>(d.part)];
+    const double px = (a[0] * xy.x) + a[1], py = (a[2] * xy.y) + a[3];
+    if (!(px >= 0.0 && py >= 0.0 && px < W && py < H)) return false;
+    const std::size_t pi = static_cast<std::size_t>(static_cast<int>(py)) * W + static_cast<std::size_t>(static_cast<int>(px));
+    if (d.dist[pi] == 0) return false;
+    const double feather = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
+    const std::uint32_t wq = std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(std::floor((feather * kWeightOne) + 0.5)));
+    out = photo_sample(d.photo, px, py, bilinear, wq);
+    return true;
+}
+
+// Pinhole camera, one view d: the view angle, the projection, visibility against d's z-buffer, a usable photo
+// pixel; weight ⌊cos^p · feather · 65535 + 0.5⌋ (at least 1). False: nothing seen.
+bool sample_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint& tp, const BakeOptions& o,
+                         double depth_tol, int cap, const Sampler& bilinear, Sample& out) {
+    const glm::dvec3& P = tp.P;
+    const glm::dvec3& N = tp.N;
+    const int W = d.fb.width(), H = d.fb.height();
+    // The view angle first: most texels face away from most views, and it needs no projection.
+    const glm::dvec3 e = d.eye - P;
+    const double el = std::sqrt(((e.x * e.x) + (e.y * e.y)) + (e.z * e.z));
+    const double cs = (((N.x * e.x) + (N.y * e.y)) + (N.z * e.z)) / el;
+    if (cs < o.grazing_cos) return false;
+    const glm::dvec4 c = project_point(d.view, d.proj, P);
+    if (!(c.w > 0.0)) return false;
+    const double px = (((c.x / c.w) + 1.0) * 0.5) * W;
+    const double py = ((1.0 - (c.y / c.w)) * 0.5) * H;
+    if (!(px >= 0.0 && py >= 0.0 && px < W && py < H)) return false;
+    const int ix = static_cast<int>(px), iy = static_cast<int>(py);
+    const std::size_t pi = static_cast<std::size_t>(iy) * W + ix;
+    const std::uint32_t seen = d.fb.triangle_id[pi];
+    if (seen == kNoIndex) return false;
+    if (seen != tri) {
+        // Another triangle at this pixel: visible only if it lies at the same depth (a neighbour).
+        const double zb = eye_distance_of_depth(d.proj, d.fb.depth[pi]);
+        // Compare along the view axis: −z_eye of P is c.w for a perspective projection.
+        const double zp = d.proj[2][3] == 0.0 ? el : c.w;
+        if (zp > zb + depth_tol) return false;
+    }
+    // Seen: unoccluded, at a usable angle (cos ≥ grazing_cos), on a photo pixel that is pure
+    // foreground (not mixed with the backdrop, not on an occlusion edge). Grazing views are left
+    // out: their samples are smeared, and hole filling from well-seen neighbours does better.
+    if (d.dist[pi] == 0) return false;
+    const double feather = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
+    double wc = 1.0;
+    for (int k = 0; k < o.cos_power; ++k) wc = wc * cs;
+    const double w = (wc * feather) * static_cast<double>(kWeightOne);
+    const std::uint32_t wq = std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(std::floor(w + 0.5)));
+    out = photo_sample(d.photo, px, py, bilinear, wq);
+    return true;
+}
+
+}  // namespace
+
+TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::vector<ViewData>& views,
+                           const BakeOptions& o, double depth_tol) {
+    const int T = o.texture_size;
+    const std::size_t NV = views.size();
+    const std::size_t texels = static_cast<std::size_t>(T) * T;
+    const int cap = 3 * o.feather_px;
+    const std::vector<glm::dvec3> normals = vertex_normals(mesh);
+    TexelSamples out;
+    out.samples.resize(texels * NV);
+    out.visible.assign(texels, 0);
+    out.near_split.assign(o.thesis ? texels : 0, 0);
+    const double inv_T = 1.0 / static_cast<double>(T);
+    Sampler bilinear;
+    bilinear.filter = Filter::bilinear;
+    bilinear.wrap = Wrap::clamp;
+    parallel_for(T, o.threads, [&](std::int64_t row) {
+        const int y = static_cast<int>(row);
+        for (int x = 0; x < T; ++x) {
+            const std::size_t ti = static_cast<std::size_t>(y) * T + x;
+            Sample* s = &out.samples[ti * NV];
+            for (std::size_t v = 0; v < NV; ++v) s[v] = Sample{{0, 0, 0}, 0};
+            const std::uint32_t tri = atlas.texel_tri[ti];
+            if (tri == kNoIndex) continue;
+            TexelPoint tp;
+            if (!texel_point(mesh, normals, mesh.triangles[tri], atlas.copies[atlas.texel_copy[ti]], x, y, inv_T, tp))
+                continue;
+            if (o.thesis && near_split_plane(*o.thesis, tp.P)) out.near_split[ti] = 1;
+            for (std::size_t v = 0; v < NV; ++v) {
+                const bool seen = o.thesis ? views[v].part >= 0 && sample_thesis_view(*o.thesis, views[v], tp.P, cap, bilinear, s[v])
+                                           : sample_pinhole_view(views[v], tri, tp, o, depth_tol, cap, bilinear, s[v]);
+                if (seen) out.visible[ti] = 1;
+            }
+        }
+    });
+    return out;
+}
+
+}  // namespace bake
+}  // namespace facetex
