@@ -23,13 +23,12 @@ ObjOptions opts(bool strict = false) {
     ObjOptions o;
     o.strict = strict;
     o.load_mtl = false;
-    o.chunk_bytes = 0;
     o.threads = 1;
     return o;
 }
 
 ObjResult ok(const std::string& text, bool strict = false) {
-    auto r = parse_obj(text, "t.obj", opts(strict));
+    auto r = parse_obj_reference(text, "t.obj", opts(strict));
     INFO(text);
     if (!r) FAIL(r.error().to_string());
     // Every chunking must give the same mesh and warnings.
@@ -48,7 +47,7 @@ ObjResult ok(const std::string& text, bool strict = false) {
 }
 
 std::string err(const std::string& text, bool strict = false) {
-    auto r = parse_obj(text, "t.obj", opts(strict));
+    auto r = parse_obj_reference(text, "t.obj", opts(strict));
     INFO(text);
     REQUIRE_FALSE(r.ok());
     for (std::size_t chunk : {std::size_t(1), std::size_t(7)}) {
@@ -293,7 +292,7 @@ TEST_CASE("obj: warnings are capped and counted", "[obj]") {
     ObjOptions o = opts();
     o.max_warnings = 7;
     text = "v 0 0 0\n" + text;
-    auto r = parse_obj(text, "t.obj", o);
+    auto r = parse_obj_reference(text, "t.obj", o);
     REQUIRE(r.ok());
     CHECK(r->warning_count == 250);
     REQUIRE(r->warnings.size() == 7);
@@ -390,7 +389,7 @@ TEST_CASE("obj: writer keeps names ending in a backslash (fuzzer finding)", "[ob
     auto a = ok("v 0 0 0\ng x\\ # c\np 1\no v 0 \\|\\0q\\");
     CHECK(a.mesh.objects == std::vector<std::string>{"v 0 \\|\\0q\\"});
     CHECK(a.mesh.groups == std::vector<std::string>{"x\\"});
-    auto b = parse_obj(encode_obj(a.mesh, ""), "rt.obj", opts());
+    auto b = parse_obj_reference(encode_obj(a.mesh, ""), "rt.obj", opts());
     REQUIRE(b.ok());
     CHECK(mesh_difference(a.mesh, b->mesh) == "");
 }
@@ -403,7 +402,7 @@ TEST_CASE("obj: writer keeps polygons with repeated corners as one polygon (fuzz
     const std::string text = encode_obj(a.mesh, "");
     CHECK(text.find("f 1 2 4 2 5 4\n") != std::string::npos);
     CHECK(text.find("f 1 2 5 4 4\n") != std::string::npos);
-    auto b = parse_obj(text, "rt.obj", opts());
+    auto b = parse_obj_reference(text, "rt.obj", opts());
     REQUIRE(b.ok());
     CHECK(mesh_difference(a.mesh, b->mesh) == "");
 }
@@ -449,7 +448,7 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
     test::TempDir tmp;
     const std::string path = tmp.file("windows.obj");
     test::write_text(path, s);
-    auto ref = parse_obj(s, path, opts());
+    auto ref = parse_obj_reference(s, path, opts());
     REQUIRE(ref.ok());
     for (std::size_t chunk : {std::size_t(0), std::size_t(1), std::size_t(1000), std::size_t(65536), std::size_t(65537),
                               std::size_t(140000), std::size_t(1) << 20}) {
@@ -457,7 +456,7 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
             ObjOptions o = opts();
             o.chunk_bytes = chunk;
             o.threads = threads;
-            auto r = load_obj_file(path, o);
+            auto r = chunk == 0 ? load_obj_file_reference(path, o) : load_obj_file(path, o);  // 0: the reference
             INFO("chunk " << chunk << ", threads " << threads);
             REQUIRE(r.ok());
             CHECK(mesh_difference(ref->mesh, r->mesh) == "");
@@ -469,13 +468,13 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
     }
     // An error late in the file keeps its line and column.
     test::write_text(path, s + "\nf 1 2 99\n");
-    auto e0 = parse_obj(s + "\nf 1 2 99\n", path, opts());
+    auto e0 = parse_obj_reference(s + "\nf 1 2 99\n", path, opts());
     REQUIRE_FALSE(e0.ok());
     for (std::size_t chunk : {std::size_t(0), std::size_t(4096)}) {
         ObjOptions o = opts();
         o.chunk_bytes = chunk;
         o.threads = 2;
-        auto e = load_obj_file(path, o);
+        auto e = chunk == 0 ? load_obj_file_reference(path, o) : load_obj_file(path, o);
         REQUIRE_FALSE(e.ok());
         CHECK(e.error().to_string() == e0.error().to_string());
     }

@@ -101,7 +101,6 @@ std::vector<Row> tinyobj_rows(const std::string& dir) {
 
 ObjOptions serial_options() {
     ObjOptions o;
-    o.chunk_bytes = 0;
     o.threads = 1;
     return o;
 }
@@ -124,7 +123,7 @@ TEST_CASE("obj corpus: counts match tinyobjloader except the listed and explaine
     for (const auto& d : kDifferences) expected[d.file] = d.diff;
     std::string unexplained;
     for (const auto& row : rows) {
-        auto r = load_obj_file(dir + "/" + row.file, serial_options());
+        auto r = load_obj_file_reference(dir + "/" + row.file, serial_options());
         std::string diff;
         if (!r) {
             const Error& e = r.error();
@@ -168,7 +167,7 @@ TEST_CASE("obj corpus: chunked parallel parse == serial parse on every file - ro
     test::TempDir tmp;
     for (const auto& f : corpus_obj_files(dir)) {
         INFO(f);
-        auto a = load_obj_file(dir + "/" + f, serial_options());
+        auto a = load_obj_file_reference(dir + "/" + f, serial_options());
         for (std::size_t chunk : {std::size_t(1), std::size_t(3), std::size_t(64), std::size_t(1000)}) {
             ObjOptions o;
             o.chunk_bytes = chunk;
@@ -190,7 +189,7 @@ TEST_CASE("obj corpus: chunked parallel parse == serial parse on every file - ro
         }
         ++parsed;
         REQUIRE(write_obj(tmp.file("rt.obj"), a->mesh).ok());
-        auto c = load_obj_file(tmp.file("rt.obj"), serial_options());
+        auto c = load_obj_file_reference(tmp.file("rt.obj"), serial_options());
         REQUIRE(c.ok());
         CHECK(mesh_difference(a->mesh, c->mesh) == "");
     }
@@ -215,7 +214,7 @@ TEST_CASE("obj corpus: every prefix of a few files parses or errors cleanly", "[
             o.load_mtl = false;
             // A copy of exactly n bytes, so reading past the end is an ASan finding.
             std::vector<char> buf(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(n));
-            auto r = parse_obj(std::string_view(buf.data(), buf.size()), f, o);
+            auto r = parse_obj_reference(std::string_view(buf.data(), buf.size()), f, o);
             if (r) {
                 ++ok;
                 for (const auto& t : r->mesh.triangles)
@@ -264,9 +263,8 @@ TEST_CASE("obj: a large generated mesh parses identically serial and chunked on 
     }
     ObjOptions o;
     o.load_mtl = false;
-    o.chunk_bytes = 0;
     o.threads = 1;
-    auto ref = parse_obj(s, "gen.obj", o);
+    auto ref = parse_obj_reference(s, "gen.obj", o);
     REQUIRE(ref.ok());
     CHECK(ref->mesh.positions.size() == std::size_t((W + 1) * (H + 1)));
     CHECK(ref->mesh.triangles.size() == std::size_t(2 * W * H));

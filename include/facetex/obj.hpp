@@ -42,8 +42,8 @@ struct ObjOptions {
     std::string mtl_dir;
     // Threads for the chunked parse (0 = default_threads()). Results never depend on it.
     int threads = 0;
-    // Nominal chunk size in bytes (chunks end at the first statement boundary at or after it). 0 = the whole
-    // buffer as one chunk: the plain single-pass reference path. Results never depend on it.
+    // Nominal chunk size in bytes, > 0 (chunks end at the first statement boundary at or after it). Results
+    // never depend on it. The whole buffer as one chunk is parse_obj_reference.
     std::size_t chunk_bytes = std::size_t(8) << 20;
     // At most this many warnings are stored; all are counted.
     std::size_t max_warnings = 100;
@@ -74,6 +74,12 @@ Result<ObjResult> parse_obj(std::string_view text, const std::string& name = "<m
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options = {});
 // Convenience for the other stages: the Mesh only (warnings dropped).
 Result<Mesh> load_obj(const std::string& path, const ObjOptions& options = {});
+
+// The reference path (obj_ref.cpp): the whole text as one chunk on one thread (chunk_bytes and threads
+// ignored). parse_obj / load_obj_file give the same result, warnings and errors, byte for byte.
+Result<ObjResult> parse_obj_reference(std::string_view text, const std::string& name = "<memory>",
+                                      const ObjOptions& options = {});
+Result<ObjResult> load_obj_file_reference(const std::string& path, const ObjOptions& options = {});
 
 // Parses MTL text into materials, appending warnings (lenient) or returning the first Error (strict).
 Result<std::vector<Material>> parse_mtl(std::string_view text, const std::string& name, bool strict,

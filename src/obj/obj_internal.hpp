@@ -1,13 +1,118 @@
-// Internal to the OBJ reader and writer: the triangulator (SPEC.md 1.4), shared so the writer can undo it, and
-// the reader's fast number path (exposed for its test).
+// Internal to the OBJ reader and writer (facetex/obj.hpp, SPEC.md section 1): the statement grammar and the
+// cursor shared by every pass and by the MTL reader, the number and index fast paths, the per-chunk records
+// the passes hand on, and the steps parse_buffer (obj.cpp) chains. Files:
+//   obj_scan.cpp       pass 1: statement boundaries and the prescan (counts per chunk)
+//   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
+//   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
+//   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
+//   obj_source.cpp     where the text comes from (memory or pread chunks) and the file-side boundary search
+//   obj_assemble.cpp   allocation, merging chunks (names, crossing state), pass 3 (state fix-up, triangulation),
+//                      per-vertex attributes
+//   obj_triangulate.cpp  the triangulator (SPEC 1.4), shared with the writer so it can undo it
+//   mtl.cpp            MTL text and the loading of a file's MTL libraries
+//   obj.cpp            parse_buffer (the chain of those steps) and the public entry points
+//   obj_ref.cpp        parse_obj_reference / load_obj_file_reference: the one-chunk sequential path
+//
+// The statement grammar shared by all passes (SPEC 1.1):
+//   separator  = ' ' | '\t' | '\' followed by a line terminator (continuation)
+//   terminator = "\r\n" | "\n" | "\r"
+//   a token is a maximal run of other bytes; a token starting with '#' starts a comment to the terminator.
 #pragma once
+
+#include "facetex/mesh.hpp"
+#include "facetex/obj.hpp"
 
 #include <glm/vec3.hpp>
 
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace facetex::obj_detail {
 
+// ---------------------------------------------------------------------------------------------------
+// Constants and byte classes.
+// ---------------------------------------------------------------------------------------------------
+inline constexpr std::int32_t kInherit = -2;                                  // state set by an earlier chunk
+inline constexpr std::uint32_t kInheritS = std::numeric_limits<std::uint32_t>::max();
+inline constexpr std::int64_t kMaxCount = std::int64_t(kNoIndex) - 1;       // largest representable element count
+inline constexpr int kEarClipMaxCorners = 256;                                // larger concave polygons are fanned
+
+inline bool is_sep(char c) { return c == ' ' || c == '\t'; }
+inline bool is_digit(char c) { return static_cast<unsigned>(c - '0') < 10u; }
+inline bool is_term(char c) { return c == '\n' || c == '\r'; }
+
+// Counts of one chunk (prescan) or of everything before it (base).
+struct Counts {
+    std::int64_t lines = 0, v = 0, vt = 0, vn = 0;
+    std::int64_t tris = 0, faces = 0, segs = 0, lelems = 0, points = 0, pelems = 0;
+    void add(const Counts& o) {
+        lines += o.lines; v += o.v; vt += o.vt; vn += o.vn; tris += o.tris; faces += o.faces;
+        segs += o.segs; lelems += o.lelems; points += o.points; pelems += o.pelems;
+    }
+};
+
+// Is the terminator at t (t[0] is '\n' or '\r') preceded by a continuation backslash?
+inline bool continued(const char* begin, const char* t) {
+    const char* q = t;
+    if (*q == '\n' && q > begin && q[-1] == '\r') --q;
+    return q > begin && q[-1] == '\\';
+}
+
+// Skips one terminator at p (p < end, is_term(*p)); returns the byte after it.
+inline const char* skip_term(const char* p, const char* end) {
+    if (*p == '\r' && p + 1 < end && p[1] == '\n') return p + 2;
+    return p + 1;
+}
+
+// Is p at a continuation ('\' then a terminator)?
+inline bool at_continuation(const char* p, const char* end) { return *p == '\\' && p + 1 < end && is_term(p[1]); }
+
+// First statement boundary at or after p: the byte after a terminator that is not a continuation.
+const char* find_boundary(const char* begin, const char* p, const char* end);
+
+// Byte classes: 0 token byte, 1 separator, 2 terminator, 3 backslash (a continuation when a terminator follows),
+// 4 '#' (a comment when it starts a token, else a token byte).
+struct ByteClass {
+    unsigned char c[256];
+    constexpr ByteClass() : c() {
+        c[static_cast<unsigned char>(' ')] = 1;
+        c[static_cast<unsigned char>('\t')] = 1;
+        c[static_cast<unsigned char>('\n')] = 2;
+        c[static_cast<unsigned char>('\r')] = 2;
+        c[static_cast<unsigned char>('\\')] = 3;
+        c[static_cast<unsigned char>('#')] = 4;
+    }
+};
+inline constexpr ByteClass kClass{};
+inline unsigned cls(const char* p) { return kClass.c[static_cast<unsigned char>(*p)]; }
+
+// Skips token bytes; stops at a separator, a terminator, a continuation or end.
+inline const char* skip_token(const char* p, const char* end) {
+    for (;;) {
+        while (p < end && (cls(p) == 0 || cls(p) == 4)) ++p;
+        if (p < end && *p == '\\' && !(p + 1 < end && is_term(p[1]))) {
+            ++p;  // a backslash inside a token
+            continue;
+        }
+        return p;
+    }
+}
+
+// Pass 1 over [p, end): counts physical lines and every element kind with the parser's grammar (obj_scan.cpp).
+Counts prescan(const char* p, const char* end);
+
+// ---------------------------------------------------------------------------------------------------
+// Triangulation (SPEC 1.4).
+// ---------------------------------------------------------------------------------------------------
 struct P2 {
     double x, y;
 };
@@ -17,11 +122,398 @@ struct P2 {
 // are scratch. Returns true when the polygon was concave but over the ear-clipping limit (fanned instead).
 bool triangulate(const glm::vec3* pos, int n, std::vector<int>& out, std::vector<P2>& pts, std::vector<int>& rem);
 
+// ---------------------------------------------------------------------------------------------------
+// Shared cursor and lexical helpers for OBJ and MTL.
+// ---------------------------------------------------------------------------------------------------
+struct Cursor {
+    const char* p;
+    const char* end;
+    const char* line_start;
+    std::int64_t line;
+};
+
+struct ParseError {
+    std::int64_t line, column;
+    std::string message;
+};
+
+inline std::int64_t col_of(const Cursor& c, const char* at) { return static_cast<std::int64_t>(at - c.line_start) + 1; }
+
+// Skips separators (continuations advance the line).
+inline void skip_seps(Cursor& c) {
+    while (c.p < c.end) {
+        const char ch = *c.p;
+        if (ch == ' ' || ch == '\t') {
+            ++c.p;
+        } else if (ch == '\\' && c.p + 1 < c.end && is_term(c.p[1])) {
+            c.p = skip_term(c.p + 1, c.end);
+            ++c.line;
+            c.line_start = c.p;
+        } else {
+            break;
+        }
+    }
+}
+
+// At the end of the statement's arguments (terminator, EOF or a comment token)? Call after skip_seps.
+inline bool at_stmt_end(const Cursor& c) { return c.p >= c.end || is_term(*c.p) || *c.p == '#'; }
+
+// Skips a comment (if any) and one terminator.
+inline void end_stmt(Cursor& c) {
+    while (c.p < c.end && !is_term(*c.p)) ++c.p;
+    if (c.p < c.end) {
+        c.p = skip_term(c.p, c.end);
+        ++c.line;
+        c.line_start = c.p;
+    }
+}
+
+// Skips the rest of the statement (skip_args rules, keeping line and line_start right) and its terminator.
+void skip_rest(Cursor& c);
+
+inline const char* token_end(const Cursor& c) {
+    const char* q = c.p;
+    while (q < c.end && !is_sep(*q) && !is_term(*q) && !(*q == '\\' && q + 1 < c.end && is_term(q[1]))) ++q;
+    return q;
+}
+
+// The token [a, b) in quotes for a message: at most 40 bytes, control bytes as \xNN, "..." when cut.
+std::string quote_token(const char* a, const char* b);
+
+inline bool is_control(unsigned char ch) { return (ch < 0x20 && ch != '\t') || ch == 0x7f; }
+
+enum class NumKind { Ok, NonFinite, Overflow };
+
+// Parses one decimal number token at c.p (std::from_chars, correctly rounded to float; a leading '+' is
+// accepted; underflow gives a signed zero). On success advances past it. Returns false with err set on a
+// malformed token. The common shapes take fast_float first (obj_float.cpp).
+bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err);
+
+// Splits the rest of the statement into whitespace-separated names (continuations joined); stops at a comment
+// token. Control characters are an error.
+bool read_names(Cursor& c, std::vector<std::string>& names, ParseError& err);
+
+// The rest of the statement as one name: separators between tokens kept as written (a continuation becomes
+// one space), leading and trailing separators dropped; stops at a comment token.
+bool read_rest(Cursor& c, std::string& out, ParseError& err);
+
+// ---------------------------------------------------------------------------------------------------
+// Numbers: the digit run and the fast float path, inline because pass 2 calls them per number and index.
+// ---------------------------------------------------------------------------------------------------
+// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22, as integers 10^0 .. 10^8.
+inline constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
+inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                       1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+inline constexpr std::uint64_t kPow10u[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+
+
+// the run, or nullptr once nd would exceed 19 (m could overflow; the caller falls back). Eight bytes at a time
+// (SWAR) where eight bytes are left and the byte order is little-endian.
+inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, int& nd) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    while (end - p >= 8) {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        // A byte is a digit iff its high nibble is 3 and adding 6 keeps it 3. A carry out of a byte >= 0xFA only
+        // reaches later bytes, after the first non-digit, which are not used.
+        const std::uint64_t bad = ((v & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
+                                  (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
+        const int n = bad ? __builtin_ctzll(bad) >> 3 : 8;
+        if (n == 0) return p;
+        if (nd + n > 19) return nullptr;
+        // Digit values; a borrow out of a non-digit byte only reaches later bytes, which the shift drops. The
+        // shift puts the n digits last, behind 8 - n zero digits.
+        std::uint64_t d = (v - 0x3030303030303030ull) << (8 * (8 - n));
+        d = (d * 10) + (d >> 8);
+        d = (((d & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
+             (((d >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
+        m = m * kPow10u[n] + (d & 0xFFFFFFFFull);
+        nd += n;
+        p += n;
+        if (n < 8) return p;
+    }
+#endif
+    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+        if (nd == 19) return nullptr;
+        m = m * 10u + static_cast<std::uint64_t>(*p - '0');
+        ++nd;
+        ++p;
+    }
+    return p;
+}
+
 // The fast path of the reader's numbers: [-]digits[.digits][(e|E)[+-]digits] (at least one digit, at most 19
 // significant-or-not digits before the exponent) whose value is provably the float std::from_chars gives
 // (Clinger's conditions in float or in double, the latter unless the double lands exactly halfway between two
 // floats). On true, out is that float and stop the byte after the number; false means "use from_chars" and is
 // no judgement on the text. Reads only [p, end).
+[[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
+    bool neg = false;
+    if (p < end && *p == '-') {
+        neg = true;
+        ++p;
+    }
+    std::uint64_t m = 0;
+    int nd = 0, scale = 0;
+    p = digit_run(p, end, m, nd);
+    if (!p) return false;
+    if (p < end && *p == '.') {
+        const int before = nd;
+        p = digit_run(p + 1, end, m, nd);
+        if (!p) return false;
+        scale = before - nd;
+    }
+    if (nd == 0) return false;
+    if (p < end && (*p == 'e' || *p == 'E')) {
+        ++p;
+        bool eneg = false;
+        if (p < end && (*p == '+' || *p == '-')) {
+            eneg = *p == '-';
+            ++p;
+        }
+        int e = 0, ed = 0;
+        while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+            if (e < 1000) e = e * 10 + (*p - '0');
+            ++ed;
+            ++p;
+        }
+        if (ed == 0) return false;
+        scale += eneg ? -e : e;
+    }
+    float v;
+    if (m <= (std::uint64_t(1) << 24) && scale >= -10 && scale <= 10) {
+        // Clinger in float: m and 10^|scale| are exact floats, so one IEEE operation rounds correctly.
+        v = static_cast<float>(m);
+        v = scale < 0 ? v / kPow10f[-scale] : v * kPow10f[scale];
+    } else if (m <= (std::uint64_t(1) << 53) && scale >= -22 && scale <= 22) {
+        // Clinger in double: d = round_double(x) for the exact value x. Every point halfway between two
+        // adjacent floats is a double, and rounding is monotonic, so x and d lie on the same side of each such
+        // point unless d is one; then round_float(d) = round_float(x). |x| is in [1e-22, 2^53 * 1e22] or 0,
+        // inside the normal float range, so the halfway points are those with the low 29 of the 52 fraction
+        // bits equal to 1000...0. Those (rare) cases are left to from_chars.
+        double d = static_cast<double>(m);
+        d = scale < 0 ? d / kPow10d[-scale] : d * kPow10d[scale];
+        std::uint64_t bits;
+        std::memcpy(&bits, &d, sizeof bits);
+        if ((bits & 0x1FFFFFFFull) == 0x10000000ull) return false;
+        v = static_cast<float>(d);
+    } else {
+        return false;
+    }
+    out = neg ? -v : v;
+    stop = p;
+    return true;
+}
+
+// fast_float_impl, not inlined (exposed for its test).
 bool fast_float(const char* p, const char* end, float& out, const char*& stop);
+
+// ---------------------------------------------------------------------------------------------------
+// Pass 2: the per-chunk record and the chunk parser (obj_chunk.cpp).
+// ---------------------------------------------------------------------------------------------------
+struct Sinks {
+    glm::vec3* pos;
+    glm::vec3* tex;
+    glm::vec3* nrm;
+    Triangle* tris;
+    LineSegment* segs;
+    Point* pts;
+};
+
+struct PendingPolygon {
+    std::int64_t first_tri;  // global index of its first (provisional fan) triangle
+    std::uint32_t corners;
+};
+
+struct ChunkResult {
+    std::vector<PendingPolygon> pending;
+    std::size_t off = 0, off_end = 0;  // the chunk's bytes in the text
+    const char* begin = nullptr;       // its text while a pass works on it
+    const char* end = nullptr;
+    Counts base, count, done;
+    bool failed = false;
+    ParseError error;
+    std::vector<ObjWarning> warnings;
+    std::uint64_t warning_count = 0;
+    // Chunk-local name tables; element state fields hold local ids until pass 3.
+    std::vector<std::string> objects, groups, mtls;
+    std::vector<std::pair<std::int64_t, std::int64_t>> mtl_pos;  // first usemtl of each name (line, column)
+    std::int32_t end_obj = kInherit, end_grp = kInherit, end_mtl = kInherit;
+    std::uint32_t end_s = kInheritS;
+    std::vector<glm::vec3> colors;  // empty, or one per vertex of this chunk
+    std::vector<float> w;           // empty, or one per vertex of this chunk
+    std::int64_t colored = 0, weighted = 0;
+    std::vector<std::pair<std::string, std::int64_t>> mtllibs;  // (text, line)
+    std::int64_t recognized = 0, unknown = 0;
+    std::int64_t first_unknown_line = 0;
+    std::string first_unknown;
+};
+
+// Pass 2 on one chunk: parses r.begin..r.end (statements of the global lines after r.base.lines) into the
+// arrays of `sinks` at the offsets r.base, indices validated against `totals`. Sets r.failed and r.error on the
+// first error; fills r's name tables, crossing state, warnings, colours and w.
+void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt);
+
+// ---------------------------------------------------------------------------------------------------
+// The text source and the chunks (obj_source.cpp).
+// ---------------------------------------------------------------------------------------------------
+// Where the OBJ text comes from: memory (parse_obj) or an open file read with pread (load_obj_file). A file is
+// read chunk by chunk into reused buffers, not memory-mapped: on virtual machines a fault per 4 KiB page of a
+// mapping costs several times more than copying the page out of the page cache, and the copy leaves no file
+// pages resident in the process (peak memory = the Mesh + one buffer per thread).
+struct TextSource {
+    const char* data = nullptr;  // the whole text, or nullptr: read from fd
+    int fd = -1;
+    std::size_t size = 0;
+};
+
+// Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
+bool read_at(int fd, char* dst, std::size_t n, std::size_t off);
+
+// Chunk buffers for file sources, reused across chunks and passes (at most one per running thread).
+class BufferPool {
+public:
+    struct Buffer {
+        std::unique_ptr<char[]> data;
+        std::size_t capacity = 0;
+    };
+    Buffer acquire(std::size_t n) {
+        Buffer b;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!free_.empty()) {
+                b = std::move(free_.back());
+                free_.pop_back();
+            }
+        }
+        if (b.capacity < n) {
+            b.data.reset(new char[n]);
+            b.capacity = n;
+        }
+        return b;
+    }
+    void release(Buffer b) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        free_.push_back(std::move(b));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<Buffer> free_;
+};
+
+// The first statement boundary at or after offset `at` of a file source, the same as find_boundary on the
+// whole text (begin = offset `start`). False with errno set on a read error.
+bool find_boundary_in_file(int fd, std::size_t start, std::size_t at, std::size_t size, std::size_t& out);
+
+// How the buffer is cut and worked on: chunks of nominal size chunk_bytes (kWholeText: one chunk) on up to
+// `threads` threads (0 = default_threads()). parse_obj takes ObjOptions' values, the reference one chunk on
+// one thread; the result never depends on them.
+inline constexpr std::size_t kWholeText = std::numeric_limits<std::size_t>::max();
+struct ChunkPlan {
+    std::size_t chunk_bytes = kWholeText;
+    int threads = 1;
+};
+
+// Where the statements start: the header checks (UTF-16 byte order marks, binary bytes in the first 4 KiB)
+// pass, and a UTF-8 BOM is skipped. Errors name the file (and line:column of a binary byte).
+Result<std::size_t> check_text_header(const TextSource& src, const std::string& name);
+
+// The chunks [off, off_end) of the text from `start`: each nominal end start + chunk_bytes moved forward to
+// the next statement boundary (SPEC 1.1).
+Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t start, std::size_t chunk_bytes,
+                                            const std::string& name);
+
+// Runs a pass on every chunk with ch.begin/ch.end pointing at its text (in a pooled buffer for a file
+// source), chunks in parallel; a read error names the file.
+class ChunkRunner {
+public:
+    ChunkRunner(const TextSource& src, std::vector<ChunkResult>& chunks, int threads, const std::string& name)
+        : src_(src), chunks_(chunks), threads_(threads), name_(name), read_errno_(chunks.size(), 0) {}
+    Status each(const std::function<void(ChunkResult&)>& fn);
+
+private:
+    const TextSource& src_;
+    std::vector<ChunkResult>& chunks_;
+    int threads_;
+    const std::string& name_;
+    BufferPool pool_;
+    std::vector<int> read_errno_;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// Assembling the Mesh from the chunks (obj_assemble.cpp).
+// ---------------------------------------------------------------------------------------------------
+// Appends a warning: counted always, stored while fewer than max_warnings are.
+inline void add_warning(ObjResult& res, std::size_t max_warnings, ObjWarning w) {
+    ++res.warning_count;
+    if (res.warnings.size() < max_warnings) res.warnings.push_back(std::move(w));
+}
+
+// After pass 1: sets each chunk's base (the counts before it) and returns the totals; more than kMaxCount
+// elements of one kind is an Error (32-bit indices).
+Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& name);
+
+// Sizes every array of m to its final count, allocated once (large ones on huge pages, faulted in on
+// `threads` threads), and returns the write pointers of pass 2.
+Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
+
+// After pass 2: the first failed chunk's error (file order), or success.
+Status first_chunk_error(const std::vector<ChunkResult>& chunks, const std::string& name);
+
+// How one chunk's local ids map to global ones, and the state it starts with (set by the chunks before it).
+struct Mapping {
+    std::vector<std::int32_t> obj, grp, mtl;
+    std::int32_t start_obj = -1, start_grp = -1, start_mtl = -1;
+    std::uint32_t start_s = 0;
+};
+
+// The name tables merged in chunk order (= file order): objects and groups into the Mesh, usemtl names with
+// the place of their first use (for the "unknown material" warning); mtllib names into res.mtllibs.
+struct NameMerge {
+    std::vector<Mapping> maps;
+    std::vector<std::string> mtl_names;
+    std::vector<std::pair<std::int64_t, std::int64_t>> mtl_first;
+};
+NameMerge merge_names(const std::vector<ChunkResult>& chunks, ObjResult& res);
+
+// The OBJ text's warnings in file order into res (file names set), up to max_warnings; all counted.
+void collect_warnings(std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
+                      ObjResult& res);
+
+// "not an OBJ file": statements, but none of them OBJ. Else success.
+Status check_is_obj(const std::vector<ChunkResult>& chunks, const std::string& name);
+
+// Replaces the usemtl ids of `names.maps` by material indices (-1 when unknown or when MTL loading is off)
+// and recomputes the chunks' start materials through them. Loads the MTL libraries (mtl.cpp) when
+// opt.load_mtl; their materials go into res.mesh, their warnings into res.
+Status resolve_materials(const std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
+                         NameMerge& names, ObjResult& res);
+
+// Pass 3, per chunk in parallel: local ids and "inherit" states to global ones; polygons over 3 corners
+// triangulated for real (their provisional fans rebuilt into rings).
+void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Mapping>& maps, Mesh& m, int threads);
+
+// The optional per-vertex colours and w values into the Mesh (a warning when only some vertices have a colour).
+void merge_vertex_attributes(const std::vector<ChunkResult>& chunks, const Counts& totals, const std::string& name,
+                             const ObjOptions& opt, ObjResult& res);
+
+// ---------------------------------------------------------------------------------------------------
+// MTL libraries (mtl.cpp).
+// ---------------------------------------------------------------------------------------------------
+// Loads the libraries of every 'mtllib' in file order, each resolved file read once, relative names against
+// opt.mtl_dir; a name that is not a file is split at blanks ("\ " is a blank inside a name). Materials go to
+// res.mesh.materials (a name defined again: warning, the first kept), their ids by name into mat_ids.
+// A missing or unreadable library is a warning; an MTL Error (strict) is returned.
+Status load_mtl_libraries(const std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
+                          std::unordered_map<std::string, std::int32_t>& mat_ids, ObjResult& res);
+
+// ---------------------------------------------------------------------------------------------------
+// The whole parse (obj.cpp).
+// ---------------------------------------------------------------------------------------------------
+Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, const ObjOptions& opt,
+                               const ChunkPlan& plan);
+// load_obj_file with a plan: opens PATH, reads it in chunks (plain read for empty or special files).
+Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, const ChunkPlan& plan);
 
 }  // namespace facetex::obj_detail

@@ -7,6 +7,7 @@
 #include "facetex/obj.hpp"
 
 #include "facetex/io.hpp"
+#include "facetex/path.hpp"
 
 #include "obj_internal.hpp"
 
@@ -312,16 +313,15 @@ std::string encode_obj(const Mesh& m, const std::string& mtl_name) {
 Status write_obj(const std::string& path, const Mesh& mesh, const ObjWriteOptions& options) {
     std::string mtl = options.mtl_name;
     if (mtl.empty() && !mesh.materials.empty()) {
-        const auto slash = path.find_last_of('/');
-        std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+        std::string base = base_name(path);
         const auto dot = base.find_last_of('.');
         if (dot != std::string::npos && dot > 0) base = base.substr(0, dot);
         mtl = base + ".mtl";
     }
     if (!mesh.materials.empty()) {
+        // Beside the OBJ: its folder ("" for a bare name) joined with the MTL name unless that is absolute.
         const auto slash = path.find_last_of('/');
-        const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
-        const std::string mtl_path = !mtl.empty() && mtl[0] == '/' ? mtl : dir + mtl;
+        const std::string mtl_path = join_path(slash == std::string::npos ? std::string() : path.substr(0, slash + 1), mtl);
         auto st = write_file_atomic(mtl_path, encode_mtl(mesh.materials));
         if (!st) return st;
     }

@@ -4,7 +4,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FACETEX_FUZZ=ON needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
 endif()
 add_executable(fuzz_obj fuzz_obj.cpp
-  ${CMAKE_SOURCE_DIR}/src/obj/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_write.cpp ${CMAKE_SOURCE_DIR}/src/base/io.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_ref.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_scan.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj_lex.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_float.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_chunk.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj_source.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_assemble.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj_triangulate.cpp ${CMAKE_SOURCE_DIR}/src/obj/mtl.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj_write.cpp ${CMAKE_SOURCE_DIR}/src/base/path.cpp ${CMAKE_SOURCE_DIR}/src/base/io.cpp
   ${CMAKE_SOURCE_DIR}/src/base/json.cpp ${CMAKE_SOURCE_DIR}/src/base/parallel.cpp ${CMAKE_SOURCE_DIR}/src/base/common.cpp)
 target_include_directories(fuzz_obj PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/obj)
 target_include_directories(fuzz_obj SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})

@@ -40,8 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     o.load_mtl = false;
     o.threads = 1;
     o.max_warnings = 8;
-    o.chunk_bytes = 0;
-    auto a = parse_obj(text, "fuzz.obj", o);
+    auto a = parse_obj_reference(text, "fuzz.obj", o);
     o.chunk_bytes = 7;
     auto b = parse_obj(text, "fuzz.obj", o);
     // The prescan and the parse disagreeing is always a bug (the prescan's 64-byte fast path never runs on the
@@ -58,8 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (a->warning_count != b->warning_count) finding("chunked", "warning counts differ");
     check_indices(a->mesh);
     if (a->warning_count == 0) {
-        o.chunk_bytes = 0;
-        auto c = parse_obj(encode_obj(a->mesh, ""), "rt.obj", o);
+        auto c = parse_obj_reference(encode_obj(a->mesh, ""), "rt.obj", o);
         if (!c) finding("round trip", c.error().to_string());
         const std::string rd = mesh_difference(a->mesh, c->mesh);
         if (!rd.empty()) finding("round trip", rd);

@@ -1,0 +1,294 @@
+// Assembling the Mesh from the chunks of the OBJ reader (SPEC.md 1.2-1.4): allocation at the final sizes,
+// the name tables merged in chunk order (= file order, so ids are by first appearance in the file), the state
+// crossing chunk boundaries, pass 3 (state fix-up and triangulation) and the per-vertex attributes.
+#include "obj_internal.hpp"
+
+#include "facetex/parallel.hpp"
+
+#include <algorithm>
+#include <sys/mman.h>
+#include <unistd.h>
+
+namespace facetex::obj_detail {
+
+namespace {
+
+// Pass 3 for one polygon: rebuild the ring from the provisional fan and triangulate it for real.
+struct Pass3Scratch {
+    std::vector<glm::vec3> pos;
+    std::vector<int> tri, rem;
+    std::vector<P2> pts;
+    std::vector<Triangle> ring;  // corner k in ring[k].p[0]/t[0]/n[0]
+};
+
+void finish_polygon(Mesh& m, const PendingPolygon& pp, Pass3Scratch& s) {
+    Triangle* t = m.triangles.data() + pp.first_tri;
+    const int n = static_cast<int>(pp.corners);
+    s.ring.resize(static_cast<std::size_t>(n));
+    s.pos.resize(static_cast<std::size_t>(n));
+    auto set = [&](int k, const Triangle& tr, int j) {
+        Triangle& r = s.ring[static_cast<std::size_t>(k)];
+        r.p[0] = tr.p[j];
+        r.t[0] = tr.t[j];
+        r.n[0] = tr.n[j];
+    };
+    set(0, t[0], 0);
+    set(1, t[0], 1);
+    for (int i = 0; i + 2 < n; ++i) set(i + 2, t[i], 2);
+    for (int i = 0; i < n; ++i) s.pos[static_cast<std::size_t>(i)] = m.positions[s.ring[static_cast<std::size_t>(i)].p[0]];
+    triangulate(s.pos.data(), n, s.tri, s.pts, s.rem);
+    for (int i = 0; i + 2 < n; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            const Triangle& r = s.ring[static_cast<std::size_t>(s.tri[static_cast<std::size_t>(3 * i + j)])];
+            t[i].p[j] = r.p[0];
+            t[i].t[j] = r.t[0];
+            t[i].n[j] = r.n[0];
+        }
+    }
+}
+
+inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& table, std::int32_t start) {
+    if (local == kInherit) return start;
+    if (local < 0) return local;
+    return table[static_cast<std::size_t>(local)];
+}
+
+// Reserves exactly n elements. Large arrays are marked for transparent huge pages, so the first touch costs
+// one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it), and their page range is added
+// to `ranges` so the caller can have the kernel fault them in (zero them) on several threads before the
+// (single-threaded) resize writes them.
+template <class T>
+void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
+    const std::size_t count = static_cast<std::size_t>(n);
+    v.reserve(count);
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes >= (std::size_t(4) << 20)) {
+        const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+        const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+        const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
+        if (hi > lo) {
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+            ranges.emplace_back(lo, hi);
+        }
+    }
+}
+
+// Faults in the given page ranges for writing, in pieces of 8 MiB on up to `threads` threads
+// (MADV_POPULATE_WRITE, Linux 5.14; elsewhere, or if it fails, the pages are faulted by the first write as
+// before). Only the kernel touches the memory: no C++ object is accessed.
+void populate(const std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges, int threads) {
+#if defined(__linux__)
+    constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, possibly missing from older headers
+    constexpr std::uintptr_t kPiece = std::uintptr_t(8) << 20;
+    std::vector<std::pair<std::uintptr_t, std::uintptr_t>> pieces;
+    for (const auto& r : ranges)
+        for (std::uintptr_t a = r.first; a < r.second; a += kPiece) pieces.emplace_back(a, std::min(r.second, a + kPiece));
+    parallel_for(static_cast<std::int64_t>(pieces.size()), threads, [&](std::int64_t i) {
+        const auto& pc = pieces[static_cast<std::size_t>(i)];
+        ::madvise(reinterpret_cast<void*>(pc.first), pc.second - pc.first, kPopulateWrite);
+    });
+#else
+    (void)ranges;
+    (void)threads;
+#endif
+}
+
+}  // namespace
+
+Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& name) {
+    Counts totals;
+    for (auto& ch : chunks) {
+        ch.base = totals;
+        totals.add(ch.count);
+    }
+    struct Lim {
+        std::int64_t n;
+        const char* what;
+    };
+    for (const Lim& l : {Lim{totals.v, "positions"}, Lim{totals.vt, "texcoords"}, Lim{totals.vn, "normals"},
+                         Lim{totals.tris, "triangles"}, Lim{totals.faces, "polygons"}, Lim{totals.segs, "line segments"},
+                         Lim{totals.points, "points"}})
+        if (l.n > kMaxCount)
+            return Error(name, std::string("more than ") + std::to_string(kMaxCount) + " " + l.what +
+                                   ": not representable with 32-bit indices");
+    return totals;
+}
+
+Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads) {
+    std::vector<std::pair<std::uintptr_t, std::uintptr_t>> ranges;
+    reserve_exact(m.positions, totals.v, ranges);
+    reserve_exact(m.texcoords, totals.vt, ranges);
+    reserve_exact(m.normals, totals.vn, ranges);
+    reserve_exact(m.triangles, totals.tris, ranges);
+    reserve_exact(m.lines, totals.segs, ranges);
+    reserve_exact(m.points, totals.points, ranges);
+    populate(ranges, threads);
+    m.positions.resize(static_cast<std::size_t>(totals.v));
+    m.texcoords.resize(static_cast<std::size_t>(totals.vt));
+    m.normals.resize(static_cast<std::size_t>(totals.vn));
+    m.triangles.resize(static_cast<std::size_t>(totals.tris));
+    m.lines.resize(static_cast<std::size_t>(totals.segs));
+    m.points.resize(static_cast<std::size_t>(totals.points));
+    return Sinks{m.positions.data(), m.texcoords.data(), m.normals.data(),
+                 m.triangles.data(), m.lines.data(),     m.points.data()};
+}
+
+Status first_chunk_error(const std::vector<ChunkResult>& chunks, const std::string& name) {
+    for (auto& ch : chunks)
+        if (ch.failed) return Error(name, ch.error.line, ch.error.column, ch.error.message);
+    return Status::success();
+}
+
+NameMerge merge_names(const std::vector<ChunkResult>& chunks, ObjResult& res) {
+    Mesh& m = res.mesh;
+    NameMerge out;
+    std::vector<Mapping>& maps = out.maps;
+    maps.resize(chunks.size());
+    std::unordered_map<std::string, std::int32_t> obj_ids, grp_ids, mtl_ids;
+    std::vector<std::string>& mtl_names = out.mtl_names;
+    std::vector<std::pair<std::int64_t, std::int64_t>>& mtl_first = out.mtl_first;
+    auto intern = [](std::vector<std::string>& names, std::unordered_map<std::string, std::int32_t>& ids,
+                     const std::string& s) {
+        auto it = ids.find(s);
+        if (it != ids.end()) return it->second;
+        const auto id = static_cast<std::int32_t>(names.size());
+        names.push_back(s);
+        ids.emplace(s, id);
+        return id;
+    };
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+        const ChunkResult& ch = chunks[i];
+        Mapping& mp = maps[i];
+        for (auto& s : ch.objects) mp.obj.push_back(intern(m.objects, obj_ids, s));
+        for (auto& s : ch.groups) mp.grp.push_back(intern(m.groups, grp_ids, s));
+        for (std::size_t j = 0; j < ch.mtls.size(); ++j) {
+            const std::size_t before = mtl_names.size();
+            mp.mtl.push_back(intern(mtl_names, mtl_ids, ch.mtls[j]));
+            if (mtl_names.size() != before) mtl_first.push_back(ch.mtl_pos[j]);
+        }
+        if (i > 0) {
+            const Mapping& pm = maps[i - 1];
+            const ChunkResult& pc = chunks[i - 1];
+            mp.start_obj = map_id(pc.end_obj, pm.obj, pm.start_obj);
+            mp.start_grp = map_id(pc.end_grp, pm.grp, pm.start_grp);
+            mp.start_mtl = map_id(pc.end_mtl, pm.mtl, pm.start_mtl);
+            mp.start_s = pc.end_s == kInheritS ? pm.start_s : pc.end_s;
+        }
+        for (auto& l : ch.mtllibs) res.mtllibs.push_back(l.first);
+    }
+    return out;
+}
+
+void collect_warnings(std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
+                      ObjResult& res) {
+    for (auto& ch : chunks) {
+        res.warning_count += ch.warning_count;
+        for (auto& w : ch.warnings) {
+            if (res.warnings.size() >= opt.max_warnings) break;
+            w.file = name;
+            res.warnings.push_back(std::move(w));
+        }
+    }
+}
+
+Status check_is_obj(const std::vector<ChunkResult>& chunks, const std::string& name) {
+    std::int64_t recognized = 0, unknown = 0;
+    for (auto& ch : chunks) {
+        recognized += ch.recognized;
+        unknown += ch.unknown;
+    }
+    if (recognized == 0 && unknown > 0) {
+        for (auto& ch : chunks)
+            if (ch.first_unknown_line)
+                return Error(name, ch.first_unknown_line, 1,
+                             "not an OBJ file: no OBJ statement found (first statement " + ch.first_unknown + ")");
+    }
+    return Status::success();
+}
+
+Status resolve_materials(const std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
+                         NameMerge& names, ObjResult& res) {
+    std::vector<Mapping>& maps = names.maps;
+    if (opt.load_mtl) {
+        std::unordered_map<std::string, std::int32_t> mat_ids;
+        if (Status st = load_mtl_libraries(chunks, name, opt, mat_ids, res); !st) return st;
+        // usemtl names → material indices.
+        const std::vector<std::string>& mtl_names = names.mtl_names;
+        std::vector<std::int32_t> resolved(mtl_names.size(), -1);
+        for (std::size_t i = 0; i < mtl_names.size(); ++i) {
+            auto it = mat_ids.find(mtl_names[i]);
+            if (it != mat_ids.end()) {
+                resolved[i] = it->second;
+            } else {
+                add_warning(res, opt.max_warnings,
+                            ObjWarning{name, names.mtl_first[i].first, names.mtl_first[i].second,
+                                       "unknown material '" + mtl_names[i] + "': the default material is used"});
+            }
+        }
+        for (auto& mp : maps)
+            for (auto& id : mp.mtl) id = resolved[static_cast<std::size_t>(id)];
+    } else {
+        for (auto& mp : maps)
+            for (auto& id : mp.mtl) id = -1;
+    }
+    for (std::size_t i = 1; i < maps.size(); ++i) {  // start states were mapped through unresolved names
+        const Mapping& pm = maps[i - 1];
+        const ChunkResult& pc = chunks[i - 1];
+        maps[i].start_mtl = map_id(pc.end_mtl, pm.mtl, pm.start_mtl);
+    }
+    return Status::success();
+}
+
+void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Mapping>& maps, Mesh& m, int threads) {
+    parallel_for(static_cast<std::int64_t>(chunks.size()), threads, [&](std::int64_t i) {
+        const ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
+        const Mapping& mp = maps[static_cast<std::size_t>(i)];
+        Triangle* t = m.triangles.data() + ch.base.tris;
+        for (std::int64_t k = 0; k < ch.count.tris; ++k, ++t) {
+            t->material = map_id(t->material, mp.mtl, mp.start_mtl);
+            t->group = map_id(t->group, mp.grp, mp.start_grp);
+            t->object = map_id(t->object, mp.obj, mp.start_obj);
+            if (t->smoothing == kInheritS) t->smoothing = mp.start_s;
+        }
+        LineSegment* s = m.lines.data() + ch.base.segs;
+        for (std::int64_t k = 0; k < ch.count.segs; ++k, ++s) {
+            s->material = map_id(s->material, mp.mtl, mp.start_mtl);
+            s->group = map_id(s->group, mp.grp, mp.start_grp);
+            s->object = map_id(s->object, mp.obj, mp.start_obj);
+        }
+        Point* q = m.points.data() + ch.base.points;
+        for (std::int64_t k = 0; k < ch.count.points; ++k, ++q) {
+            q->material = map_id(q->material, mp.mtl, mp.start_mtl);
+            q->group = map_id(q->group, mp.grp, mp.start_grp);
+            q->object = map_id(q->object, mp.obj, mp.start_obj);
+        }
+        Pass3Scratch scratch;
+        for (const PendingPolygon& pp : ch.pending) finish_polygon(m, pp, scratch);
+    });
+}
+
+void merge_vertex_attributes(const std::vector<ChunkResult>& chunks, const Counts& totals, const std::string& name,
+                             const ObjOptions& opt, ObjResult& res) {
+    Mesh& m = res.mesh;
+    std::int64_t colored = 0, weighted = 0;
+    for (auto& ch : chunks) {
+        colored += ch.colored;
+        weighted += ch.weighted;
+    }
+    if (colored > 0) {
+        m.colors.assign(m.positions.size(), glm::vec3(1.0f));
+        for (auto& ch : chunks)
+            if (!ch.colors.empty()) std::copy(ch.colors.begin(), ch.colors.end(), m.colors.begin() + ch.base.v);
+        if (colored < totals.v)
+            add_warning(res, opt.max_warnings,
+                        ObjWarning{name, 0, 0, std::to_string(totals.v - colored) + " of " + std::to_string(totals.v) +
+                                                   " vertices have no colour; they get (1, 1, 1)"});
+    }
+    if (weighted > 0) {
+        m.position_w.assign(m.positions.size(), 1.0f);
+        for (auto& ch : chunks)
+            if (!ch.w.empty()) std::copy(ch.w.begin(), ch.w.end(), m.position_w.begin() + ch.base.v);
+    }
+}
+
+}  // namespace facetex::obj_detail

@@ -1,0 +1,698 @@
+// Pass 2 of the OBJ reader (SPEC.md 1.2, 1.3): one chunk's statements into the arrays allocated at their final
+// size. Indices are validated as they are read (the totals are known from pass 1); state set by an earlier
+// chunk (usemtl/g/o/s) is recorded as "inherit" and names as chunk-local ids, both fixed up in pass 3.
+// Polygons are stored as provisional fans and triangulated in pass 3, when every position is known.
+#include "obj_internal.hpp"
+
+#include <charconv>
+
+namespace facetex::obj_detail {
+
+namespace {
+
+// OBJ keywords of the specification that facetex does not use (free-form geometry, display attributes).
+bool is_spec_keyword(std::string_view k) {
+    static const char* const kw[] = {"vp",   "cstype", "deg",       "bmat",      "step",     "curv",
+                                     "curv2", "surf",  "parm",      "trim",      "hole",     "scrv",
+                                     "sp",   "end",    "con",       "mg",        "bevel",    "c_interp",
+                                     "d_interp", "lod", "usemap",   "maplib",    "shadow_obj", "trace_obj",
+                                     "ctech", "stech", "call",      "csh",       "res"};
+    for (const char* w : kw)
+        if (k == w) return true;
+    return false;
+}
+
+// The id of name s in a chunk's table (names in first-appearance order); *added says whether it is new.
+std::int32_t intern(std::vector<std::string>& names, std::unordered_map<std::string, std::int32_t>& ids,
+                    const std::string& s, bool* added = nullptr) {
+    auto it = ids.find(s);
+    if (it != ids.end()) {
+        if (added) *added = false;
+        return it->second;
+    }
+    const auto id = static_cast<std::int32_t>(names.size());
+    names.push_back(s);
+    ids.emplace(s, id);
+    if (added) *added = true;
+    return id;
+}
+
+class ChunkParser {
+public:
+    ChunkParser(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt)
+        : r_(r), totals_(totals), out_(sinks), opt_(opt) {}
+
+    // Statement by statement to the chunk's end; the first error stops the chunk (r_.failed, r_.error), and
+    // counts that differ from the prescan's are an internal error.
+    void run();
+
+private:
+    // One statement at c_.p (not blank, not a comment): its keyword and the handler of that keyword.
+    bool statement();
+    // Pass 2 found exactly the elements and lines pass 1 counted?
+    bool counts_agree() const;
+    bool fail(std::int64_t line, std::int64_t col, std::string msg);
+    bool fail(const ParseError& e);
+    void warn(std::int64_t line, std::int64_t col, std::string msg);
+    // Something real exporters emit but the specification does not allow: a warning, or an Error in strict.
+    // `consequence` is appended to the warning ("skipped"); strict mode appends "(strict mode)" instead.
+    bool tolerate(std::int64_t line, std::int64_t col, std::string msg, const char* consequence = "");
+    void skip_statement() { skip_rest(c_); }
+
+    // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
+    // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
+    // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+    int fast_numbers(float* vals, int max);
+
+    // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
+    int numbers(float* vals, int max, const char* kw);
+
+    bool vertex();
+    bool texcoord();
+    bool normal();
+
+    // kind: 0 position, 1 texcoord, 2 normal.
+    // One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+    bool index(int kind, Index& out);
+
+    [[gnu::noinline]] bool index_general(int kind, Index& out);
+
+    // At a separator, terminator, continuation or the end (where a corner must stop)?
+    bool at_corner_end() const;
+    struct Corner {
+        Index p, t, n;
+    };
+    // A positive index of at most 11 digits within the file's count at q (the fast path of index()).
+    bool fast_index(const char*& q, std::int64_t total, Index& out) const;
+
+    // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+    // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+    // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+    bool fast_corners();
+
+    // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
+    // say which fields the keyword takes.
+    bool corners(const char* kw, bool allow_t, bool allow_n);
+    // One corner at c_.p (general path: signs, relative indices, empty fields, warnings) into k; form gets
+    // bit 1 for a texcoord, bit 2 for a normal. The corner must end at a separator, terminator or the end.
+    bool corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form);
+
+    void stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const;
+
+    bool face(const char* ks);
+
+    bool line(const char* ks);
+    bool point(const char* ks);
+
+    bool object();
+    bool group();
+    bool smoothing();
+    bool usemtl();
+    bool mtllib();
+    bool unknown(const char* ks, const char* ke);
+
+    ChunkResult& r_;
+    const Counts& totals_;
+    Sinks out_;
+    const ObjOptions& opt_;
+    Cursor c_{};
+    std::int32_t mtl_ = kInherit, grp_ = kInherit, obj_ = kInherit;
+    std::uint32_t s_ = kInheritS;
+    std::vector<Corner> corners_;
+    std::vector<std::string> names_;
+    std::string name_;
+    std::unordered_map<std::string, std::int32_t> obj_ids_, grp_ids_, mtl_ids_;
+};
+
+void ChunkParser::run() {
+    Cursor& c = c_;
+    c = Cursor{r_.begin, r_.end, r_.begin, r_.base.lines + 1};
+    while (c.p < c.end) {
+        skip_seps(c);
+        if (c.p >= c.end) break;
+        const char ch = *c.p;
+        if (is_term(ch) || ch == '#') {
+            end_stmt(c);
+            continue;
+        }
+        if (!statement()) {
+            r_.failed = true;
+            return;
+        }
+    }
+    if (!counts_agree()) {
+        fail(c.line, 0, "internal error: prescan and parse disagree (please report this file)");
+        r_.failed = true;
+    }
+}
+
+bool ChunkParser::statement() {
+    Cursor& c = c_;
+    const char* ks = c.p;
+    const char* ke = token_end(c);
+    c.p = ke;
+    const std::string_view k(ks, static_cast<std::size_t>(ke - ks));
+    if (k == "v") return vertex();
+    if (k == "vt") return texcoord();
+    if (k == "vn") return normal();
+    if (k == "f") return face(ks);
+    if (k == "l") return line(ks);
+    if (k == "p") return point(ks);
+    if (k == "o") return object();
+    if (k == "g") return group();
+    if (k == "s") return smoothing();
+    if (k == "usemtl") return usemtl();
+    if (k == "mtllib") return mtllib();
+    return unknown(ks, ke);
+}
+
+bool ChunkParser::counts_agree() const {
+    return !(r_.done.tris != r_.count.tris || r_.done.v != r_.count.v || r_.done.vt != r_.count.vt ||
+             r_.done.vn != r_.count.vn || r_.done.segs != r_.count.segs || r_.done.points != r_.count.points ||
+             c_.line != r_.base.lines + r_.count.lines + 1);
+}
+
+bool ChunkParser::fail(std::int64_t line, std::int64_t col, std::string msg) {
+    r_.error = ParseError{line, col, std::move(msg)};
+    return false;
+}
+
+bool ChunkParser::fail(const ParseError& e) {
+    r_.error = e;
+    return false;
+}
+
+void ChunkParser::warn(std::int64_t line, std::int64_t col, std::string msg) {
+    ++r_.warning_count;
+    if (r_.warnings.size() < opt_.max_warnings) r_.warnings.push_back(ObjWarning{"", line, col, std::move(msg)});
+}
+
+// Something real exporters emit but the specification does not allow: a warning, or an Error in strict.
+// `consequence` is appended to the warning ("skipped"); strict mode appends "(strict mode)" instead.
+bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg, const char* consequence) {
+    if (opt_.strict) return fail(line, col, std::move(msg) + " (strict mode)");
+    warn(line, col, std::move(msg) + consequence);
+    return true;
+}
+
+// The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
+// same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
+// (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+int ChunkParser::fast_numbers(float* vals, int max) {
+    const char* q = c_.p;
+    const char* e = c_.end;
+    int n = 0;
+    for (;;) {
+        while (q < e && is_sep(*q)) ++q;
+        if (q >= e) return -1;
+        if (is_term(*q)) break;
+        if (n == max) return -1;
+        const char* stop = nullptr;
+        if (!fast_float_impl(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+        ++n;
+        q = stop;
+    }
+    c_.p = q;
+    return n;
+}
+
+// Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
+int ChunkParser::numbers(float* vals, int max, const char* kw) {
+    if (const int fast = fast_numbers(vals, max); fast >= 0) return fast;
+    int n = 0;
+    for (;;) {
+        skip_seps(c_);
+        if (at_stmt_end(c_)) return n;
+        if (n == max) {
+            fail(c_.line, col_of(c_, c_.p),
+                 "too many numbers after '" + std::string(kw) + "': expected at most " + std::to_string(max));
+            return -1;
+        }
+        const char* s = c_.p;
+        const std::int64_t line = c_.line, col = col_of(c_, s);
+        NumKind kind;
+        if (!parse_float(c_, vals[n], kind, r_.error)) return -1;  // r_.error is the chunk's error slot
+        if (kind != NumKind::Ok) {
+            const std::string t = quote_token(s, c_.p);
+            if (!tolerate(line, col, kind == NumKind::Overflow ? "number " + t + " overflows float (read as infinity)"
+                                                               : "non-finite number " + t)) return -1;
+        }
+        ++n;
+    }
+}
+
+bool ChunkParser::vertex() {
+    float v[7];
+    const std::int64_t line = c_.line;
+    const int n = numbers(v, 7, "v");
+    if (n < 0) return false;
+    if (n != 3 && n != 4 && n != 6 && n != 7)
+        return fail(line, col_of(c_, c_.p), "expected 3 (x y z), 4 (x y z w), 6 (x y z r g b) or 7 (x y z w r g b) numbers after 'v', found " + std::to_string(n));
+    const std::int64_t i = r_.done.v++;
+    out_.pos[r_.base.v + i] = glm::vec3(v[0], v[1], v[2]);
+    const bool has_w = n == 4 || n == 7;
+    const bool has_c = n >= 6;
+    if (has_w) {
+        if (r_.w.empty()) r_.w.assign(static_cast<std::size_t>(r_.count.v), 1.0f);
+        r_.w[static_cast<std::size_t>(i)] = v[3];
+        ++r_.weighted;
+    }
+    if (has_c) {
+        if (r_.colors.empty()) r_.colors.assign(static_cast<std::size_t>(r_.count.v), glm::vec3(1.0f));
+        const int o = has_w ? 4 : 3;
+        r_.colors[static_cast<std::size_t>(i)] = glm::vec3(v[o], v[o + 1], v[o + 2]);
+        ++r_.colored;
+    }
+    ++r_.recognized;
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::texcoord() {
+    float v[3] = {0.0f, 0.0f, 0.0f};
+    const std::int64_t line = c_.line;
+    const int n = numbers(v, 3, "vt");
+    if (n < 0) return false;
+    if (n < 1) return fail(line, col_of(c_, c_.p), "expected 1 to 3 numbers (u [v [w]]) after 'vt', found 0");
+    out_.tex[r_.base.vt + r_.done.vt++] = glm::vec3(v[0], n > 1 ? v[1] : 0.0f, n > 2 ? v[2] : 0.0f);
+    ++r_.recognized;
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::normal() {
+    float v[3];
+    const std::int64_t line = c_.line;
+    const int n = numbers(v, 3, "vn");
+    if (n < 0) return false;
+    if (n != 3) return fail(line, col_of(c_, c_.p), "expected 3 numbers (x y z) after 'vn', found " + std::to_string(n));
+    out_.nrm[r_.base.vn + r_.done.vn++] = glm::vec3(v[0], v[1], v[2]);
+    ++r_.recognized;
+    end_stmt(c_);
+    return true;
+}
+
+// kind: 0 position, 1 texcoord, 2 normal.
+// One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+bool ChunkParser::index(int kind, Index& out) {
+    std::uint64_t val = 0;
+    int n = 0;
+    const char* q = obj_detail::digit_run(c_.p, c_.end, val, n);
+    const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
+    if (q && n > 0 && n < 12 && val != 0 && val <= std::uint64_t(total)) {
+        out = static_cast<Index>(val - 1);
+        c_.p = q;
+        return true;
+    }
+    return index_general(kind, out);
+}
+
+bool ChunkParser::index_general(int kind, Index& out) {
+    static const char* const names[] = {"position", "texcoord", "normal"};
+    static const char* const plural[] = {"positions", "texcoords", "normals"};
+    const std::int64_t so_far = kind == 0 ? r_.base.v + r_.done.v : kind == 1 ? r_.base.vt + r_.done.vt : r_.base.vn + r_.done.vn;
+    const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
+    const char* s = c_.p;
+    const char* q = s;
+    bool neg = false;
+    if (q < c_.end && (*q == '-' || *q == '+')) {
+        neg = *q == '-';
+        ++q;
+    }
+    std::uint64_t val = 0;
+    const char* ds = q;
+    while (q < c_.end && *q >= '0' && *q <= '9') {
+        if (val < (std::uint64_t(1) << 40)) val = val * 10 + static_cast<std::uint64_t>(*q - '0');
+        ++q;
+    }
+    if (q == ds) {
+        const char* te = q;
+        while (te < c_.end && !is_sep(*te) && !is_term(*te) && *te != '/') ++te;
+        return fail(c_.line, col_of(c_, s), "malformed " + std::string(names[kind]) + " index " +
+                                               quote_token(s, te == s ? s + 1 : te) + ": expected an integer");
+    }
+    auto text = [&] { return std::string(s, static_cast<std::size_t>(q - s)); };
+    if (val == 0)
+        return fail(c_.line, col_of(c_, s), std::string(names[kind]) + " index " + text() +
+                                               " is invalid: OBJ indices start at 1 (negative ones count back)");
+    std::int64_t res;
+    if (neg) {
+        res = val > std::uint64_t(so_far) ? -1 : so_far - static_cast<std::int64_t>(val);
+        if (res < 0)
+            return fail(c_.line, col_of(c_, s), "relative " + std::string(names[kind]) + " index " + text() +
+                                                   " refers before the first " + names[kind] + " (" +
+                                                   std::to_string(so_far) + " defined so far)");
+    } else {
+        if (val > std::uint64_t(total))
+            return fail(c_.line, col_of(c_, s), std::string(names[kind]) + " index " + text() +
+                                                   " is out of range: the file defines " + std::to_string(total) +
+                                                   " " + plural[kind]);
+        res = static_cast<std::int64_t>(val) - 1;
+    }
+    out = static_cast<Index>(res);
+    c_.p = q;
+    return true;
+}
+
+// At a separator, terminator, continuation or the end (where a corner must stop)?
+bool ChunkParser::at_corner_end() const {
+    return c_.p >= c_.end || is_sep(*c_.p) || is_term(*c_.p) || at_continuation(c_.p, c_.end);
+}
+
+// A positive index of at most 11 digits within the file's count at q (the fast path of index()).
+bool ChunkParser::fast_index(const char*& q, std::int64_t total, Index& out) const {
+    std::uint64_t val = 0;
+    int n = 0;
+    const char* r = obj_detail::digit_run(q, c_.end, val, n);
+    if (!r || n == 0 || n >= 12 || val == 0 || val > std::uint64_t(total)) return false;
+    out = static_cast<Index>(val - 1);
+    q = r;
+    return true;
+}
+
+// The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+// in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+// terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+bool ChunkParser::fast_corners() {
+    corners_.clear();
+    const char* q = c_.p;
+    const char* e = c_.end;
+    int first_form = -1;
+    for (;;) {
+        while (q < e && is_sep(*q)) ++q;
+        if (q >= e) return false;
+        if (is_term(*q)) break;
+        Corner k{0, kNoIndex, kNoIndex};
+        int form = 0;
+        if (!fast_index(q, totals_.v, k.p)) return false;
+        if (q < e && *q == '/') {
+            ++q;
+            if (q < e && *q != '/') {
+                if (!fast_index(q, totals_.vt, k.t)) return false;
+                form |= 1;
+            }
+            if (q < e && *q == '/') {
+                ++q;
+                if (!fast_index(q, totals_.vn, k.n)) return false;
+                form |= 2;
+            }
+        }
+        if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
+        if (first_form < 0) first_form = form;
+        else if (form != first_form) return false;
+        corners_.push_back(k);
+    }
+    c_.p = q;
+    return true;
+}
+
+// The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
+// say which fields the keyword takes.
+bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
+    if (allow_t && allow_n && fast_corners()) return true;
+    corners_.clear();
+    int first_form = -1;
+    bool mixed_warned = false;
+    for (;;) {
+        skip_seps(c_);
+        if (at_stmt_end(c_)) return true;
+        const char* cs = c_.p;
+        Corner k{0, kNoIndex, kNoIndex};
+        int form = 0;
+        if (!corner(kw, allow_t, allow_n, k, form)) return false;
+        if (first_form < 0) {
+            first_form = form;
+        } else if (form != first_form && !mixed_warned) {
+            mixed_warned = true;
+            if (!tolerate(c_.line, col_of(c_, cs), std::string("'") + kw + "' mixes index forms (v, v/vt, v//vn, v/vt/vn)"))
+                return false;
+        }
+        corners_.push_back(k);
+    }
+}
+
+bool ChunkParser::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form) {
+    const char* cs = c_.p;
+    if (!index(0, k.p)) return false;
+    if (c_.p < c_.end && *c_.p == '/' && (allow_t || allow_n)) {
+        ++c_.p;
+        const bool tdigit = c_.p < c_.end && (is_digit(*c_.p) || *c_.p == '-' || *c_.p == '+');
+        if (tdigit) {
+            if (!allow_t) return fail(c_.line, col_of(c_, c_.p), std::string("'") + kw + "' takes no texcoord index");
+            if (!index(1, k.t)) return false;
+            form |= 1;
+        }
+        if (c_.p < c_.end && *c_.p == '/') {
+            ++c_.p;
+            const bool ndigit = c_.p < c_.end && (is_digit(*c_.p) || *c_.p == '-' || *c_.p == '+');
+            if (ndigit) {
+                if (!allow_n) {
+                    Index dummy;
+                    if (!index(2, dummy)) return false;
+                    if (!tolerate(c_.line, col_of(c_, cs), std::string("normal index in '") + kw + "' ignored")) return false;
+                } else {
+                    if (!index(2, k.n)) return false;
+                    form |= 2;
+                }
+            } else if (at_corner_end() && !tolerate(c_.line, col_of(c_, c_.p), "empty normal index after '/'")) {
+                return false;
+            }
+        } else if (!tdigit && at_corner_end()) {
+            if (!tolerate(c_.line, col_of(c_, c_.p), "empty texcoord index after '/'")) return false;
+        }
+    }
+    if (c_.p < c_.end && !is_sep(*c_.p) && !is_term(*c_.p) && !at_continuation(c_.p, c_.end))
+        return fail(c_.line, col_of(c_, c_.p), "unexpected " + quote_token(c_.p, c_.p + 1) + " in '" + kw +
+                                                  "' corner " + quote_token(cs, token_end(c_)) +
+                                                  ": expected v, v/vt, v//vn or v/vt/vn");
+    return true;
+}
+
+void ChunkParser::stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const {
+    m = mtl_;
+    g = grp_;
+    o = obj_;
+}
+
+bool ChunkParser::face(const char* ks) {
+    const std::int64_t line = c_.line, col = col_of(c_, ks);
+    if (!corners("f", true, true)) return false;
+    ++r_.recognized;
+    const std::size_t n = corners_.size();
+    if (n < 3) {
+        if (!tolerate(line, col, "face with " + std::to_string(n) + " corner" + (n == 1 ? "" : "s") +
+                                     " (at least 3 needed)", " skipped"))
+            return false;
+        end_stmt(c_);
+        return true;
+    }
+    if (r_.done.tris + std::int64_t(n - 2) > r_.count.tris)
+        return fail(line, col, "internal error: prescan and parse disagree (please report this file)");
+    const std::uint32_t poly = static_cast<std::uint32_t>(r_.base.faces + r_.done.faces++);
+    Triangle* t = out_.tris + r_.base.tris + r_.done.tris;
+    auto put = [&](int a, int b, int cc) {
+        const Corner* k[3] = {&corners_[static_cast<std::size_t>(a)], &corners_[static_cast<std::size_t>(b)],
+                              &corners_[static_cast<std::size_t>(cc)]};
+        for (int j = 0; j < 3; ++j) {
+            t->p[j] = k[j]->p;
+            t->t[j] = k[j]->t;
+            t->n[j] = k[j]->n;
+        }
+        stamp(t->material, t->group, t->object);
+        t->polygon = poly;
+        t->smoothing = s_;
+        ++t;
+    };
+    if (n > std::size_t(kEarClipMaxCorners))
+        warn(line, col, "polygon with " + std::to_string(n) + " corners (over " + std::to_string(kEarClipMaxCorners) +
+                            "): if concave it is fan-triangulated, not ear-clipped");
+    // A fan for now; polygons with more than 3 corners are triangulated in pass 3, when every position
+    // (including those of later chunks and forward references) is known.
+    if (n > 3) r_.pending.push_back(PendingPolygon{r_.base.tris + r_.done.tris, static_cast<std::uint32_t>(n)});
+    for (std::size_t i = 1; i + 1 < n; ++i) put(0, static_cast<int>(i), static_cast<int>(i + 1));
+    r_.done.tris += std::int64_t(n - 2);
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::line(const char* ks) {
+    const std::int64_t lno = c_.line, col = col_of(c_, ks);
+    if (!corners("l", true, false)) return false;
+    ++r_.recognized;
+    const std::size_t n = corners_.size();
+    if (n < 2) {
+        if (!tolerate(lno, col, "line with " + std::to_string(n) + " vertices (at least 2 needed)", " skipped")) return false;
+        end_stmt(c_);
+        return true;
+    }
+    if (r_.done.segs + std::int64_t(n - 1) > r_.count.segs)
+        return fail(lno, col, "internal error: prescan and parse disagree (please report this file)");
+    const std::uint32_t el = static_cast<std::uint32_t>(r_.base.lelems + r_.done.lelems++);
+    LineSegment* s = out_.segs + r_.base.segs + r_.done.segs;
+    for (std::size_t i = 0; i + 1 < n; ++i, ++s) {
+        s->p[0] = corners_[i].p;
+        s->p[1] = corners_[i + 1].p;
+        s->t[0] = corners_[i].t;
+        s->t[1] = corners_[i + 1].t;
+        s->element = el;
+        stamp(s->material, s->group, s->object);
+    }
+    r_.done.segs += std::int64_t(n - 1);
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::point(const char* ks) {
+    const std::int64_t lno = c_.line, col = col_of(c_, ks);
+    if (!corners("p", false, false)) return false;
+    ++r_.recognized;
+    const std::size_t n = corners_.size();
+    if (n < 1) {
+        if (!tolerate(lno, col, "point statement without vertices", " skipped")) return false;
+        end_stmt(c_);
+        return true;
+    }
+    if (r_.done.points + std::int64_t(n) > r_.count.points)
+        return fail(lno, col, "internal error: prescan and parse disagree (please report this file)");
+    const std::uint32_t el = static_cast<std::uint32_t>(r_.base.pelems + r_.done.pelems++);
+    Point* q = out_.pts + r_.base.points + r_.done.points;
+    for (std::size_t i = 0; i < n; ++i, ++q) {
+        q->p = corners_[i].p;
+        q->element = el;
+        stamp(q->material, q->group, q->object);
+    }
+    r_.done.points += std::int64_t(n);
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::object() {
+    skip_seps(c_);
+    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
+    ParseError e;
+    if (!read_rest(c_, name_, e)) return fail(e);
+    ++r_.recognized;
+    if (name_.empty()) {
+        if (!tolerate(line, col, "'o' without a name", ": elements get no object")) return false;
+        obj_ = -1;
+    } else {
+        obj_ = intern(r_.objects, obj_ids_, name_);
+    }
+    r_.end_obj = obj_;
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::group() {
+    ParseError e;
+    if (!read_names(c_, names_, e)) return fail(e);
+    ++r_.recognized;
+    if (names_.empty()) {
+        grp_ = -1;
+    } else {
+        name_.clear();
+        for (std::size_t i = 0; i < names_.size(); ++i) {
+            if (i) name_ += ' ';
+            name_ += names_[i];
+        }
+        grp_ = intern(r_.groups, grp_ids_, name_);
+    }
+    r_.end_grp = grp_;
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::smoothing() {
+    skip_seps(c_);
+    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
+    ParseError e;
+    if (!read_names(c_, names_, e)) return fail(e);
+    ++r_.recognized;
+    std::uint32_t v = 0;
+    bool ok = names_.size() == 1;
+    if (ok) {
+        const std::string& t = names_[0];
+        if (t == "off") {
+            v = 0;
+        } else {
+            std::uint64_t x = 0;
+            auto res = std::from_chars(t.data(), t.data() + t.size(), x);
+            ok = res.ec == std::errc() && res.ptr == t.data() + t.size() && x < kInheritS;
+            v = static_cast<std::uint32_t>(x);
+            if (!ok && t == "on") {
+                if (!tolerate(line, col, "'s on' read as smoothing group 1")) return false;
+                ok = true;
+                v = 1;
+            }
+        }
+    }
+    if (!ok) {
+        if (!tolerate(line, col, "'s' expects 'off' or a group number below 4294967295", "; statement ignored"))
+            return false;
+    } else {
+        s_ = v;
+        r_.end_s = v;
+    }
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::usemtl() {
+    skip_seps(c_);
+    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
+    ParseError e;
+    if (!read_rest(c_, name_, e)) return fail(e);
+    ++r_.recognized;
+    if (name_.empty() && opt_.strict) return fail(line, col, "'usemtl' without a material name (strict mode)");
+    bool added = false;
+    mtl_ = intern(r_.mtls, mtl_ids_, name_, &added);
+    if (added) r_.mtl_pos.emplace_back(line, col);
+    r_.end_mtl = mtl_;
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::mtllib() {
+    skip_seps(c_);
+    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
+    ParseError e;
+    if (!read_rest(c_, name_, e)) return fail(e);
+    ++r_.recognized;
+    if (name_.empty()) {
+        if (!tolerate(line, col, "'mtllib' without a file name", " ignored")) return false;
+    } else {
+        r_.mtllibs.emplace_back(name_, line);
+    }
+    end_stmt(c_);
+    return true;
+}
+
+bool ChunkParser::unknown(const char* ks, const char* ke) {
+    const std::int64_t line = c_.line, col = col_of(c_, ks);
+    for (const char* q = ks; q < ke; ++q)
+        if (is_control(static_cast<unsigned char>(*q)))
+            return fail(line, col_of(c_, q), "unexpected control character " + quote_token(q, q + 1) +
+                                                " (binary data? OBJ is a text format)");
+    const std::string_view k(ks, static_cast<std::size_t>(ke - ks));
+    if (is_spec_keyword(k)) {
+        ++r_.recognized;
+        warn(line, col, "unsupported OBJ statement " + quote_token(ks, ke) + " skipped");
+    } else {
+        ++r_.unknown;
+        if (r_.first_unknown_line == 0) {
+            r_.first_unknown_line = line;
+            r_.first_unknown = quote_token(ks, ke);
+        }
+        if (!tolerate(line, col, "unknown statement " + quote_token(ks, ke), " skipped")) return false;
+    }
+    skip_statement();
+    return true;
+}
+
+}  // namespace
+
+void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt) {
+    ChunkParser(r, totals, sinks, opt).run();
+}
+
+}  // namespace facetex::obj_detail
