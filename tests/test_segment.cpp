@@ -223,10 +223,8 @@ TEST_CASE("segment: fast path equals the reference path byte for byte at any thr
         o.keep_largest = v.largest;
         o.fill_holes = v.holes;
         o.despill = true;
-        o.reference = true;
-        auto ref = segment_green_screen(s.rgb.view(), o);
+        auto ref = segment_green_screen_reference(s.rgb.view(), o);
         REQUIRE(ref.ok());
-        o.reference = false;
         for (int threads : {1, 2, 3}) {
             o.threads = threads;
             auto fast = segment_green_screen(threads == 3 ? ConstImageView(rgba.view()) : ConstImageView(s.rgb.view()), o);
@@ -520,9 +518,7 @@ TEST_CASE("segment: tiny and degenerate images - fast == reference - never a cra
                 o.soft_radius = soft;
                 o.open_radius = pattern == 2 ? 1 : 0;
                 o.despill = true;
-                o.reference = true;
-                auto ref = segment_green_screen(img.view(), o);
-                o.reference = false;
+                auto ref = segment_green_screen_reference(img.view(), o);
                 o.threads = 2;
                 auto fast = segment_green_screen(img.view(), o);
                 INFO(w << "x" << h << " pattern " << pattern << " soft " << soft);

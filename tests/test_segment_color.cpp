@@ -89,14 +89,14 @@ TEST_CASE("rgb->hsv 8-bit: all 2^24 colours hash to OpenCV 4.6 (both kernels and
           "95eeb80877c99cdcb38755b9bb5ed29066bf70e870ea6eff9ee30285bd4cd5b7");
     const char* want180 = "a5b38b214f65aed9d382cc07bf40311aff2e3e324c98da86df77bef285f224eb";
     const char* want256 = "979c0120c354e3bbd70c2b8b8979f05fdd13acfe78cdf86b680dba82f22b8c8b";
-    Image fast180 = rgb_to_hsv(img.view(), HueRange::deg180, 0, HsvKernel::automatic);
+    Image fast180 = rgb_to_hsv(img.view(), HueRange::deg180, 0);
     CHECK(sha256_hex(fast180.data.data(), fast180.data.size()) == want180);
-    Image fast256 = rgb_to_hsv(img.view(), HueRange::full256, 0, HsvKernel::automatic);
+    Image fast256 = rgb_to_hsv(img.view(), HueRange::full256, 0);
     CHECK(sha256_hex(fast256.data.data(), fast256.data.size()) == want256);
     // The scalar reference over all colours too; compared byte for byte (cheaper than a second hash).
-    Image ref180 = rgb_to_hsv(img.view(), HueRange::deg180, 0, HsvKernel::scalar);
+    Image ref180 = rgb_to_hsv_reference(img.view(), HueRange::deg180);
     CHECK(ref180.data == fast180.data);
-    Image ref256 = rgb_to_hsv(img.view(), HueRange::full256, 0, HsvKernel::scalar);
+    Image ref256 = rgb_to_hsv_reference(img.view(), HueRange::full256);
     CHECK(ref256.data == fast256.data);
     INFO("kernel: " << hsv_kernel_name());
 }
@@ -106,8 +106,8 @@ TEST_CASE("rgb->hsv 8-bit: RGBA input - odd widths and row tails match the refer
         for (int c : {3, 4}) {
             Image img = lcg_image(w, 5, c, static_cast<std::uint32_t>(w * 7 + c));
             for (HueRange r : {HueRange::deg180, HueRange::full256}) {
-                Image fast = rgb_to_hsv(img.view(), r, 2, HsvKernel::automatic);
-                Image ref = rgb_to_hsv(img.view(), r, 1, HsvKernel::scalar);
+                Image fast = rgb_to_hsv(img.view(), r, 2);
+                Image ref = rgb_to_hsv_reference(img.view(), r);
                 REQUIRE(fast.data == ref.data);
                 for (int y = 0; y < 5; ++y)
                     for (int x = 0; x < w; ++x) {
@@ -125,7 +125,7 @@ TEST_CASE("rgb->hsv 8-bit: RGBA input - odd widths and row tails match the refer
     ConstImageView crop = ConstImageView(big.view()).crop(3, 2, 33, 6);
     Image a = rgb_to_hsv(crop);
     Image packed = to_image(crop);
-    Image b = rgb_to_hsv(packed.view(), HueRange::deg180, 1, HsvKernel::scalar);
+    Image b = rgb_to_hsv_reference(packed.view(), HueRange::deg180);
     CHECK(a.data == b.data);
 }
 

@@ -13,8 +13,9 @@
 //     H = floor((n * hdiv[d] + 2^11) / 2^12);  H += HR if H < 0
 // This reproduces cv::cvtColor(COLOR_RGB2HSV / COLOR_RGB2HSV_FULL) on all 2^24 colours (tested by hash).
 //
-// Kernels: rgb_to_hsv() uses an AVX2 kernel when the CPU has AVX2 (checked at run time with
-// __builtin_cpu_supports), otherwise the scalar reference. Both give the same bytes (tested exhaustively).
+// Kernels: rgb_to_hsv() / rgb_to_hsv_row() use an AVX2 kernel when the CPU has AVX2 (checked at run time with
+// __builtin_cpu_supports), otherwise the scalar reference; rgb_to_hsv_reference() / rgb_to_hsv_row_reference()
+// always the scalar one (color_ref.cpp). Both give the same bytes (tested exhaustively).
 //
 // 8-bit HSV -> RGB follows the scalar definition of OpenCV 4.6 (COLOR_HSV2RGB, the loop tail, which rounds).
 // OpenCV's own SIMD body truncates instead, so OpenCV's output differs by up to 1 depending on the pixel's
@@ -35,11 +36,6 @@ enum class HueRange {
     full256,  // H = hue*256/360, 0..255 (COLOR_RGB2HSV_FULL)
 };
 
-enum class HsvKernel {
-    automatic,  // AVX2 where available, else scalar
-    scalar,     // the slow, obvious reference path
-};
-
 struct Hsv8 {
     std::uint8_t h = 0, s = 0, v = 0;
 };
@@ -55,21 +51,23 @@ const std::int32_t* hsv_hdiv_table(HueRange range);    // 256 entries
 
 // Converts n pixels of a row. src has src_channels (3 or 4) bytes per pixel (R, G, B[, A]); dst 3 bytes per
 // pixel (H, S, V). src and dst must not overlap.
-void rgb_to_hsv_row(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int n, HueRange range,
-                    HsvKernel kernel = HsvKernel::automatic);
+void rgb_to_hsv_row(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int n, HueRange range);
+// Same bytes by the scalar reference kernel.
+void rgb_to_hsv_row_reference(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int n, HueRange range);
 
 // Whole image: src has 3 or 4 channels; returns a 3-channel H,S,V image. threads = 0: default_threads().
 // Output bytes do not depend on threads or kernel.
-Image rgb_to_hsv(ConstImageView src, HueRange range = HueRange::deg180, int threads = 0,
-                 HsvKernel kernel = HsvKernel::automatic);
+Image rgb_to_hsv(ConstImageView src, HueRange range = HueRange::deg180, int threads = 0);
 // Same, into a caller-owned view (dst: 3 channels, src's width and height; no overlap). Reusing dst across
 // calls avoids touching fresh memory, as cv::cvtColor does with an existing dst.
-void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range = HueRange::deg180, int threads = 0,
-                HsvKernel kernel = HsvKernel::automatic);
+void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range = HueRange::deg180, int threads = 0);
+// The reference path: the scalar kernel, rows in order on one thread. Same bytes as rgb_to_hsv.
+Image rgb_to_hsv_reference(ConstImageView src, HueRange range = HueRange::deg180);
+void rgb_to_hsv_reference(ConstImageView src, ImageView dst, HueRange range = HueRange::deg180);
 // src: 3 channels H,S,V; returns a 3-channel RGB image (rounding definition).
 Image hsv_to_rgb(ConstImageView src, HueRange range = HueRange::deg180, int threads = 0);
 
-// Name of the kernel `automatic` resolves to on this CPU: "avx2" or "scalar".
+// Name of the kernel rgb_to_hsv uses on this CPU: "avx2" or "scalar".
 const char* hsv_kernel_name();
 
 // Float colours.

@@ -72,8 +72,7 @@ struct SegmentOptions {
     int soft_width = 16;      // ramp half-width in D units, >= 1
     bool despill = false;
     bool make_cutout = true;
-    int threads = 0;          // 0 = default_threads()
-    bool reference = false;   // slow, obvious implementation of every step (tests compare it byte for byte)
+    int threads = 0;          // 0 = default_threads(); segment_green_screen_reference ignores it
 };
 
 struct SegmentReport {
@@ -114,6 +113,12 @@ Result<SegmentResult> segment_green_screen(ConstImageView img, const SegmentOpti
 // Same, into `out`, reusing its images and scratch when they already have the right size. On error `out`'s
 // contents are unspecified.
 Status segment_green_screen(ConstImageView img, const SegmentOptions& options, SegmentResult& out);
+
+// The reference path (segment_ref.cpp): the slow, obvious implementation of every step on one thread
+// (per-pixel windows, flood fills, the scalar HSV kernel). Same results, errors and bytes as
+// segment_green_screen; the tests compare them byte for byte.
+Result<SegmentResult> segment_green_screen_reference(ConstImageView img, const SegmentOptions& options = {});
+Status segment_green_screen_reference(ConstImageView img, const SegmentOptions& options, SegmentResult& out);
 
 // Building blocks, exposed for tests and other stages.
 // Per-channel lower median of the border frame: the smallest v whose cumulative count reaches (n + 1) / 2.

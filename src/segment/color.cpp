@@ -1,7 +1,8 @@
 // RGB <-> HSV (include/facetex/color.hpp, SPEC.md section 2.1-2.3).
 //
-// Two forward 8-bit kernels with identical bytes:
-//   * scalar: the integer formula of OpenCV 4.6 with the tables sdiv/hdiv built by exact integer rounding;
+// Two forward 8-bit kernels with identical bytes, chosen in rgb_to_hsv_row:
+//   * scalar (the reference, color_ref.cpp): the integer formula of OpenCV 4.6 with the tables sdiv/hdiv
+//     built by exact integer rounding (color_internal.hpp);
 //   * AVX2 (x86 only, selected at run time): 16 pixels per step. The table entries are recomputed in-register
 //     as rne(float(N) / float(D)) instead of being looked up (the per-lane table lookups are what limit
 //     OpenCV): N = 255 * 2^12 with D = v for sdiv, N = HR * 2^12 with D = 6d for hdiv (HR = 180 or 256).
@@ -11,6 +12,8 @@
 //     rounding of the quotient errs by at most (N/D) * 2^-24 <= 0.063/v (<= 0.011/d) — always less. So
 //     rounding the float quotient to the nearest integer gives the table entry.
 #include "facetex/color.hpp"
+
+#include "color_internal.hpp"
 
 #include "facetex/parallel.hpp"
 
@@ -26,55 +29,10 @@
 #endif
 
 namespace facetex {
+
+using namespace color_detail;
+
 namespace {
-
-constexpr int kHsvShift = 12;
-
-struct HsvTables {
-    std::int32_t sdiv[256];
-    std::int32_t hdiv180[256];
-    std::int32_t hdiv256[256];
-    HsvTables() {
-        sdiv[0] = hdiv180[0] = hdiv256[0] = 0;
-        // round(N / D) for N, D > 0 and no ties = (2N + D) / (2D) in integers.
-        for (int i = 1; i < 256; ++i) {
-            sdiv[i] = (2 * (255 << kHsvShift) + i) / (2 * i);
-            hdiv180[i] = (2 * (180 << kHsvShift) + 6 * i) / (12 * i);
-            hdiv256[i] = (2 * (256 << kHsvShift) + 6 * i) / (12 * i);
-        }
-    }
-};
-
-const HsvTables& tables() {
-    static const HsvTables t;
-    return t;
-}
-
-inline int hue_range_value(HueRange r) { return r == HueRange::deg180 ? 180 : 256; }
-
-// floor(x / 2^12) for x >= -2^25 without shifting a negative number: bias by 2^25 first.
-inline int floor_shift12(int x) { return ((x + (1 << 25)) >> kHsvShift) - (1 << (25 - kHsvShift)); }
-
-inline void hsv8_scalar(int r, int g, int b, const std::int32_t* sdiv, const std::int32_t* hdiv, int hr,
-                        std::uint8_t* out) {
-    int v = std::max(std::max(r, g), b);
-    int m = std::min(std::min(r, g), b);
-    int d = v - m;
-    int s = (d * sdiv[v] + (1 << (kHsvShift - 1))) >> kHsvShift;
-    int n = v == r ? g - b : v == g ? b - r + 2 * d : r - g + 4 * d;
-    int h = floor_shift12(n * hdiv[d] + (1 << (kHsvShift - 1)));
-    if (h < 0) h += hr;
-    out[0] = static_cast<std::uint8_t>(std::min(h, 255));
-    out[1] = static_cast<std::uint8_t>(s);
-    out[2] = static_cast<std::uint8_t>(v);
-}
-
-void hsv_row_scalar(const std::uint8_t* src, int scn, std::uint8_t* dst, int n, HueRange range) {
-    const HsvTables& t = tables();
-    const std::int32_t* hdiv = range == HueRange::deg180 ? t.hdiv180 : t.hdiv256;
-    const int hr = hue_range_value(range);
-    for (int i = 0; i < n; ++i, src += scn, dst += 3) hsv8_scalar(src[0], src[1], src[2], t.sdiv, hdiv, hr, dst);
-}
 
 #ifdef FACETEX_X86
 // pshufb masks, built once: deinterleave (scn = 3 or 4) and re-interleave to H,S,V.
@@ -193,7 +151,7 @@ __attribute__((target("avx2"))) void hsv_row_avx2(const std::uint8_t* src, int s
             _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 16 * o), x);
         }
     }
-    if (i < n) hsv_row_scalar(src, scn, dst, n - i, range);
+    if (i < n) rgb_to_hsv_row_reference(src, scn, dst, n - i, range);
 }
 #endif
 
@@ -269,22 +227,20 @@ const char* hsv_kernel_name() {
     return "scalar";
 }
 
-void rgb_to_hsv_row(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int n, HueRange range,
-                    HsvKernel kernel) {
+// The dispatch: the AVX2 kernel where the CPU has it, else the scalar reference row.
+void rgb_to_hsv_row(const std::uint8_t* src, int src_channels, std::uint8_t* dst, int n, HueRange range) {
     assert(src_channels == 3 || src_channels == 4);
     assert(n >= 0);
 #ifdef FACETEX_X86
-    if (kernel == HsvKernel::automatic && cpu_has_avx2()) {
+    if (cpu_has_avx2()) {
         hsv_row_avx2(src, src_channels, dst, n, range);
         return;
     }
-#else
-    (void)kernel;
 #endif
-    hsv_row_scalar(src, src_channels, dst, n, range);
+    rgb_to_hsv_row_reference(src, src_channels, dst, n, range);
 }
 
-void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range, int threads, HsvKernel kernel) {
+void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range, int threads) {
     assert(src.channels == 3 || src.channels == 4);
     assert(dst.channels == 3 && dst.width == src.width && dst.height == src.height);
     if (src.empty()) return;
@@ -293,7 +249,7 @@ void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range, int threads, 
     const int bands = (src.height + kBand - 1) / kBand;
     auto work = [&](std::int64_t item) {
         int y0 = static_cast<int>(item) * kBand, y1 = std::min(src.height, y0 + kBand);
-        for (int y = y0; y < y1; ++y) rgb_to_hsv_row(src.row(y), src.channels, dst.row(y), src.width, range, kernel);
+        for (int y = y0; y < y1; ++y) rgb_to_hsv_row(src.row(y), src.channels, dst.row(y), src.width, range);
     };
     if (threads == 1 || bands == 1) {
         for (int b = 0; b < bands; ++b) work(b);
@@ -302,9 +258,9 @@ void rgb_to_hsv(ConstImageView src, ImageView dst, HueRange range, int threads, 
     }
 }
 
-Image rgb_to_hsv(ConstImageView src, HueRange range, int threads, HsvKernel kernel) {
+Image rgb_to_hsv(ConstImageView src, HueRange range, int threads) {
     Image out(src.width, src.height, 3);
-    rgb_to_hsv(src, out.view(), range, threads, kernel);
+    rgb_to_hsv(src, out.view(), range, threads);
     return out;
 }
 

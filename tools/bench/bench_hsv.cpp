@@ -61,7 +61,7 @@ int run(const std::vector<std::string>& args) {
         double ms = median_ms([&] { Image fresh = rgb_to_hsv(img.view(), HueRange::deg180, 1); }, reps / 3 + 1);
         row("facetex, new output Image per call, 1 thread", {fmt(ms), fmt(mpx / ms * 1000.0, 0), ocv1 > 0 ? fmt(ocv1 / ms, 2) + "x" : "-"});
     }
-    double ms_ref = median_ms([&] { rgb_to_hsv(img.view(), out.view(), HueRange::deg180, 1, HsvKernel::scalar); }, reps / 3 + 1);
+    double ms_ref = median_ms([&] { rgb_to_hsv_reference(img.view(), out.view(), HueRange::deg180); }, reps / 3 + 1);
     row("facetex scalar reference, 1 thread", {fmt(ms_ref), fmt(mpx / ms_ref * 1000.0, 0), ocv1 > 0 ? fmt(ocv1 / ms_ref, 2) + "x" : "-"});
 #ifdef FACETEX_HAVE_OPENCV
     for (int t : {1, 2})
