@@ -57,7 +57,8 @@ Image pyr_up(ConstImageView src, int dst_w = 0, int dst_h = 0, int threads = 0);
 ImageS16 pyr_up(ImageViewT<const std::int16_t> src, int dst_w = 0, int dst_h = 0, int threads = 0);
 ImageS32 pyr_up(ImageViewT<const std::int32_t> src, int dst_w = 0, int dst_h = 0, int threads = 0);
 
-// Slow, obvious implementations of the formulas above (a direct 5x5 sum per output pixel with R() evaluated
+// The reference path (pyramid_ref.cpp): slow, obvious implementations of the formulas above (a direct 5x5 sum
+// per output pixel with R() evaluated
 // per tap), kept to test the fast separable code byte for byte. Same contracts.
 Image pyr_down_reference(ConstImageView src, int dst_w = 0, int dst_h = 0, PyrRound round = PyrRound::nearest);
 ImageU16 pyr_down_reference(ImageViewT<const std::uint16_t> src, int dst_w = 0, int dst_h = 0,

@@ -1,6 +1,6 @@
-// Multi-band blending (include/facetex/blend.hpp, SPEC.md §4.2): a streaming implementation and the obvious
-// reference it is tested against byte for byte.
-#include "facetex/blend.hpp"
+// Multi-band blending, the fast path (include/facetex/blend.hpp, SPEC.md §4.2): a streaming implementation,
+// tested byte for byte against the obvious reference in blend_ref.cpp. The shared setup is blend_setup.cpp.
+#include "blend_internal.hpp"
 
 #include "facetex/parallel.hpp"
 #include "facetex/pyramid.hpp"
@@ -19,129 +19,12 @@
 #include <sys/mman.h>
 #endif
 
+
 namespace facetex {
 
-std::uint32_t quantize_gain(double g) {
-    assert(std::isfinite(g));
-    const double c = std::clamp(g, 0.0, 16.0);
-    return static_cast<std::uint32_t>(std::floor((c * 65536.0) + 0.5));
-}
-
-Image apply_gains(ConstImageView img, const LayerGain& gain) {
-    Image out = to_image(img);
-    const int cc = std::min(out.channels, 3);
-    for (std::size_t i = 0; i < out.data.size(); ++i) {
-        const int c = static_cast<int>(i % static_cast<std::size_t>(out.channels));
-        if (c < cc) out.data[i] = apply_gain(out.data[i], gain.q[static_cast<std::size_t>(c)]);
-    }
-    return out;
-}
-
-int default_blend_levels(int w, int h) {
-    int m = std::min(w, h), levels = 1;
-    while (m > 16 && levels < 8) {
-        m = (m + 1) / 2;
-        ++levels;
-    }
-    return levels;
-}
+using namespace blend_detail;
 
 namespace {
-
-// A layer's frame on the level-0 canvas: its rectangle widened to multiples of the alignment, clipped.
-struct Frame {
-    int x0 = 0, y0 = 0, w = 0, h = 0;
-};
-
-struct Setup {
-    int cw = 0, ch = 0, cn = 0, levels = 1;
-    std::vector<Frame> frames;
-    std::vector<std::array<std::array<std::uint8_t, 256>, 4>> lut;  // per layer, per channel (gains)
-    std::vector<bool> identity;                                      // per layer: lut is the identity
-};
-
-std::string layer_name(std::size_t i) { return "blend layer " + std::to_string(i); }
-
-Result<Setup> prepare(const std::vector<BlendLayer>& layers, const BlendOptions& o, bool use_levels) {
-    Setup s;
-    if (layers.empty()) return Error("blend: no layers (expected at least one image with a mask)");
-    if (layers.size() > static_cast<std::size_t>(kMaxBlendLayers))
-        return Error("blend: " + std::to_string(layers.size()) + " layers, at most " +
-                     std::to_string(kMaxBlendLayers) + " are supported");
-    s.cw = o.canvas_width;
-    s.ch = o.canvas_height;
-    if (s.cw == 0 && s.ch == 0) {
-        s.cw = layers[0].image.width;
-        s.ch = layers[0].image.height;
-    }
-    if (s.cw <= 0 || s.ch <= 0)
-        return Error("blend: canvas " + std::to_string(s.cw) + "x" + std::to_string(s.ch) + " is empty");
-    s.cn = layers[0].image.channels;
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-        const BlendLayer& l = layers[i];
-        if (l.image.empty() || l.image.data == nullptr) return Error(layer_name(i), "image is empty");
-        if (l.image.channels != s.cn)
-            return Error(layer_name(i), "has " + std::to_string(l.image.channels) + " channels, layer 0 has " +
-                                            std::to_string(s.cn));
-        const bool m8 = l.mask8.data != nullptr, m16 = l.mask16.data != nullptr;
-        if (m8 == m16) return Error(layer_name(i), "needs exactly one weight mask (8-bit or 16-bit)");
-        const int mw = m8 ? l.mask8.width : l.mask16.width, mh = m8 ? l.mask8.height : l.mask16.height;
-        const int mc = m8 ? l.mask8.channels : l.mask16.channels;
-        if (mw != l.image.width || mh != l.image.height || mc != 1)
-            return Error(layer_name(i), "mask is " + std::to_string(mw) + "x" + std::to_string(mh) + "x" +
-                                            std::to_string(mc) + ", expected " + std::to_string(l.image.width) +
-                                            "x" + std::to_string(l.image.height) + "x1 (the image size, 1 channel)");
-        if (l.x < 0 || l.y < 0 || l.x > s.cw - l.image.width || l.y > s.ch - l.image.height)
-            return Error(layer_name(i), "image " + std::to_string(l.image.width) + "x" +
-                                            std::to_string(l.image.height) + " at (" + std::to_string(l.x) + "," +
-                                            std::to_string(l.y) + ") does not lie inside the " +
-                                            std::to_string(s.cw) + "x" + std::to_string(s.ch) + " canvas");
-    }
-    if (o.valid.data != nullptr && (o.valid.width != s.cw || o.valid.height != s.ch || o.valid.channels != 1))
-        return Error("blend: valid mask is " + std::to_string(o.valid.width) + "x" + std::to_string(o.valid.height) +
-                     "x" + std::to_string(o.valid.channels) + ", expected the canvas size " + std::to_string(s.cw) +
-                     "x" + std::to_string(s.ch) + "x1");
-    if (use_levels) {
-        s.levels = o.levels == 0 ? default_blend_levels(s.cw, s.ch) : o.levels;
-        if (s.levels < 1 || s.levels > kMaxBlendLevels)
-            return Error("blend: levels " + std::to_string(o.levels) + " out of range 1.." +
-                         std::to_string(kMaxBlendLevels));
-        if (!o.gains.empty() && o.gains.size() != layers.size())
-            return Error("blend: " + std::to_string(o.gains.size()) + " gains given for " +
-                         std::to_string(layers.size()) + " layers");
-    }
-    const int a = 1 << (s.levels - 1);
-    for (std::size_t i = 0; i < layers.size(); ++i) {
-        const BlendLayer& l = layers[i];
-        Frame f;
-        f.x0 = (l.x / a) * a;
-        f.y0 = (l.y / a) * a;
-        const long long x1 = std::min<long long>(s.cw, (static_cast<long long>(l.x) + l.image.width + a - 1) / a * a);
-        const long long y1 = std::min<long long>(s.ch, (static_cast<long long>(l.y) + l.image.height + a - 1) / a * a);
-        f.w = static_cast<int>(x1 - f.x0);
-        f.h = static_cast<int>(y1 - f.y0);
-        s.frames.push_back(f);
-        std::array<std::array<std::uint8_t, 256>, 4> lut{};
-        for (int c = 0; c < 4; ++c)
-            for (int v = 0; v < 256; ++v) {
-                const bool scaled = use_levels && !o.gains.empty() && c < 3;
-                lut[static_cast<std::size_t>(c)][static_cast<std::size_t>(v)] =
-                    scaled ? apply_gain(static_cast<std::uint8_t>(v), o.gains[i].q[static_cast<std::size_t>(c)])
-                           : static_cast<std::uint8_t>(v);
-            }
-        bool ident = true;
-        for (int c = 0; c < 4; ++c)
-            for (int v = 0; v < 256; ++v) ident = ident && lut[static_cast<std::size_t>(c)][static_cast<std::size_t>(v)] == v;
-        s.lut.push_back(lut);
-        s.identity.push_back(ident);
-    }
-    return s;
-}
-
-inline std::uint16_t mask_weight(const BlendLayer& l, int ix, int iy) {
-    if (l.mask8.data) return static_cast<std::uint16_t>(l.mask8.row(iy)[ix] * 257);
-    return l.mask16.row(iy)[ix];
-}
 
 // Weights of image row iy (all image columns): the mask (x257 for 8-bit), 0 where the valid mask is 0.
 void image_row_weights(const BlendLayer& l, ImageViewT<const std::uint8_t> valid, int iy, std::uint16_t* out) {
@@ -184,21 +67,6 @@ void frame_row_w0(const BlendLayer& l, const Frame& f, ImageViewT<const std::uin
     const int iy = f.y0 + v - l.y;
     if (iy < 0 || iy >= l.image.height) return;
     image_row_weights(l, valid, iy, out + (l.x - f.x0));
-}
-
-// The integer definition, used by the reference path.
-inline int div_round_int(std::int64_t num, std::int64_t den) {
-    const std::int64_t a = num < 0 ? -num : num;
-    const std::int64_t q = (2 * a + den) / (2 * den);
-    return static_cast<int>(num < 0 ? -q : q);
-}
-
-BlendResult make_result(int cw, int ch, int cn, int levels) {
-    BlendResult r;
-    r.image = Image(cw, ch, cn);
-    r.uncovered = Image(cw, ch, 1);
-    r.levels = levels;
-    return r;
 }
 
 // Owning, tightly packed, uninitialised 2-D buffer for intermediate levels (every element is written before it
@@ -428,19 +296,20 @@ std::uint64_t finish_cn(int cn, std::int32_t* num, std::int32_t* den, const std:
     }
 }
 
-}  // namespace
+// Phase 1's storage: per layer, the 8-bit Gaussian levels 1..L-1 of its frame (g) and the 16-bit weight
+// levels 1..L-1 (w); index 0 stays empty (level 0 is read from the inputs).
+struct LayerLevels {
+    std::vector<std::vector<Plane<std::uint8_t>>> g;
+    std::vector<std::vector<Plane<std::uint16_t>>> w;
+};
 
-Result<BlendResult> blend_multiband(const std::vector<BlendLayer>& layers, const BlendOptions& options) {
-    auto setup = prepare(layers, options, true);
-    if (!setup) return setup.error();
-    const Setup& s = *setup;
-    const int L = s.levels, cn = s.cn, n = static_cast<int>(layers.size());
-    const int threads = options.threads;
-
-    // Phase 1: per-layer Gaussian levels 1..L-1 (8-bit) and weight levels 1..L-1 (16-bit, ceil rounding). One
-    // parallel loop per level over (layer, image or weights, 16-row chunk) items, in that fixed order.
-    std::vector<std::vector<Plane<std::uint8_t>>> g(static_cast<std::size_t>(n));
-    std::vector<std::vector<Plane<std::uint16_t>>> w(static_cast<std::size_t>(n));
+LayerLevels allocate_levels(const Setup& s, int n) {
+    const int L = s.levels, cn = s.cn;
+    LayerLevels lv;
+    std::vector<std::vector<Plane<std::uint8_t>>>& g = lv.g;
+    std::vector<std::vector<Plane<std::uint16_t>>>& w = lv.w;
+    g.resize(static_cast<std::size_t>(n));
+    w.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
         const Frame& f = s.frames[static_cast<std::size_t>(i)];
         g[static_cast<std::size_t>(i)].resize(static_cast<std::size_t>(L));
@@ -452,57 +321,131 @@ Result<BlendResult> blend_multiband(const std::vector<BlendLayer>& layers, const
             w[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] = Plane<std::uint16_t>(fw, fh, 1);
         }
     }
+    return lv;
+}
+
+// Phase 1, level k >= 1 of every layer: Gaussian level (8-bit) and weight level (16-bit, ceil rounding) from
+// level k - 1 (level 0: the frame rows built from the inputs). One parallel loop over (layer, image or
+// weights, 16-row chunk) items, in that fixed order.
+void down_level(const std::vector<BlendLayer>& layers, const Setup& s, const BlendOptions& options, int k,
+                LayerLevels& lv) {
+    const int cn = s.cn, n = static_cast<int>(layers.size());
+    std::vector<std::vector<Plane<std::uint8_t>>>& g = lv.g;
+    std::vector<std::vector<Plane<std::uint16_t>>>& w = lv.w;
     struct DownJob {
         int layer;
         bool weights;
         int y0, y1;
     };
     constexpr int kDownItem = 16;
-    for (int k = 1; k < L; ++k) {
-        std::vector<DownJob> jobs;
-        for (int i = 0; i < n; ++i)
-            for (int kind = 0; kind < 2; ++kind) {
-                const int h = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].height;
-                for (int y0 = 0; y0 < h; y0 += kDownItem) jobs.push_back({i, kind == 1, y0, std::min(h, y0 + kDownItem)});
-            }
-        parallel_for(static_cast<std::int64_t>(jobs.size()), threads, [&](std::int64_t j) {
-            const DownJob& job = jobs[static_cast<std::size_t>(j)];
-            const std::size_t i = static_cast<std::size_t>(job.layer);
-            const BlendLayer& l = layers[i];
-            const Frame& f = s.frames[i];
-            const std::size_t kk = static_cast<std::size_t>(k);
-            if (k == 1 && !job.weights) {
-                // Without gains, and when the frame has no padding columns, frame rows are the image's own rows.
-                const bool ident = s.identity[i];
-                const bool direct = ident && f.x0 == l.x && f.w == l.image.width;
-                down_chunk<std::uint8_t>(f.w, f.h, cn, PyrRound::nearest,
-                                         [&](int v, std::uint8_t* out) -> const std::uint8_t* {
-                                             if (direct) return l.image.row(std::clamp(f.y0 + v - l.y, 0, l.image.height - 1));
-                                             frame_row_g0(l, f, s.lut[i], ident, cn, v, out);
-                                             return out;
-                                         },
-                                         g[i][kk], job.y0, job.y1);
-            } else if (k == 1) {
-                down_chunk<std::uint16_t>(f.w, f.h, 1, PyrRound::ceil,
-                                          [&](int v, std::uint16_t* out) -> const std::uint16_t* {
-                                              frame_row_w0(l, f, options.valid, v, out);
-                                              return out;
-                                          },
-                                          w[i][kk], job.y0, job.y1);
-            } else if (!job.weights) {
-                const Plane<std::uint8_t>& src = g[i][kk - 1];
-                down_chunk<std::uint8_t>(src.width, src.height, cn, PyrRound::nearest,
-                                         [&](int v, std::uint8_t*) -> const std::uint8_t* { return src.row(v); },
-                                         g[i][kk], job.y0, job.y1);
-            } else {
-                const Plane<std::uint16_t>& src = w[i][kk - 1];
-                down_chunk<std::uint16_t>(src.width, src.height, 1, PyrRound::ceil,
-                                          [&](int v, std::uint16_t*) -> const std::uint16_t* { return src.row(v); },
-                                          w[i][kk], job.y0, job.y1);
-            }
-        });
-    }
+    std::vector<DownJob> jobs;
+    for (int i = 0; i < n; ++i)
+        for (int kind = 0; kind < 2; ++kind) {
+            const int h = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].height;
+            for (int y0 = 0; y0 < h; y0 += kDownItem) jobs.push_back({i, kind == 1, y0, std::min(h, y0 + kDownItem)});
+        }
+    parallel_for(static_cast<std::int64_t>(jobs.size()), options.threads, [&](std::int64_t j) {
+        const DownJob& job = jobs[static_cast<std::size_t>(j)];
+        const std::size_t i = static_cast<std::size_t>(job.layer);
+        const BlendLayer& l = layers[i];
+        const Frame& f = s.frames[i];
+        const std::size_t kk = static_cast<std::size_t>(k);
+        if (k == 1 && !job.weights) {
+            // Without gains, and when the frame has no padding columns, frame rows are the image's own rows.
+            const bool ident = s.identity[i];
+            const bool direct = ident && f.x0 == l.x && f.w == l.image.width;
+            down_chunk<std::uint8_t>(f.w, f.h, cn, PyrRound::nearest,
+                                     [&](int v, std::uint8_t* out) -> const std::uint8_t* {
+                                         if (direct) return l.image.row(std::clamp(f.y0 + v - l.y, 0, l.image.height - 1));
+                                         frame_row_g0(l, f, s.lut[i], ident, cn, v, out);
+                                         return out;
+                                     },
+                                     g[i][kk], job.y0, job.y1);
+        } else if (k == 1) {
+            down_chunk<std::uint16_t>(f.w, f.h, 1, PyrRound::ceil,
+                                      [&](int v, std::uint16_t* out) -> const std::uint16_t* {
+                                          frame_row_w0(l, f, options.valid, v, out);
+                                          return out;
+                                      },
+                                      w[i][kk], job.y0, job.y1);
+        } else if (!job.weights) {
+            const Plane<std::uint8_t>& src = g[i][kk - 1];
+            down_chunk<std::uint8_t>(src.width, src.height, cn, PyrRound::nearest,
+                                     [&](int v, std::uint8_t*) -> const std::uint8_t* { return src.row(v); },
+                                     g[i][kk], job.y0, job.y1);
+        } else {
+            const Plane<std::uint16_t>& src = w[i][kk - 1];
+            down_chunk<std::uint16_t>(src.width, src.height, 1, PyrRound::ceil,
+                                      [&](int v, std::uint16_t*) -> const std::uint16_t* { return src.row(v); },
+                                      w[i][kk], job.y0, job.y1);
+        }
+    });
+}
 
+// Phase 2, one row y of canvas level k: every layer's band row (G_k - pyr_up(G_{k+1}) on the fly, the top
+// level G_k alone) times its weight row accumulated into num (per channel) and den. At level 0 the rows come
+// straight from the inputs (through the gain tables), over the image columns only.
+void add_layer_rows(const std::vector<BlendLayer>& layers, const Setup& s, const BlendOptions& options,
+                    const LayerLevels& lv, int k, int y, std::int32_t* num, std::int32_t* den) {
+    const int L = s.levels, cn = s.cn, n = static_cast<int>(layers.size());
+    const bool top = k == L - 1;
+    const std::vector<std::vector<Plane<std::uint8_t>>>& g = lv.g;
+    const std::vector<std::vector<Plane<std::uint16_t>>>& w = lv.w;
+    for (int i = 0; i < n; ++i) {
+        const BlendLayer& l = layers[static_cast<std::size_t>(i)];
+        const Frame& f = s.frames[static_cast<std::size_t>(i)];
+        int fw = 0, fh = 0;
+        pyramid_level_size(f.w, f.h, k, &fw, &fh);
+        const int ox = f.x0 >> k, oy = f.y0 >> k, v = y - oy;
+        if (v < 0 || v >= fh) continue;
+        // Columns that can carry weight: the whole frame at k > 0, the image itself at level 0
+        // (frame columns [u0, u0 + count)), where the rows come straight from the inputs.
+        int u0 = 0, count = fw;
+        const std::uint16_t* wr;
+        const std::uint8_t* gr;
+        if (k == 0) {
+            const int iy = y - l.y;
+            if (iy < 0 || iy >= l.image.height) continue;
+            u0 = l.x - f.x0;
+            count = l.image.width;
+            std::uint16_t* wrow = thread_scratch<std::uint16_t, 13>(static_cast<std::size_t>(count));
+            image_row_weights(l, options.valid, iy, wrow);
+            wr = wrow;
+            if (s.identity[static_cast<std::size_t>(i)]) {
+                gr = l.image.row(iy);
+            } else {
+                std::uint8_t* grow = thread_scratch<std::uint8_t, 14>(static_cast<std::size_t>(count) * static_cast<std::size_t>(cn));
+                const auto& lut = s.lut[static_cast<std::size_t>(i)];
+                const std::uint8_t* src = l.image.row(iy);
+                for (int e = 0; e < count * cn; ++e) grow[e] = lut[static_cast<std::size_t>(e % cn)][src[e]];
+                gr = grow;
+            }
+        } else {
+            wr = w[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].row(v);
+            gr = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].row(v);
+        }
+        std::int32_t* nr = num + static_cast<std::size_t>(ox + u0) * static_cast<std::size_t>(cn);
+        std::int32_t* dr = den + (ox + u0);
+        if (top) {
+            accumulate_cn(cn, wr, gr, nullptr, count, nr, dr);
+        } else {
+            const Plane<std::uint8_t>& gn = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k + 1)];
+            std::int32_t* acc = thread_scratch<std::int32_t, 16>(static_cast<std::size_t>(gn.width + 2) * static_cast<std::size_t>(cn));
+            std::uint8_t* uprow = thread_scratch<std::uint8_t, 15>(static_cast<std::size_t>(fw) * static_cast<std::size_t>(cn));
+            up_row_u8(gn.cview(), v, fw, acc, uprow);
+            accumulate_cn(cn, wr, gr, uprow + static_cast<std::ptrdiff_t>(u0) * cn, count, nr, dr);
+        }
+    }
+}
+
+// Phase 2: coarse to fine, each level in parallel items of kItem rows; level k's inputs are dropped once
+// it is done.
+BlendResult blend_levels(const std::vector<BlendLayer>& layers, const Setup& s, const BlendOptions& options,
+                         LayerLevels& lv) {
+    const int L = s.levels, cn = s.cn, n = static_cast<int>(layers.size());
+    const int threads = options.threads;
+    std::vector<std::vector<Plane<std::uint8_t>>>& g = lv.g;
+    std::vector<std::vector<Plane<std::uint16_t>>>& w = lv.w;
     // Phase 2: coarse to fine. Row y of canvas level k: B_k from the layers' bands and weights, then
     // R_k = B_k + pyr_up(R_{k+1}); level 0 goes straight to the 8-bit output.
     BlendResult res = make_result(s.cw, s.ch, cn, L);
@@ -524,51 +467,7 @@ Result<BlendResult> blend_multiband(const std::vector<BlendLayer>& layers, const
             std::int16_t* rup = top ? nullptr : thread_scratch<std::int16_t, 12>(kwc);
             const int y0 = static_cast<int>(item) * kItem, y1 = std::min(kh, y0 + kItem);
             for (int y = y0; y < y1; ++y) {
-                for (int i = 0; i < n; ++i) {
-                    const BlendLayer& l = layers[static_cast<std::size_t>(i)];
-                    const Frame& f = s.frames[static_cast<std::size_t>(i)];
-                    int fw = 0, fh = 0;
-                    pyramid_level_size(f.w, f.h, k, &fw, &fh);
-                    const int ox = f.x0 >> k, oy = f.y0 >> k, v = y - oy;
-                    if (v < 0 || v >= fh) continue;
-                    // Columns that can carry weight: the whole frame at k > 0, the image itself at level 0
-                    // (frame columns [u0, u0 + count)), where the rows come straight from the inputs.
-                    int u0 = 0, count = fw;
-                    const std::uint16_t* wr;
-                    const std::uint8_t* gr;
-                    if (k == 0) {
-                        const int iy = y - l.y;
-                        if (iy < 0 || iy >= l.image.height) continue;
-                        u0 = l.x - f.x0;
-                        count = l.image.width;
-                        std::uint16_t* wrow = thread_scratch<std::uint16_t, 13>(static_cast<std::size_t>(count));
-                        image_row_weights(l, options.valid, iy, wrow);
-                        wr = wrow;
-                        if (s.identity[static_cast<std::size_t>(i)]) {
-                            gr = l.image.row(iy);
-                        } else {
-                            std::uint8_t* grow = thread_scratch<std::uint8_t, 14>(static_cast<std::size_t>(count) * static_cast<std::size_t>(cn));
-                            const auto& lut = s.lut[static_cast<std::size_t>(i)];
-                            const std::uint8_t* src = l.image.row(iy);
-                            for (int e = 0; e < count * cn; ++e) grow[e] = lut[static_cast<std::size_t>(e % cn)][src[e]];
-                            gr = grow;
-                        }
-                    } else {
-                        wr = w[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].row(v);
-                        gr = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].row(v);
-                    }
-                    std::int32_t* nr = num + static_cast<std::size_t>(ox + u0) * static_cast<std::size_t>(cn);
-                    std::int32_t* dr = den + (ox + u0);
-                    if (top) {
-                        accumulate_cn(cn, wr, gr, nullptr, count, nr, dr);
-                    } else {
-                        const Plane<std::uint8_t>& gn = g[static_cast<std::size_t>(i)][static_cast<std::size_t>(k + 1)];
-                        std::int32_t* acc = thread_scratch<std::int32_t, 16>(static_cast<std::size_t>(gn.width + 2) * static_cast<std::size_t>(cn));
-                        std::uint8_t* uprow = thread_scratch<std::uint8_t, 15>(static_cast<std::size_t>(fw) * static_cast<std::size_t>(cn));
-                        up_row_u8(gn.cview(), v, fw, acc, uprow);
-                        accumulate_cn(cn, wr, gr, uprow + static_cast<std::ptrdiff_t>(u0) * cn, count, nr, dr);
-                    }
-                }
+                add_layer_rows(layers, s, options, lv, k, y, num, den);
                 if (!top) {
                     std::int32_t* acc = thread_scratch<std::int32_t, 16>(static_cast<std::size_t>(r_prev.width + 2) * static_cast<std::size_t>(cn));
                     up_row_s16(r_prev.cview(), y, kw, acc, rup);
@@ -594,157 +493,17 @@ Result<BlendResult> blend_multiband(const std::vector<BlendLayer>& layers, const
     return res;
 }
 
-Result<BlendResult> blend_multiband_reference(const std::vector<BlendLayer>& layers, const BlendOptions& options) {
+}  // namespace
+
+// The streaming blend: setup, phase 1 (the layers' Gaussian and weight levels), phase 2 (coarse to fine, the
+// blended bands collapsed row by row).
+Result<BlendResult> blend_multiband(const std::vector<BlendLayer>& layers, const BlendOptions& options) {
     auto setup = prepare(layers, options, true);
     if (!setup) return setup.error();
     const Setup& s = *setup;
-    const int L = s.levels, cn = s.cn, n = static_cast<int>(layers.size());
-
-    // Per layer: the level-0 frame (clamped image with gains; weights inside the image and valid mask), its
-    // Laplacian pyramid and its weight pyramid.
-    std::vector<LaplacianPyramid> bands;
-    std::vector<std::vector<ImageU16>> weights;
-    for (int i = 0; i < n; ++i) {
-        const BlendLayer& l = layers[static_cast<std::size_t>(i)];
-        const Frame& f = s.frames[static_cast<std::size_t>(i)];
-        Image g0(f.w, f.h, cn);
-        ImageU16 w0(f.w, f.h, 1);
-        for (int v = 0; v < f.h; ++v)
-            for (int u = 0; u < f.w; ++u) {
-                const int ix = std::clamp(f.x0 + u - l.x, 0, l.image.width - 1);
-                const int iy = std::clamp(f.y0 + v - l.y, 0, l.image.height - 1);
-                for (int c = 0; c < cn; ++c)
-                    g0.pixel(u, v)[c] = s.lut[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]
-                                             [l.image.pixel(ix, iy)[c]];
-                const int cx = f.x0 + u, cy = f.y0 + v;
-                const bool inside = cx >= l.x && cx < l.x + l.image.width && cy >= l.y && cy < l.y + l.image.height;
-                const bool valid = options.valid.data == nullptr || options.valid.pixel(cx, cy)[0] != 0;
-                w0.pixel(u, v)[0] = inside && valid ? mask_weight(l, cx - l.x, cy - l.y) : std::uint16_t(0);
-            }
-        bands.push_back(laplacian_pyramid(g0.view(), L, 1));
-        std::vector<ImageU16> wp;
-        wp.push_back(std::move(w0));
-        for (int k = 1; k < L; ++k) wp.push_back(pyr_down_reference(wp.back().view(), 0, 0, PyrRound::ceil));
-        weights.push_back(std::move(wp));
-    }
-
-    // Blended canvas bands, then the collapse.
-    LaplacianPyramid canvas;
-    Image den0(s.cw, s.ch, 1);
-    for (int k = 0; k < L; ++k) {
-        int kw = 0, kh = 0;
-        pyramid_level_size(s.cw, s.ch, k, &kw, &kh);
-        ImageS16 b(kw, kh, cn);
-        for (int y = 0; y < kh; ++y)
-            for (int x = 0; x < kw; ++x) {
-                std::int64_t den = 0, num[4] = {0, 0, 0, 0};
-                for (int i = 0; i < n; ++i) {
-                    const Frame& f = s.frames[static_cast<std::size_t>(i)];
-                    const ImageS16& band = bands[static_cast<std::size_t>(i)].bands[static_cast<std::size_t>(k)];
-                    const int u = x - (f.x0 >> k), v = y - (f.y0 >> k);
-                    if (u < 0 || v < 0 || u >= band.width || v >= band.height) continue;
-                    const std::int64_t wt = weights[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].pixel(u, v)[0];
-                    den += wt;
-                    for (int c = 0; c < cn; ++c) num[c] += wt * band.pixel(u, v)[c];
-                }
-                for (int c = 0; c < cn; ++c)
-                    b.pixel(x, y)[c] = static_cast<std::int16_t>(den > 0 ? div_round_int(num[c], den) : 0);
-                if (k == 0) den0.pixel(x, y)[0] = den > 0 ? 1 : 0;
-            }
-        canvas.bands.push_back(std::move(b));
-    }
-    BlendResult res = make_result(s.cw, s.ch, cn, L);
-    ImageS16 r = canvas.bands.back();
-    for (int k = L - 2; k >= 0; --k) {
-        const ImageS16& b = canvas.bands[static_cast<std::size_t>(k)];
-        ImageS16 up = pyr_up_reference(r.view(), b.width, b.height);
-        for (std::size_t e = 0; e < up.data.size(); ++e)
-            up.data[e] = static_cast<std::int16_t>(up.data[e] + b.data[e]);
-        r = std::move(up);
-    }
-    for (int y = 0; y < s.ch; ++y)
-        for (int x = 0; x < s.cw; ++x) {
-            const bool valid = options.valid.data == nullptr || options.valid.pixel(x, y)[0] != 0;
-            const bool covered = den0.pixel(x, y)[0] != 0;
-            res.uncovered.pixel(x, y)[0] = valid && !covered ? 255 : 0;
-            if (valid && !covered) ++res.uncovered_count;
-            for (int c = 0; c < cn; ++c)
-                res.image.pixel(x, y)[c] =
-                    valid && covered ? static_cast<std::uint8_t>(std::clamp<int>(r.pixel(x, y)[c], 0, 255)) : 0;
-        }
-    return res;
-}
-
-Result<std::vector<OverlapStat>> overlap_stats(const std::vector<BlendLayer>& layers, const BlendOptions& options) {
-    BlendOptions o = options;
-    o.levels = 1;
-    o.gains.clear();
-    auto setup = prepare(layers, o, false);
-    if (!setup) return setup.error();
-    const Setup& s = *setup;
-    const int n = static_cast<int>(layers.size()), cn = s.cn, cc = std::min(cn, 3);
-    std::vector<OverlapStat> out;
-    for (int i = 0; i < n; ++i)
-        for (int j = i; j < n; ++j) {
-            const BlendLayer& a = layers[static_cast<std::size_t>(i)];
-            const BlendLayer& b = layers[static_cast<std::size_t>(j)];
-            const int x0 = std::max(a.x, b.x), x1 = std::min(a.x + a.image.width, b.x + b.image.width);
-            const int y0 = std::max(a.y, b.y), y1 = std::min(a.y + a.image.height, b.y + b.image.height);
-            if (x0 >= x1 || y0 >= y1) continue;
-            // Per row: exact integer sums and a binary64 norm sum in x order; rows combined in y order.
-            struct RowSums {
-                std::uint64_t count = 0;
-                std::uint64_t si[4] = {0, 0, 0, 0}, sj[4] = {0, 0, 0, 0};
-                double ni = 0, nj = 0;
-            };
-            std::vector<RowSums> rows(static_cast<std::size_t>(y1 - y0));
-            parallel_for(y1 - y0, options.threads, [&](std::int64_t r) {
-                const int y = y0 + static_cast<int>(r);
-                RowSums& rs = rows[static_cast<std::size_t>(r)];
-                const std::uint8_t* vr = options.valid.data ? options.valid.row(y) : nullptr;
-                for (int x = x0; x < x1; ++x) {
-                    if (vr && vr[x] == 0) continue;
-                    if (mask_weight(a, x - a.x, y - a.y) == 0 || mask_weight(b, x - b.x, y - b.y) == 0) continue;
-                    const std::uint8_t* pa = a.image.pixel(x - a.x, y - a.y);
-                    const std::uint8_t* pb = b.image.pixel(x - b.x, y - b.y);
-                    ++rs.count;
-                    for (int c = 0; c < cn; ++c) {
-                        rs.si[c] += pa[c];
-                        rs.sj[c] += pb[c];
-                    }
-                    if (cc == 3) {
-                        rs.ni += std::sqrt(static_cast<double>(pa[0] * pa[0] + pa[1] * pa[1] + pa[2] * pa[2]));
-                        rs.nj += std::sqrt(static_cast<double>(pb[0] * pb[0] + pb[1] * pb[1] + pb[2] * pb[2]));
-                    } else {
-                        rs.ni += static_cast<double>(pa[0]);
-                        rs.nj += static_cast<double>(pb[0]);
-                    }
-                }
-            });
-            RowSums t;
-            for (const RowSums& rs : rows) {
-                t.count += rs.count;
-                for (int c = 0; c < 4; ++c) {
-                    t.si[c] += rs.si[c];
-                    t.sj[c] += rs.sj[c];
-                }
-                t.ni += rs.ni;
-                t.nj += rs.nj;
-            }
-            if (t.count == 0) continue;
-            OverlapStat st;
-            st.i = i;
-            st.j = j;
-            st.count = static_cast<double>(t.count);
-            for (int c = 0; c < cn; ++c) {
-                st.mean_i[static_cast<std::size_t>(c)] = static_cast<double>(t.si[c]) / st.count;
-                st.mean_j[static_cast<std::size_t>(c)] = static_cast<double>(t.sj[c]) / st.count;
-            }
-            st.norm_mean_i = t.ni / st.count;
-            st.norm_mean_j = t.nj / st.count;
-            out.push_back(st);
-        }
-    return out;
+    LayerLevels lv = allocate_levels(s, static_cast<int>(layers.size()));
+    for (int k = 1; k < s.levels; ++k) down_level(layers, s, options, k, lv);
+    return blend_levels(layers, s, options, lv);
 }
 
 }  // namespace facetex
