@@ -104,6 +104,9 @@ private:
     bool line(const char* ks);
     bool point(const char* ks);
 
+    // The argument of o/usemtl/mtllib: the rest of the statement as one name into name_, its place in
+    // line:col (a recognized statement).
+    bool name_statement(std::int64_t& line, std::int64_t& col);
     bool object();
     bool group();
     bool smoothing();
@@ -566,12 +569,19 @@ bool ChunkParser::point(const char* ks) {
     return true;
 }
 
-bool ChunkParser::object() {
+bool ChunkParser::name_statement(std::int64_t& line, std::int64_t& col) {
     skip_seps(c_);
-    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
+    line = c_.line;
+    col = col_of(c_, c_.p);
     ParseError e;
     if (!read_rest(c_, name_, e)) return fail(e);
     ++r_.recognized;
+    return true;
+}
+
+bool ChunkParser::object() {
+    std::int64_t line = 0, col = 0;
+    if (!name_statement(line, col)) return false;
     if (name_.empty()) {
         if (!tolerate(line, col, "'o' without a name", ": elements get no object")) return false;
         obj_ = -1;
@@ -638,11 +648,8 @@ bool ChunkParser::smoothing() {
 }
 
 bool ChunkParser::usemtl() {
-    skip_seps(c_);
-    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
-    ParseError e;
-    if (!read_rest(c_, name_, e)) return fail(e);
-    ++r_.recognized;
+    std::int64_t line = 0, col = 0;
+    if (!name_statement(line, col)) return false;
     if (name_.empty() && opt_.strict) return fail(line, col, "'usemtl' without a material name (strict mode)");
     bool added = false;
     mtl_ = intern(r_.mtls, mtl_ids_, name_, &added);
@@ -653,11 +660,8 @@ bool ChunkParser::usemtl() {
 }
 
 bool ChunkParser::mtllib() {
-    skip_seps(c_);
-    const std::int64_t line = c_.line, col = col_of(c_, c_.p);
-    ParseError e;
-    if (!read_rest(c_, name_, e)) return fail(e);
-    ++r_.recognized;
+    std::int64_t line = 0, col = 0;
+    if (!name_statement(line, col)) return false;
     if (name_.empty()) {
         if (!tolerate(line, col, "'mtllib' without a file name", " ignored")) return false;
     } else {

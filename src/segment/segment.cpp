@@ -412,9 +412,7 @@ Result<SegmentResult> segment_green_screen(ConstImageView img, const SegmentOpti
 
 // The pipeline of segment.hpp: key (1), distance (2), threshold (3), cleanup (4), soft alpha (5), cut-out (6).
 Status segment_green_screen(ConstImageView img, const SegmentOptions& o, SegmentResult& res) {
-    assert(img.channels == 3 || img.channels == 4);
-    if (img.empty()) return Error("invalid segment input: the image is empty");
-    if (Status st = validate(o); !st) return st;
+    if (Status st = check_input(img, o); !st) return st;
     const int threads = o.threads;
     res.report = SegmentReport{};
     auto m = choose_key(img, o, res.report);

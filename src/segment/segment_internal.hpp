@@ -70,6 +70,9 @@ inline void ensure_image(Image& img, int w, int h, int c) {
 // "invalid segment options: ..." for a value out of its range, else success.
 Status validate(const SegmentOptions& o);
 
+// The checks before step 1: img has 3 or 4 channels (asserted), is not empty, and the options are valid.
+Status check_input(ConstImageView img, const SegmentOptions& o);
+
 // Step 1: the key colour (given or the border median) and the measure it implies, into rep (key, key_hsv,
 // key_estimated, border, border_key_fraction, measure). An estimated key that is not saturated green, or a
 // border mostly far from it, is "no green background detected: ...".

@@ -136,9 +136,7 @@ Result<SegmentResult> segment_green_screen_reference(ConstImageView img, const S
 
 // The steps of segment_green_screen with the reference kernels; every band loop on this thread.
 Status segment_green_screen_reference(ConstImageView img, const SegmentOptions& o, SegmentResult& res) {
-    assert(img.channels == 3 || img.channels == 4);
-    if (img.empty()) return Error("invalid segment input: the image is empty");
-    if (Status st = validate(o); !st) return st;
+    if (Status st = check_input(img, o); !st) return st;
     const int w = img.width, h = img.height;
     const int threads = 1;
     res.report = SegmentReport{};

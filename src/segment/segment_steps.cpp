@@ -59,6 +59,12 @@ Status validate(const SegmentOptions& o) {
     return Status::success();
 }
 
+Status check_input(ConstImageView img, const SegmentOptions& o) {
+    assert(img.channels == 3 || img.channels == 4);
+    if (img.empty()) return Error("invalid segment input: the image is empty");
+    return validate(o);
+}
+
 namespace {
 
 #ifdef FACETEX_RGB_SIMD
