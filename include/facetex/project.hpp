@@ -1,16 +1,19 @@
 // facetex/project.hpp — mesh → photo projections: the thesis' split-and-project parametrization (with its
-// charts atlas and parameter file), a pinhole camera (OpenGL view matrices, look-at, orbit), a landmark camera
-// fit (normalised DLT + Levenberg–Marquardt, landmark files) and the cylindrical UV unwrap. SPEC.md §3 states
-// every formula; this header states the contracts.
+// charts atlas and parameter file), a landmark camera fit (normalised DLT + Levenberg–Marquardt, landmark files)
+// and the cylindrical UV unwrap. The camera models themselves (PinholeCamera, look-at, orbit, the GL view
+// conversions, the reprojection error) are in camera.hpp. SPEC.md §3 states every formula; this header states
+// the contracts.
 //
-// Everything here is binary64 with the operation order written in src/camera/project.cpp and SPEC.md §3 (builds use
+// Everything here is binary64 with the operation order written in the code and SPEC.md §3 (builds use
 // -ffp-contract=off). The only elementary functions are sqrt and facetex's own det_sin_deg/det_cos_deg/
 // det_tan_deg/det_atan2 (detmath.hpp), so results are bit-identical on every conforming platform.
+// Code: src/camera/project.cpp.
 //
 // Pixel convention (SPEC §0.2): continuous image coordinates, x to the right, y DOWN, row 0 = top, the centre of
 // pixel (i, j) is (i + 0.5, j + 0.5).
 #pragma once
 
+#include "facetex/camera.hpp"
 #include "facetex/common.hpp"
 #include "facetex/json.hpp"
 #include "facetex/mesh.hpp"
@@ -141,55 +144,6 @@ void thesis_chart_uvs(const ThesisResult& result, Mesh& mesh, double margin = 1.
 Result<ThesisParams> thesis_params_from_json(const Json& j, const std::string& file, const ThesisParams& defaults = {});
 
 // ---------------------------------------------------------------------------------------------------------
-// Pinhole camera (SPEC §3.2). Camera space is OpenGL's: X right, Y up, the camera looks down -Z, so a point
-// in front has Z < 0 and depth w = -Z > 0. Projection (the convention of captures/*/cameras.json):
-//   (X, Y, Z) = R * p + t;   x_px = cx + (fx * X) / w;   y_px = cy - (fy * Y) / w.
-// ---------------------------------------------------------------------------------------------------------
-struct PinholeCamera {
-    int width = 0;
-    int height = 0;
-    double fx = 1.0, fy = 1.0;     // focal lengths in pixels
-    double cx = 0.0, cy = 0.0;     // principal point in pixels (continuous coordinates, y down)
-    double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // world → camera rotation, R[row][col]
-    double t[3] = {0, 0, 0};                            // world → camera translation
-};
-
-// X_i = ((R[i][0] * x + R[i][1] * y) + R[i][2] * z) + t[i].
-glm::dvec3 pinhole_camera_from_world(const PinholeCamera& cam, const glm::dvec3& world);
-// Pixel position of a world point; false (and *px untouched) when depth w = -Z <= 0.
-bool pinhole_project(const PinholeCamera& cam, const glm::dvec3& world, glm::dvec2* px);
-// From an OpenGL view matrix, column-major (m[col * 4 + row]): R[r][c] = m[c * 4 + r], t[r] = m[12 + r].
-PinholeCamera pinhole_from_gl_view(const double view[16], double fx, double fy, double cx, double cy, int width,
-                                   int height);
-// The inverse of pinhole_from_gl_view (the bottom row is 0, 0, 0, 1).
-void pinhole_to_gl_view(const PinholeCamera& cam, double view[16]);
-// gluLookAt's rotation and translation: f = normalize(target - eye), s = normalize(f x up), u = s x f,
-// rows of R = s, u, -f; t = -R * eye. Intrinsics fy = (height / 2) / det_tan_deg(fovy_deg / 2), fx = fy,
-// cx = width / 2, cy = height / 2. Error when eye == target, up is parallel to the view direction, or fovy is
-// outside (0, 180).
-Result<PinholeCamera> pinhole_look_at(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
-                                      double fovy_deg, int width, int height);
-
-// A camera on an orbit around `target`, the convention of captures/*/cameras.json and `facetex synth`:
-//   eye = target + distance * (cos(pitch) sin(yaw), sin(pitch), cos(pitch) cos(yaw))   (det_sin_deg/det_cos_deg)
-// i.e. yaw > 0 puts the camera on the +X side, pitch > 0 above; then pinhole_look_at(eye, target, (0, 1, 0),
-// fovy_deg, width, height); then roll: R <- Rz * R, t <- Rz * t with Rz = [[c, s, 0], [-s, c, 0], [0, 0, 1]],
-// c = det_cos_deg(roll_deg), s = det_sin_deg(roll_deg) (the camera turns counter-clockwise about its viewing
-// direction, so the picture turns clockwise; roll 90 puts world up at image right). Errors: |pitch| >= 90,
-// distance <= 0, and those of pinhole_look_at.
-struct OrbitCamera {
-    double yaw_deg = 0.0;
-    double pitch_deg = 0.0;
-    double roll_deg = 0.0;
-    double distance = 1.0;
-    glm::dvec3 target{0.0};
-    double fovy_deg = 30.0;
-    int width = 0;
-    int height = 0;
-};
-Result<PinholeCamera> pinhole_orbit(const OrbitCamera& orbit);
-
-// ---------------------------------------------------------------------------------------------------------
 // Landmark camera fit (SPEC §3.3): >= 6 2D points (continuous pixel coordinates) ↔ 3D points.
 //   1. degeneracy checks (count, finite values, 3D points not collinear/coplanar, 2D points not collinear);
 //   2. normalised DLT (Hartley): the 3x4 matrix is the eigenvector of the smallest eigenvalue of A^T A, found
@@ -247,10 +201,6 @@ struct LandmarkView {
     std::vector<Landmark> points;
 };
 Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file);
-
-// RMS reprojection error of a camera over points (points behind the camera count as +infinity).
-double pinhole_rms_error(const PinholeCamera& cam, const std::vector<glm::dvec3>& world,
-                         const std::vector<glm::dvec2>& image);
 
 // Symmetric eigen-decomposition by cyclic Jacobi, fixed order (exposed for tests). `a` is n x n row-major,
 // symmetric, n <= 16. On return `values` holds the eigenvalues in ascending order (stable by index) and

@@ -5,6 +5,8 @@
 #include "facetex/io.hpp"
 #include "facetex/raster.hpp"
 
+#include "camera_internal.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -13,14 +15,8 @@ namespace facetex {
 
 namespace {
 
-glm::dvec3 cross(const glm::dvec3& a, const glm::dvec3& b) {
-    return glm::dvec3((a.y * b.z) - (a.z * b.y), (a.z * b.x) - (a.x * b.z), (a.x * b.y) - (a.y * b.x));
-}
-double dot(const glm::dvec3& a, const glm::dvec3& b) { return ((a.x * b.x) + (a.y * b.y)) + (a.z * b.z); }
-glm::dvec3 normalize(const glm::dvec3& a) {
-    const double l = std::sqrt(dot(a, a));
-    return glm::dvec3(a.x / l, a.y / l, a.z / l);
-}
+using camera_detail::cross3;
+using camera_detail::dot3;
 
 std::string fnum(float v) {
     char buf[32];
@@ -32,9 +28,11 @@ std::string dnum(double v) { return json_number(v); }
 }  // namespace
 
 glm::mat4 look_at(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up) {
-    const glm::dvec3 f = normalize(target - eye);
-    const glm::dvec3 s = normalize(cross(f, up));
-    const glm::dvec3 u = cross(s, f);
+    // The basis pinhole_look_at uses too; the translation is written (−s·eye, −u·eye, f·eye) as SPEC §5.10 says.
+    const camera_detail::LookAtBasis b = camera_detail::look_at_basis(eye, target, up);
+    const glm::dvec3& f = b.f;
+    const glm::dvec3& s = b.s;
+    const glm::dvec3& u = b.u;
     glm::mat4 m(1.0f);
     for (int c = 0; c < 3; ++c) {
         m[c][0] = static_cast<float>(s[c]);
@@ -42,9 +40,9 @@ glm::mat4 look_at(const glm::dvec3& eye, const glm::dvec3& target, const glm::dv
         m[c][2] = static_cast<float>(-f[c]);
         m[c][3] = 0.0f;
     }
-    m[3][0] = static_cast<float>(-dot(s, eye));
-    m[3][1] = static_cast<float>(-dot(u, eye));
-    m[3][2] = static_cast<float>(dot(f, eye));
+    m[3][0] = static_cast<float>(-dot3(s, eye));
+    m[3][1] = static_cast<float>(-dot3(u, eye));
+    m[3][2] = static_cast<float>(dot3(f, eye));
     m[3][3] = 1.0f;
     return m;
 }
@@ -88,7 +86,7 @@ Camera orbit_camera(const glm::vec3& bmin, const glm::vec3& bmax, double yaw_deg
     const glm::dvec3 lo(bmin), hi(bmax);
     const glm::dvec3 centre((lo.x + hi.x) * 0.5, (lo.y + hi.y) * 0.5, (lo.z + hi.z) * 0.5);
     const glm::dvec3 half((hi.x - lo.x) * 0.5, (hi.y - lo.y) * 0.5, (hi.z - lo.z) * 0.5);
-    double r = std::sqrt(dot(half, half));
+    double r = std::sqrt(dot3(half, half));
     if (!(r > 0.0)) r = 1.0;
     const double d = distance > 0.0 ? distance : r / det_sin_deg(fovy_deg / 2.0);
     const double near = std::fmax(d - (1.01 * r), d / 1000.0);
@@ -168,9 +166,9 @@ Result<Camera> parse_one(const Json& j, const std::string& file) {
         if (!(near > 0 && far > near)) return at(file, *j.find("far"), "camera: need 0 < near < far");
         const glm::dvec3 e(eye[0], eye[1], eye[2]), t(target[0], target[1], target[2]), u(up[0], up[1], up[2]);
         const glm::dvec3 f = t - e;
-        const glm::dvec3 s = cross(f, u);
-        if (!(dot(f, f) > 0)) return at(file, *j.find("eye"), "camera: \"eye\" equals \"target\"");
-        if (!(dot(s, s) > 0)) return at(file, has_up ? *j.find("up") : j, "camera: \"up\" is parallel to the view direction");
+        const glm::dvec3 s = cross3(f, u);
+        if (!(dot3(f, f) > 0)) return at(file, *j.find("eye"), "camera: \"eye\" equals \"target\"");
+        if (!(dot3(s, s) > 0)) return at(file, has_up ? *j.find("up") : j, "camera: \"up\" is parallel to the view direction");
         Camera posed = make_camera(e, t, u, fovy, near, far, c.width, c.height);
         posed.name = c.name;
         c = posed;

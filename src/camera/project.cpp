@@ -1,4 +1,5 @@
-// Projections: thesis parametrization, pinhole camera, landmark camera fit. Formulas: SPEC.md §3.
+// Projections: thesis parametrization, landmark camera fit, cylindrical unwrap. Formulas: SPEC.md §3. The
+// pinhole camera itself is in pinhole.cpp (facetex/camera.hpp).
 //
 // Every floating-point expression below is binary64 and written with explicit parentheses in the order it is
 // evaluated (builds use -ffp-contract=off, so no FMA contraction). Sums over points/rows run in index order.
@@ -23,10 +24,6 @@ std::string fmt(double v) {
 }
 
 double dot3(const glm::dvec3& a, const glm::dvec3& b) { return ((a.x * b.x) + (a.y * b.y)) + (a.z * b.z); }
-
-glm::dvec3 cross3(const glm::dvec3& a, const glm::dvec3& b) {
-    return glm::dvec3((a.y * b.z) - (a.z * b.y), (a.z * b.x) - (a.x * b.z), (a.x * b.y) - (a.y * b.x));
-}
 
 double norm3(const glm::dvec3& a) { return std::sqrt(dot3(a, a)); }
 
@@ -362,121 +359,6 @@ Result<ThesisParams> thesis_params_from_json(const Json& j, const std::string& f
         }
     }
     return p;
-}
-
-// =========================================================================================================
-// Pinhole camera
-// =========================================================================================================
-
-glm::dvec3 pinhole_camera_from_world(const PinholeCamera& c, const glm::dvec3& p) {
-    glm::dvec3 x;
-    for (int i = 0; i < 3; ++i) x[i] = (((c.R[i][0] * p.x) + (c.R[i][1] * p.y)) + (c.R[i][2] * p.z)) + c.t[i];
-    return x;
-}
-
-bool pinhole_project(const PinholeCamera& c, const glm::dvec3& world, glm::dvec2* px) {
-    const glm::dvec3 x = pinhole_camera_from_world(c, world);
-    const double w = -x.z;
-    if (!(w > 0.0)) return false;
-    *px = glm::dvec2(c.cx + ((c.fx * x.x) / w), c.cy - ((c.fy * x.y) / w));
-    return true;
-}
-
-PinholeCamera pinhole_from_gl_view(const double view[16], double fx, double fy, double cx, double cy, int width,
-                                   int height) {
-    PinholeCamera c;
-    c.width = width;
-    c.height = height;
-    c.fx = fx;
-    c.fy = fy;
-    c.cx = cx;
-    c.cy = cy;
-    for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 3; ++k) c.R[r][k] = view[k * 4 + r];
-        c.t[r] = view[12 + r];
-    }
-    return c;
-}
-
-void pinhole_to_gl_view(const PinholeCamera& c, double view[16]) {
-    for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 3; ++k) view[k * 4 + r] = c.R[r][k];
-        view[12 + r] = c.t[r];
-        view[r * 4 + 3] = 0.0;
-    }
-    view[15] = 1.0;
-}
-
-Result<PinholeCamera> pinhole_look_at(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up,
-                                      double fovy_deg, int width, int height) {
-    if (width <= 0 || height <= 0)
-        return Error("look-at: image size " + std::to_string(width) + "x" + std::to_string(height) +
-                     " must be positive");
-    if (!(fovy_deg > 0.0 && fovy_deg < 180.0)) return Error("look-at: fovy_deg must be in (0, 180), got " + fmt(fovy_deg));
-    const glm::dvec3 d = target - eye;
-    const double dn = norm3(d);
-    if (!(dn > 0.0)) return Error("look-at: eye and target coincide");
-    const glm::dvec3 f = d / dn;
-    const glm::dvec3 sx = cross3(f, up);
-    const double sn = norm3(sx);
-    if (!(sn > 0.0)) return Error("look-at: up is parallel to the view direction");
-    const glm::dvec3 s = sx / sn;
-    const glm::dvec3 u = cross3(s, f);
-    PinholeCamera c;
-    c.width = width;
-    c.height = height;
-    for (int k = 0; k < 3; ++k) {
-        c.R[0][k] = s[k];
-        c.R[1][k] = u[k];
-        c.R[2][k] = -f[k];
-    }
-    for (int r = 0; r < 3; ++r) c.t[r] = -(((c.R[r][0] * eye.x) + (c.R[r][1] * eye.y)) + (c.R[r][2] * eye.z));
-    c.fy = (static_cast<double>(height) * 0.5) / det_tan_deg(fovy_deg * 0.5);
-    c.fx = c.fy;
-    c.cx = static_cast<double>(width) * 0.5;
-    c.cy = static_cast<double>(height) * 0.5;
-    return c;
-}
-
-Result<PinholeCamera> pinhole_orbit(const OrbitCamera& o) {
-    if (!(o.pitch_deg > -90.0 && o.pitch_deg < 90.0))
-        return Error("orbit camera: pitch_deg must be in (-90, 90), got " + fmt(o.pitch_deg));
-    if (!(o.distance > 0.0) || !std::isfinite(o.distance))
-        return Error("orbit camera: distance must be positive, got " + fmt(o.distance));
-    if (!std::isfinite(o.yaw_deg) || !std::isfinite(o.roll_deg))
-        return Error("orbit camera: yaw_deg and roll_deg must be finite");
-    const double cp = det_cos_deg(o.pitch_deg), sp = det_sin_deg(o.pitch_deg);
-    const double cy = det_cos_deg(o.yaw_deg), sy = det_sin_deg(o.yaw_deg);
-    const glm::dvec3 eye(o.target.x + (o.distance * (cp * sy)), o.target.y + (o.distance * sp),
-                         o.target.z + (o.distance * (cp * cy)));
-    auto cam = pinhole_look_at(eye, o.target, glm::dvec3(0.0, 1.0, 0.0), o.fovy_deg, o.width, o.height);
-    if (!cam) return cam.error();
-    PinholeCamera c = *cam;
-    const double cr = det_cos_deg(o.roll_deg), sr = det_sin_deg(o.roll_deg);
-    for (int k = 0; k < 3; ++k) {
-        const double r0 = c.R[0][k], r1 = c.R[1][k];
-        c.R[0][k] = (cr * r0) + (sr * r1);
-        c.R[1][k] = (cr * r1) - (sr * r0);
-    }
-    const double t0 = c.t[0], t1 = c.t[1];
-    c.t[0] = (cr * t0) + (sr * t1);
-    c.t[1] = (cr * t1) - (sr * t0);
-    return c;
-}
-
-double pinhole_rms_error(const PinholeCamera& cam, const std::vector<glm::dvec3>& world,
-                         const std::vector<glm::dvec2>& image) {
-    assert(world.size() == image.size());
-    if (world.empty()) return 0.0;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < world.size(); ++i) {
-        glm::dvec2 px;
-        if (!pinhole_project(cam, world[i], &px)) return std::numeric_limits<double>::infinity();
-        const double dx = px.x - image[i].x;
-        const double dy = px.y - image[i].y;
-        sum = sum + ((dx * dx) + (dy * dy));
-    }
-    return std::sqrt(sum / static_cast<double>(world.size()));
 }
 
 // =========================================================================================================

@@ -2,6 +2,7 @@
 // cylindrical unwrap and procedural head generation.
 #include "bench.hpp"
 
+#include "facetex/camera.hpp"
 #include "facetex/head.hpp"
 #include "facetex/project.hpp"
 

@@ -1,0 +1,63 @@
+// Private to the camera stage (src/camera/*.cpp): the binary64 vector operations every camera formula is
+// written with, the look-at basis shared by the GL camera (camera.cpp look_at) and the pinhole camera
+// (pinhole.cpp pinhole_look_at).
+//
+// Each operation is one IEEE binary64 operation in the order written (builds use -ffp-contract=off, so
+// inlining these changes no byte). SPEC.md §3.2 and §5.10 state the same formulas.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace facetex::camera_detail {
+
+// ((a.x·b.x) + (a.y·b.y)) + (a.z·b.z).
+inline double dot3(const glm::dvec3& a, const glm::dvec3& b) { return ((a.x * b.x) + (a.y * b.y)) + (a.z * b.z); }
+
+// (a.y·b.z − a.z·b.y, a.z·b.x − a.x·b.z, a.x·b.y − a.y·b.x).
+inline glm::dvec3 cross3(const glm::dvec3& a, const glm::dvec3& b) {
+    return glm::dvec3((a.y * b.z) - (a.z * b.y), (a.z * b.x) - (a.x * b.z), (a.x * b.y) - (a.y * b.x));
+}
+
+// sqrt(dot3(a, a)), correctly rounded.
+inline double norm3(const glm::dvec3& a) { return std::sqrt(dot3(a, a)); }
+
+// The binary64 of a stored float, exactly.
+inline glm::dvec3 to_d(const glm::vec3& v) {
+    return glm::dvec3(static_cast<double>(v.x), static_cast<double>(v.y), static_cast<double>(v.z));
+}
+
+// gluLookAt's orthonormal basis, binary64:
+//   f = d / |d| with d = target − eye,  s = sx / |sx| with sx = f × up,  u = s × f
+// (each component divided by the norm). The norms are returned so a caller can reject eye == target
+// (!(dn > 0)) or up parallel to the view direction (!(sn > 0)); f, s and u are then not finite.
+// The GL view matrix (look_at) and the pinhole rotation (pinhole_look_at) both have rows s, u, −f; their
+// translations are written separately, see there.
+struct LookAtBasis {
+    glm::dvec3 f, s, u;
+    double dn = 0.0;  // |target − eye|
+    double sn = 0.0;  // |f × up|
+};
+inline LookAtBasis look_at_basis(const glm::dvec3& eye, const glm::dvec3& target, const glm::dvec3& up) {
+    LookAtBasis b;
+    const glm::dvec3 d = target - eye;
+    b.dn = norm3(d);
+    b.f = glm::dvec3(d.x / b.dn, d.y / b.dn, d.z / b.dn);
+    const glm::dvec3 sx = cross3(b.f, up);
+    b.sn = norm3(sx);
+    b.s = glm::dvec3(sx.x / b.sn, sx.y / b.sn, sx.z / b.sn);
+    b.u = cross3(b.s, b.f);
+    return b;
+}
+
+// A number in error messages: %.9g.
+inline std::string fmt(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+}  // namespace facetex::camera_detail
