@@ -7,7 +7,8 @@
 // Everything here is binary64 with the operation order written in the code and SPEC.md §3 (builds use
 // -ffp-contract=off). The only elementary functions are sqrt and facetex's own det_sin_deg/det_cos_deg/
 // det_tan_deg/det_atan2 (detmath.hpp), so results are bit-identical on every conforming platform.
-// Code: src/camera/project.cpp.
+// Code: src/camera/thesis.cpp (§3.1), src/camera/landmark_fit.cpp and linalg.cpp (§3.3),
+// src/camera/cylindrical.cpp (§3.4).
 //
 // Pixel convention (SPEC §0.2): continuous image coordinates, x to the right, y DOWN, row 0 = top, the centre of
 // pixel (i, j) is (i + 0.5, j + 0.5).

@@ -1,10 +1,13 @@
 // Private to the camera stage (src/camera/*.cpp): the binary64 vector operations every camera formula is
 // written with, the look-at basis shared by the GL camera (camera.cpp look_at) and the pinhole camera
-// (pinhole.cpp pinhole_look_at).
+// (pinhole.cpp pinhole_look_at), and the small dense solvers of the landmark fit (linalg.cpp).
 //
 // Each operation is one IEEE binary64 operation in the order written (builds use -ffp-contract=off, so
 // inlining these changes no byte). SPEC.md §3.2 and §5.10 state the same formulas.
 #pragma once
+
+#include "facetex/common.hpp"
+#include "facetex/json.hpp"
 
 #include <glm/vec3.hpp>
 
@@ -59,5 +62,22 @@ inline std::string fmt(double v) {
     std::snprintf(buf, sizeof buf, "%.9g", v);
     return buf;
 }
+
+// An Error at the line and column of `at` in `file`.
+inline Error json_error(const std::string& file, const Json& at, const std::string& msg) {
+    return Error(file, at.line, at.column, msg);
+}
+
+// A finite number, or an Error naming `what`.
+inline Result<double> json_finite(const Json& v, const std::string& file, const std::string& what) {
+    if (!v.is_number() || !std::isfinite(v.as_number())) return json_error(file, v, what + ": expected a finite number");
+    return v.as_number();
+}
+
+// linalg.cpp. Cholesky solve of the SPD system A x = b (n x n row-major, n <= 16), no pivoting; false when a
+// pivot is not positive (or not finite), x then partly written.
+bool cholesky_solve(int n, const double* A, const double* b, double* x);
+// Determinant of a 3 x 3 matrix by the first row: m00 (m11 m22 − m12 m21) − m01 (m10 m22 − m12 m20) + m02 (…).
+double det3(const double m[3][3]);
 
 }  // namespace facetex::camera_detail
