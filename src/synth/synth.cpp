@@ -15,6 +15,10 @@ namespace facetex {
 
 namespace {
 
+// The capture noise hash (SPEC §6.11 "a fixed integer hash of (x, y, seed)"). Not head.cpp's hash3 (SPEC §3.5,
+// lowbias32's mix32 nested three times): the inputs are combined by multiply-xor and finalised with other
+// constants, so the two are different functions that only share the xorshift-multiply shape; each one's bytes are
+// in the golden captures / textures, so neither can serve for the other.
 std::uint32_t hash3(std::uint32_t x, std::uint32_t y, std::uint32_t s) {
     std::uint32_t h = x * 0x8da6b343u ^ y * 0xd8163841u ^ s * 0xcb1ab31fu;
     h ^= h >> 15;
