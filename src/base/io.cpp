@@ -2,6 +2,7 @@
 #include "facetex/io.hpp"
 
 #include "facetex/json.hpp"
+#include "facetex/path.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -21,13 +22,6 @@ namespace facetex {
 
 namespace {
 std::string errno_text(int e) { return std::strerror(e); }
-
-std::string dir_of(const std::string& path) {
-    auto slash = path.find_last_of('/');
-    if (slash == std::string::npos) return ".";
-    if (slash == 0) return "/";
-    return path.substr(0, slash);
-}
 
 // The test hook of io.hpp (FACETEX_TEST_CRASH_AT): read on every call, so a forked child obeys its own.
 void crash_point(const std::string& what) {
@@ -109,7 +103,7 @@ Status write_file_atomic(const std::string& path, const void* bytes, std::size_t
     struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
         return Error(path, "is a directory, cannot write a file there");
-    const std::string dir = dir_of(path);
+    const std::string dir = dir_name(path);
     const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
     const auto* p = static_cast<const std::uint8_t*>(bytes);
     int err = 0;
@@ -184,11 +178,6 @@ Status make_directories(const std::string& path) {
 // ---- Output directories (io.hpp) ----
 
 namespace {
-
-std::string base_of(const std::string& path) {
-    auto slash = path.find_last_of('/');
-    return slash == std::string::npos ? path : path.substr(slash + 1);
-}
 
 // Entry names of a directory, sorted ("." and ".." left out); nullopt (errno set) when it cannot be read.
 std::optional<std::vector<std::string>> list_dir(const std::string& dir) {
@@ -471,11 +460,11 @@ OutputDir::~OutputDir() {
 Status OutputDir::check() {
     checked_ = true;
     if (out_.empty()) return Error("no output directory given");
-    const std::string base = base_of(out_);
+    const std::string base = base_name(out_);
     if (base == "." || base == ".." || out_ == "/")
         return Error(out_, "cannot be replaced (facetex writes OUTDIR whole and renames it into place): give the "
                            "directory by name, e.g. -o out");
-    const std::string parent = dir_of(out_);
+    const std::string parent = dir_name(out_);
     struct stat st {};
     if (::stat(parent.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
         if (!opt_.create_parents) return Error(out_, "parent directory " + parent + " does not exist");
@@ -513,7 +502,7 @@ Status OutputDir::stage() {
         if (!s) return s;
     }
     if (opt_.create_parents) {
-        Status s = make_directories(dir_of(out_));
+        Status s = make_directories(dir_name(out_));
         if (!s) return s;
     }
     static std::atomic<unsigned> counter{0};
@@ -530,7 +519,7 @@ Status OutputDir::stage() {
     if (lock_fd_ >= 0) (void)::flock(lock_fd_, LOCK_EX | LOCK_NB);  // unsupported: the PID in the name serves
     Json m = Json::object();
     m.set("generator", Json::string(opt_.generator));
-    m.set("staging_for", Json::string(base_of(out_)));
+    m.set("staging_for", Json::string(base_name(out_)));
     m.set("pid", Json::number(static_cast<double>(::getpid())));
     const std::string text = m.dump() + "\n";
     const std::string marker = staging_ + "/" + kOutputMarker;
