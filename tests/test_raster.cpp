@@ -4,6 +4,7 @@
 #include "facetex/shapes.hpp"
 
 #include "test_support.hpp"
+#include "../src/cli/scene_words.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -687,17 +688,17 @@ TEST_CASE("scene options: the parser shared by facetex render and facetex-gl", "
         CHECK(parse_target_size(bad).error().message == "expected WxH, each 1..16384");
 
     RenderParams rp;
-    REQUIRE(apply_scene_words(SceneWords{"nearest", "mirror", "back", "lambert"}, rp).ok());
+    REQUIRE(cli::apply_scene_words(cli::SceneWords{"nearest", "mirror", "back", "lambert"}, rp).ok());
     CHECK(rp.sampler.filter == Filter::nearest);
     CHECK(rp.sampler.wrap == Wrap::mirror);
     CHECK(rp.cull == Cull::back);
     CHECK(rp.shade == Shade::lambert);
-    const Status bad_wrap = apply_scene_words(SceneWords{"bilinear", "tile", "none", "unlit"}, rp);
+    const Status bad_wrap = cli::apply_scene_words(cli::SceneWords{"bilinear", "tile", "none", "unlit"}, rp);
     CHECK(bad_wrap.error().file == "--wrap");
     CHECK(bad_wrap.error().message == "expected repeat, clamp or mirror");
-    CHECK(apply_scene_words(SceneWords{"cubic", "repeat", "none", "unlit"}, rp).error().file == "--filter");
-    CHECK(apply_scene_words(SceneWords{"nearest", "repeat", "all", "unlit"}, rp).error().file == "--cull");
-    CHECK(apply_scene_words(SceneWords{"nearest", "repeat", "none", "phong"}, rp).error().file == "--shade");
+    CHECK(cli::apply_scene_words(cli::SceneWords{"cubic", "repeat", "none", "unlit"}, rp).error().file == "--filter");
+    CHECK(cli::apply_scene_words(cli::SceneWords{"nearest", "repeat", "all", "unlit"}, rp).error().file == "--cull");
+    CHECK(cli::apply_scene_words(cli::SceneWords{"nearest", "repeat", "none", "phong"}, rp).error().file == "--shade");
 
     // Orbit framing when no camera file is given (default 512x512), the file's camera with --size otherwise.
     const std::vector<glm::vec3> pts = {{-1, -2, 0}, {3, 1, 0.5f}};

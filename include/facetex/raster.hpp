@@ -31,7 +31,6 @@
 #include <glm/vec4.hpp>
 
 #include <cstdint>
-#include <string>
 #include <vector>
 
 namespace facetex {
@@ -194,14 +193,6 @@ struct RenderStats {
 // Draws `mesh` into `fb` (which is not cleared: draws accumulate as in GL). Errors (fb unchanged): index out
 // of range in mesh.triangles, viewport or framebuffer outside the limits, wire_width ≤ 0.
 Status render(const Mesh& mesh, const RenderParams& params, Framebuffer& fb, RenderStats* stats = nullptr);
-
-// The sampler, culling and shading words of `facetex render` and the GL variant, one parser for both:
-// filter nearest|bilinear, wrap repeat|clamp|mirror, cull none|back|front, shade unlit|color|flat|lambert.
-// The error's file is the option ("--filter", ...), its message what was expected.
-struct SceneWords {
-    std::string filter = "bilinear", wrap = "repeat", cull = "none", shade = "unlit";
-};
-Status apply_scene_words(const SceneWords& words, RenderParams& rp);
 
 // The SIMD level of the fast path's textured-unlit kernels for a draw started now: 0 scalar, 1 SSE2,
 // 2 AVX2 — the best this CPU has, capped by $FACETEX_SIMD (scalar | sse2 | avx2; any other value: no cap).

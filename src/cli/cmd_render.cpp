@@ -1,5 +1,6 @@
 // facetex render MESH.obj [options] -o OUT.png — render a mesh with the reference rasterizer (SPEC.md §5).
 #include "cli.hpp"
+#include "scene_words.hpp"
 
 #include "facetex/camera.hpp"
 #include "facetex/image.hpp"

@@ -1189,24 +1189,4 @@ Status render(const Mesh& mesh, const RenderParams& params, Framebuffer& fb, Ren
 
 int raster_simd_level() { return simd_level(); }
 
-Status apply_scene_words(const SceneWords& w, RenderParams& rp) {
-    if (w.filter == "nearest") rp.sampler.filter = Filter::nearest;
-    else if (w.filter == "bilinear") rp.sampler.filter = Filter::bilinear;
-    else return Error("--filter", "expected nearest or bilinear");
-    if (w.wrap == "repeat") rp.sampler.wrap = Wrap::repeat;
-    else if (w.wrap == "clamp") rp.sampler.wrap = Wrap::clamp;
-    else if (w.wrap == "mirror") rp.sampler.wrap = Wrap::mirror;
-    else return Error("--wrap", "expected repeat, clamp or mirror");
-    if (w.cull == "none") rp.cull = Cull::none;
-    else if (w.cull == "back") rp.cull = Cull::back;
-    else if (w.cull == "front") rp.cull = Cull::front;
-    else return Error("--cull", "expected none, back or front");
-    if (w.shade == "unlit") rp.shade = Shade::unlit;
-    else if (w.shade == "color") rp.shade = Shade::color;
-    else if (w.shade == "flat") rp.shade = Shade::flat;
-    else if (w.shade == "lambert") rp.shade = Shade::lambert;
-    else return Error("--shade", "expected unlit, color, flat or lambert");
-    return Status::success();
-}
-
 }  // namespace facetex

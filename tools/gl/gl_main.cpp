@@ -3,6 +3,7 @@
 // Exit 0 on success, 1 on a data or GL error (message "FILE:LINE:COL: error: ..." or "gl: ..."), 2 on a usage
 // error, 3 when no EGL display / GL 4.5 context can be created (so harnesses can skip).
 #include "gl_renderer.hpp"
+#include "scene_words.hpp"  // src/cli: the scene words shared with `facetex render`
 
 #include "facetex/camera.hpp"
 #include "facetex/io.hpp"
@@ -136,7 +137,7 @@ int run(int argc, char** argv) {
     RenderParams rp;
     const std::string filter = get("--filter", "bilinear"), wrap = get("--wrap", "repeat"), cull = get("--cull", "none"),
                       shade = get("--shade", "unlit");
-    if (Status w = apply_scene_words(SceneWords{filter, wrap, cull, shade}, rp); !w)
+    if (Status w = cli::apply_scene_words(cli::SceneWords{filter, wrap, cull, shade}, rp); !w)
         throw UsageError("option " + w.error().file + ": " + w.error().message);
     if (opt.count("--light")) {
         const auto v = to_list("--light", opt["--light"]);
