@@ -2,7 +2,7 @@
 #include "gl_renderer.hpp"
 
 #include "gl_shaders.hpp"
-#include "raster_internal.hpp"
+#include "raster_setup.hpp"
 
 #define EGL_EGLEXT_PROTOTYPES
 #include <EGL/egl.h>
@@ -123,8 +123,8 @@ void fill_gpu_prim(const Prim& p, const FragConsts& fc, GpuPrim& g) {
 }
 
 // The vertex stage, clipping and set-up of SPEC.md §5.1–5.5 with the library's own code (the fast path's
-// raster_internal.hpp, as render() does), collecting every primitive that reaches the fragment stage, in
-// submission order.
+// raster_setup.hpp / raster_setup.cpp, as render() does), collecting every primitive that reaches the fragment
+// stage, in submission order.
 std::vector<GpuPrim> setup_on_cpu(const Mesh& mesh, const DrawState& ds) {
     std::vector<GpuPrim> out;
     out.reserve(mesh.triangles.size());

@@ -9,7 +9,7 @@
 //            (GL_LINEAR / GL_NEAREST, GL_REPEAT / GL_CLAMP_TO_EDGE / GL_MIRRORED_REPEAT). What a typical port
 //            does; its bytes depend on the driver.
 //   exact  — a byte-exact port of SPEC.md §5: the vertex stage, clipping, snapping and edge setup run on the
-//            CPU with the library's own code (src/raster/raster_internal.hpp), the snapped integer edge equations
+//            CPU with the library's own code (src/raster/raster_setup.hpp), the snapped integer edge equations
 //            and per-triangle constants go to the GPU in a shader storage buffer, and the fragment shader does
 //            coverage (64-bit edge functions from 32-bit pieces), depth, perspective-correct interpolation and
 //            the 8-bit integer bilinear sampler per pixel, every float operation `precise` and correctly

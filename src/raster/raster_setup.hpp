@@ -1,8 +1,10 @@
-// Private to the fast rasterizer path (raster.cpp) and the GL variant's exact mode (tools/gl), which does the
-// vertex stage, clipping and set-up on the CPU with this code: the SPEC.md §5 arithmetic of the fast path.
-// Everything here decides bytes. The reference path (raster_ref.cpp) does NOT include this header: it is
-// SPEC.md §5 written a second time from the text, so that a mistake here shows up as a difference between
-// the two paths instead of being copied into both.
+// The fast path's vertex stage, clipping, snapping and edge set-up (SPEC.md §5.1–5.5), private to the
+// rasterizer: the tiled fast path (raster.cpp, raster_tile.cpp and the kernels) and the GL variant's exact mode
+// (tools/gl), which does the vertex stage, clipping and set-up on the CPU with this code. Everything here decides
+// bytes. The reference path (raster_ref.cpp) does NOT include this header: it is SPEC.md §5 written a second
+// time from the text, so that a mistake here shows up as a difference between the two paths instead of being
+// copied into both (SPEC.md §5.5, "Implementation paths"). Defined in raster_setup.cpp; the sampler's inline
+// core is raster_sampler.hpp, the kernels are declared in raster_kernels.hpp.
 #pragma once
 
 #include "facetex/raster.hpp"
@@ -83,6 +85,7 @@ inline void store_rgba(std::uint8_t* o, std::uint32_t c) {
 #endif
 }
 
+// Rgba8 as the packed R | G<<8 | B<<16 | A<<24 of Texture texels and DrawState colours.
 inline std::uint32_t pack(Rgba8 c) {
     return std::uint32_t(c.r) | (std::uint32_t(c.g) << 8) | (std::uint32_t(c.b) << 16) | (std::uint32_t(c.a) << 24);
 }
@@ -271,150 +274,6 @@ inline std::int64_t edge_at(const EdgeEq& e, std::int32_t px, std::int32_t py) {
     const std::int64_t cx = std::int64_t(px) * kSubpixelScale + kSubpixelScale / 2;
     const std::int64_t cy = std::int64_t(py) * kSubpixelScale + kSubpixelScale / 2;
     return std::int64_t(e.dx) * (cy - e.ay) - std::int64_t(e.dy) * (cx - e.ax);
-}
-
-// floor(x) as int32 for x clamped to [−2^30, 2^30]; NaN → −2^30 (SPEC.md §5.8).
-inline std::int32_t floor_clamped(float x) {
-    const float lim = 1073741824.0f;
-    if (!(x > -lim)) x = -lim;
-    if (x > lim) x = lim;
-    std::int32_t i = static_cast<std::int32_t>(x);  // truncation toward zero
-    return static_cast<float>(i) > x ? i - 1 : i;
-}
-
-inline std::uint8_t sat8_round(float x) {
-    // sat8(floor(x + 0.5)); NaN → 0.
-    const float y = x + 0.5f;
-    if (!(y >= 0.0f)) return 0;
-    if (y >= 255.0f) return 255;
-    return static_cast<std::uint8_t>(static_cast<std::int32_t>(y));  // y ≥ 0: truncation is floor
-}
-
-inline int wrap_coord(std::int32_t i, int n, Wrap w) {
-    if (i >= 0 && i < n) return i;
-    switch (w) {
-        case Wrap::repeat: {
-            int m = i % n;
-            return m < 0 ? m + n : m;
-        }
-        case Wrap::clamp: return i < 0 ? 0 : n - 1;
-        default: {
-            const int p = 2 * n;
-            int m = i % p;
-            if (m < 0) m += p;
-            return m < n ? m : p - 1 - m;
-        }
-    }
-}
-
-// One lerp step on two 8-bit channels packed in the 16-bit lanes of a word (bits 0–7 and 16–23):
-// per lane (a·(256 − w) + b·w + 128) >> 8, exact: each lane stays ≤ 255·256 + 128 < 2^16.
-inline std::uint32_t lerp2x8(std::uint32_t a, std::uint32_t b, std::uint32_t w) {
-    return ((a * (256u - w) + b * w + 0x00800080u) >> 8) & 0x00ff00ffu;
-}
-
-// The texel fetch and filter of SPEC.md §5.8 on fixed-point texel coordinates (8 fractional bits, integer
-// part 0 = centre of texel 0). Bilinear: horizontal lerp of each row, rounded to 8 bits, then the vertical
-// lerp, rounded (the two-stage rounding of llvmpipe's 8-bit texture path).
-inline std::uint32_t sample_fixed_inline(const Texture& tex, std::int32_t S, std::int32_t T, bool flip,
-                                         const Sampler& s) {
-    const int W = tex.width, H = tex.height;
-    const std::uint32_t* tx = tex.texels.data();
-    if (s.filter == Filter::nearest) {
-        const int i = wrap_coord(floor_div256(std::int64_t(S) + 128), W, s.wrap);
-        int j = wrap_coord(floor_div256(std::int64_t(T) + 128), H, s.wrap);
-        if (flip) j = H - 1 - j;
-        return tx[std::size_t(j) * std::size_t(W) + std::size_t(i)];
-    }
-    const std::int32_t x0 = floor_div256(S), y0 = floor_div256(T);
-    const std::uint32_t fx = std::uint32_t(S - x0 * 256), fy = std::uint32_t(T - y0 * 256);
-    const int i0 = wrap_coord(x0, W, s.wrap), i1 = wrap_coord(x0 + 1, W, s.wrap);
-    int j0 = wrap_coord(y0, H, s.wrap), j1 = wrap_coord(y0 + 1, H, s.wrap);
-    if (flip) {
-        j0 = H - 1 - j0;
-        j1 = H - 1 - j1;
-    }
-    const std::uint32_t* r0 = tx + std::size_t(j0) * std::size_t(W);
-    const std::uint32_t* r1 = tx + std::size_t(j1) * std::size_t(W);
-    const std::uint32_t c00 = r0[i0], c10 = r0[i1], c01 = r1[i0], c11 = r1[i1];
-    const std::uint32_t m = 0x00ff00ffu;
-    const std::uint32_t rb = lerp2x8(lerp2x8(c00 & m, c10 & m, fx), lerp2x8(c01 & m, c11 & m, fx), fy);
-    const std::uint32_t ga = lerp2x8(lerp2x8((c00 >> 8) & m, (c10 >> 8) & m, fx),
-                                     lerp2x8((c01 >> 8) & m, (c11 >> 8) & m, fx), fy);
-    return rb | (ga << 8);
-}
-
-// rne(x) as int32 for x clamped to [−2^30, 2^30]; NaN → −2^30.
-inline std::int32_t round_clamped(float x) {
-    const float lim = 1073741824.0f;
-    if (!(x > -lim)) x = -lim;
-    if (x > lim) x = lim;
-    return static_cast<std::int32_t>(std::nearbyint(x));  // default rounding mode: to nearest, ties to even
-}
-
-// Texel coordinate × 256 of a texture coordinate scaled by size·256: floor for nearest (the texel that
-// contains the point, as GL), round-to-nearest-even for bilinear; then − 128 so that 0 is a texel centre.
-inline std::int32_t texel_fixed(float scaled, Filter f) {
-    return (f == Filter::nearest ? floor_clamped(scaled) : round_clamped(scaled)) - 128;
-}
-
-// OBJ texcoords → fixed texel coordinates (v counted from the bottom row; the flip happens in the sampler).
-inline std::uint32_t sample_uv(const Texture& tex, float u, float v, const Sampler& s) {
-    const std::int32_t S = texel_fixed(u * static_cast<float>(tex.width * 256), s.filter);
-    const std::int32_t T = texel_fixed(v * static_cast<float>(tex.height * 256), s.filter);
-    return sample_fixed_inline(tex, S, T, true, s);
-}
-
-// Shades one covered pixel. e0..e2 are the unbiased edge values (≥ 0), (px, py) the window pixel. Writes
-// colour/depth/id at image row fb_h − 1 − py when the depth test passes.
-inline void shade_fragment(const DrawState& ds, const FragConsts& fc, std::int64_t e0, std::int64_t e1,
-                           std::int64_t e2, std::int32_t px, std::int32_t py, std::uint8_t* color,
-                           float* depth, std::uint32_t* ids) {
-    const float f0 = static_cast<float>(e0), f1 = static_cast<float>(e1), f2 = static_cast<float>(e2);
-    float z = ((f0 * fc.zc[0]) + (f1 * fc.zc[1])) + (f2 * fc.zc[2]);
-    z = z < 0.0f ? 0.0f : (z > 1.0f ? 1.0f : z);
-    const std::size_t idx = std::size_t(ds.fb_h - 1 - py) * std::size_t(ds.fb_w) + std::size_t(px);
-    const float zb = depth[idx];
-    const bool pass = ds.depth_func == DepthFunc::less ? z < zb : (ds.depth_func == DepthFunc::lequal ? z <= zb : true);
-    if (!pass) return;
-    std::uint32_t out;
-    if (ds.shade == Shade::flat || (ds.shade == Shade::unlit && !ds.texture)) {
-        out = ds.flat;
-    } else {
-        const float w0 = f0 * fc.q[0], w1 = f1 * fc.q[1], w2 = f2 * fc.q[2];
-        const float r = 1.0f / ((w0 + w1) + w2);
-        const float l0 = w0 * r, l1 = w1 * r, l2 = w2 * r;
-        auto interp = [&](int k) { return ((l0 * fc.a[0][k]) + (l1 * fc.a[1][k])) + (l2 * fc.a[2][k]); };
-        if (ds.shade == Shade::color) {
-            out = std::uint32_t(sat8_round(interp(2) * 255.0f)) | (std::uint32_t(sat8_round(interp(3) * 255.0f)) << 8) |
-                  (std::uint32_t(sat8_round(interp(4) * 255.0f)) << 16) | 0xff000000u;
-        } else {
-            const std::uint32_t base = ds.texture ? sample_uv(*ds.texture, interp(0), interp(1), ds.sampler) : ds.flat;
-            if (ds.shade == Shade::unlit) {
-                out = base;
-            } else {
-                const float nx = interp(2), ny = interp(3), nz = interp(4);
-                const float len2 = ((nx * nx) + (ny * ny)) + (nz * nz);
-                float factor = ds.ambient;
-                if (len2 > 0.0f) {
-                    const float nl = (((nx * ds.lx) + (ny * ds.ly)) + (nz * ds.lz)) / std::sqrt(len2);
-                    factor = ds.ambient + (ds.diffuse * (nl > 0.0f ? nl : 0.0f));
-                }
-                out = 0;
-                for (int sh = 0; sh < 24; sh += 8)
-                    out |= std::uint32_t(sat8_round(static_cast<float>((base >> sh) & 255u) * factor)) << sh;
-            }
-        }
-        out = (out & 0x00ffffffu) | 0xff000000u;
-    }
-    if (ds.wireframe && (e0 < fc.wire_thr[0] || e1 < fc.wire_thr[1] || e2 < fc.wire_thr[2])) out = ds.wire;
-    std::uint8_t* c = color + idx * 4;
-    c[0] = static_cast<std::uint8_t>(out);
-    c[1] = static_cast<std::uint8_t>(out >> 8);
-    c[2] = static_cast<std::uint8_t>(out >> 16);
-    c[3] = 255;  // alpha = coverage
-    if (ds.depth_write) depth[idx] = z;
-    ids[idx] = fc.tri;
 }
 
 }  // namespace facetex::raster_detail
