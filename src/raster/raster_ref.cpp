@@ -1,7 +1,8 @@
 // The reference rasterizer: SPEC.md §5 written out a second time, from the text, as plainly as it can be.
 //
 // It shares no vertex, clipping, set-up, coverage, depth, interpolation, sampling or shading code with the fast
-// path (raster.cpp, raster_internal.hpp — this file does not include that header): a mistake in either path
+// path (raster.cpp and the raster_setup / raster_tile / raster_sampler / kernel files; this file includes none of
+// their private headers): a mistake in either path
 // shows up as a difference between the two, which the determinism tests and every golden test check, instead
 // of being copied into both. The only code the two paths share is the input validation (raster_validate.hpp),
 // which decides whether a draw happens, never a byte of it, and the public Framebuffer and Texture types.
@@ -513,6 +514,10 @@ void ref_export(const RefTriangle& t, const std::int64_t e[3], const float a[kRe
 // One covered pixel (px, py) with its (unbiased) edge values: depth test against the stored depth, then the
 // export (when asked), the shading, the wireframe overlay, and the write of colour (alpha 255), depth (when
 // depth writes are on) and id, at image row H − 1 − py of every plane.
+// The fast path's shade_fragment (raster_scalar.cpp) computes the same operations in the same order, and the two
+// stay separate on purpose: SPEC.md §5.5 "Implementation paths" makes this path §5 written a second time,
+// sharing no depth, interpolation, sampling or shading code with the fast path, so that a mistake in either
+// shows up as a difference between them instead of being copied into both.
 void ref_fragment(const RefConstants& k, const RenderParams& p, const RefTriangle& t, const std::int64_t e[3], int px,
                   int py, Framebuffer& fb, float* export_values) {
     const std::size_t idx = std::size_t(k.fb_h - 1 - py) * std::size_t(k.fb_w) + std::size_t(px);
