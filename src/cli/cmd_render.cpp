@@ -12,6 +12,8 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace facetex::cli {
@@ -33,93 +35,104 @@ Rgba8 parse_rgba(const std::string& opt, const std::string& s, bool alpha_defaul
     return c;
 }
 
-int run(Args& args, Context& ctx) {
-    const auto texture_path = args.option("--texture");
-    const auto camera_spec = args.option("--camera");
-    const auto camera_json = args.option("--camera-json");
-    const std::string view_name = args.option_or("--view", "");
-    const auto size = args.option("--size");
-    const std::string filter = args.option_or("--filter", "bilinear");
-    const std::string wrap = args.option_or("--wrap", "repeat");
-    const std::string cull = args.option_or("--cull", "none");
-    const std::string shade = args.option_or("--shade", "unlit");
-    const auto light = args.option("--light");
-    const bool wireframe = args.flag("--wireframe");
-    const auto background = args.option("--background");
-    const auto flat_color = args.option("--color");
-    const auto depth_path = args.option("--depth");
-    const bool lequal = args.flag("--lequal");
-    const auto attributes_path = args.option("--attributes");
-    const bool reference = args.flag("--reference") || bool(attributes_path);
-    const auto out_path = args.option("-o");
-    const auto pos = args.positionals(1, 1);
-    if (!out_path) throw UsageError("missing -o OUT.png");
-    if (camera_spec && camera_json) throw UsageError("give either --camera or --camera-json, not both");
-    if (!view_name.empty() && !camera_json) throw UsageError("--view needs --camera-json");
+// The options of one `facetex render`, as given. Read all at once, before positionals() (which rejects any
+// option nobody asked for), in the order of the usage errors they can raise.
+struct RenderOptions {
+    std::optional<std::string> texture, camera, camera_json, size, light, background, color, depth, attributes, out;
+    std::string view, filter, wrap, cull, shade, mesh;
+    bool wireframe = false, lequal = false, reference = false;
+};
 
+RenderOptions read_options(Args& args) {
+    RenderOptions o;
+    o.texture = args.option("--texture");
+    o.camera = args.option("--camera");
+    o.camera_json = args.option("--camera-json");
+    o.view = args.option_or("--view", "");
+    o.size = args.option("--size");
+    o.filter = args.option_or("--filter", "bilinear");
+    o.wrap = args.option_or("--wrap", "repeat");
+    o.cull = args.option_or("--cull", "none");
+    o.shade = args.option_or("--shade", "unlit");
+    o.light = args.option("--light");
+    o.wireframe = args.flag("--wireframe");
+    o.background = args.option("--background");
+    o.color = args.option("--color");
+    o.depth = args.option("--depth");
+    o.lequal = args.flag("--lequal");
+    o.attributes = args.option("--attributes");
+    o.reference = args.flag("--reference") || bool(o.attributes);
+    o.out = args.option("-o");
+    o.mesh = args.positionals(1, 1)[0];
+    if (!o.out) throw UsageError("missing -o OUT.png");
+    if (o.camera && o.camera_json) throw UsageError("give either --camera or --camera-json, not both");
+    if (!o.view.empty() && !o.camera_json) throw UsageError("--view needs --camera-json");
+    return o;
+}
+
+// The render state of the options (scene words, light, wireframe, depth test, flat colour); throws UsageError.
+// The camera, the texture and the thread count are set by the caller.
+RenderParams render_params(const RenderOptions& o) {
     RenderParams rp;
-    if (Status w = apply_scene_words(SceneWords{filter, wrap, cull, shade}, rp); !w)
+    if (Status w = apply_scene_words(SceneWords{o.filter, o.wrap, o.cull, o.shade}, rp); !w)
         throw UsageError("option " + w.error().file + ": " + w.error().message);
-    if (light) {
-        auto v = parse_double_list(*light);
+    if (o.light) {
+        auto v = parse_double_list(*o.light);
         if (!v || v->size() != 3) throw UsageError("option --light: expected x,y,z");
         rp.light_dir = glm::vec3(static_cast<float>((*v)[0]), static_cast<float>((*v)[1]), static_cast<float>((*v)[2]));
     }
-    rp.wireframe = wireframe;
-    if (lequal) rp.depth_func = DepthFunc::lequal;
-    if (flat_color) rp.flat_color = parse_rgba("--color", *flat_color, true);
-    const Rgba8 bg = background ? parse_rgba("--background", *background, true) : Rgba8{0, 0, 0, 0};
-    OrbitSpec orbit;
-    if (camera_spec) {
-        auto o = parse_orbit_spec(*camera_spec);
-        if (!o) throw UsageError("option --camera: " + o.error().message);
-        orbit = *o;
-    }
-    std::optional<std::pair<int, int>> wh;
-    if (size) {
-        auto sz = parse_target_size(*size);
-        if (!sz) throw UsageError("option --size: " + sz.error().message);
-        wh = *sz;
-    }
+    rp.wireframe = o.wireframe;
+    if (o.lequal) rp.depth_func = DepthFunc::lequal;
+    if (o.color) rp.flat_color = parse_rgba("--color", *o.color, true);
+    return rp;
+}
 
-    auto mesh = load_mesh_for_render(pos[0]);
-    if (!mesh) return report(mesh.error());
-    Texture tex;
-    if (texture_path) {
-        auto img = load_image(*texture_path);
-        if (!img) return report(img.error());
-        tex = make_texture(img->view());
-        rp.texture = &tex;
+// --camera and --size, parsed (throws UsageError); the camera itself needs the mesh (scene_camera).
+struct CameraOptions {
+    OrbitSpec orbit;
+    std::optional<std::pair<int, int>> size;
+};
+
+CameraOptions camera_options(const RenderOptions& o) {
+    CameraOptions c;
+    if (o.camera) {
+        auto orbit = parse_orbit_spec(*o.camera);
+        if (!orbit) throw UsageError("option --camera: " + orbit.error().message);
+        c.orbit = *orbit;
     }
-    auto camr = scene_camera(mesh->positions, camera_json ? *camera_json : std::string(), view_name, wh, orbit);
-    if (!camr) return report(camr.error());
-    const Camera& cam = *camr;
-    rp.view = cam.view;
-    rp.proj = cam.proj;
-    rp.threads = ctx.threads;
-    Framebuffer fb(cam.width, cam.height, bg);
-    RenderStats stats;
-    AttributeExport attrs;
-    Status st = reference ? render_reference(*mesh, rp, fb, &stats, attributes_path ? &attrs : nullptr)
-                          : render(*mesh, rp, fb, &stats);
-    if (!st) return report(Error(pos[0], st.error().file + ": " + st.error().message));
-    st = save_png(*out_path, fb.color.view());
-    if (!st) return report(st.error());
-    if (depth_path) {
+    if (o.size) {
+        auto sz = parse_target_size(*o.size);
+        if (!sz) throw UsageError("option --size: " + sz.error().message);
+        c.size = *sz;
+    }
+    return c;
+}
+
+// The PNG, then the depth PFM and the attribute file when asked; the first error stops.
+Status write_outputs(const RenderOptions& o, const Framebuffer& fb, const AttributeExport& attrs) {
+    Status st = save_png(*o.out, fb.color.view());
+    if (!st) return st;
+    if (o.depth) {
         const auto pfm = encode_depth_pfm(fb);
-        st = write_file_atomic(*depth_path, pfm.data(), pfm.size());
-        if (!st) return report(st.error());
+        st = write_file_atomic(*o.depth, pfm.data(), pfm.size());
+        if (!st) return st;
     }
-    if (attributes_path) {
+    if (o.attributes) {
         const auto bin = encode_attributes(attrs);
-        st = write_file_atomic(*attributes_path, bin.data(), bin.size());
-        if (!st) return report(st.error());
+        st = write_file_atomic(*o.attributes, bin.data(), bin.size());
+        if (!st) return st;
     }
+    return Status::success();
+}
+
+// The draw's counters: one JSON document on stdout with --json, else one line on stderr.
+void print_summary(const Context& ctx, const RenderOptions& o, const Camera& cam, const RenderStats& stats,
+                   const Framebuffer& fb) {
     std::uint64_t covered = 0;
     for (std::uint32_t id : fb.triangle_id) covered += id != kNoIndex;
     if (ctx.json) {
         Json j = Json::object();
-        j.set("output", Json::string(*out_path));
+        j.set("output", Json::string(*o.out));
         j.set("width", Json::number(cam.width));
         j.set("height", Json::number(cam.height));
         j.set("triangles", Json::number(double(stats.triangles_in)));
@@ -130,8 +143,40 @@ int run(Args& args, Context& ctx) {
         out(j.dump() + "\n");
     } else {
         ctx.info("rendered " + std::to_string(stats.triangles_in) + " triangles, " + std::to_string(covered) +
-                 " pixels covered -> " + *out_path);
+                 " pixels covered -> " + *o.out);
     }
+}
+
+int run(Args& args, Context& ctx) {
+    const RenderOptions o = read_options(args);
+    RenderParams rp = render_params(o);
+    const Rgba8 bg = o.background ? parse_rgba("--background", *o.background, true) : Rgba8{0, 0, 0, 0};
+    const CameraOptions co = camera_options(o);
+
+    auto mesh = load_mesh_for_render(o.mesh);
+    if (!mesh) return report(mesh.error());
+    Texture tex;
+    if (o.texture) {
+        auto img = load_image(*o.texture);
+        if (!img) return report(img.error());
+        tex = make_texture(img->view());
+        rp.texture = &tex;
+    }
+    auto camr = scene_camera(mesh->positions, o.camera_json ? *o.camera_json : std::string(), o.view, co.size, co.orbit);
+    if (!camr) return report(camr.error());
+    const Camera& cam = *camr;
+    rp.view = cam.view;
+    rp.proj = cam.proj;
+    rp.threads = ctx.threads;
+    Framebuffer fb(cam.width, cam.height, bg);
+    RenderStats stats;
+    AttributeExport attrs;
+    Status st = o.reference ? render_reference(*mesh, rp, fb, &stats, o.attributes ? &attrs : nullptr)
+                            : render(*mesh, rp, fb, &stats);
+    if (!st) return report(Error(o.mesh, st.error().file + ": " + st.error().message));
+    st = write_outputs(o, fb, attrs);
+    if (!st) return report(st.error());
+    print_summary(ctx, o, cam, stats, fb);
     return kExitOk;
 }
 
