@@ -314,26 +314,24 @@ FACETEX_AVX2 void raster_unlit_tex_avx2(const DrawState& ds, const FragConsts& f
 // whole run, ~−6 % of the frame) and the best times.
 constexpr int kBlockMaxWidth = 16;
 
+// The kernel with edge lanes Edges, instantiated per filter; returns true (drawn).
+template <class Edges>
+bool unlit_kernel(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1, std::uint8_t* color,
+                  float* depth, std::uint32_t* ids) {
+    if (ds.sampler.filter == Filter::nearest) raster_unlit_tex_avx2<true, Edges>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    else raster_unlit_tex_avx2<false, Edges>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    return true;
+}
+
 }  // namespace
 
+// The widest exact lane type that holds the prim's extent (the 4×2 blocks only for narrow rectangles).
 bool rect_unlit_avx2(const DrawState& ds, const FragConsts& fc, std::int32_t ext_x, std::int32_t ext_y, int x0,
                      int y0, int x1, int y1, std::uint8_t* color, float* depth, std::uint32_t* ids) {
-    const bool nearest = ds.sampler.filter == Filter::nearest;
-    if (Avx2EdgesI32<2>::fits(ext_x, ext_y) && x1 - x0 < kBlockMaxWidth) {
-        if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32<2>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        else raster_unlit_tex_avx2<false, Avx2EdgesI32<2>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        return true;
-    }
-    if (Avx2EdgesI32<1>::fits(ext_x, ext_y)) {
-        if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesI32<1>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        else raster_unlit_tex_avx2<false, Avx2EdgesI32<1>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        return true;
-    }
-    if (Avx2EdgesF64::fits(ext_x, ext_y)) {
-        if (nearest) raster_unlit_tex_avx2<true, Avx2EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        else raster_unlit_tex_avx2<false, Avx2EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        return true;
-    }
+    if (Avx2EdgesI32<2>::fits(ext_x, ext_y) && x1 - x0 < kBlockMaxWidth)
+        return unlit_kernel<Avx2EdgesI32<2>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    if (Avx2EdgesI32<1>::fits(ext_x, ext_y)) return unlit_kernel<Avx2EdgesI32<1>>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    if (Avx2EdgesF64::fits(ext_x, ext_y)) return unlit_kernel<Avx2EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
     return false;
 }
 

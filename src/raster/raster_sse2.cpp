@@ -261,21 +261,22 @@ void raster_unlit_tex_sse2(const DrawState& ds, const FragConsts& fc, int x0, in
     }
 }
 
+// The kernel with edge lanes Edges, instantiated per filter; returns true (drawn).
+template <class Edges>
+bool unlit_kernel(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1, std::uint8_t* color,
+                  float* depth, std::uint32_t* ids) {
+    if (ds.sampler.filter == Filter::nearest) raster_unlit_tex_sse2<true, Edges>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    else raster_unlit_tex_sse2<false, Edges>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    return true;
+}
+
 }  // namespace
 
+// int32 lanes when they hold the prim's extent, else binary64 lanes.
 bool rect_unlit_sse2(const DrawState& ds, const FragConsts& fc, std::int32_t ext_x, std::int32_t ext_y, int x0,
                      int y0, int x1, int y1, std::uint8_t* color, float* depth, std::uint32_t* ids) {
-    const bool nearest = ds.sampler.filter == Filter::nearest;
-    if (EdgesI32::fits(ext_x, ext_y)) {
-        if (nearest) raster_unlit_tex_sse2<true, EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        else raster_unlit_tex_sse2<false, EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        return true;
-    }
-    if (EdgesF64::fits(ext_x, ext_y)) {
-        if (nearest) raster_unlit_tex_sse2<true, EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        else raster_unlit_tex_sse2<false, EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
-        return true;
-    }
+    if (EdgesI32::fits(ext_x, ext_y)) return unlit_kernel<EdgesI32>(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    if (EdgesF64::fits(ext_x, ext_y)) return unlit_kernel<EdgesF64>(ds, fc, x0, y0, x1, y1, color, depth, ids);
     return false;
 }
 
