@@ -68,7 +68,9 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
     if (size >= 3 && std::memcmp(begin, "\xEF\xBB\xBF", 3) == 0) begin += 3;
     // Binary / UTF-16 without BOM: control bytes in the first 4 KiB.
     {
-        const char* lim = std::min(end, begin + 4096);
+        // begin + min(length, 4096), not min(end, begin + 4096): an empty file has begin == end == nullptr,
+        // and a non-zero offset on a null pointer is undefined (clang's UBSan reports it).
+        const char* lim = begin + std::min<std::size_t>(static_cast<std::size_t>(end - begin), 4096);
         std::int64_t line = 1;
         const char* ls = begin;
         for (const char* q = begin; q < lim; ++q) {
