@@ -203,6 +203,10 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     j.bake.manual_gains = {1.5, 0.75};
     j.bake.blend_levels = 3;
     j.bake.grazing_cos = 0.1;
+    j.align = AlignMode::silhouette;
+    j.fovy_deg = 27.5;
+    j.search_fov = true;
+    j.landmarks_path = "/pins.json";
     const std::string a = texture_job_to_json(j).dump();
     auto doc = parse_json(a);
     REQUIRE(doc);
@@ -211,6 +215,16 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     CHECK(texture_job_to_json(*back).dump() == a);
     CHECK(back->bake.manual_gains == j.bake.manual_gains);
     CHECK(back->bake.grazing_cos == 0.1);
+    // The cameras' source is in the record: `facetex view` on a landmark or silhouette job fits them again.
+    CHECK(back->align == AlignMode::silhouette);
+    CHECK(back->fovy_deg == 27.5);
+    CHECK(back->search_fov);
+    CHECK(back->landmarks_path == "/pins.json");
+    auto bad_align = parse_json("{\"mesh\": \"/m.obj\", \"align\": \"pins\"}");
+    REQUIRE(bad_align);
+    auto ea = texture_job_from_json(*bad_align, "r.json");
+    REQUIRE_FALSE(ea);
+    CHECK(ea.error().to_string() == "r.json:1:29: error: \"align\" must be \"none\", \"landmarks\" or \"silhouette\"");
 
     auto bad = parse_json("{\"mesh\": \"/m.obj\",\n \"bake\": {\"texture_size\": 9000}}");
     REQUIRE(bad);

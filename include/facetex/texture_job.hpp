@@ -92,12 +92,11 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome = 
 
 // The job's inputs and options as JSON (report.json "job"; src/job/texture_job_json.cpp), the modes by the
 // words of to_string() above: every TextureJob field except on_prepared, out_dir and force (where and how it
-// is written, not what) and, as today's report.json has it, align, fovy_deg, search_fov, landmarks_path and
-// threads; relative paths made absolute against the current directory, so the job can be run again from any
-// directory (`facetex view OUTDIR`). texture_job_from_json reads it back (errors carry
-// file:line:col); texture_job_from_json(texture_job_to_json(j)) runs the same bake as j when j.align is none
-// (a landmark or silhouette job's record names no cameras: a known gap; its fitted cameras are report.json
-// "cameras").
+// is written, not what) and threads (speed only); relative paths made absolute against the current directory,
+// so the job can be run again from any directory (`facetex view OUTDIR`: a landmark or silhouette job fits its
+// cameras again, to the same bytes). texture_job_from_json reads it back (errors carry file:line:col; members
+// left out keep TextureJob's defaults, so a record written before "align" existed reads as align none);
+// texture_job_from_json(texture_job_to_json(j)) runs the same bake as j.
 Json texture_job_to_json(const TextureJob& job);
 Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& file);
 

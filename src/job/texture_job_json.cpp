@@ -88,6 +88,10 @@ Json texture_job_to_json(const TextureJob& job) {
     j.set("photos", strings(job.photo_paths, true));
     j.set("mattes", strings(job.matte_paths, true));
     j.set("cameras", Json::string(absolute(job.cameras_path)));
+    j.set("align", Json::string(to_string(job.align)));
+    j.set("fovy_deg", Json::number(job.fovy_deg));
+    j.set("search_fov", Json::boolean(job.search_fov));
+    j.set("landmarks", Json::string(absolute(job.landmarks_path)));
     j.set("truth", Json::string(absolute(job.truth_dir)));
     j.set("truth_texture", Json::string(absolute(job.truth_texture_path)));
     j.set("method", Json::string(to_string(job.method)));
@@ -274,6 +278,10 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         else if (k == "photos") r.list(v, k, job.photo_paths);
         else if (k == "mattes") r.list(v, k, job.matte_paths);
         else if (k == "cameras") r.str(v, k, job.cameras_path);
+        else if (k == "align") r.mode(v, k, parse_align_mode, "\"none\", \"landmarks\" or \"silhouette\"", job.align);
+        else if (k == "fovy_deg") r.number(v, k, job.fovy_deg);
+        else if (k == "search_fov") r.boolean(v, k, job.search_fov);
+        else if (k == "landmarks") r.str(v, k, job.landmarks_path);
         else if (k == "truth") r.str(v, k, job.truth_dir);
         else if (k == "truth_texture") r.str(v, k, job.truth_texture_path);
         else if (k == "method") r.mode(v, k, parse_projection_method, "\"pinhole\" or \"thesis\"", job.method);
