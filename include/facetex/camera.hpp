@@ -159,11 +159,14 @@ Result<Camera> load_camera(const std::string& path, const std::string& name = ""
 std::string camera_to_json(const Camera& cam);
 Status save_camera(const std::string& path, const Camera& cam);
 
-// conversions used by the job and the silhouette fit
-// (appended by the job refactor of issue 14: the intrinsics -> GL camera the job built inline, and the mesh
-// bounding sphere it and align_silhouette each computed.)
+// ---- conversions used by the job, the bake and the silhouette fit
 
-struct PinholeCamera;  // project.hpp
+struct RenderParams;  // raster.hpp
+
+// What a camera sees of a mesh as coverage and depth: view/proj from `cam`, flat shading, no culling, every
+// other member of RenderParams at its default (depth test LESS, full viewport). The bake's visibility, the
+// silhouette fit and its final IoU render with exactly these.
+RenderParams coverage_render_params(const Camera& cam, int threads);
 
 // The sphere around the axis-aligned bounding box of `positions`, in binary64: lo/hi the per-axis min/max of
 // the positions widened to binary64, centre = (lo + hi)·0.5, half = (hi − lo)·0.5 (the box's half extents),

@@ -8,6 +8,7 @@
 #include "camera_internal.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -313,7 +314,18 @@ Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::
 
 // conversions used by the job and the silhouette fit (camera.hpp)
 
+RenderParams coverage_render_params(const Camera& cam, int threads) {
+    RenderParams rp;
+    rp.view = cam.view;
+    rp.proj = cam.proj;
+    rp.cull = Cull::none;
+    rp.shade = Shade::flat;
+    rp.threads = threads;
+    return rp;
+}
+
 BoundingSphere bounding_sphere(const std::vector<glm::vec3>& positions) {
+    assert(!positions.empty());
     glm::dvec3 lo(1e300), hi(-1e300);
     for (const auto& p : positions) {
         lo = glm::min(lo, glm::dvec3(p));

@@ -83,13 +83,7 @@ Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, con
         auto cost = [&](const Pose& pq) -> std::uint64_t {
             Camera c = pose_camera(pq, centre.z, radius, w * ss, h * ss);
             fb.clear(Rgba8{0, 0, 0, 0});
-            RenderParams rp;
-            rp.view = c.view;
-            rp.proj = c.proj;
-            rp.cull = Cull::none;
-            rp.shade = Shade::flat;
-            rp.threads = o.threads;
-            if (!render(mesh, rp, fb)) return ~0ull;
+            if (!render(mesh, coverage_render_params(c, o.threads), fb)) return ~0ull;
             ++fit.evaluations;
             std::uint64_t e = 0;
             for (int y = 0; y < h; ++y)
@@ -143,13 +137,7 @@ Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, con
     fit.distance = q.p[3];
     // Final IoU at full resolution (coverage at pixel centres vs matte >= 128).
     Framebuffer f1(full_w, full_h);
-    RenderParams rp;
-    rp.view = fit.camera.view;
-    rp.proj = fit.camera.proj;
-    rp.cull = Cull::none;
-    rp.shade = Shade::flat;
-    rp.threads = o.threads;
-    Status st = render(mesh, rp, f1);
+    Status st = render(mesh, coverage_render_params(fit.camera, o.threads), f1);
     if (!st) return st.error();
     std::uint64_t inter = 0, uni = 0;
     for (std::size_t i = 0, n = static_cast<std::size_t>(full_w) * full_h; i < n; ++i) {

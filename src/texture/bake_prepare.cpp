@@ -234,14 +234,8 @@ Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t 
     if (o.thesis)
         for (int k = 0; k < 3; ++k)
             if (o.thesis->view_of_part[static_cast<std::size_t>(k)] == static_cast<int>(index)) d.part = k;
-    RenderParams rp;
-    rp.view = in.camera.view;
-    rp.proj = in.camera.proj;
-    rp.cull = Cull::none;
-    rp.shade = Shade::flat;
-    rp.threads = o.threads;
     if (!o.thesis) {
-        Status st = render(mesh, rp, d.fb);
+        Status st = render(mesh, coverage_render_params(in.camera, o.threads), d.fb);
         if (!st) return Error(in.name, st.error().message);
     }
     d.dist = chamfer_distance(unusable_pixels(in.matte, d.fb, d.proj, o, depth_tol), in.camera.width,
