@@ -2,6 +2,7 @@
 // serial == chunked/parallel.
 #include "test_support.hpp"
 
+#include "facetex/io.hpp"
 #include "facetex/obj.hpp"
 
 #include "../src/obj/obj_internal.hpp"
@@ -304,6 +305,21 @@ TEST_CASE("obj: warnings are capped and counted", "[obj]") {
     CHECK(r2->warning_count == 250);
     CHECK(r2->warnings.size() == 7);
     CHECK(r2->warnings[6].to_string() == "t.obj:8:1: warning: unknown statement 'xx' skipped");
+}
+
+TEST_CASE("obj: chunk_bytes 0 is refused by name - the one-chunk path is parse_obj_reference", "[obj]") {
+    ObjOptions o;
+    o.chunk_bytes = 0;
+    auto r = parse_obj("v 0 0 0\n", "t.obj", o);
+    REQUIRE_FALSE(r.ok());
+    CHECK(r.error().to_string() == "t.obj: error: ObjOptions::chunk_bytes must be > 0 (the one-chunk path is parse_obj_reference)");
+    test::TempDir dir;
+    const std::string f = dir.file("z.obj");
+    REQUIRE(write_file_atomic(f, "v 0 0 0\n"));
+    auto l = load_obj_file(f, o);
+    REQUIRE_FALSE(l.ok());
+    CHECK(l.error().to_string() == f + ": error: ObjOptions::chunk_bytes must be > 0 (the one-chunk path is parse_obj_reference)");
+    CHECK(parse_obj_reference("v 0 0 0\n", "t.obj", o).ok());
 }
 
 TEST_CASE("obj: non-OBJ / binary / UTF-16 input are errors", "[obj]") {

@@ -98,9 +98,11 @@ Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, 
 
 namespace {
 
-// The fast path's plan: ObjOptions' chunk size and threads.
-ChunkPlan chunked_plan(const ObjOptions& options) {
-    assert(options.chunk_bytes > 0 && "the one-chunk path is parse_obj_reference");
+// The fast path's plan: ObjOptions' chunk size and threads. chunk_bytes 0 once meant "one chunk"; that path
+// is parse_obj_reference now, and a 0 here would cut a chunk per statement, so it is refused by name.
+Result<ChunkPlan> chunked_plan(const std::string& name, const ObjOptions& options) {
+    if (options.chunk_bytes == 0)
+        return Error(name, "ObjOptions::chunk_bytes must be > 0 (the one-chunk path is parse_obj_reference)");
     return ChunkPlan{options.chunk_bytes, options.threads};
 }
 
@@ -112,11 +114,15 @@ Result<ObjResult> parse_obj(std::string_view text, const std::string& name, cons
     obj_detail::TextSource src;
     src.data = text.data();
     src.size = text.size();
-    return obj_detail::parse_buffer(src, name, options, obj_detail::chunked_plan(options));
+    auto plan = obj_detail::chunked_plan(name, options);
+    if (!plan) return plan.error();
+    return obj_detail::parse_buffer(src, name, options, *plan);
 }
 
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options) {
-    return obj_detail::load_file(path, options, obj_detail::chunked_plan(options));
+    auto plan = obj_detail::chunked_plan(path, options);
+    if (!plan) return plan.error();
+    return obj_detail::load_file(path, options, *plan);
 }
 
 Result<Mesh> load_obj(const std::string& path, const ObjOptions& options) {
