@@ -225,6 +225,19 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     auto ea = texture_job_from_json(*bad_align, "r.json");
     REQUIRE_FALSE(ea);
     CHECK(ea.error().to_string() == "r.json:1:29: error: \"align\" must be \"none\", \"landmarks\" or \"silhouette\"");
+    const std::pair<const char*, const char*> bad_members[] = {
+        {"{\"fovy_deg\": 0}", "r.json:1:14: error: \"fovy_deg\" must be a number in 1..170"},
+        {"{\"fovy_deg\": 171}", "r.json:1:14: error: \"fovy_deg\" must be a number in 1..170"},
+        {"{\"method\": \"ortho\"}", "r.json:1:12: error: \"method\" must be \"pinhole\" or \"thesis\""},
+        {"{\"uv\": \"box\"}", "r.json:1:8: error: \"uv\" must be \"mesh\", \"cylindrical\" or \"charts\""},
+    };
+    for (const auto& [text, want] : bad_members) {
+        auto d = parse_json(text);
+        REQUIRE(d);
+        auto eb = texture_job_from_json(*d, "r.json");
+        REQUIRE_FALSE(eb);
+        CHECK(eb.error().to_string() == want);
+    }
 
     auto bad = parse_json("{\"mesh\": \"/m.obj\",\n \"bake\": {\"texture_size\": 9000}}");
     REQUIRE(bad);

@@ -279,7 +279,11 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         else if (k == "mattes") r.list(v, k, job.matte_paths);
         else if (k == "cameras") r.str(v, k, job.cameras_path);
         else if (k == "align") r.mode(v, k, parse_align_mode, "\"none\", \"landmarks\" or \"silhouette\"", job.align);
-        else if (k == "fovy_deg") r.number(v, k, job.fovy_deg);
+        else if (k == "fovy_deg") {
+            // The CLI's --fovy range: the silhouette fit divides by tan(fovy/2).
+            if (r.number(v, k, job.fovy_deg) && !(job.fovy_deg >= 1.0 && job.fovy_deg <= 170.0))
+                r.fail(v, "\"fovy_deg\" must be a number in 1..170");
+        }
         else if (k == "search_fov") r.boolean(v, k, job.search_fov);
         else if (k == "landmarks") r.str(v, k, job.landmarks_path);
         else if (k == "truth") r.str(v, k, job.truth_dir);
