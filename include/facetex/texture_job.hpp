@@ -83,8 +83,8 @@ struct TextureJob {
     std::function<bool(const PreparedBake&)> on_prepared;
 };
 
-// Runs the job; on success OUTDIR holds model.obj, model.mtl, texture.png, renders/, figures/, report.json
-// (and the marker .facetex, io.hpp) and the report is returned. OUTDIR is checked before any work (io.hpp
+// Runs the job; on success OUTDIR holds model.obj, model.mtl, model.glb, texture.png, renders/, figures/,
+// report.json (and the marker .facetex, io.hpp) and the report is returned. OUTDIR is checked before any work (io.hpp
 // OutputDir::check: a directory holding files facetex did not write is refused unless job.force). On any
 // error nothing is left in OUTDIR (an existing OUTDIR is untouched). `outcome`, when given, receives what
 // replacing OUTDIR did (old directory moved aside, entries carried over, leftovers removed).

@@ -226,7 +226,8 @@ void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
         return;
     }
     if (ctx.quiet) return;
-    std::string s = "wrote " + job.out_dir + "/model.obj, model.mtl, texture.png, renders/, figures/, report.json\n";
+    std::string s =
+        "wrote " + job.out_dir + "/model.obj, model.mtl, model.glb, texture.png, renders/, figures/, report.json\n";
     if (job.figures) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
     if (const Json* t = rep.find("truth"); t && t->is_object()) {
         if (const Json* p = t->find("pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
@@ -259,8 +260,9 @@ int run(Args& args, Context& ctx) {
 RegisterCommand reg({"texture", "texture a face mesh from left/front/right green-screen photos",
                      "usage: facetex texture --mesh M.obj --left L.png --front F.png --right R.png --cameras C.json\n"
                      "                       -o OUTDIR [options]\n\n"
-                     "Writes OUTDIR/model.obj, model.mtl, texture.png, renders/, figures/ (sheet.png = all\n"
-                     "figures labelled) and report.json, atomically: on any error OUTDIR is left as it was.\n"
+                     "Writes OUTDIR/model.obj, model.mtl, model.glb (glTF 2.0, texture embedded), texture.png,\n"
+                     "renders/, figures/ (sheet.png = all figures labelled) and report.json, atomically: on any\n"
+                     "error OUTDIR is left as it was.\n"
                      "An existing OUTDIR is replaced only when it is empty or an earlier facetex texture output\n"
                      "(its .facetex marker lists what it wrote); anything else in such an output (notes, the\n"
                      "viewer's gains.json) is carried over. Any other directory is refused before any work.\n\n"

@@ -1,7 +1,8 @@
 // The job's bake and its outputs (job_steps.hpp): prepare_bake → (on_prepared) → finish_bake, then
-// texture.png, model.obj + model.mtl and renders/ into the staging directory.
+// texture.png, model.obj + model.mtl, model.glb and renders/ into the staging directory.
 #include "job_steps.hpp"
 
+#include "facetex/gltf.hpp"
 #include "facetex/obj.hpp"
 
 #include <cstdio>
@@ -82,6 +83,9 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     st = save_png(stage.path("texture.png"), baked.texture.view());
     if (!st) return st.error();
     st = write_model(stage, mesh);
+    if (!st) return st.error();
+    // model.glb: the same mesh with texture.png's bytes embedded (facetex/gltf.hpp).
+    st = write_glb(stage.path("model.glb"), mesh, stage.path("texture.png"), job.mesh_path);
     if (!st) return st.error();
 
     Outputs out;

@@ -135,7 +135,7 @@ struct Outputs {
     Json renders;               // report.json "renders"
     glm::vec3 bmin{0.0f}, bmax{0.0f};  // the mesh's binary32 bounding box (turntable and novel-view cameras)
 };
-// Stages OUTDIR and writes texture.png, model.obj + model.mtl and renders/ (each camera, the turntable).
+// Stages OUTDIR and writes texture.png, model.obj + model.mtl, model.glb and renders/ (each camera, the turntable).
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
                               const std::vector<BakeView>& views, const BakeResult& baked);
 
