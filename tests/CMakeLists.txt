@@ -69,6 +69,14 @@ foreach(stage ${_stages})
   string(APPEND _test_binaries "${stage}\t$<TARGET_FILE:test_${stage}>\n")
 endforeach()
 
+# The Khronos glTF-Validator for tests/test_obj_gltf.cpp (npm package gltf-validator, run with node): its
+# package folder, e.g. /tmp/facetex-node/node_modules/gltf-validator; empty = the test skips (the environment
+# variable FACETEX_GLTF_VALIDATOR, when set, wins). Never fetched by the build: npm is not reachable in CI.
+set(FACETEX_GLTF_VALIDATOR "" CACHE PATH "gltf-validator package folder for the glTF tests (optional)")
+if(TARGET test_obj)
+  target_compile_definitions(test_obj PRIVATE FACETEX_GLTF_VALIDATOR_DEFAULT="${FACETEX_GLTF_VALIDATOR}")
+endif()
+
 # Both sides listed and compared: every Catch2 case is exactly one CTest test, every CTest test runs with
 # -w NoTests, and no test name holds ';' ',' '[' or ']' (tests/check_test_list.cmake).
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test-binaries.txt CONTENT "${_test_binaries}")
