@@ -2,7 +2,7 @@
 // accessors, de-indexing, v flip, normals), a golden SHA-256, bad inputs through `facetex glb`, the texture
 // job's model.glb, and two outside checks when their tools are installed: the Khronos glTF-Validator (npm
 // gltf-validator, found through FACETEX_GLTF_VALIDATOR) and f3d under Xvfb. Neither is installed in CI (npm
-// is not reachable there, f3d is opt-in: README "Tests"), so those two skip with a message even in CI.
+// is not reachable there, f3d is opt-in: README "glTF output"), so those two skip with a message even in CI.
 #include "test_support.hpp"
 
 #include "facetex/gltf.hpp"
@@ -475,7 +475,7 @@ std::vector<std::uint8_t> lit_variant(std::vector<std::uint8_t> glb) {
 
 TEST_CASE("f3d under Xvfb: the job's model.glb renders - the fixture's texture is upright", "[obj]") {
     if (!have_tool("f3d") || !have_tool("xvfb-run")) {
-        WARN("SKIP: f3d or xvfb-run not installed (apt-get install f3d xvfb: optional, README \"Tests\")");
+        WARN("SKIP: f3d or xvfb-run not installed (apt-get install f3d xvfb: optional, README \"glTF output\")");
         return;
     }
     const std::string cap = test::procedural_capture(256);
