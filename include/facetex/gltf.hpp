@@ -79,8 +79,13 @@ Result<std::vector<std::uint8_t>> gltf_texture_png(const std::string& texture_pa
 Result<std::vector<std::uint8_t>> encode_glb(const Mesh& mesh, const std::vector<std::uint8_t>& png,
                                              const std::string& name);
 
-// gltf_texture_png(texture_path), encode_glb, then write_file_atomic(path): no partial file on any error.
-// `name` (the mesh's file, for messages) defaults to path.
+// encode_glb, then write_file_atomic(path): no partial file on any error. `png` as for encode_glb (the
+// texture job passes the bytes it wrote as texture.png). `name` (the mesh's file, for messages) defaults to
+// path.
+Status write_glb(const std::string& path, const Mesh& mesh, const std::vector<std::uint8_t>& png,
+                 const std::string& name = "");
+// The same with gltf_texture_png(texture_path) (facetex glb): a texture that is missing, not an image or
+// corrupt is an error naming it, before anything is written.
 Status write_glb(const std::string& path, const Mesh& mesh, const std::string& texture_path,
                  const std::string& name = "");
 

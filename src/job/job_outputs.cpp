@@ -3,6 +3,7 @@
 #include "job_steps.hpp"
 
 #include "facetex/gltf.hpp"
+#include "facetex/image.hpp"
 #include "facetex/obj.hpp"
 
 #include <cstdio>
@@ -80,12 +81,14 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     for (const char* sub : {"renders", "figures"})
         if (st) st = make_directories(stage.path(sub));
     if (!st) return st.error();
-    st = save_png(stage.path("texture.png"), baked.texture.view());
+    // texture.png's bytes are kept for model.glb, which embeds them (decoding the file again would cost more).
+    const std::vector<std::uint8_t> png = encode_png(baked.texture.view());
+    st = write_file_atomic(stage.path("texture.png"), png.data(), png.size());
     if (!st) return st.error();
     st = write_model(stage, mesh);
     if (!st) return st.error();
     // model.glb: the same mesh with texture.png's bytes embedded (facetex/gltf.hpp).
-    st = write_glb(stage.path("model.glb"), mesh, stage.path("texture.png"), job.mesh_path);
+    st = write_glb(stage.path("model.glb"), mesh, png, job.mesh_path);
     if (!st) return st.error();
 
     Outputs out;

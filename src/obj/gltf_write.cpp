@@ -205,13 +205,18 @@ Result<std::vector<std::uint8_t>> encode_glb(const Mesh& mesh, const std::vector
     return out;
 }
 
+Status write_glb(const std::string& path, const Mesh& mesh, const std::vector<std::uint8_t>& png,
+                 const std::string& name) {
+    auto glb = encode_glb(mesh, png, name.empty() ? path : name);
+    if (!glb) return glb.error();
+    return write_file_atomic(path, glb->data(), glb->size());
+}
+
 Status write_glb(const std::string& path, const Mesh& mesh, const std::string& texture_path,
                  const std::string& name) {
     auto png = gltf_texture_png(texture_path);
     if (!png) return png.error();
-    auto glb = encode_glb(mesh, *png, name.empty() ? path : name);
-    if (!glb) return glb.error();
-    return write_file_atomic(path, glb->data(), glb->size());
+    return write_glb(path, mesh, *png, name);
 }
 
 }  // namespace facetex
