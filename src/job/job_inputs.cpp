@@ -51,7 +51,8 @@ Status check_job(const TextureJob& job) {
 namespace {
 
 // An OUTDIR written by facetex texture before output markers existed (io.hpp OutputDir): report.json names
-// its renders and figures; with the fixed files that is everything it wrote.
+// its renders and figures; with the fixed files that is everything it wrote (model.glb came after the
+// markers, but an unmarked output of today's facetex, its marker lost, holds one too).
 std::optional<std::vector<std::string>> unmarked_texture_output(const std::string& dir) {
     auto rep = load_json(dir + "/report.json");
     if (!rep) return std::nullopt;
@@ -62,7 +63,8 @@ std::optional<std::vector<std::string>> unmarked_texture_output(const std::strin
     if (!version || !version->is_string() || !job || !job->is_object() || !renders || !renders->is_array() ||
         !figures || !figures->is_array())
         return std::nullopt;
-    std::vector<std::string> files = {"model.obj", "model.mtl", "texture.png", "report.json", "renders/", "figures/"};
+    std::vector<std::string> files = {"model.obj",   "model.mtl", "model.glb", "texture.png",
+                                      "report.json", "renders/", "figures/"};
     for (const Json* list : {renders, figures})
         for (const Json& f : list->items()) {
             if (!f.is_string()) return std::nullopt;
