@@ -517,3 +517,36 @@ TEST_CASE("f3d under Xvfb: the job's model.glb renders - the fixture's texture i
     CHECK(!low.empty());
     CHECK(!high.empty());
 }
+
+TEST_CASE("glb indices: UNSIGNED_SHORT up to 65535 vertices - UNSIGNED_INT from 65536", "[obj]") {
+    for (const std::size_t nv : {std::size_t(65535), std::size_t(65536)}) {
+        // nv distinct positions met in order by the corners (triangles (i, i+1, i+2), the last one clamped to
+        // position nv − 1), so nv vertices; one texcoord for all.
+        Mesh m;
+        for (std::size_t i = 0; i < nv; ++i)
+            m.positions.emplace_back(static_cast<float>(i % 256), static_cast<float>(i / 256), 0.0f);
+        m.texcoords.emplace_back(0.25f, 0.5f, 0.0f);
+        for (std::size_t i = 0; i < nv; i += 3) {
+            Triangle t;
+            for (int k = 0; k < 3; ++k) {
+                t.p[k] = static_cast<Index>(std::min(i + k, nv - 1));
+                t.t[k] = 0;
+            }
+            m.triangles.push_back(t);
+        }
+        auto glb = encode_glb(m, fixture_png(), "strip");
+        REQUIRE(glb.ok());
+        const Glb g = parse_glb(*glb);
+        const Json& acc = at(g.doc, "accessors");
+        INFO(nv << " vertices");
+        CHECK(num_at(acc[0], "count") == nv);
+        CHECK(num_at(acc[3], "componentType") == (nv <= 65535 ? 5123u : 5125u));
+        const std::vector<std::uint32_t> idx = indices_of(g);
+        REQUIRE(idx.size() == m.triangles.size() * 3);
+        // Positions are met in order, so vertex v is position v and index i is min(i, nv − 1).
+        bool ok = true;
+        for (std::size_t i = 0; i < idx.size(); ++i) ok = ok && idx[i] == std::min<std::size_t>(i, nv - 1);
+        CHECK(ok);
+        CHECK(at(acc[0], "max").dump(-1) == "[255,255,0]");
+    }
+}
