@@ -163,6 +163,10 @@ Result<std::vector<std::uint8_t>> encode_glb(const Mesh& mesh, const std::vector
     auto vx = gltf_vertices(mesh, name);
     if (!vx) return vx.error();
     BinBuilder bin;
+    // Every view's bytes plus at most 3 bytes of alignment before each: the buffer never grows (the PNG is
+    // most of it, and a reallocation would copy it again).
+    bin.bytes.reserve(4 * (vx->positions.size() + vx->normals.size() + vx->texcoords.size() + vx->indices.size()) +
+                      png.size() + 16);
     bin.floats(vx->positions, kArrayBuffer);
     bin.floats(vx->normals, kArrayBuffer);
     bin.floats(vx->texcoords, kArrayBuffer);
