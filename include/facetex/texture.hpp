@@ -23,6 +23,8 @@
 
 namespace facetex {
 
+class Progress;  // progress.hpp
+
 // ---- hole filling and gutters (SPEC.md §6.8) -----------------------------------------------------------
 
 // Gutter dilation: `iterations` passes; in each pass every texel with mask == 0 that has at least one
@@ -155,6 +157,8 @@ struct BakeOptions {
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
     const ThesisBake* thesis = nullptr;      // set: the thesis' method instead of pinhole cameras
+    Progress* progress = nullptr;            // optional, never changes a byte: the stages of
+                                             // bake_progress_stages (prepare_bake and finish_bake in turn)
 };
 
 // One seam: adjacent texels whose dominant views are view_a and view_b.
@@ -215,6 +219,13 @@ using BakeCachePtr = std::unique_ptr<BakeCache, BakeCacheDeleter>;
 Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>& views, const BakeOptions& options);
 Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& options);
 
+// The progress stages (progress.hpp, SPEC.md §6.12) the bake reports when options.progress is set, in order:
+// "bake" (prepare_bake begins it: the atlas, each view, the texel rows; finish_bake's gains complete it),
+// "seams" (best_view with SeamRule::mrf and no thesis: the MRF's costs, then each expansion) and "blend"
+// (finish_bake: blend, figures' maps and seams, fill). Pass the same Progress to prepare_bake and then to
+// finish_bake; the cache keeps no Progress.
+std::vector<std::string> bake_progress_stages(const BakeOptions& options);
+
 // Bakes the mesh's own UV atlas (every triangle needs texcoords) from the views. Errors: no views, a photo
 // or matte of the wrong size or channel count, a mesh without textured triangles, out-of-range indices,
 // manual_gains of the wrong count, options out of range.
@@ -228,6 +239,7 @@ Result<BakeResult> bake_texture(const Mesh& mesh, const std::vector<BakeView>& v
 // after a cycle without a change or after max_cycles. pairwise(e, a, a) must be 0 and pairwise(e, ·, ·) a
 // metric (triangle inequality) for every edge; data ≥ 0, kMrfInfinity = cannot take that label. `label`
 // holds the start labelling (finite data cost) and receives the result. Returns the final energy.
+// progress (optional): advanced by one per expansion, at most max_cycles·labels in all.
 constexpr std::int64_t kMrfInfinity = 10000000000000LL;  // 1e13
 struct MrfStats {
     std::int64_t energy_initial = 0, energy_final = 0;
@@ -236,7 +248,7 @@ struct MrfStats {
 MrfStats alpha_expansion(std::size_t n, int labels, const std::vector<std::int64_t>& data,
                          const std::vector<std::array<std::uint32_t, 2>>& edges,
                          const std::function<std::int64_t(std::size_t edge, int a, int b)>& pairwise,
-                         std::vector<std::int32_t>& label, int max_cycles);
+                         std::vector<std::int32_t>& label, int max_cycles, Progress* progress = nullptr);
 
 // Length of the segment a–b inside the box (Liang–Barsky clipping, binary64).
 double segment_length_in_box(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& lo, const glm::dvec3& hi);
@@ -254,6 +266,7 @@ struct SilhouetteOptions {
     bool search_fov = false;  // also search the field of view (silhouettes separate it poorly from distance)
     int halvings_per_level = 4;
     int threads = 0;
+    Progress* progress = nullptr;  // optional: advanced by silhouette_progress_units(options) in all
 };
 struct SilhouetteFit {
     Camera camera;
@@ -263,6 +276,9 @@ struct SilhouetteFit {
     int evaluations = 0;
 };
 Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, const SilhouetteOptions& options);
+// The progress units one align_silhouette reports: per level k (8, 4, 2, 1) (8/k)² per step halving (the
+// level's pixels relative to the coarsest), halvings_per_level halvings: 85·halvings_per_level.
+std::int64_t silhouette_progress_units(const SilhouetteOptions& options);
 
 // The textured mesh drawn the way OBJ viewers show it — unlit, bilinear, GL_REPEAT, no culling, depth LESS —
 // into fb (not cleared) with the camera's matrices: the renders, figures, truth evaluation and synth use it.

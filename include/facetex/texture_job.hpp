@@ -5,6 +5,7 @@
 #include "facetex/common.hpp"
 #include "facetex/io.hpp"
 #include "facetex/json.hpp"
+#include "facetex/progress.hpp"
 #include "facetex/texture.hpp"
 
 #include <functional>
@@ -81,6 +82,11 @@ struct TextureJob {
     // Optional: called after prepare_bake, before anything is written. Returning false stops the job there
     // (OUTDIR untouched; run_texture_job returns Json null). `facetex view` re-bakes from exactly these inputs.
     std::function<bool(const PreparedBake&)> on_prepared;
+    // Optional: the job's progress (progress.hpp, SPEC.md §6.12): its stages "load", "segment", "align"
+    // (silhouette), "bake", "seams" (best-view MRF), "blend", "renders", "truth" (truth_dir), "figures"
+    // (figures), the events of each in order, one at a time, from whichever thread completed the work.
+    // Never changes an output byte; empty = no events (nothing is counted).
+    ProgressCallback on_progress;
 };
 
 // Runs the job; on success OUTDIR holds model.obj, model.mtl, texture.png, renders/, figures/, report.json
@@ -91,7 +97,7 @@ struct TextureJob {
 Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome = nullptr);
 
 // The job's inputs and options as JSON (report.json "job"; src/job/texture_job_json.cpp), the modes by the
-// words of to_string() above: every TextureJob field except on_prepared, out_dir and force (where and how it
+// words of to_string() above: every TextureJob field except on_prepared, on_progress, out_dir and force (where and how it
 // is written, not what) and threads (speed only); relative paths made absolute against the current directory,
 // so the job can be run again from any directory (`facetex view OUTDIR`: a landmark or silhouette job fits its
 // cameras again, to the same bytes). texture_job_from_json reads it back (errors carry file:line:col; members

@@ -3,6 +3,7 @@
 #include "facetex/texture.hpp"
 
 #include "facetex/detmath.hpp"
+#include "facetex/progress.hpp"
 #include "facetex/raster.hpp"
 
 #include <algorithm>
@@ -46,7 +47,16 @@ Camera pose_camera(const Pose& q, double target_z, double radius, int w, int h) 
     return make_camera(eye, target, up, fovy, near, far, w, h);
 }
 
+// Progress units of one step halving at level k: the level's pixels relative to the coarsest (k = 8).
+std::int64_t level_units(int k) { return (8 / k) * (8 / k); }
+
 }  // namespace
+
+std::int64_t silhouette_progress_units(const SilhouetteOptions& o) {
+    std::int64_t units = 0;
+    for (int k : {8, 4, 2, 1}) units += level_units(k) * std::max(0, o.halvings_per_level);
+    return units;
+}
 
 Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, const SilhouetteOptions& o) {
     if (matte.channels != 1 || matte.empty()) return Error("silhouette: the matte must be one channel");
@@ -74,7 +84,10 @@ Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, con
     SilhouetteFit fit;
     Framebuffer fb;
     for (int k : {8, 4, 2, 1}) {
-        if (full_w / k < 16 || full_h / k < 16) continue;
+        if (full_w / k < 16 || full_h / k < 16) {
+            progress_advance(o.progress, level_units(k) * std::max(0, o.halvings_per_level));
+            continue;
+        }
         const Image target = shrink(matte, k);
         const int w = target.width, h = target.height;
         // Coverage rendered 2×2 supersampled, so the objective moves with sub-pixel changes.
@@ -125,6 +138,7 @@ Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, con
             if (!improved) {
                 for (double& s : step) s = s * 0.5;
                 ++halvings;
+                progress_advance(o.progress, level_units(k));
             }
         }
         fit.cost = static_cast<double>(best) / (255.0 * static_cast<double>(w) * static_cast<double>(h));

@@ -2,6 +2,7 @@
 #include "cli.hpp"
 
 #include "facetex/json.hpp"
+#include "facetex/progress.hpp"
 #include "facetex/texture_job.hpp"
 
 #include <algorithm>
@@ -100,6 +101,7 @@ struct TextureArgs {
     std::string gain = "auto";              // --gain auto|none|gains
     std::optional<std::string> gain_adjust, gains_file;
     bool json = false;                      // --json: print report.json
+    ProgressMode progress = ProgressMode::automatic;  // --progress auto|json|none
 };
 
 // The inputs: --mesh, the photos, --mattes, --config, --landmarks, --fovy, --search-fov, --cameras, --truth,
@@ -165,6 +167,7 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     a.json = args.flag("--json") || ctx.json;
     a.gain_adjust = args.option("--gain-adjust");
     a.gains_file = args.option("--gains-file");
+    const std::string progress = args.option_or("--progress", "auto");
     args.positionals(0, 0);
 
     TextureJob& job = a.job;
@@ -177,6 +180,9 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const auto al = parse_align_mode(align);
     if (!al) throw UsageError("--align: expected none, landmarks or silhouette");
     job.align = *al;
+    const auto pm = parse_progress_mode(progress);
+    if (!pm) throw UsageError("--progress: expected " + std::string(kProgressModeWords) + ", got '" + progress + "'");
+    a.progress = *pm;
     if (job.mesh_path.empty()) throw UsageError("missing --mesh M.obj");
     if (job.photo_paths.empty()) throw UsageError("missing photos: --left L --front F --right R");
     if (job.out_dir.empty()) throw UsageError("missing -o OUTDIR");
@@ -247,9 +253,13 @@ int run(Args& args, Context& ctx) {
     TextureArgs a = parse_texture_args(args, ctx);
     if (a.gains_file)
         if (Status s = read_gains_file(*a.gains_file, a.job); !s) return report(s.error());
-    ctx.progress("texturing");
+    // --quiet silences the automatic terminal line, not JSON lines asked for by name.
+    ProgressRenderer shown(ctx.quiet && a.progress == ProgressMode::automatic ? ProgressMode::none : a.progress,
+                           stderr, "facetex texture");
+    a.job.on_progress = shown.callback();
     OutputDirOutcome outcome;
     auto rep = run_texture_job(a.job, &outcome);
+    shown.finish(static_cast<bool>(rep));
     if (!rep) return report(rep.error());
     report_output_dir(ctx, outcome, a.job.out_dir);
     print_result(ctx, a, *rep);
@@ -300,6 +310,9 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --turntable N           novel views in renders/ (default 8), --render-size S (512)\n"
                      "  --no-figures            skip figures/\n"
                      "  --json                  print report.json on stdout\n"
+                     "  --progress auto|json|none  progress on stderr: auto (default) = one line rewritten in\n"
+                     "                          place when stderr is a terminal, else nothing; json = one JSON\n"
+                     "                          object per line, terminal or not (SPEC.md 6.12); none\n"
                      "  --align none|landmarks|silhouette  cameras from --cameras (default), or fitted per photo to\n"
                      "  --landmarks L.json      {\"views\": {\"left\": [{\"vertex\": ID, \"x\": X, \"y\": Y}, ...]}}\n"
                      "                          (>= 6 per photo; DLT + Levenberg-Marquardt; RMS in report.json)\n"

@@ -28,7 +28,8 @@ int run(Args& args, Context& ctx) {
         static const char* valued[] = {"--left", "--front", "--right", "--cameras", "--mattes", "--config",
                                        "--truth", "--truth-texture", "--texture-size", "--assign", "--gain",
                                        "--gain-adjust", "--gains-file", "--blend-levels", "--turntable",
-                                       "--render-size", "--feather", "--method", "--uv", "--align"};
+                                       "--render-size", "--feather", "--method", "--uv", "--align",
+                                       "--progress"};
         for (const char* o : valued)
             for (const auto& v : args.options(o)) {
                 texture_argv.push_back(o);

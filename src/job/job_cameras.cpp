@@ -1,7 +1,9 @@
 // The job's cameras (job_steps.hpp, SPEC.md §6.2): given (--cameras), fitted to landmarks (--align
 // landmarks) or searched against the mattes (--align silhouette, after segmentation).
+#include "job_progress.hpp"
 #include "job_steps.hpp"
 
+#include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 
 #include <algorithm>
@@ -112,22 +114,24 @@ Status match_cameras(const TextureJob& job, const std::vector<Camera>& cams, std
     return Status::success();
 }
 
-SilhouetteOptions silhouette_options(const BakeView& view, double fovy_deg, bool search_fov, int threads) {
+SilhouetteOptions silhouette_options(const BakeView& view, double fovy_deg, bool search_fov, int threads,
+                                     Progress* progress) {
     SilhouetteOptions so;
     so.yaw_deg = view.name == "left" ? -45.0 : (view.name == "right" ? 45.0 : 0.0);
     so.fovy_deg = fovy_deg;
     so.search_fov = search_fov;
     so.threads = threads;
+    so.progress = progress;
     return so;
 }
 
 // --search-fov: every photo first searches its own field of view, starting at job.fovy_deg; the fields
 // found, in ascending order (their median is then the shared one).
 Result<std::vector<double>> search_fields_of_view(const TextureJob& job, const Mesh& mesh,
-                                                  const std::vector<BakeView>& views) {
+                                                  const std::vector<BakeView>& views, Progress* progress) {
     std::vector<double> found;
     for (std::size_t v = 0; v < views.size(); ++v) {
-        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], job.fovy_deg, true, job.threads));
+        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], job.fovy_deg, true, job.threads, progress));
         if (!fit) return Error(job.photo_paths[v], fit.error().message);
         found.push_back(fit->fovy_deg);
     }
@@ -160,21 +164,23 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
     return out;
 }
 
-Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment) {
+Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment,
+                         Progress* progress) {
     Json per = Json::array();
+    if (progress) progress->begin("align", align_progress_units(job, views.size()));
     // With --search-fov every photo first searches its own field of view; the photos share one lens,
     // so the median of those is then fixed for the final fit of every photo (a frontal bust alone
     // separates focal length from distance poorly).
     double fovy = job.fovy_deg;
     if (job.search_fov) {
-        auto found = search_fields_of_view(job, mesh, views);
+        auto found = search_fields_of_view(job, mesh, views, progress);
         if (!found) return found.error();
         const std::vector<double>& f = *found;
         fovy = f.size() % 2 ? f[f.size() / 2] : 0.5 * (f[f.size() / 2 - 1] + f[f.size() / 2]);
         alignment.set("fovy_per_photo_search", vec_json(f));
     }
     for (std::size_t v = 0; v < views.size(); ++v) {
-        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], fovy, false, job.threads));
+        auto fit = align_silhouette(mesh, views[v].matte, silhouette_options(views[v], fovy, false, job.threads, progress));
         if (!fit) return Error(job.photo_paths[v], fit.error().message);
         views[v].camera = fit->camera;
         views[v].camera.name = views[v].name;

@@ -2,6 +2,7 @@
 // figures/sheet.png, all of them labelled on one contact sheet.
 #include "job_steps.hpp"
 
+#include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 
 #include <algorithm>
@@ -13,8 +14,9 @@ namespace {
 
 // Saves figures into the staging directory, each listed for report.json and added to the sheet.
 struct FigureWriter {
-    explicit FigureWriter(const OutputDir& s) : stage(s) {}
+    FigureWriter(const OutputDir& s, Progress* p) : stage(s), progress(p) {}
     const OutputDir& stage;
+    Progress* progress;  // one unit per file saved
     Json list = Json::array();  // report.json "figures"
     std::vector<SheetPanel> panels;
 
@@ -23,6 +25,7 @@ struct FigureWriter {
         if (!s) return s;
         list.push(Json::string("figures/" + name));
         panels.push_back(SheetPanel{label, img});
+        progress_advance(progress);
         return Status::success();
     }
     // figures/sheet.png: every figure so far, labelled, 4 to a row.
@@ -31,6 +34,7 @@ struct FigureWriter {
         Status s = save_png(stage.path("figures/sheet.png"), sheet.view());
         if (!s) return s;
         list.push(Json::string("figures/sheet.png"));
+        progress_advance(progress);
         return Status::success();
     }
 };
@@ -171,8 +175,9 @@ Status model_figures(FigureWriter& w, const TextureJob& job, const Mesh& mesh, c
 
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
-                           const Parametrization& param, const JobBake& bake, const Outputs& out) {
-    FigureWriter w(stage);
+                           const Parametrization& param, const JobBake& bake, const Outputs& out,
+                           Progress* progress) {
+    FigureWriter w(stage, progress);
     if (!job.figures) return w.list;
     Status st = photo_figures(w, views, seg);
     if (st && bake.options.thesis) st = thesis_planar_mesh_figures(w, views, seg, param.thesis);

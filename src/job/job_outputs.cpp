@@ -3,6 +3,7 @@
 #include "job_steps.hpp"
 
 #include "facetex/obj.hpp"
+#include "facetex/progress.hpp"
 
 #include <cstdio>
 
@@ -42,54 +43,59 @@ Status write_model(const OutputDir& stage, const Mesh& mesh) {
 
 // renders/NAME.png of a camera's view of the textured mesh; the name appended to `renders`.
 Status save_render(const OutputDir& stage, const std::string& name, const Mesh& mesh, const Texture& tex,
-                   const Camera& cam, int threads, Json& renders) {
+                   const Camera& cam, int threads, Json& renders, Progress* progress) {
     auto fb = render_textured(mesh, tex, cam, threads);
     if (!fb) return fb.error();
     Status st = save_png(stage.path(name), fb->color.view());
     if (!st) return st;
     renders.push(Json::string(name));
+    progress_advance(progress);
     return Status::success();
 }
 
 }  // namespace
 
 Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
-                           const ThesisBake& thesis) {
+                           const ThesisBake& thesis, Progress* progress) {
     JobBake b;
     b.options = job.bake;
     b.options.threads = job.threads;
     if (job.method == ProjectionMethod::thesis) b.options.thesis = &thesis;
     if (Status s = set_gain_reference(job, views, b.options); !s) return s.error();
-    auto cache = prepare_bake(mesh, views, b.options);
+    BakeOptions counted = b.options;  // b.options (figures, the viewer) outlive the job's Progress
+    counted.progress = progress;
+    auto cache = prepare_bake(mesh, views, counted);
     if (!cache) return cache.error();
     b.cache = std::move(*cache);
     if (job.on_prepared && !job.on_prepared(PreparedBake{mesh, views, b.options, *b.cache})) {
         b.stopped = true;
         return b;
     }
-    auto baked = finish_bake(*b.cache, b.options);
+    auto baked = finish_bake(*b.cache, counted);
     if (!baked) return baked.error();
     b.result = std::move(*baked);
     return b;
 }
 
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
-                              const std::vector<BakeView>& views, const BakeResult& baked) {
+                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress) {
     Status st = stage.stage();
     for (const char* sub : {"renders", "figures"})
         if (st) st = make_directories(stage.path(sub));
     if (!st) return st.error();
     st = save_png(stage.path("texture.png"), baked.texture.view());
     if (!st) return st.error();
+    progress_advance(progress);
     st = write_model(stage, mesh);
     if (!st) return st.error();
+    progress_advance(progress);
 
     Outputs out;
     out.texture = make_texture(baked.texture.view());
     out.renders = Json::array();
     for (const BakeView& view : views) {
         st = save_render(stage, "renders/view_" + view.name + ".png", mesh, out.texture, view.camera, job.threads,
-                         out.renders);
+                         out.renders, progress);
         if (!st) return st.error();
     }
     glm::vec3 bmin(1e30f), bmax(-1e30f);
@@ -104,7 +110,7 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
         Camera c = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size);
         char name[64];
         std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
-        st = save_render(stage, name, mesh, out.texture, c, job.threads, out.renders);
+        st = save_render(stage, name, mesh, out.texture, c, job.threads, out.renders, progress);
         if (!st) return st.error();
     }
     return out;

@@ -2,7 +2,10 @@
 // despilled cut-out sampled instead of the photo.
 #include "job_steps.hpp"
 
+#include "facetex/progress.hpp"
 #include "facetex/segment.hpp"
+
+#include <algorithm>
 
 namespace facetex::job_steps {
 
@@ -47,16 +50,18 @@ Result<Json> segment_view(const TextureJob& job, std::size_t v, BakeView& view, 
 
 }  // namespace
 
-Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views) {
+Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views, Progress* progress) {
     const std::size_t NV = views.size();
     Segmentation out;
     out.json = Json::array();
     out.cutouts.resize(NV);
     out.originals.resize(NV);
+    if (progress) progress->begin("segment", std::max<std::int64_t>(1, static_cast<std::int64_t>(NV)));
     for (std::size_t v = 0; v < NV; ++v) {
         auto sj = segment_view(job, v, views[v], out.cutouts[v], out.originals[v]);
         if (!sj) return sj.error();
         out.json.push(*sj);
+        progress_advance(progress);
     }
     return out;
 }

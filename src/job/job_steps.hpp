@@ -82,7 +82,9 @@ struct JobCameras {
 Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views);
 // --align silhouette, after segmentation: each view's camera searched against its matte (with
 // job.search_fov first the shared field of view); appends "fovy_per_photo_search" and "views" to alignment.
-Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment);
+// progress: begins "align" (job_progress.hpp align_progress_units).
+Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment,
+                         Progress* progress);
 
 // ---- truth (job_truth.cpp) ----
 
@@ -105,7 +107,8 @@ struct Segmentation {
     std::vector<Image> originals;  // per view: the photo as loaded when the despilled one replaced it, else empty
 };
 // Sets views[v].matte (given or keyed) and, with despill, views[v].photo = the cut-out's RGB.
-Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views);
+// progress: one unit per view of the current stage ("segment").
+Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views, Progress* progress);
 
 // ---- 4. parametrization (job_parametrize.cpp) ----
 
@@ -127,8 +130,9 @@ struct JobBake {
     bool stopped = false;  // job.on_prepared returned false: nothing baked, nothing to write
 };
 // prepare_bake, job.on_prepared, finish_bake. `thesis` must outlive the result (options.thesis points to it).
+// progress: the bake's stages (bake_progress_stages); the result's options carry no Progress.
 Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
-                           const ThesisBake& thesis);
+                           const ThesisBake& thesis, Progress* progress);
 
 struct Outputs {
     Texture texture;            // the baked texture, as the renders sample it
@@ -136,8 +140,9 @@ struct Outputs {
     glm::vec3 bmin{0.0f}, bmax{0.0f};  // the mesh's binary32 bounding box (turntable and novel-view cameras)
 };
 // Stages OUTDIR and writes texture.png, model.obj + model.mtl and renders/ (each camera, the turntable).
+// progress: one unit per file of the current stage ("renders", job_progress.hpp render_progress_units).
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
-                              const std::vector<BakeView>& views, const BakeResult& baked);
+                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress);
 
 // ---- 6. truth evaluation (job_truth.cpp) ----
 
@@ -145,14 +150,16 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
 // with a ground-truth texture, of that texture and of the upper bound (ideal photos, the same bake).
 Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& truth, const Mesh& mesh,
                                     const Mesh& source_mesh, const Texture& texture,
-                                    const std::vector<BakeView>& views, const BakeOptions& options);
+                                    const std::vector<BakeView>& views, const BakeOptions& options,
+                                    Progress* progress);  // "truth" units (job_progress.hpp)
 
 // ---- 7. figures (job_figures.cpp) ----
 
 // figures/*.png and figures/sheet.png (nothing without job.figures); report.json "figures".
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
-                           const Parametrization& param, const JobBake& bake, const Outputs& out);
+                           const Parametrization& param, const JobBake& bake, const Outputs& out,
+                           Progress* progress);  // one unit per figure (job_progress.hpp)
 
 // ---- 8. report (job_report.cpp) ----
 

@@ -89,12 +89,13 @@ Result<std::vector<BakeView>> ideal_photos(const Mesh& source_mesh, const Textur
 // bound; their members appended to truth_json.
 Status evaluate_ground_truth_texture(const TruthInputs& truth, const Mesh& mesh, const Mesh& source_mesh,
                                      const std::vector<BakeView>& views, const BakeOptions& options, int threads,
-                                     Json& truth_json) {
+                                     Json& truth_json, Progress* progress) {
     ErrorStats gt;
     auto gv = evaluate_truth(source_mesh, truth.texture, truth.views, threads, gt, "ground-truth texture");
     if (!gv) return gv.error();
     truth_json.set("ground_truth_texture_views", *gv);
     truth_json.set("ground_truth_texture_pooled_psnr_db_yaw_pm30", psnr_json(gt));
+    progress_advance(progress);
     // Upper bound: ideal photos baked with the same options through the same atlas. The gap between it and
     // the result is the error of segmentation, gains, noise and blending; what remains in it is the loss of
     // resampling through the photos' resolution.
@@ -105,12 +106,14 @@ Status evaluate_ground_truth_texture(const TruthInputs& truth, const Mesh& mesh,
     ib.manual_gains.clear();
     auto ub_tex = bake_texture(mesh, *ideal, ib);
     if (!ub_tex) return ub_tex.error();
+    progress_advance(progress);
     const Texture ubt = make_texture(ub_tex->texture.view());
     ErrorStats up;
     auto ub = evaluate_truth(mesh, ubt, truth.views, threads, up, "upper bound (ideal photos, same bake)");
     if (!ub) return ub.error();
     truth_json.set("upper_bound_views", *ub);
     truth_json.set("upper_bound_pooled_psnr_db_yaw_pm30", psnr_json(up));
+    progress_advance(progress);
     return Status::success();
 }
 
@@ -133,7 +136,8 @@ Result<TruthInputs> load_truth_inputs(const TextureJob& job) {
 
 Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& truth, const Mesh& mesh,
                                     const Mesh& source_mesh, const Texture& texture,
-                                    const std::vector<BakeView>& views, const BakeOptions& options) {
+                                    const std::vector<BakeView>& views, const BakeOptions& options,
+                                    Progress* progress) {
     if (truth.views.empty()) return Json::null();
     Json truth_json = Json::object();
     ErrorStats pooled;
@@ -142,8 +146,10 @@ Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& tr
     truth_json.set("views", *per_view);
     truth_json.set("pooled_psnr_db_yaw_pm30", psnr_json(pooled));
     truth_json.set("pooled_mae_yaw_pm30", num(pooled.mae(3)));
+    progress_advance(progress);
     if (!truth.texture.texels.empty()) {
-        Status s = evaluate_ground_truth_texture(truth, mesh, source_mesh, views, options, job.threads, truth_json);
+        Status s = evaluate_ground_truth_texture(truth, mesh, source_mesh, views, options, job.threads, truth_json,
+                                                 progress);
         if (!s) return s.error();
     }
     return truth_json;

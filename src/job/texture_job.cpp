@@ -3,6 +3,7 @@
 // pipeline, one named step per stage (job_steps.hpp); the steps live in the job_*.cpp files beside it.
 #include "facetex/texture_job.hpp"
 
+#include "job_progress.hpp"
 #include "job_steps.hpp"
 
 namespace facetex {
@@ -19,28 +20,36 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     if (!job.on_prepared)
         if (Status s = stage.check(); !s) return s.error();
 
+    // Progress (job_progress.hpp): stage boundaries here, units inside the steps; null without on_progress.
+    const std::unique_ptr<Progress> progress_owner = make_job_progress(job);
+    Progress* const progress = progress_owner.get();
+
     // ---- inputs (all validated before anything is written) ----
     timings.start();
+    if (progress) progress->begin("load", kLoadUnits);
     auto mesh = load_job_mesh(job);
     if (!mesh) return mesh.error();
+    progress_advance(progress);
     timings.stop("load_mesh_s");
     timings.start();
     auto views = load_photos(job);
     if (!views) return views.error();
     auto cameras = set_cameras(job, *mesh, *views);
     if (!cameras) return cameras.error();
+    progress_advance(progress);
     auto truth = load_truth_inputs(job);
     if (!truth) return truth.error();
+    progress_advance(progress);
     timings.stop("load_photos_s");
 
     // ---- 1. segmentation, then (--align silhouette) the cameras from the mattes ----
     timings.start();
-    auto seg = segment_views(job, *views);
+    auto seg = segment_views(job, *views, progress);
     if (!seg) return seg.error();
     timings.stop("segment_s");
     if (job.align == AlignMode::silhouette) {
         timings.start();
-        if (Status s = align_silhouettes(job, *mesh, *views, cameras->alignment); !s) return s.error();
+        if (Status s = align_silhouettes(job, *mesh, *views, cameras->alignment, progress); !s) return s.error();
         timings.stop("align_s");
     }
 
@@ -52,23 +61,26 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
 
     // ---- 3-8. bake ----
     timings.start();
-    auto bake = bake_views(job, *mesh, *views, param->thesis);
+    auto bake = bake_views(job, *mesh, *views, param->thesis, progress);
     if (!bake) return bake.error();
     if (bake->stopped) return Json::null();
     timings.stop("bake_s");
 
     // ---- outputs into the staging directory, truth evaluation, figures ----
     timings.start();
-    auto out = write_outputs(job, stage, *mesh, *views, bake->result);
+    if (progress) progress->begin("renders", render_progress_units(job, views->size()));
+    auto out = write_outputs(job, stage, *mesh, *views, bake->result, progress);
     if (!out) return out.error();
     timings.stop("renders_s");
     timings.start();
+    if (progress && progress->planned("truth")) progress->begin("truth", truth_progress_units(*truth));
     auto truth_json = evaluate_against_truth(job, *truth, *mesh, param->source_mesh, out->texture, *views,
-                                             bake->options);
+                                             bake->options, progress);
     if (!truth_json) return truth_json.error();
     timings.stop("truth_s");
     timings.start();
-    auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out);
+    if (progress && job.figures) progress->begin("figures", figure_progress_units(*views, *seg, *bake));
+    auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out, progress);
     if (!figures) return figures.error();
     timings.stop("figures_s");
 
@@ -77,6 +89,7 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     finish_report(rep, timings, t_start);
     if (Status s = write_file_atomic(stage.path("report.json"), rep.dump() + "\n"); !s) return s.error();
     if (Status s = stage.commit(); !s) return s.error();
+    if (progress) progress->end();
     if (outcome) *outcome = stage.outcome();
     return rep;
 }

@@ -5,21 +5,42 @@
 // Every loop writes only its own row's outputs; sums are in fixed order; the result never depends on threads.
 #include "bake_internal.hpp"
 
+#include "facetex/progress.hpp"
+
+#include <algorithm>
+
 namespace facetex {
+
+namespace {
+
+// Progress units of the "bake" stage (SPEC.md §6.12): the texel rows count one each; the atlas, each view
+// and the gains count as T/16 rows each, about what they cost.
+std::int64_t bake_step_units(int T) { return std::max<std::int64_t>(1, T / 16); }
+
+}  // namespace
+
+std::vector<std::string> bake_progress_stages(const BakeOptions& o) {
+    if (!o.thesis && o.assign == ViewAssign::best_view && o.seam_rule == SeamRule::mrf) return {"bake", "seams", "blend"};
+    return {"bake", "blend"};
+}
 
 void BakeCacheDeleter::operator()(BakeCache* c) const { delete c; }
 
 Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>& views, const BakeOptions& o) {
     using namespace bake;
     if (Status st = check_bake_inputs(mesh, views, o); !st) return st.error();
+    const std::int64_t step = bake_step_units(o.texture_size);
+    if (o.progress) o.progress->begin("bake", (step * static_cast<std::int64_t>(views.size() + 2)) + o.texture_size);
     auto atlas = rasterize_atlas(mesh, o.texture_size, o.threads);  // A. §6.3
     if (!atlas) return atlas.error();
+    progress_advance(o.progress, step);
     const double depth_tol = o.depth_tolerance * bounding_box_diagonal(mesh);
     std::vector<ViewData> vd;  // B. per view: z-buffer, usable-pixel distance, photo (§6.4–6.5)
     for (std::size_t v = 0; v < views.size(); ++v) {
         auto d = prepare_view(mesh, views[v], v, o, depth_tol);
         if (!d) return d.error();
         vd.push_back(std::move(*d));
+        progress_advance(o.progress, step);
     }
     TexelSamples ts = sample_texels(mesh, *atlas, vd, o, depth_tol);  // C. per texel and view (§6.4–6.5)
     vd.clear();
@@ -27,6 +48,7 @@ Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>&
     cache->mesh = &mesh;
     for (const BakeView& v : views) cache->names.push_back(v.name);
     cache->prepared = o;
+    cache->prepared.progress = nullptr;  // the cache outlives the job's Progress (the viewer re-bakes from it)
     cache->T = o.texture_size;
     cache->NV = views.size();
     cache->texels = static_cast<std::size_t>(o.texture_size) * static_cast<std::size_t>(o.texture_size);
@@ -71,15 +93,20 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     const OverlapDeltaE de = overlap_delta_e(cache, gains->applied);
     rep.seam_delta_e_before = de.before;
     rep.seam_delta_e_after = de.after;
+    progress_advance(o.progress, bake_step_units(cache.T));  // the last units of "bake"
     const std::vector<std::uint16_t> weights = assign_view_weights(cache, o, gains->applied, rep);  // E. §6.7
+    if (o.progress) o.progress->begin("blend", 3);
     auto fused = fuse_views(cache, weights, gains->applied, o);  // F. §6.7
     if (!fused) return fused.error();
     res.texture = std::move(fused->texture);
     rep.blend_levels = fused->levels;
+    progress_advance(o.progress);
     draw_source_maps(cache, weights, res);  // G. figures, seams, holes and gutters (§6.8)
     rep.seams = texel_seams(cache, weights, res.texture);
+    progress_advance(o.progress);
     fill_holes_and_gutters(res.texture, res.seen_mask, o.gutter_px);
     count_filled_and_green(res);
+    progress_advance(o.progress);
     return res;
 }
 

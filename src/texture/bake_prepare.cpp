@@ -9,6 +9,7 @@
 #include "bake_internal.hpp"
 
 #include "facetex/parallel.hpp"
+#include "facetex/progress.hpp"
 #include "facetex/raster.hpp"
 
 #include <algorithm>
@@ -404,6 +405,7 @@ TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::ve
                 if (seen) out.visible[ti] = 1;
             }
         }
+        progress_advance(o.progress);  // an atomic add: the row's bytes and the loop's split are untouched
     });
     return out;
 }

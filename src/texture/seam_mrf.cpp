@@ -18,6 +18,8 @@
 // Start: the per-triangle argmax; then alpha_expansion with mrf_cycles.
 #include "bake_internal.hpp"
 
+#include "facetex/progress.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -303,6 +305,8 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
                     const std::vector<std::uint64_t>& score, const std::vector<MeshEdge>& shared,
                     const BakeOptions& o, std::vector<std::int32_t>& choice, BakeReport& rep) {
     const std::size_t NV = cache.NV;
+    // Progress "seams" (SPEC.md §6.12): the costs below count as much as one expansion, then each expansion.
+    if (o.progress) o.progress->begin("seams", 1 + (std::max<std::int64_t>(0, o.mrf_cycles) * static_cast<std::int64_t>(NV)));
     const MrfNodes nodes = mrf_nodes(choice);
     const std::size_t n = nodes.tri_of.size();
     if (n == 0) return;
@@ -327,7 +331,9 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
     };
     std::vector<std::int32_t> label(n);
     for (std::size_t k = 0; k < n; ++k) label[k] = choice[nodes.tri_of[k]];
-    const MrfStats st = alpha_expansion(n, static_cast<int>(NV), data, edges.nodes, pairwise, label, o.mrf_cycles);
+    progress_advance(o.progress);
+    const MrfStats st =
+        alpha_expansion(n, static_cast<int>(NV), data, edges.nodes, pairwise, label, o.mrf_cycles, o.progress);
     for (std::size_t k = 0; k < n; ++k) {
         choice[nodes.tri_of[k]] = label[k];
         if (!score[nodes.tri_of[k] * NV + static_cast<std::size_t>(label[k])]) ++rep.mrf_unseen_triangles;

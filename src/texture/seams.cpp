@@ -3,6 +3,8 @@
 // the labelling model Lempitsky & Ivanov (2007).
 #include "facetex/texture.hpp"
 
+#include "facetex/progress.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -116,7 +118,7 @@ std::int64_t energy_of(std::size_t n, int labels, const std::vector<std::int64_t
 MrfStats alpha_expansion(std::size_t n, int labels, const std::vector<std::int64_t>& data,
                          const std::vector<std::array<std::uint32_t, 2>>& edges,
                          const std::function<std::int64_t(std::size_t edge, int a, int b)>& pairwise,
-                         std::vector<std::int32_t>& label, int max_cycles) {
+                         std::vector<std::int32_t>& label, int max_cycles, Progress* progress) {
     MrfStats st;
     const std::size_t L = static_cast<std::size_t>(labels);
     std::int64_t energy = energy_of(n, labels, data, edges, pairwise, label);
@@ -158,6 +160,7 @@ MrfStats alpha_expansion(std::size_t n, int labels, const std::vector<std::int64
             for (std::size_t k = 0; k < edges.size(); ++k)
                 if (pq[k] > 0) g.add_edge(edges[k][0], edges[k][1], pq[k], 0);
             g.run(S, T);
+            progress_advance(progress);  // the expansion's cut, its cost, is done
             const std::vector<std::uint8_t> src = g.source_side(S);
             std::vector<std::int32_t> next = label;
             bool any = false;
