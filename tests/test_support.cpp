@@ -114,6 +114,22 @@ bool under_emulator() {
 }
 
 namespace {
+// exe and args, behind the emulator's words in cross builds: qemu-user does not follow exec(), so the
+// emulator command comes from FACETEX_CLI_EMULATOR (space-separated, defined by tests/CMakeLists.txt).
+std::vector<std::string> emulated_argv(const std::string& exe, const std::vector<std::string>& args) {
+    std::vector<std::string> a;
+#ifdef FACETEX_CLI_EMULATOR
+    {
+        std::istringstream words(FACETEX_CLI_EMULATOR);
+        std::string w;
+        while (words >> w) a.push_back(w);
+    }
+#endif
+    a.push_back(exe);
+    a.insert(a.end(), args.begin(), args.end());
+    return a;
+}
+
 // Runs exe (through the emulator of a cross build when `emulate`) with args, no shell, stdin /dev/null,
 // capturing stdout and stderr; env entries NAME=VALUE are set (NAME= with an empty value unsets) in the
 // child only.
@@ -138,18 +154,7 @@ CliResult run_process(const std::string& exe, const std::vector<std::string>& ar
             if (value.empty()) ::unsetenv(name.c_str());
             else ::setenv(name.c_str(), value.c_str(), 1);
         }
-        // Cross builds run the tests under qemu-user, which does not follow exec(): the emulator command
-        // comes from FACETEX_CLI_EMULATOR (space-separated, defined by tests/CMakeLists.txt for cross builds).
-        std::vector<std::string> a;
-#ifdef FACETEX_CLI_EMULATOR
-        {
-            std::istringstream words(FACETEX_CLI_EMULATOR);
-            std::string w;
-            while (words >> w) a.push_back(w);
-        }
-#endif
-        a.push_back(exe);
-        a.insert(a.end(), args.begin(), args.end());
+        std::vector<std::string> a = emulated_argv(exe, args);
         std::vector<char*> argv;
         for (auto& s : a) argv.push_back(s.data());
         argv.push_back(nullptr);
@@ -173,6 +178,54 @@ CliResult run_process(const std::string& exe, const std::vector<std::string>& ar
 
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
     return run_process(FACETEX_CLI_PATH, args, {}, timeout_seconds);
+}
+
+CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_seconds) {
+    CliResult r;
+    const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0)
+        throw std::runtime_error(std::string("run_cli_on_terminal: no pseudo-terminal: ") + std::strerror(errno));
+    const std::string slave_name = ::ptsname(master);
+    char out_tmpl[] = "/tmp/facetex-cli-out-XXXXXX";
+    const int out_fd = ::mkstemp(out_tmpl);
+    if (out_fd < 0) throw std::runtime_error(std::string("run_cli_on_terminal: no capture file: ") + std::strerror(errno));
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        // A session of its own whose controlling terminal is the pseudo-terminal: stderr only.
+        ::setsid();
+        const int slave = ::open(slave_name.c_str(), O_RDWR);
+        if (slave < 0) ::_exit(126);
+        ::dup2(slave, 2);
+        ::close(slave);
+        ::close(master);
+        ::dup2(out_fd, 1);
+        const int devnull = ::open("/dev/null", O_RDONLY);
+        ::dup2(devnull, 0);
+        std::vector<std::string> a = emulated_argv(FACETEX_CLI_PATH, args);
+        std::vector<char*> argv;
+        for (auto& s : a) argv.push_back(s.data());
+        argv.push_back(nullptr);
+        ::alarm(static_cast<unsigned>(timeout_seconds));
+        ::execvp(argv[0], argv.data());
+        ::_exit(127);
+    }
+    // Read until the last holder of the slave side (the child) is gone: read() then fails with EIO.
+    char buf[4096];
+    for (;;) {
+        const ssize_t n = ::read(master, buf, sizeof buf);
+        if (n > 0) r.err.append(buf, static_cast<std::size_t>(n));
+        else if (n < 0 && errno == EINTR) continue;
+        else break;
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    ::close(master);
+    ::close(out_fd);
+    r.out = read_text(out_tmpl);
+    ::unlink(out_tmpl);
+    return r;
 }
 
 CliResult run_self(const std::vector<std::string>& args, const std::vector<std::string>& env, int timeout_seconds) {

@@ -48,6 +48,9 @@ struct CliResult {
 };
 // Runs the facetex CLI built with the tests, with the given arguments (no shell), capturing stdout/stderr.
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds = 120);
+// run_cli with stderr a pseudo-terminal (isatty(2) is true in the CLI): r.err is what the terminal received
+// (its line discipline turns '\n' into "\r\n"); stdout is captured as in run_cli.
+CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_seconds = 120);
 // Runs this test executable itself (through the emulator in cross builds) with args and environment
 // changes NAME=VALUE (NAME= unsets), e.g. one hidden test case under CI=true.
 CliResult run_self(const std::vector<std::string>& args, const std::vector<std::string>& env,
