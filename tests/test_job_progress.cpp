@@ -228,6 +228,23 @@ TEST_CASE("texture on a terminal: one line rewritten with CR - quiet or none sho
     REQUIRE(j.exit_code == 0);
     CHECK(j.err.rfind("{\"stage\":\"load\",\"stage_index\":0,\"stages\":5,\"done\":0,\"total\":3,", 0) == 0);
     CHECK(j.err.find("facetex texture:") == std::string::npos);
+
+    // A job that fails mid-stage: the line is blanked and the error starts at its beginning.
+    auto broken = with_out(job, out.file("broken"));
+    *(std::find(broken.begin(), broken.end(), "--front") + 1) = cap + "/absent.png";
+    auto b = test::run_cli_on_terminal(broken);
+    INFO(b.err);
+    CHECK(b.exit_code == 1);
+    CHECK(b.err.rfind("\rfacetex texture: load 0% [1/5] overall 0%", 0) == 0);
+    const std::size_t msg = b.err.find("\rfacetex: " + cap + "/absent.png: error: ");
+    REQUIRE(msg != std::string::npos);
+    // Before it: the last text shown overwritten by spaces, after a '\r', on the one line.
+    const std::size_t blank = b.err.find_last_not_of(' ', msg - 1);
+    REQUIRE(blank != std::string::npos);
+    CHECK(b.err[blank] == '\r');
+    CHECK(msg - blank - 1 >= std::string("facetex texture: load 0% [1/5] overall 0%").size());
+    CHECK(b.err.find('\n') > msg);
+    CHECK(b.err.find("done in") == std::string::npos);
 }
 
 TEST_CASE("texture --progress with an unknown word: usage error naming it and the choices", "[job]") {
