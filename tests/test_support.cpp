@@ -130,6 +130,29 @@ std::vector<std::string> emulated_argv(const std::string& exe, const std::vector
     return a;
 }
 
+// In a forked child: stdin from /dev/null, SIGALRM after timeout_seconds, then exe (behind the emulator)
+// with args; never returns (exit 127 when the exec fails).
+[[noreturn]] void exec_child(const std::string& exe, const std::vector<std::string>& args, int timeout_seconds) {
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    ::dup2(devnull, 0);
+    std::vector<std::string> a = emulated_argv(exe, args);
+    std::vector<char*> argv;
+    for (auto& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    ::alarm(static_cast<unsigned>(timeout_seconds));
+    ::execvp(argv[0], argv.data());
+    ::_exit(127);
+}
+
+// Waits for pid: its exit status, or 128 + the signal that ended it.
+int wait_exit_code(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+    return -1;
+}
+
 // Runs exe (through the emulator of a cross build when `emulate`) with args, no shell, stdin /dev/null,
 // capturing stdout and stderr; env entries NAME=VALUE are set (NAME= with an empty value unsets) in the
 // child only.
@@ -146,26 +169,15 @@ CliResult run_process(const std::string& exe, const std::vector<std::string>& ar
     if (pid == 0) {
         ::dup2(out_fd, 1);
         ::dup2(err_fd, 2);
-        int devnull = ::open("/dev/null", O_RDONLY);
-        ::dup2(devnull, 0);
         for (const std::string& e : env) {
             const std::size_t eq = e.find('=');
             const std::string name = e.substr(0, eq), value = eq == std::string::npos ? "" : e.substr(eq + 1);
             if (value.empty()) ::unsetenv(name.c_str());
             else ::setenv(name.c_str(), value.c_str(), 1);
         }
-        std::vector<std::string> a = emulated_argv(exe, args);
-        std::vector<char*> argv;
-        for (auto& s : a) argv.push_back(s.data());
-        argv.push_back(nullptr);
-        ::alarm(static_cast<unsigned>(timeout_seconds));
-        ::execvp(argv[0], argv.data());
-        ::_exit(127);
+        exec_child(exe, args, timeout_seconds);
     }
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    r.exit_code = wait_exit_code(pid);
     ::close(out_fd);
     ::close(err_fd);
     r.out = read_text(out_tmpl);
@@ -199,15 +211,7 @@ CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_
         ::close(slave);
         ::close(master);
         ::dup2(out_fd, 1);
-        const int devnull = ::open("/dev/null", O_RDONLY);
-        ::dup2(devnull, 0);
-        std::vector<std::string> a = emulated_argv(FACETEX_CLI_PATH, args);
-        std::vector<char*> argv;
-        for (auto& s : a) argv.push_back(s.data());
-        argv.push_back(nullptr);
-        ::alarm(static_cast<unsigned>(timeout_seconds));
-        ::execvp(argv[0], argv.data());
-        ::_exit(127);
+        exec_child(FACETEX_CLI_PATH, args, timeout_seconds);
     }
     // Read until the last holder of the slave side (the child) is gone: read() then fails with EIO.
     char buf[4096];
@@ -217,10 +221,7 @@ CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_
         else if (n < 0 && errno == EINTR) continue;
         else break;
     }
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) r.exit_code = 128 + WTERMSIG(status);
+    r.exit_code = wait_exit_code(pid);
     ::close(master);
     ::close(out_fd);
     r.out = read_text(out_tmpl);
