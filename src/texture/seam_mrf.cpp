@@ -276,6 +276,10 @@ std::vector<std::uint32_t> structure_sums(const BakeCache& cache, std::size_t v,
 // over the seen texels of the (2W+1)² window around it (W = kFeatW), rounded down. Integer sums.
 // Per edge Σ max(0, feature − mrf_feature_floor) over its feature points, views in order. The tables hold
 // 20·(T+1)² bytes for one view at a time.
+// Progress units of each view's tables and sums below: on a 2048 atlas they take about as long as three
+// expansions (SPEC.md §6.12).
+constexpr std::int64_t kFeatureUnits = 3;
+
 std::vector<std::int64_t> edge_features(const BakeCache& cache, const std::vector<LayerGain>& applied,
                                         const std::vector<FeaturePoint>& fpts, std::size_t nedges,
                                         const BakeOptions& o) {
@@ -285,7 +289,10 @@ std::vector<std::int64_t> edge_features(const BakeCache& cache, const std::vecto
     for (std::size_t v = 0; v < cache.NV; ++v) {
         bool any = false;
         for (const FeaturePoint& fp : fpts) any = any || fp.view == v;
-        if (!any) continue;
+        if (!any) {
+            progress_advance(o.progress, kFeatureUnits);
+            continue;
+        }
         const SummedAreas s = seen_colour_sums(cache, applied, v);
         const std::vector<std::uint32_t> ig = structure_sums(cache, v, s);
         const std::size_t TT = s.TT;
@@ -295,6 +302,7 @@ std::vector<std::int64_t> edge_features(const BakeCache& cache, const std::vecto
             const std::int64_t c = rect_sum(s.count, TT, X - W, Y - W, X + W, Y + W);
             if (c > 0) feat[fp.edge] += std::max<std::int64_t>(0, (rect_sum(ig, TT, X - W, Y - W, X + W, Y + W) / c) - floor_g);
         }
+        progress_advance(o.progress, kFeatureUnits);
     }
     return feat;
 }
@@ -305,14 +313,17 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
                     const std::vector<std::uint64_t>& score, const std::vector<MeshEdge>& shared,
                     const BakeOptions& o, std::vector<std::int32_t>& choice, BakeReport& rep) {
     const std::size_t NV = cache.NV;
-    // Progress "seams" (SPEC.md §6.12): the costs below count as much as one expansion, then each expansion.
-    if (o.progress) o.progress->begin("seams", 1 + (std::max<std::int64_t>(0, o.mrf_cycles) * static_cast<std::int64_t>(NV)));
+    // Progress "seams" (SPEC.md §6.12): 1 for the data costs, edges and colours, kFeatureUnits per view for the
+    // edge features, then 1 per expansion.
+    const std::int64_t views = static_cast<std::int64_t>(NV);
+    if (o.progress) o.progress->begin("seams", 1 + (kFeatureUnits * views) + (std::max(0, o.mrf_cycles) * views));
     const MrfNodes nodes = mrf_nodes(choice);
     const std::size_t n = nodes.tri_of.size();
     if (n == 0) return;
     const std::vector<std::int64_t> data = mrf_data_costs(cache, nodes, score, o);
     const MrfEdges edges = mrf_edges(*cache.mesh, shared, nodes);
     const EdgeColours colours = edge_colours(cache, applied, score, shared, edges);
+    progress_advance(o.progress);
     const std::vector<std::int64_t> feat = edge_features(cache, applied, colours.fpts, edges.nodes.size(), o);
     const std::int64_t lambda = o.mrf_feature_weight;
     const std::vector<std::int16_t>& desc = colours.desc;
@@ -331,7 +342,6 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
     };
     std::vector<std::int32_t> label(n);
     for (std::size_t k = 0; k < n; ++k) label[k] = choice[nodes.tri_of[k]];
-    progress_advance(o.progress);
     const MrfStats st =
         alpha_expansion(n, static_cast<int>(NV), data, edges.nodes, pairwise, label, o.mrf_cycles, o.progress);
     for (std::size_t k = 0; k < n; ++k) {
