@@ -10,6 +10,7 @@ option(FACETEX_WERROR "Treat warnings as errors" OFF)
 option(FACETEX_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FACETEX_BUILD_TOOLS "Build tools/ (benchmarks, reference generators)" ON)
 option(FACETEX_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FACETEX_DLIB "Build facetex landmarks / landmark-map with dlib when it is installed" ON)
 set(FACETEX_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 set(FACETEX_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the shared test data (tests skip when it is absent)")
@@ -100,6 +101,24 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 if(PkgConfig_FOUND)
   pkg_check_modules(TINYOBJ QUIET IMPORTED_TARGET tinyobjloader)
+  # dlib (optional): `facetex landmarks` and `facetex landmark-map` (src/cli/cmd_landmarks.cpp) detect face
+  # points with it; without it those commands say how to get it. The library never links it.
+  if(FACETEX_DLIB)
+    pkg_check_modules(DLIB QUIET IMPORTED_TARGET dlib-1)
+  endif()
+endif()
+if(DLIB_FOUND)
+  # dlib-1.pc lists its dependencies (BLAS, LAPACK, libpng, ...) as full library paths, which CMake keeps as
+  # link options ahead of the objects; dlib's headers call BLAS directly, so they go after them as libraries.
+  set(FACETEX_DLIB_DEPS "")
+  foreach(item IN LISTS DLIB_LDFLAGS_OTHER)
+    if(item MATCHES "\\.so$")
+      list(APPEND FACETEX_DLIB_DEPS "${item}")
+    endif()
+  endforeach()
+  target_link_libraries(facetex_cli PRIVATE PkgConfig::DLIB ${FACETEX_DLIB_DEPS})
+  target_compile_definitions(facetex_cli PRIVATE FACETEX_HAVE_DLIB=1)
+  message(STATUS "facetex: dlib ${DLIB_VERSION} found: facetex landmarks / landmark-map built with it")
 endif()
 
 if(FACETEX_BUILD_TOOLS)

@@ -650,13 +650,14 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
         double length = 0, in_regions = 0, in_boxes = 0, psnr = 0;
         std::vector<double> triangles;
     };
+    const std::string map = test::source_path("reference/landmarks/lee_perry_smith.ibug68.json");
     auto run = [&](const std::string& rule) {
         auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
                           d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
                           "--right", d + "/captures/lps_flat/photos/right.png", "--cameras",
                           d + "/captures/lps_flat/photos/cameras.json", "--truth", d + "/captures/lps_lit/truth",
                           "--assign", "best-view", "--seam", rule, "--seam-regions", kLpsSeamRegions, "--no-figures",
-                          "--turntable", "0", "-o", out.file(rule)}, 600);
+                          "--mesh-landmarks", map, "--turntable", "0", "-o", out.file(rule)}, 600);
         INFO(r.err);
         REQUIRE(r.exit_code == 0);
         Json rep = report_of(out.file(rule));
@@ -669,7 +670,16 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
         REQUIRE(regs->size() == 6);
         for (std::size_t i = 0; i < 6; ++i) (i < 3 ? res.in_regions : res.in_boxes) += (*regs)[i].find("length")->as_number();
         res.psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
-        if (rule == "mrf") CHECK(ms->find("unseen_view_triangles")->as_number() > 0);
+        if (rule == "mrf") {
+            CHECK(ms->find("unseen_view_triangles")->as_number() > 0);
+            // The face core (SPEC.md §3.6) goes to the front photo, all of it.
+            const Json* fc = ms->find("face_core");
+            REQUIRE(fc);
+            CHECK(fc->find("view")->as_number() == 1);
+            CHECK(fc->find("owned")->as_number() == fc->find("triangles")->as_number());
+        } else {
+            CHECK_FALSE(ms->find("face_core"));  // the majority rule has no face term
+        }
         for (std::size_t v = 0; v < 3; ++v) res.triangles.push_back((*rep.find("views"))[v].find("triangles")->as_number());
         return res;
     };
@@ -679,16 +689,14 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     INFO("mrf:      seam " << mrf.length << ", in eyes/mouth " << mrf.in_regions << " (3D boxes " << mrf.in_boxes
                            << "), PSNR " << mrf.psnr);
     // Measured on the corrected capture (2026-12-20, mesh units): majority seam 70.05, 9.379 in eyes/mouth,
-    // 43.533 dB; mrf 27.06, 0.240 (mouth 0, right eye 0.191, left eye 0.048: where the left|right seam between
-    // the brows touches the rectangles' inner edges), 43.596 dB. Before the unseen-view rule (SPEC.md §6.7,
-    // mrf_unseen_factor 0) mrf gave 2.558 here, nearly all of it forced seams inside the eye and lip slits.
-    // (On the flipped file of before 2026-12-20 these rectangles lay on the chin and neck, which is why 0.055
-    // was measured then.)
+    // 43.533 dB. mrf without the face core 27.06, 0.240 (the left|right seam between the brows touched the
+    // eye rectangles' inner edges), 43.596 dB; with the core of the reference/landmarks map 32.78, 0.000,
+    // 43.488 dB (the front photo takes brows, eyes, nose and lips; the seams run on the temples and cheeks).
+    // Before the unseen-view rule (SPEC.md §6.7, mrf_unseen_factor 0) mrf gave 2.558 here, nearly all of it
+    // forced seams inside the eye and lip slits. (On the flipped file of before 2026-12-20 these rectangles
+    // lay on the chin and neck, which is why 0.055 was measured then.)
     CHECK(maj.in_regions > 1.0);
-    // OPEN (issue 13): the target is < 0.1; 0.240 is reached. Reported, not enforced, until the rule meets it;
-    // the next line guards what is reached.
-    CHECK_NOFAIL(mrf.in_regions < 0.1);
-    CHECK(mrf.in_regions < 0.5);
+    CHECK(mrf.in_regions < 0.1);
     // With one blend level there are no hole-filled layers, so no view takes a triangle it does not see (the
     // default run above takes some: checked in run()).
     auto r1 = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
@@ -703,6 +711,57 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     CHECK(mrf.psnr > maj.psnr - 0.1);
     CHECK(mrf.psnr >= 43.0);
     for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
+}
+
+TEST_CASE("texture --mesh-landmarks: the front photo owns the face core; a bad map fails before anything is written", "[texture]") {
+    const std::string cap = test::procedural_capture(256);
+    const std::string map = test::source_path("reference/landmarks/procedural_head.ibug68.json");
+    test::TempDir out;
+    // Eye and mouth rectangles drawn on the procedural head's texture (facetex head).
+    const std::string regions = "mouth=0.44,0.32,0.56,0.37;eye_r=0.40,0.49,0.495,0.60;eye_l=0.505,0.49,0.60,0.60";
+    auto run = [&](const std::string& name, bool with_map) {
+        auto args = texture_args(cap, out.file(name));
+        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--seam-regions", regions});
+        if (with_map) args.insert(args.end(), {"--mesh-landmarks", map});
+        args.insert(args.begin(), "--quiet");
+        auto r = run_cli(args);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        return report_of(out.file(name));
+    };
+    auto in_regions = [](const Json& rep) {
+        double s = 0;
+        for (const Json& g : rep.find("seams")->find("mesh_seam")->find("length_in_regions")->items()) s += g.find("length")->as_number();
+        return s;
+    };
+    const Json plain = run("plain", false), core = run("core", true);
+    CHECK_FALSE(plain.find("seams")->find("mesh_seam")->find("face_core"));
+    const Json* fc = core.find("seams")->find("mesh_seam")->find("face_core");
+    REQUIRE(fc);
+    CHECK(fc->find("view")->as_number() == 1);
+    CHECK(fc->find("triangles")->as_number() > 500);
+    CHECK(fc->find("owned")->as_number() == fc->find("triangles")->as_number());
+    INFO("in eyes/mouth: plain " << in_regions(plain) << ", core " << in_regions(core));
+    CHECK(in_regions(plain) > 0.3);  // 0.454 measured (2026-12-20)
+    CHECK(in_regions(core) == 0.0);
+    CHECK(core.find("job")->find("mesh_landmarks")->as_string() == map);
+    // Bad maps: exit 1 naming the file; OUTDIR not created.
+    test::write_text(out.file("bad.json"), "{\"scheme\": \"ibug68\",\n \"points\": {\"ibug_1\": {\"vertex\": 99999}}}\n");
+    test::write_text(out.file("few.json"), "{\"scheme\": \"ibug68\", \"points\": {\"ibug_1\": {\"vertex\": 3}}}\n");
+    test::write_text(out.file("syntax.json"), "{\"scheme\": \"ibug68\", \"points\": {\"ibug_1\": {\"vertex\": 3,}}}\n");
+    const std::pair<const char*, const char*> bad[] = {
+        {"bad.json", "bad.json: error: landmark map: point 'ibug_1': vertex 99999 out of range (the mesh has 8066 vertices)"},
+        {"few.json", "few.json: error: face core: the map has no ibug_18 (the face core needs ibug_18 ... ibug_68: brows, nose, eyes, mouth)"},
+        {"syntax.json", "syntax.json:1:56: error: expected a string key"}};
+    for (const auto& [file, msg] : bad) {
+        auto args = texture_args(cap, out.file(std::string("o_") + file));
+        args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--mesh-landmarks", out.file(file)});
+        auto r = run_cli(args);
+        INFO(r.err);
+        CHECK(r.exit_code == 1);
+        CHECK(r.err.find(msg) != std::string::npos);
+        CHECK_FALSE(exists(out.file(std::string("o_") + file)));
+    }
 }
 
 TEST_CASE("texture --assign best-view: MRF seams - same bytes for --threads 1 and 2 - seam in report", "[texture]") {

@@ -152,6 +152,9 @@ struct BakeOptions {
                                              // texels then come from that view's hole-filled layer
                                              // (0 is used with blend_levels = 1, which has no layers)
     std::vector<SeamRegion> seam_regions;    // report only: seam length inside each box
+    std::vector<std::uint8_t> face_core;     // mrf: per triangle 1 in the face core (landmarks.hpp face_core,
+                                             // from --mesh-landmarks), empty = none: the view that sees the
+                                             // core most takes every core triangle it sees (SPEC.md §6.7)
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
     const ThesisBake* thesis = nullptr;      // set: the thesis' method instead of pinhole cameras
@@ -190,6 +193,9 @@ struct BakeReport {
     std::int64_t mrf_energy_initial = 0, mrf_energy_final = 0;  // mrf: energy of the argmax and the result
     int mrf_cycles_run = 0;
     std::uint64_t mrf_unseen_triangles = 0;  // mrf: triangles labelled with a view that sees none of them
+    int face_core_view = -1;                 // mrf with a face core: the view that owns it (-1: none)
+    std::uint64_t face_core_triangles = 0;   // ... core triangles some view sees (MRF nodes)
+    std::uint64_t face_core_owned = 0;       // ... of those, the ones the owner sees: fixed to it
     int blend_levels = 0;
 };
 

@@ -63,6 +63,8 @@ struct TextureJob {
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg
     std::string landmarks_path;             // {"views": {"left": [{"vertex": ID, "x": X, "y": Y}, ...], ...}}
+    std::string mesh_landmarks_path;        // optional: the mesh's ibug68 landmark map (landmarks.hpp); with
+                                            // --assign best-view --seam mrf its face core is kept in one view
     std::string truth_dir;                  // optional: truth_cameras.json + truth_*.png + truth_mask_*.png
     std::string truth_texture_path;         // optional: ground-truth texture for the upper bound
     std::string out_dir;                    // replaced whole, by the rules of io.hpp OutputDir

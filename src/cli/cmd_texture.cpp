@@ -118,6 +118,7 @@ void parse_inputs(Args& args, TextureArgs& a) {
     a.mattes_dir = args.option("--mattes");
     job.config_path = args.option_or("--config", "");
     job.landmarks_path = args.option_or("--landmarks", "");
+    job.mesh_landmarks_path = args.option_or("--mesh-landmarks", "");
     job.fovy_deg = args.option_double("--fovy", 1.0, 170.0).value_or(30.0);
     job.search_fov = args.flag("--search-fov");
     job.cameras_path = args.option_or("--cameras", "");
@@ -286,6 +287,10 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "                          --seam-feature-floor N (0), --seam-unseen-factor N (4: a view\n"
                      "                          may take a triangle it does not see at N times a weight-0 cost;\n"
                      "                          0 = never) tune the MRF\n"
+                     "  --mesh-landmarks M.json the mesh's ibug68 landmark map (facetex landmark-map; maps of\n"
+                     "                          the shared heads in reference/landmarks/): with the MRF, the view\n"
+                     "                          that sees the face core most (brows, eyes, nose, mouth and a\n"
+                     "                          margin, SPEC.md 3.6) takes all of it it sees: no seam crosses them\n"
                      "  --seam-regions \"NAME=x0,y0,z0,x1,y1,z1;NAME=u0,v0,u1,v1;...\"  report the mesh seam length\n"
                      "                          inside boxes (mesh coordinates) or texture rectangles\n"
                      "  --gain auto|none|left=G,front=G,right=G   automatic gain compensation (default),\n"

@@ -2,6 +2,7 @@
 // texture.png, model.obj + model.mtl and renders/ into the staging directory.
 #include "job_steps.hpp"
 
+#include "facetex/landmarks.hpp"
 #include "facetex/obj.hpp"
 
 #include <cstdio>
@@ -21,6 +22,19 @@ Status set_gain_reference(const TextureJob& job, const std::vector<BakeView>& vi
             if (views[v].name == job.gain_reference) bo.reference_view = static_cast<int>(v);
         if (bo.reference_view < 0) return Error("--gain-reference: no view named \"" + job.gain_reference + "\"");
     }
+    return Status::success();
+}
+
+// --mesh-landmarks: the map checked against the mesh and its face core (landmarks.hpp) into the bake options;
+// the core's triangles are the mesh's own (every atlas keeps the mesh's triangle order).
+Status set_face_core(const TextureJob& job, const Mesh& mesh, BakeOptions& bo) {
+    if (job.mesh_landmarks_path.empty()) return Status::success();
+    auto map = load_mesh_landmarks(job.mesh_landmarks_path);
+    if (!map) return map.error();
+    if (Status s = check_mesh_landmarks(*map, mesh, job.mesh_landmarks_path); !s) return s;
+    auto core = face_core(mesh, *map);
+    if (!core) return Error(job.mesh_landmarks_path, core.error().message);
+    bo.face_core = std::move(core->in_core);
     return Status::success();
 }
 
@@ -60,6 +74,7 @@ Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::v
     b.options.threads = job.threads;
     if (job.method == ProjectionMethod::thesis) b.options.thesis = &thesis;
     if (Status s = set_gain_reference(job, views, b.options); !s) return s.error();
+    if (Status s = set_face_core(job, mesh, b.options); !s) return s.error();
     auto cache = prepare_bake(mesh, views, b.options);
     if (!cache) return cache.error();
     b.cache = std::move(*cache);

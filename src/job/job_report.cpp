@@ -104,6 +104,13 @@ Json mesh_seam_json(const BakeOptions& bo, const BakeReport& R) {
         sm.set("mrf_energy_final", num(static_cast<double>(R.mrf_energy_final)));
         sm.set("mrf_cycles", num(R.mrf_cycles_run));
         sm.set("unseen_view_triangles", num(static_cast<double>(R.mrf_unseen_triangles)));
+        if (!bo.face_core.empty()) {
+            Json fc = Json::object();
+            fc.set("view", num(R.face_core_view));
+            fc.set("triangles", num(static_cast<double>(R.face_core_triangles)));
+            fc.set("owned", num(static_cast<double>(R.face_core_owned)));
+            sm.set("face_core", fc);
+        }
     }
     return sm;
 }

@@ -92,6 +92,7 @@ Json texture_job_to_json(const TextureJob& job) {
     j.set("fovy_deg", Json::number(job.fovy_deg));
     j.set("search_fov", Json::boolean(job.search_fov));
     j.set("landmarks", Json::string(absolute(job.landmarks_path)));
+    j.set("mesh_landmarks", Json::string(absolute(job.mesh_landmarks_path)));
     j.set("truth", Json::string(absolute(job.truth_dir)));
     j.set("truth_texture", Json::string(absolute(job.truth_texture_path)));
     j.set("method", Json::string(to_string(job.method)));
@@ -286,6 +287,7 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         }
         else if (k == "search_fov") r.boolean(v, k, job.search_fov);
         else if (k == "landmarks") r.str(v, k, job.landmarks_path);
+        else if (k == "mesh_landmarks") r.str(v, k, job.mesh_landmarks_path);
         else if (k == "truth") r.str(v, k, job.truth_dir);
         else if (k == "truth_texture") r.str(v, k, job.truth_texture_path);
         else if (k == "method") r.mode(v, k, parse_projection_method, "\"pinhole\" or \"thesis\"", job.method);

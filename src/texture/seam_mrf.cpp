@@ -15,10 +15,15 @@
 //                  (below) in the reference view of the edge (largest score_ta + score_tb, lowest index on
 //                  ties), λ = mrf_feature_weight. V_e is a metric per edge, so every expansion move is an exact
 //                  minimum cut.
-// Start: the per-triangle argmax; then alpha_expansion with mrf_cycles.
+//   face core (BakeOptions::face_core, from a landmark map): the owner f = the view with the largest score
+//                  summed over the core's nodes (lowest index on ties); at every core node f may take (its
+//                  data cost below kMrfInfinity) data(t, v ≠ f) = the cap and the start label is f, so the labelling keeps brows, eyes,
+//                  nose and mouth in one photo and the seams run around them, not through them.
+// Start: the per-triangle argmax (f at the owned core nodes); then alpha_expansion with mrf_cycles.
 #include "bake_internal.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdlib>
 
@@ -86,6 +91,41 @@ std::vector<std::int64_t> mrf_data_costs(const BakeCache& cache, const MrfNodes&
         }
     }
     return data;
+}
+
+// Whether the core's owner f takes triangle t (zone: face_core's 2 = in the hull, 1 = in the margin, 0 = out):
+// in the core wherever f may take it (data_f finite: it sees it, or the unseen rule lets it take it from
+// its hole-filled layer, as the lid folds of an eye slit that only a side camera sees).
+bool owns(std::uint8_t zone, std::int64_t data_f) { return zone != 0 && data_f < kMrfInfinity; }
+
+// The face core's owner (-1 without a core, or when no view sees any of it): the largest Σ score over the
+// core's nodes inside the hull (zone 2: brows, eyes, nose, mouth, not the margin around them); then, at the core nodes it may take (its data cost is finite: it sees them, or the unseen
+// rule lets it take them from its hole-filled layer: the lid folds of an eye slit that only a side camera
+// sees), every other view's data cost raised to the cap. Returns the owner.
+int own_face_core(const MrfNodes& nodes, const std::vector<std::uint64_t>& score, std::size_t NV,
+                  const BakeOptions& o, std::vector<std::int64_t>& data, BakeReport& rep) {
+    if (o.face_core.empty()) return -1;
+    std::vector<std::uint64_t> total(NV, 0);
+    for (std::size_t k = 0; k < nodes.tri_of.size(); ++k) {
+        const std::size_t t = nodes.tri_of[k];
+        if (!o.face_core[t]) continue;
+        ++rep.face_core_triangles;
+        if (o.face_core[t] != 2) continue;  // the owner is chosen on the features themselves, not the margin
+        for (std::size_t v = 0; v < NV; ++v) total[v] += score[t * NV + v];
+    }
+    int f = -1;
+    for (std::size_t v = 0; v < NV; ++v)
+        if (total[v] > 0 && (f < 0 || total[v] > total[static_cast<std::size_t>(f)])) f = static_cast<int>(v);
+    rep.face_core_view = f;
+    if (f < 0) return f;
+    for (std::size_t k = 0; k < nodes.tri_of.size(); ++k) {
+        const std::size_t t = nodes.tri_of[k];
+        if (!owns(o.face_core[t], data[k * NV + static_cast<std::size_t>(f)])) continue;
+        ++rep.face_core_owned;
+        for (std::size_t v = 0; v < NV; ++v)
+            if (static_cast<int>(v) != f) data[k * NV + v] = kMrfInfinity / 16;
+    }
+    return f;
 }
 
 // The MRF's edges: the shared mesh edges between two nodes, in shared-edge order.
@@ -306,7 +346,9 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
     const MrfNodes nodes = mrf_nodes(choice);
     const std::size_t n = nodes.tri_of.size();
     if (n == 0) return;
-    const std::vector<std::int64_t> data = mrf_data_costs(cache, nodes, score, o);
+    std::vector<std::int64_t> data = mrf_data_costs(cache, nodes, score, o);
+    assert(o.face_core.empty() || o.face_core.size() == cache.mesh->triangles.size());
+    const int owner = own_face_core(nodes, score, NV, o, data, rep);
     const MrfEdges edges = mrf_edges(*cache.mesh, shared, nodes);
     const EdgeColours colours = edge_colours(cache, applied, score, shared, edges);
     const std::vector<std::int64_t> feat = edge_features(cache, applied, colours.fpts, edges.nodes.size(), o);
@@ -326,7 +368,11 @@ void label_seam_mrf(const BakeCache& cache, const std::vector<LayerGain>& applie
         return edges.length_weight[e] * (dsum + (lambda * feat[e]));
     };
     std::vector<std::int32_t> label(n);
-    for (std::size_t k = 0; k < n; ++k) label[k] = choice[nodes.tri_of[k]];
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t t = nodes.tri_of[k];
+        const bool owned = owner >= 0 && owns(o.face_core[t], data[k * NV + static_cast<std::size_t>(owner)]);
+        label[k] = owned ? owner : choice[t];
+    }
     const MrfStats st = alpha_expansion(n, static_cast<int>(NV), data, edges.nodes, pairwise, label, o.mrf_cycles);
     for (std::size_t k = 0; k < n; ++k) {
         choice[nodes.tri_of[k]] = label[k];
