@@ -7,8 +7,12 @@
 // --threads N only). With --vs-gl [--rounds R] (default 3 rounds), each round measures facetex and then the
 // same scenes through Mesa llvmpipe (the GL variant), and the table gives per-round ratios and their median.
 // Without it the llvmpipe figures are printed for reference (not measured in that run).
+// Then (unless --threads N or --scaling-rounds 0) the thread scaling of the sphere case: set-up + binning alone
+// and the whole draw, 1 thread vs 2 in --scaling-rounds R alternating rounds (default 5), as ratios
+// (bench_raster_scaling.cpp).
 #include "bench.hpp"
 #include "bench_raster_gl.hpp"
+#include "bench_raster_scaling.hpp"
 
 #include "facetex/raster.hpp"
 #include "facetex/shapes.hpp"
@@ -84,6 +88,12 @@ int run(const std::vector<std::string>& args) {
             }
         }
         if (vs_gl && !measure_gl(args, size, thread_counts, gl[std::size_t(round)], renderer)) return 1;
+    }
+    const int scaling_rounds = std::stoi(arg(args, "--scaling-rounds", "5"));
+    if (only.empty() && scaling_rounds > 0 && scenes.find('a') != std::string::npos &&
+        !measure_raster_scaling(rs, size, scaling_rounds, frames)) {
+        std::fprintf(stderr, "bench raster: draw failed\n");
+        return 1;
     }
     std::printf("cores available to this run (2 threads of fixed arithmetic): %.2f of 2; kernels: %s\n",
                 available_parallelism(2), raster_simd_level() == 2 ? "AVX2" : (raster_simd_level() == 1 ? "SSE2" : "scalar"));
