@@ -584,6 +584,47 @@ TEST_CASE("determinism: a large tiled scene is identical for threads 1 / 2 / 7 /
     }
 }
 
+// The binning order guarantee (SPEC.md §5.5): every tile applies exactly its triangles in submission order,
+// across the fast path's set-up chunks (1024 triangles each) and for any thread count. 1300 rectangles
+// [0, w_i) × [0, 128), w_i = 1 + (37·i mod 256), as triangles 2i and 2i + 1 — 2600 triangles in three chunks,
+// every tile of the 256×128 target (4×2 tiles) seeing a different subsequence. Under ALWAYS the last
+// rectangle drawn over a pixel stays, so column x must show rectangle max { i : w_i > x }: any reordering
+// between or within chunks or tiles shows.
+TEST_CASE("determinism: tiles apply their triangles in submission order across set-up chunks at any thread count",
+          "[raster][determinism]") {
+    const int W = 256, H = 128, N = 1300;
+    std::vector<glm::vec2> pts;
+    std::vector<std::array<Index, 3>> tris;
+    std::vector<int> expect(W, -1);  // the last rectangle covering column x
+    for (int i = 0; i < N; ++i) {
+        const int w = 1 + (37 * i) % 256;
+        for (int x = 0; x < w; ++x) expect[std::size_t(x)] = i;
+        const Index b = Index(pts.size());
+        pts.insert(pts.end(), {{0.0f, 0.0f}, {float(w), 0.0f}, {float(w), float(H)}, {0.0f, float(H)}});
+        tris.push_back({b, b + 1, b + 2});
+        tris.push_back({b, b + 2, b + 3});
+    }
+    const Mesh m = window_mesh(pts, tris, W, H);
+    REQUIRE(m.triangles.size() == 2600);
+    RenderParams p = flat_params();
+    p.depth_func = DepthFunc::always;
+    Framebuffer ref(W, H);
+    REQUIRE(render_reference(m, p, ref).ok());
+    for (int threads : {1, 2, 3, 7}) {
+        p.threads = threads;
+        Framebuffer fb(W, H);
+        RenderStats st;
+        REQUIRE(render(m, p, fb, &st).ok());
+        INFO("threads " << threads);
+        CHECK(st.triangles_setup == 2600);
+        int wrong = 0;
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) wrong += int(fb.triangle_id[at(W, H, x, y)] / 2) != expect[std::size_t(x)];
+        CHECK(wrong == 0);
+        CHECK(same_fb(fb, ref));
+    }
+}
+
 // The textured-unlit kernels (scalar, SSE2 with int32 or binary64 edge lanes, AVX2 likewise, plus AVX2
 // 4×2 blocks for narrow rectangles) chosen by
 // FACETEX_SIMD must all give the reference path's bytes: small triangles (int32 lanes), tile-sized and

@@ -1,6 +1,7 @@
 // The AVX2 textured-unlit kernel (raster_kernels.hpp rect_unlit_avx2). Every function that uses AVX2 carries
 // the FACETEX_AVX2 target attribute (no per-file flag): the rest of the library, and every inline function this
-// file shares with it, stays baseline x86-64, and raster.cpp calls rect_unlit_avx2 only when the CPU has AVX2.
+// file shares with it, stays baseline x86-64, and the dispatch (raster_kernels.hpp raster_unlit_rect) calls
+// rect_unlit_avx2 only when the CPU has AVX2.
 #include "raster_kernels.hpp"
 #include "raster_sampler.hpp"
 

@@ -1,5 +1,5 @@
 // The fast path's fragment kernels (SPEC.md §5.5–5.9 per covered pixel of one rectangle) and the choice
-// between them (raster.cpp raster_in_rect, one dispatch for every draw). Every kernel writes the same bytes:
+// between them (raster_in_rect below, one dispatch for every draw). Every kernel writes the same bytes:
 //   rect_general       raster_scalar.cpp  every shade mode and the wireframe overlay, pixel by pixel
 //   rect_unlit_scalar  raster_scalar.cpp  textured unlit (the texture-evaluation mode), scalar
 //   rect_unlit_sse2    raster_sse2.cpp    the same, four pixels of a row at a time
@@ -13,6 +13,8 @@
 
 #include "raster_setup.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -44,9 +46,41 @@ bool rect_unlit_avx2(const DrawState& ds, const FragConsts& fc, std::int32_t ext
                      int y0, int x1, int y1, std::uint8_t* color, float* depth, std::uint32_t* ids);
 #endif
 
-// Rasterizes prim p inside the tile rectangle [x0, x1] × [y0, y1] (window pixels, inclusive; intersected with
-// the prim's bounding box here) with the kernel for ds's shade mode and SIMD level (raster.cpp).
-void raster_in_rect(const DrawState& ds, const Prim& p, int x0, int y0, int x1, int y1, std::uint8_t* color,
-                    float* depth, std::uint32_t* ids);
+// The textured-unlit kernel of prim p at ds.simd_level: AVX2, then SSE2, each only when its exact edge lanes
+// hold the prim's extent, else the scalar kernel.
+inline void raster_unlit_rect(const DrawState& ds, const Prim& p, const FragConsts& fc, int x0, int y0, int x1,
+                              int y1, std::uint8_t* color, float* depth, std::uint32_t* ids) {
+#if defined(__SSE2__)
+    const int level = ds.simd_level;
+    const std::int32_t minX = std::min({p.v[0].X, p.v[1].X, p.v[2].X}), maxX = std::max({p.v[0].X, p.v[1].X, p.v[2].X});
+    const std::int32_t minY = std::min({p.v[0].Y, p.v[1].Y, p.v[2].Y}), maxY = std::max({p.v[0].Y, p.v[1].Y, p.v[2].Y});
+#if defined(FACETEX_HAVE_AVX2_KERNEL)
+    if (level >= 2 && ds.texture->texels.size() < (std::size_t(1) << 31) &&
+        rect_unlit_avx2(ds, fc, maxX - minX, maxY - minY, x0, y0, x1, y1, color, depth, ids))
+        return;
+#endif
+    if (level >= 1 && rect_unlit_sse2(ds, fc, maxX - minX, maxY - minY, x0, y0, x1, y1, color, depth, ids)) return;
+#else
+    (void)p;
+#endif
+    rect_unlit_scalar(ds, fc, x0, y0, x1, y1, color, depth, ids);
+}
+
+// Rasterizes prim p, whose corner attributes setup_prim wrote to attrs, inside the tile rectangle
+// [x0, x1] × [y0, y1] (window pixels, inclusive; intersected with the prim's bounding box here) with the kernel
+// for ds's shade mode and SIMD level: the one dispatch of every draw, inline because the tile loop
+// (raster_tile.cpp) calls it once per (prim, tile).
+inline void raster_in_rect(const DrawState& ds, const Prim& p, const float* attrs, int x0, int y0, int x1, int y1,
+                           std::uint8_t* color, float* depth, std::uint32_t* ids) {
+    x0 = std::max(x0, int(p.bx0));
+    x1 = std::min(x1, int(p.bx1));
+    y0 = std::max(y0, int(p.by0));
+    y1 = std::min(y1, int(p.by1));
+    if (x0 > x1 || y0 > y1) return;
+    FragConsts fc;
+    make_frag_consts(ds, p, attrs, fc);
+    if (ds.shade == Shade::unlit && ds.texture && !ds.wireframe) raster_unlit_rect(ds, p, fc, x0, y0, x1, y1, color, depth, ids);
+    else rect_general(ds, fc, x0, y0, x1, y1, color, depth, ids);
+}
 
 }  // namespace facetex::raster_detail

@@ -3,12 +3,15 @@
 // (tools/gl), which does the vertex stage, clipping and set-up on the CPU with this code. Everything here decides
 // bytes. The reference path (raster_ref.cpp) does NOT include this header: it is SPEC.md §5 written a second
 // time from the text, so that a mistake here shows up as a difference between the two paths instead of being
-// copied into both (SPEC.md §5.5, "Implementation paths"). Defined in raster_setup.cpp; the sampler's inline
-// core is raster_sampler.hpp, the kernels are declared in raster_kernels.hpp.
+// copied into both (SPEC.md §5.5, "Implementation paths"). The per-triangle and per-(triangle, tile) functions
+// are inline here because the set-up and tile loops call them once per triangle or per corner from other
+// translation units (raster_tile.cpp, raster_kernels.hpp); prepare_draw, once per draw, is in raster_setup.cpp.
+// The sampler's inline core is raster_sampler.hpp, the kernels are declared in raster_kernels.hpp.
 #pragma once
 
 #include "facetex/raster.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -36,16 +39,27 @@ struct PrimVert {
     float a[kAttrs];
 };
 
-// A triangle ready for edge setup (counter-clockwise, A > 0). edge_real bit k: edge k is an edge of the mesh
-// (not a clip-plane edge or a fan diagonal) — only the wireframe overlay uses it. Edge k is opposite vertex
-// k: edge 0 = v1→v2, edge 1 = v2→v0, edge 2 = v0→v1.
-struct Prim {
-    PrimVert v[3];
-    std::int64_t area;         // doubled area in 1/65536 px², > 0
-    std::int32_t bx0, by0, bx1, by1;  // inclusive pixel bounding box (window coordinates), inside scissor
-    std::uint32_t tri;         // mesh triangle index
-    std::uint32_t edge_real;   // bits 0..2
+// A corner of a set-up prim: snapped window position, zc = z / float(A) (SPEC.md §5.6: the window depth over
+// the doubled area, divided once at set-up instead of once per tile the prim touches) and q = 1 / w.
+struct PrimCorner {
+    std::int32_t X, Y;
+    float zc, q;
 };
+
+// A triangle after set-up, as the tiles store it: counter-clockwise (A > 0), one 64-byte cache line (set-up
+// writes every prim once and each tile it touches reads it again, so its size is the stage's memory traffic).
+// Its corners' attributes are stored beside it (prim_attrs per corner, DrawState::prim_attrs), not in it; the
+// doubled area itself is not needed after set-up (only zc used it).
+// edge_real bit k: edge k is an edge of the mesh (not a clip-plane edge or a fan diagonal) — only the
+// wireframe overlay uses it. Edge k is opposite vertex k: edge 0 = v1→v2, edge 1 = v2→v0, edge 2 = v0→v1.
+struct Prim {
+    PrimCorner v[3];
+    std::uint16_t bx0, by0, bx1, by1;  // inclusive pixel bounding box (window coordinates), inside the scissor
+    std::uint32_t tri;                 // mesh triangle index
+    std::uint32_t edge_real;           // bits 0..2
+};
+static_assert(sizeof(Prim) == 64, "a prim is one cache line");
+static_assert(kMaxTarget <= 65536, "bounding boxes inside the scissor fit uint16");
 
 // Scissor rectangle in window pixels, [x0, x1) × [y0, y1).
 struct Rect {
@@ -70,6 +84,9 @@ struct DrawState {
     std::uint32_t wire;      // packed RGBA
     double wire_half;        // wire_width / 2
     int fb_w, fb_h;
+    // Attributes stored per prim corner: kAttrs for Shade::color and Shade::lambert, else 2 (u, v): the other
+    // modes never read a2..a4, which corner_attrs sets to 0 for them and make_frag_consts restores as 0.
+    int prim_attrs;
     int simd_level = 0;      // fast path only: 0 scalar, 1 SSE2, 2 AVX2 kernels (same bytes; FACETEX_SIMD caps it)
 };
 
@@ -102,7 +119,33 @@ Status prepare_draw(const Mesh& mesh, const RenderParams& p, const Framebuffer& 
 
 // Attributes of corner k of triangle t (SPEC.md §5.7): texcoords, colour or normal per shade mode; the face
 // normal (cross product of the world-space edges) stands in when the corner has no normal.
-void corner_attrs(const Mesh& mesh, const Triangle& t, int k, const DrawState& ds, float out[kAttrs]);
+inline void corner_attrs(const Mesh& mesh, const Triangle& t, int k, const DrawState& ds, float out[kAttrs]) {
+    if (t.t[k] != kNoIndex) {
+        out[0] = mesh.texcoords[t.t[k]].x;
+        out[1] = mesh.texcoords[t.t[k]].y;
+    } else {
+        out[0] = out[1] = 0.0f;
+    }
+    out[2] = out[3] = out[4] = 0.0f;
+    if (ds.shade == Shade::color) {
+        const glm::vec3 c = mesh.colors.empty() ? glm::vec3(1.0f) : mesh.colors[t.p[k]];
+        out[2] = c.x;
+        out[3] = c.y;
+        out[4] = c.z;
+    } else if (ds.shade == Shade::lambert) {
+        glm::vec3 n;
+        if (t.n[k] != kNoIndex) {
+            n = mesh.normals[t.n[k]];
+        } else {
+            const glm::vec3 p0 = mesh.positions[t.p[0]], p1 = mesh.positions[t.p[1]], p2 = mesh.positions[t.p[2]];
+            const glm::vec3 a(p1.x - p0.x, p1.y - p0.y, p1.z - p0.z), b(p2.x - p0.x, p2.y - p0.y, p2.z - p0.z);
+            n = glm::vec3((a.y * b.z) - (a.z * b.y), (a.z * b.x) - (a.x * b.z), (a.x * b.y) - (a.y * b.x));
+        }
+        out[2] = n.x;
+        out[3] = n.y;
+        out[4] = n.z;
+    }
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // Clip-space classification (SPEC.md §5.2). Each plane is a signed distance computed in binary32; a vertex
@@ -179,12 +222,53 @@ inline std::int32_t first_centre(std::int32_t lo) { return -floor_div256(std::in
 inline std::int32_t last_centre(std::int32_t hi) { return floor_div256(std::int64_t(hi) - 128); }
 
 // Edge setup + culling of one triangle (SPEC.md §5.5). Returns false when the triangle is dropped (zero area,
-// culled, or no pixel centre of the scissor in its bounding box). *culled is set when culling dropped it.
-bool setup_prim(const DrawState& ds, const PrimVert& v0, const PrimVert& v1, const PrimVert& v2,
-                std::uint32_t edge_real, std::uint32_t tri, Prim& out, bool* culled);
+// culled, or no pixel centre of the scissor in its bounding box); *culled is set when culling dropped it.
+// Otherwise fills out and attrs[0 .. 3·ds.prim_attrs): the first prim_attrs attributes of each of out's
+// corners in out's (counter-clockwise) order — corner-major, room for 3·kAttrs floats.
+inline bool setup_prim(const DrawState& ds, const PrimVert& v0, const PrimVert& v1, const PrimVert& v2,
+                       std::uint32_t edge_real, std::uint32_t tri, Prim& out, float* attrs, bool* culled) {
+    *culled = false;
+    const std::int64_t A = std::int64_t(v1.X - v0.X) * std::int64_t(v2.Y - v0.Y) -
+                           std::int64_t(v2.X - v0.X) * std::int64_t(v1.Y - v0.Y);
+    if (A == 0) return false;
+    const bool front = A > 0;  // counter-clockwise in window coordinates (y up) = GL front face
+    if ((ds.cull == Cull::back && !front) || (ds.cull == Cull::front && front)) {
+        *culled = true;
+        return false;
+    }
+    const std::int32_t minX = std::min({v0.X, v1.X, v2.X}), maxX = std::max({v0.X, v1.X, v2.X});
+    const std::int32_t minY = std::min({v0.Y, v1.Y, v2.Y}), maxY = std::max({v0.Y, v1.Y, v2.Y});
+    const std::int32_t bx0 = std::max(first_centre(minX), ds.scissor.x0);
+    const std::int32_t bx1 = std::min(last_centre(maxX), ds.scissor.x1 - 1);
+    const std::int32_t by0 = std::max(first_centre(minY), ds.scissor.y0);
+    const std::int32_t by1 = std::min(last_centre(maxY), ds.scissor.y1 - 1);
+    if (bx0 > bx1 || by0 > by1) return false;
+    // Non-empty, so inside the scissor: 0 ≤ b < kMaxTarget.
+    out.bx0 = static_cast<std::uint16_t>(bx0);
+    out.bx1 = static_cast<std::uint16_t>(bx1);
+    out.by0 = static_cast<std::uint16_t>(by0);
+    out.by1 = static_cast<std::uint16_t>(by1);
+    // Make it counter-clockwise when it is not: (v0, v2, v1). Edge 0 (v2→v1) is old edge 0 reversed; edge 1
+    // (v1→v0) is old edge 2; edge 2 (v0→v2) is old edge 1.
+    const PrimVert* const c[3] = {&v0, front ? &v1 : &v2, front ? &v2 : &v1};
+    out.edge_real = front ? edge_real : (edge_real & 1u) | ((edge_real >> 1) & 2u) | ((edge_real << 1) & 4u);
+    const float fA = static_cast<float>(front ? A : -A);  // float(A) of the counter-clockwise order, rne
+    const int n = ds.prim_attrs;
+    for (int k = 0; k < 3; ++k) {
+        out.v[k] = PrimCorner{c[k]->X, c[k]->Y, c[k]->z / fA, c[k]->q};
+        float* ak = attrs + k * n;
+        ak[0] = c[k]->a[0];
+        ak[1] = c[k]->a[1];
+        if (n == kAttrs)
+            for (int j = 2; j < kAttrs; ++j) ak[j] = c[k]->a[j];
+    }
+    out.tri = tri;
+    return true;
+}
 
-// Homogeneous clipping of one triangle and fan triangulation (SPEC.md §5.2). Calls emit(Prim) for every
-// resulting triangle that survives setup, in fan order. Returns the number of culled fan triangles.
+// Homogeneous clipping of one triangle and fan triangulation (SPEC.md §5.2). Calls emit(prim, attrs) for every
+// resulting triangle that survives setup, in fan order, attrs as setup_prim fills it. Returns the number of
+// culled fan triangles.
 template <class Emit>
 int clip_and_emit(const DrawState& ds, const ClipVert in[3], std::uint32_t clip_planes, std::uint32_t tri,
                   Emit&& emit) {
@@ -242,8 +326,9 @@ int clip_and_emit(const DrawState& ds, const ClipVert in[3], std::uint32_t clip_
         if (real[cur][k]) er |= 1u;                       // v1→v2 is edge 0
         if (k + 2 == n && real[cur][n - 1]) er |= 2u;     // v2→v0 is edge 1
         Prim prim;
+        float attrs[3 * kAttrs];
         bool culled = false;
-        if (setup_prim(ds, pv[0], pv[k], pv[k + 1], er, tri, prim, &culled)) emit(prim);
+        if (setup_prim(ds, pv[0], pv[k], pv[k + 1], er, tri, prim, attrs, &culled)) emit(prim, attrs);
         if (culled) ++culled_count;
     }
     return culled_count;
@@ -267,7 +352,36 @@ struct FragConsts {
     std::uint32_t tri;
 };
 
-void make_frag_consts(const DrawState& ds, const Prim& p, FragConsts& fc);
+// The fragment constants of prim p (SPEC.md §5.5–5.7) whose corner attributes setup_prim wrote to attrs
+// (3·ds.prim_attrs floats); the attributes past prim_attrs are 0, as corner_attrs gives them in those modes.
+inline void make_frag_consts(const DrawState& ds, const Prim& p, const float* attrs, FragConsts& fc) {
+    const int n = ds.prim_attrs;  // 2 or kAttrs
+    for (int k = 0; k < 3; ++k) {
+        const PrimCorner& a = p.v[k == 2 ? 0 : k + 1];
+        const PrimCorner& b = p.v[k == 0 ? 2 : (k == 1 ? 0 : 1)];
+        EdgeEq& e = fc.edge[k];
+        e.dx = b.X - a.X;
+        e.dy = b.Y - a.Y;
+        e.ax = a.X;
+        e.ay = a.Y;
+        // Top-left rule in window coordinates (y up, CCW): a left edge runs downward (dy < 0), a top edge is
+        // horizontal running toward −x (interior below it).
+        const bool top_left = e.dy < 0 || (e.dy == 0 && e.dx < 0);
+        e.bias = top_left ? 0 : -1;
+        fc.zc[k] = p.v[k].zc;
+        fc.q[k] = p.v[k].q;
+        const float* ak = attrs + k * n;
+        fc.a[k][0] = ak[0];
+        fc.a[k][1] = ak[1];
+        for (int j = 2; j < kAttrs; ++j) fc.a[k][j] = n == kAttrs ? ak[j] : 0.0f;
+        fc.wire_thr[k] = 0;
+        if (ds.wireframe && ((p.edge_real >> k) & 1u)) {
+            const double dx = e.dx, dy = e.dy;
+            fc.wire_thr[k] = static_cast<std::int64_t>(std::ceil((ds.wire_half * 256.0) * std::sqrt((dx * dx) + (dy * dy))));
+        }
+    }
+    fc.tri = p.tri;
+}
 
 // E_k at pixel-centre (px, py) (window pixels), exact.
 inline std::int64_t edge_at(const EdgeEq& e, std::int32_t px, std::int32_t py) {

@@ -13,6 +13,23 @@
 namespace facetex::raster_detail {
 namespace {
 
+// The most prims one triangle sets up: a clipped polygon has at most 3 + 6 corners, so 7 fan triangles.
+constexpr std::size_t kMaxPrimsPerTriangle = 7;
+
+// Room in ch.prims / ch.attrs for the prims of one more triangle. The arrays only grow (doubling), so a
+// reused chunk reaches its size within a draw or two and then neither reallocates nor re-initialises.
+inline void reserve_triangle(Chunk& ch) {
+    if (ch.nprims + kMaxPrimsPerTriangle <= ch.prims.size()) return;
+    ch.prims.resize(2 * (ch.nprims + kMaxPrimsPerTriangle));
+    ch.attrs.resize(ch.prims.size() * 3 * kAttrs);
+}
+
+// The slot of the next prim and of its corner attributes (3 · ds.prim_attrs floats).
+inline Prim& next_prim(Chunk& ch) { return ch.prims[ch.nprims]; }
+inline float* next_attrs(const DrawState& ds, Chunk& ch) {
+    return ch.attrs.data() + ch.nprims * 3 * std::size_t(ds.prim_attrs);
+}
+
 // The corners of a triangle with no vertex outside a clip plane, from the vertex stage's snapped vertices.
 void setup_unclipped(const Mesh& mesh, const DrawState& ds, const VertexBuffers& vb, const Triangle& t,
                      std::uint32_t tri, Chunk& ch) {
@@ -25,9 +42,9 @@ void setup_unclipped(const Mesh& mesh, const DrawState& ds, const VertexBuffers&
         pv[k].q = w.q;
         corner_attrs(mesh, t, k, ds, pv[k].a);
     }
-    Prim pr;
+    // Set up straight into the next slots; they only count (nprims) when the triangle is kept.
     bool culled = false;
-    if (setup_prim(ds, pv[0], pv[1], pv[2], 7u, tri, pr, &culled)) ch.prims.push_back(pr);
+    if (setup_prim(ds, pv[0], pv[1], pv[2], 7u, tri, next_prim(ch), next_attrs(ds, ch), &culled)) ++ch.nprims;
     if (culled) ++ch.stats.triangles_culled;
 }
 
@@ -43,19 +60,23 @@ void setup_clipped(const Mesh& mesh, const DrawState& ds, const VertexBuffers& v
         cv[k].c[3] = cl.w;
         corner_attrs(mesh, t, k, ds, cv[k].a);
     }
-    auto emit = [&](const Prim& pr) { ch.prims.push_back(pr); };
+    auto emit = [&](const Prim& pr, const float* attrs) {
+        next_prim(ch) = pr;
+        std::copy(attrs, attrs + 3 * ds.prim_attrs, next_attrs(ds, ch));
+        ++ch.nprims;
+    };
     ++ch.stats.triangles_clipped;
     ch.stats.triangles_culled += std::uint64_t(clip_and_emit(ds, cv, planes, tri, emit));
 }
 
-// Triangles [b, e) of the mesh into ch.prims, in order: dropped when a corner has no position (kBad) or all
-// corners are outside one frustum plane, else clipped or not by their outcodes.
+// Triangles [b, e) of the mesh into ch.prims[0 .. nprims), in order: dropped when a corner has no position
+// (kBad) or all corners are outside one frustum plane, else clipped or not by their outcodes.
 void setup_chunk(const Mesh& mesh, const DrawState& ds, const VertexBuffers& vb, std::size_t b, std::size_t e,
                  Chunk& ch) {
-    ch.prims.clear();
-    ch.tile_range.clear();
+    ch.nprims = 0;
     ch.stats = RenderStats{};
     for (std::size_t i = b; i < e; ++i) {
+        reserve_triangle(ch);
         const Triangle& t = mesh.triangles[i];
         const std::uint32_t o0 = vb.oc[t.p[0]], o1 = vb.oc[t.p[1]], o2 = vb.oc[t.p[2]];
         if ((o0 | o1 | o2) & kBad) continue;
@@ -65,36 +86,46 @@ void setup_chunk(const Mesh& mesh, const DrawState& ds, const VertexBuffers& vb,
         else setup_unclipped(mesh, ds, vb, t, tri, ch);
     }
     ch.stats.triangles_in = e - b;
-    ch.stats.triangles_setup = ch.prims.size();
+    ch.stats.triangles_setup = ch.nprims;
 }
 
-// Bin: counting sort of (tile, prim) pairs by tile, stable in prim order. Fills ch.tile_range, ch.offsets
-// (prefix sums, ntiles + 1) and ch.items.
+// Bin: counting sort of (tile, prim) pairs by tile, stable in prim order. Fills ch.offsets (prefix sums,
+// ntiles + 1) and ch.items. Both passes take a prim's tiles from its bounding box (tile = pixel >> kTileLog2):
+// recomputing the shifts costs less than storing them beside the prims. Most prims lie in one tile, which
+// each pass handles without the loops.
 void bin_chunk(const TileGrid& grid, Chunk& ch) {
-    const int tiles_x = grid.tiles_x;
+    const std::size_t tiles_x = std::size_t(grid.tiles_x);
     const std::size_t ntiles = grid.ntiles;
     ch.offsets.assign(ntiles + 1, 0);
-    ch.tile_range.resize(ch.prims.size() * 4);
-    for (std::size_t k = 0; k < ch.prims.size(); ++k) {
-        const Prim& pr = ch.prims[k];
-        const std::uint32_t tx0 = std::uint32_t(pr.bx0) >> kTileLog2, tx1 = std::uint32_t(pr.bx1) >> kTileLog2;
-        const std::uint32_t ty0 = std::uint32_t(pr.by0) >> kTileLog2, ty1 = std::uint32_t(pr.by1) >> kTileLog2;
-        std::uint32_t* tr = &ch.tile_range[4 * k];
-        tr[0] = tx0;
-        tr[1] = ty0;
-        tr[2] = tx1;
-        tr[3] = ty1;
-        for (std::uint32_t ty = ty0; ty <= ty1; ++ty)
-            for (std::uint32_t tx = tx0; tx <= tx1; ++tx) ++ch.offsets[std::size_t(ty) * tiles_x + tx + 1];
+    std::uint32_t* const count = ch.offsets.data() + 1;
+    const Prim* const prims = ch.prims.data();
+    for (std::size_t k = 0; k < ch.nprims; ++k) {
+        const Prim& pr = prims[k];
+        const unsigned tx0 = pr.bx0 >> kTileLog2, tx1 = pr.bx1 >> kTileLog2;
+        const unsigned ty0 = pr.by0 >> kTileLog2, ty1 = pr.by1 >> kTileLog2;
+        if ((tx0 ^ tx1) == 0 && (ty0 ^ ty1) == 0) {
+            ++count[ty0 * tiles_x + tx0];
+            continue;
+        }
+        for (unsigned ty = ty0; ty <= ty1; ++ty)
+            for (unsigned tx = tx0; tx <= tx1; ++tx) ++count[ty * tiles_x + tx];
     }
     for (std::size_t t = 0; t < ntiles; ++t) ch.offsets[t + 1] += ch.offsets[t];
     ch.items.resize(ch.offsets[ntiles]);
     ch.cursor.assign(ch.offsets.begin(), ch.offsets.end() - 1);
-    for (std::size_t k = 0; k < ch.prims.size(); ++k) {
-        const std::uint32_t* tr = &ch.tile_range[4 * k];
-        for (std::uint32_t ty = tr[1]; ty <= tr[3]; ++ty)
-            for (std::uint32_t tx = tr[0]; tx <= tr[2]; ++tx)
-                ch.items[ch.cursor[std::size_t(ty) * tiles_x + tx]++] = static_cast<std::uint32_t>(k);
+    std::uint32_t* const cursor = ch.cursor.data();
+    std::uint32_t* const items = ch.items.data();
+    for (std::size_t k = 0; k < ch.nprims; ++k) {
+        const Prim& pr = prims[k];
+        const unsigned tx0 = pr.bx0 >> kTileLog2, tx1 = pr.bx1 >> kTileLog2;
+        const unsigned ty0 = pr.by0 >> kTileLog2, ty1 = pr.by1 >> kTileLog2;
+        const std::uint32_t item = static_cast<std::uint32_t>(k);
+        if ((tx0 ^ tx1) == 0 && (ty0 ^ ty1) == 0) {
+            items[cursor[ty0 * tiles_x + tx0]++] = item;
+            continue;
+        }
+        for (unsigned ty = ty0; ty <= ty1; ++ty)
+            for (unsigned tx = tx0; tx <= tx1; ++tx) items[cursor[ty * tiles_x + tx]++] = item;
     }
 }
 
@@ -141,10 +172,13 @@ void rasterize_tile(const DrawState& ds, const RenderParams& p, const TileGrid& 
     const int x0 = tx * kTileSize, y0 = ty * kTileSize;
     const int x1 = std::min(x0 + kTileSize, ds.fb_w) - 1, y1 = std::min(y0 + kTileSize, ds.fb_h) - 1;
     if (p.clear) clear_tile(ds, pack(p.clear_color), x0, y0, x1, y1, fb);
+    const std::size_t stride = 3 * std::size_t(ds.prim_attrs);
     for (std::size_t c = 0; c < nchunks; ++c) {
         const Chunk& ch = chunks[c];
-        for (std::uint32_t i = ch.offsets[std::size_t(t)]; i < ch.offsets[std::size_t(t) + 1]; ++i)
-            raster_in_rect(ds, ch.prims[ch.items[i]], x0, y0, x1, y1, fb.color, fb.depth, fb.ids);
+        for (std::uint32_t i = ch.offsets[t]; i < ch.offsets[t + 1]; ++i) {
+            const std::uint32_t k = ch.items[i];
+            raster_in_rect(ds, ch.prims[k], ch.attrs.data() + k * stride, x0, y0, x1, y1, fb.color, fb.depth, fb.ids);
+        }
     }
 }
 

@@ -37,14 +37,18 @@ struct VertexBuffers {
 };
 
 // One per chunk of kTriChunk triangles, filled by whichever thread takes the chunk. Cache-line aligned so
-// two threads appending to neighbouring chunks never write the same line (push_back moves the vector's end
-// pointer, which lives here).
+// two threads filling neighbouring chunks never write the same line (nprims, the counters and the vectors'
+// pointers live here).
+// prims[0 .. nprims) are this draw's set-up prims in submission order (triangle order, then fan order) and
+// attrs[3·prim_attrs·k ...] the corner attributes of prims[k] as setup_prim writes them. Both arrays only grow
+// (attrs holds 3 · kAttrs floats per entry of prims, room for any shade mode); entries past nprims are stale.
 struct alignas(64) Chunk {
     std::vector<Prim> prims;
-    std::vector<std::uint32_t> tile_range;  // 4 per prim: tx0, ty0, tx1, ty1 (inclusive)
-    std::vector<std::uint32_t> offsets;     // ntiles + 1
-    std::vector<std::uint32_t> items;       // prim indices grouped by tile, in prim order within a tile
-    std::vector<std::uint32_t> cursor;      // fill position per tile while binning
+    std::vector<float> attrs;
+    std::size_t nprims = 0;
+    std::vector<std::uint32_t> offsets; // ntiles + 1
+    std::vector<std::uint32_t> items;   // prim indices grouped by tile, in prim order within a tile
+    std::vector<std::uint32_t> cursor;  // fill position per tile while binning
     RenderStats stats;
 };
 

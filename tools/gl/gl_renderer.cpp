@@ -128,9 +128,9 @@ void fill_gpu_prim(const Prim& p, const FragConsts& fc, GpuPrim& g) {
 std::vector<GpuPrim> setup_on_cpu(const Mesh& mesh, const DrawState& ds) {
     std::vector<GpuPrim> out;
     out.reserve(mesh.triangles.size());
-    auto emit = [&](const Prim& p) {
+    auto emit = [&](const Prim& p, const float* attrs) {
         FragConsts fc;
-        make_frag_consts(ds, p, fc);
+        make_frag_consts(ds, p, attrs, fc);
         out.emplace_back();
         fill_gpu_prim(p, fc, out.back());
     };
