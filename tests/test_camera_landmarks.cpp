@@ -120,7 +120,7 @@ TEST_CASE("landmark map: bad files are errors at their line and column", "[camer
     CHECK(s.error().to_string() == "map.json: error: landmark map: point 'ibug_2': triangle 96 out of range (the mesh has 96 triangles)");
 }
 
-TEST_CASE("cast_ray: the nearest hit with its barycentrics; front_only skips triangles facing away", "[camera]") {
+TEST_CASE("cast_ray: the nearest hit with its barycentrics - front_only skips triangles facing away", "[camera]") {
     const Mesh g = grid_mesh();
     // Straight down onto (2.25, 3.5): cell (2, 3), triangle 2·(3·8 + 2) + 1 = 53 = (29, 39, 38).
     auto h = cast_ray(g, glm::dvec3(2.25, 3.5, 5.0), glm::dvec3(0.0, 0.0, -1.0), true);

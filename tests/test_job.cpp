@@ -713,7 +713,7 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
 }
 
-TEST_CASE("texture --mesh-landmarks: the front photo owns the face core; a bad map fails before anything is written", "[texture]") {
+TEST_CASE("texture --mesh-landmarks: the front photo owns the face core - a bad map fails before anything is written", "[texture]") {
     const std::string cap = test::procedural_capture(256);
     const std::string map = test::source_path("reference/landmarks/procedural_head.ibug68.json");
     test::TempDir out;
