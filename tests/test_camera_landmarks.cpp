@@ -66,7 +66,7 @@ MeshLandmarkMap grid_face_map() {
 
 }  // namespace
 
-TEST_CASE("landmark map: read, written back, positions of vertices and barycentric points", "[camera]") {
+TEST_CASE("landmark map: read - written back - positions of vertices and barycentric points", "[camera]") {
     auto m = map_of(R"({"scheme": "ibug68", "origin": "by hand",
                         "points": {"ibug_31": {"vertex": 3}, "ibug_9": {"triangle": 1, "bary": [0.25, 0.25, 0.5]}}})");
     REQUIRE(m);
@@ -145,7 +145,7 @@ TEST_CASE("cast_ray: the nearest hit with its barycentrics - front_only skips tr
     CHECK(std::fabs(p.y - 3.0) < 1e-5);
 }
 
-TEST_CASE("face core: the hull of brows, eyes, nose and mouth with its margin, in the face's own frame", "[camera]") {
+TEST_CASE("face core: the hull of brows - eyes - nose and mouth with its margin in the face's own frame", "[camera]") {
     const Mesh g = grid_mesh();
     const MeshLandmarkMap map = grid_face_map();
     auto fc = face_core(g, map);
