@@ -57,6 +57,14 @@ find_path(FACETEX_STB_INCLUDE stb_image.h PATH_SUFFIXES stb)
 if(NOT FACETEX_STB_INCLUDE)
   message(FATAL_ERROR "stb not found: install the Debian package 'libstb-dev' (apt-get install libstb-dev)")
 endif()
+# libdeflate compresses the PNGs' zlib streams (src/base/png_deflate.cpp, SPEC.md §0.6): several times faster
+# than stb_image_write's built-in zlib, which was most of `facetex texture`'s time. Required, not optional: a
+# build without it would write other PNG bytes. Linked by name for the installed package's consumers.
+find_path(FACETEX_DEFLATE_INCLUDE libdeflate.h)
+find_library(FACETEX_DEFLATE_LIBRARY deflate)
+if(NOT FACETEX_DEFLATE_INCLUDE OR NOT FACETEX_DEFLATE_LIBRARY)
+  message(FATAL_ERROR "libdeflate not found: install the Debian package 'libdeflate-dev' (apt-get install libdeflate-dev)")
+endif()
 find_package(Threads REQUIRED)
 
 # ---------------------------------------------------------------------------------------------------
@@ -76,9 +84,10 @@ add_library(facetex ${FACETEX_LIB_SOURCES})
 add_library(facetex::facetex ALIAS facetex)
 target_include_directories(facetex
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${FACETEX_STB_INCLUDE})
+  PRIVATE ${FACETEX_STB_INCLUDE} ${FACETEX_DEFLATE_INCLUDE})
 target_include_directories(facetex SYSTEM PUBLIC $<BUILD_INTERFACE:${FACETEX_GLM_INCLUDE}>)
-target_link_libraries(facetex PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:facetex_flags>)
+target_link_libraries(facetex PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:facetex_flags>
+  $<BUILD_INTERFACE:${FACETEX_DEFLATE_LIBRARY}> $<INSTALL_INTERFACE:deflate>)
 target_compile_definitions(facetex PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 set_target_properties(facetex PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
@@ -127,5 +136,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/facetexConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/facetexConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/facetexConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/facetex)
+# A static libfacetex needs -ldeflate on the consumer's link line (pkg-config --libs); a shared one only privately.
+if(BUILD_SHARED_LIBS)
+  set(FACETEX_PC_LIBS "")
+else()
+  set(FACETEX_PC_LIBS " -ldeflate")
+endif()
 configure_file(tools/cmake/facetex.pc.in ${CMAKE_CURRENT_BINARY_DIR}/facetex.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/facetex.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

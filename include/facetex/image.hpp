@@ -108,8 +108,9 @@ Result<Image> load_image(const std::string& path, int desired_channels = 0, cons
 Result<Image> load_image_from_memory(const void* bytes, std::size_t size, const std::string& name,
                                      int desired_channels = 0, const ImageLimits& limits = {});
 
-// Encodes a PNG into memory (zlib level 8 by stb_image_write; the encoder is deterministic, so the same
-// pixels give the same file bytes).
+// Encodes a PNG into memory: stb_image_write's row filters and chunks, the zlib stream by libdeflate at
+// level 4 (SPEC.md §0.6). Deterministic, so the same pixels give the same file bytes; safe to call from
+// several threads at once. An empty vector when memory runs out.
 std::vector<std::uint8_t> encode_png(ConstImageView img);
 
 // Writes a PNG atomically: temp file in the target directory, fsync, rename. On failure no partial file is

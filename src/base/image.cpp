@@ -1,10 +1,13 @@
 // Image load/save and comparison (facetex/image.hpp). Decoding and encoding are done by stb_image /
-// stb_image_write from Debian's libstb-dev; their implementations are compiled into this translation unit
-// only, with every decoder's limits checked by us from the header before any pixel is decoded.
+// stb_image_write from Debian's libstb-dev (the PNG's zlib stream by libdeflate: png_deflate.hpp); their
+// implementations are compiled into this translation unit only, with every decoder's limits checked by us
+// from the header before any pixel is decoded.
 #include "facetex/image.hpp"
 
 #include "facetex/detmath.hpp"
 #include "facetex/io.hpp"
+
+#include "png_deflate.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -34,6 +37,7 @@
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb_image.h>
 #define STBI_WRITE_NO_STDIO
+#define STBIW_ZLIB_COMPRESS facetex::png_deflate::zlib_compress  // SPEC.md §0.6: libdeflate, not stb's zlib
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>
