@@ -91,19 +91,37 @@ TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no gree
     CHECK(bound - psnr < 1.5);
 }
 
-TEST_CASE("texture: --threads 1 and 2 write the same bytes - golden hashes", "[texture]") {
+TEST_CASE("texture: --threads 1 and 3 write the same bytes in every file, figures included - golden hashes",
+          "[texture]") {
     const std::string cap = test::procedural_capture(256);
     test::TempDir out;
-    for (const char* t : {"1", "2"}) {
+    for (const char* t : {"1", "3"}) {
         auto args = texture_args(cap, out.file(std::string("t") + t));
         args.insert(args.begin(), {"--quiet", "--threads", t});
         auto r = run_cli(args);
         INFO(r.err);
         REQUIRE(r.exit_code == 0);
     }
-    for (const char* f : {"texture.png", "renders/view_front.png", "renders/turntable_00.png", "figures/sheet.png"})
-        CHECK(test::read_text(out.file("t1") + "/" + f) == test::read_text(out.file("t2") + "/" + f));
-    CHECK(test::read_text(out.file("t1") + "/model.obj") == test::read_text(out.file("t2") + "/model.obj"));
+    // The renders, figures and PNG encodes run as parallel tasks: every file the same bytes (PNG files
+    // included, so their decoded pixels too), report.json but for its timings and peak memory.
+    std::vector<std::string> files;
+    for (const std::string& sub : {std::string(), std::string("renders/"), std::string("figures/")})
+        for (const std::string& n : test::list_dir(out.file("t1/" + sub)))
+            if (n != "renders" && n != "figures" && n != "report.json") files.push_back(sub + n);
+    CHECK(test::list_dir(out.file("t1/renders")).size() == 3 + 2);  // the views, --turntable 2
+    CHECK(test::list_dir(out.file("t1/figures")).size() == 20);     // 4.1 (keyed: 3 per view), 5.1-5.4, maps, sheet
+    CHECK(test::list_dir(out.file("t1/figures")) == test::list_dir(out.file("t3/figures")));
+    CHECK(test::list_dir(out.file("t1/renders")) == test::list_dir(out.file("t3/renders")));
+    for (const std::string& f : files) {
+        INFO(f);
+        CHECK(test::read_text(out.file("t1/" + f)) == test::read_text(out.file("t3/" + f)));
+    }
+    Json rep1 = report_of(out.file("t1")), rep3 = report_of(out.file("t3"));
+    for (Json* r : {&rep1, &rep3}) {
+        r->set("timings", Json::null());
+        r->set("peak_rss_bytes", Json::null());
+    }
+    CHECK(rep1.dump() == rep3.dump());
     auto tex = load_image(out.file("t1") + "/texture.png");
     REQUIRE(tex.ok());
     CHECK(test::check_reference("texture/procedural_256_texture", *tex,
@@ -115,6 +133,46 @@ TEST_CASE("texture: --threads 1 and 2 write the same bytes - golden hashes", "[t
     auto photo = load_image(cap + "/left.png");
     REQUIRE(photo.ok());
     CHECK(test::check_reference("texture/synth_procedural_256_left", *photo, "facetex synth --procedural --size 256") == "");
+}
+
+TEST_CASE("texture: --figures sheet writes only the sheet - none and --no-figures none - bad words", "[texture]") {
+    const std::string cap = test::procedural_capture(256);
+    test::TempDir out;
+    auto run = [&](const std::string& name, const std::vector<std::string>& extra) {
+        auto args = texture_args(cap, out.file(name));
+        args.insert(args.end(), extra.begin(), extra.end());
+        args.insert(args.begin(), {"--quiet", "--threads", "2"});
+        return run_cli(args);
+    };
+    auto r = run("sheet", {"--figures", "sheet"});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(test::list_dir(out.file("sheet/figures")) == std::vector<std::string>{"sheet.png"});
+    Json rep = report_of(out.file("sheet"));
+    CHECK(rep.find("figures")->dump(-1) == "[\"figures/sheet.png\"]");
+    CHECK(rep.find("job")->find("figures")->as_string() == "sheet");
+    r = run("all", {"--figures", "all"});
+    REQUIRE(r.exit_code == 0);
+    // The sheet of --figures sheet is the sheet of --figures all, byte for byte.
+    CHECK(test::read_text(out.file("sheet/figures/sheet.png")) == test::read_text(out.file("all/figures/sheet.png")));
+    CHECK(test::list_dir(out.file("all/figures")).size() == 20);
+    for (const auto& [name, extra] : {std::pair<std::string, std::vector<std::string>>{"none", {"--figures", "none"}},
+                                      {"nofig", {"--no-figures"}}}) {
+        r = run(name, extra);
+        REQUIRE(r.exit_code == 0);
+        CHECK(test::list_dir(out.file(name + "/figures")).empty());
+        Json rn = report_of(out.file(name));
+        CHECK(rn.find("figures")->dump(-1) == "[]");
+        CHECK(rn.find("job")->find("figures")->as_string() == "none");
+    }
+    r = run("bad", {"--figures", "some"});
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--figures: expected none, sheet or all, got 'some'") != std::string::npos);
+    r = run("both", {"--no-figures", "--figures", "sheet"});
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--no-figures contradicts --figures sheet") != std::string::npos);
+    CHECK_FALSE(exists(out.file("bad")));
+    CHECK_FALSE(exists(out.file("both")));
 }
 
 TEST_CASE("texture: bad inputs are clear errors and leave nothing in OUTDIR", "[texture]") {

@@ -207,6 +207,7 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     j.fovy_deg = 27.5;
     j.search_fov = true;
     j.landmarks_path = "/pins.json";
+    j.figures = FigureMode::sheet;
     const std::string a = texture_job_to_json(j).dump();
     auto doc = parse_json(a);
     REQUIRE(doc);
@@ -220,6 +221,19 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     CHECK(back->fovy_deg == 27.5);
     CHECK(back->search_fov);
     CHECK(back->landmarks_path == "/pins.json");
+    CHECK(back->figures == FigureMode::sheet);
+    CHECK(texture_job_to_json(j).find("figures")->as_string() == "sheet");
+    // A record written before the figure modes said true or false: all or none.
+    for (const auto& [text, want] : {std::pair<const char*, FigureMode>{"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": true}", FigureMode::all},
+                                     {"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": false}", FigureMode::none},
+                                     {"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": \"none\"}", FigureMode::none},
+                                     {"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": \"all\"}", FigureMode::all}}) {
+        auto d = parse_json(text);
+        REQUIRE(d);
+        auto fj = texture_job_from_json(*d, "r.json");
+        REQUIRE(fj);
+        CHECK(fj->figures == want);
+    }
     auto bad_align = parse_json("{\"mesh\": \"/m.obj\", \"align\": \"pins\"}");
     REQUIRE(bad_align);
     auto ea = texture_job_from_json(*bad_align, "r.json");
@@ -230,6 +244,8 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
         {"{\"fovy_deg\": 171}", "r.json:1:14: error: \"fovy_deg\" must be a number in 1..170"},
         {"{\"method\": \"ortho\"}", "r.json:1:12: error: \"method\" must be \"pinhole\" or \"thesis\""},
         {"{\"uv\": \"box\"}", "r.json:1:8: error: \"uv\" must be \"mesh\", \"cylindrical\" or \"charts\""},
+        {"{\"figures\": \"some\"}", "r.json:1:13: error: \"figures\" must be \"none\", \"sheet\" or \"all\""},
+        {"{\"mesh\": \"/m.obj\",\n  \"figures\": 1}", "r.json:2:14: error: \"figures\" must be a string"},
     };
     for (const auto& [text, want] : bad_members) {
         auto d = parse_json(text);

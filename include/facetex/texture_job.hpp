@@ -44,6 +44,15 @@ enum class UvAtlas {
 const char* to_string(UvAtlas m);
 std::optional<UvAtlas> parse_uv_atlas(const std::string& word);
 
+// --figures: which files of figures/ the job writes (SPEC.md §6.10).
+enum class FigureMode {
+    none,   // "none": no figures (--no-figures)
+    sheet,  // "sheet": only figures/sheet.png, every figure labelled on it
+    all,    // "all": each figure as figures/NAME.png, and the sheet (the default)
+};
+const char* to_string(FigureMode m);
+std::optional<FigureMode> parse_figure_mode(const std::string& word);
+
 // What finish_bake needs, as the job prepared it (the parametrized mesh, the views after segmentation, the
 // job's bake options and the sampled cache). Valid only during TextureJob::on_prepared.
 struct PreparedBake {
@@ -76,7 +85,7 @@ struct TextureJob {
     bool despill = true;                    // despill photos before sampling (segmentation path)
     int turntable = 8;                      // novel views in renders/ (0 = none)
     int render_size = 512;                  // turntable render size
-    bool figures = true;
+    FigureMode figures = FigureMode::all;
     int threads = 0;
     // Optional: called after prepare_bake, before anything is written. Returning false stops the job there
     // (OUTDIR untouched; run_texture_job returns Json null). `facetex view` re-bakes from exactly these inputs.

@@ -149,7 +149,6 @@ void parse_bake_options(Args& args, TextureArgs& a) {
     job.turntable = static_cast<int>(args.option_int("--turntable", 0, 360).value_or(8));
     job.render_size = static_cast<int>(args.option_int("--render-size", 16, 8192).value_or(512));
     job.bake.feather_px = static_cast<int>(args.option_int("--feather", 1, 1000).value_or(job.bake.feather_px));
-    job.figures = !args.flag("--no-figures");
     job.despill = !args.flag("--no-despill");
 }
 
@@ -162,6 +161,10 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const std::string method = args.option_or("--method", "pinhole");
     const std::string uv = args.option_or("--uv", "mesh");
     const std::string align = args.option_or("--align", "none");
+    // --no-figures: the older spelling of --figures none.
+    const bool no_figures = args.flag("--no-figures");
+    const std::string figures = args.option_or("--figures", no_figures ? "none" : "all");
+    if (no_figures && figures != "none") throw UsageError("--no-figures contradicts --figures " + figures);
     a.json = args.flag("--json") || ctx.json;
     a.gain_adjust = args.option("--gain-adjust");
     a.gains_file = args.option("--gains-file");
@@ -177,6 +180,9 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const auto al = parse_align_mode(align);
     if (!al) throw UsageError("--align: expected none, landmarks or silhouette");
     job.align = *al;
+    const auto fm = parse_figure_mode(figures);
+    if (!fm) throw UsageError("--figures: expected none, sheet or all, got '" + figures + "'");
+    job.figures = *fm;
     if (job.mesh_path.empty()) throw UsageError("missing --mesh M.obj");
     if (job.photo_paths.empty()) throw UsageError("missing photos: --left L --front F --right R");
     if (job.out_dir.empty()) throw UsageError("missing -o OUTDIR");
@@ -227,7 +233,7 @@ void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
     }
     if (ctx.quiet) return;
     std::string s = "wrote " + job.out_dir + "/model.obj, model.mtl, texture.png, renders/, figures/, report.json\n";
-    if (job.figures) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
+    if (job.figures != FigureMode::none) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
     if (const Json* t = rep.find("truth"); t && t->is_object()) {
         if (const Json* p = t->find("pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
             char b[96];
@@ -298,7 +304,8 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --truth DIR             evaluate against DIR/truth_cameras.json renders (PSNR in report)\n"
                      "  --truth-texture T.png   also render the ground-truth texture: the upper bound\n"
                      "  --turntable N           novel views in renders/ (default 8), --render-size S (512)\n"
-                     "  --no-figures            skip figures/\n"
+                     "  --figures all|sheet|none  every figure and the sheet (default), only figures/sheet.png,\n"
+                     "                          or no figures; --no-figures = --figures none\n"
                      "  --json                  print report.json on stdout\n"
                      "  --align none|landmarks|silhouette  cameras from --cameras (default), or fitted per photo to\n"
                      "  --landmarks L.json      {\"views\": {\"left\": [{\"vertex\": ID, \"x\": X, \"y\": Y}, ...]}}\n"

@@ -40,15 +40,31 @@ Status write_model(const OutputDir& stage, const Mesh& mesh) {
     return write_obj(stage.path("model.obj"), out_mesh, wo);
 }
 
-// renders/NAME.png of a camera's view of the textured mesh; the name appended to `renders`.
-Status save_render(const OutputDir& stage, const std::string& name, const Mesh& mesh, const Texture& tex,
-                   const Camera& cam, int threads, Json& renders) {
-    auto fb = render_textured(mesh, tex, cam, threads);
+// A file of renders/: its name and the camera it is seen from.
+struct Shot {
+    std::string name;
+    Camera camera;
+};
+
+// renders/: each input camera's view, then the turntable of job.turntable orbit cameras around the box.
+std::vector<Shot> render_shots(const TextureJob& job, const std::vector<BakeView>& views, glm::vec3 bmin,
+                               glm::vec3 bmax) {
+    std::vector<Shot> shots;
+    for (const BakeView& view : views) shots.push_back(Shot{"renders/view_" + view.name + ".png", view.camera});
+    for (int i = 0; i < job.turntable; ++i) {
+        const double yaw = -180.0 + (360.0 * i) / job.turntable;
+        char name[64];
+        std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
+        shots.push_back(Shot{name, orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size)});
+    }
+    return shots;
+}
+
+// renders/NAME.png of a camera's view of the textured mesh, on one thread (a task of write_outputs).
+Status save_render(const OutputDir& stage, const Shot& shot, const Mesh& mesh, const Texture& tex) {
+    auto fb = render_textured(mesh, tex, shot.camera, 1);
     if (!fb) return fb.error();
-    Status st = save_png(stage.path(name), fb->color.view());
-    if (!st) return st;
-    renders.push(Json::string(name));
-    return Status::success();
+    return save_png(stage.path(shot.name), fb->color.view());
 }
 
 }  // namespace
@@ -79,19 +95,9 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     for (const char* sub : {"renders", "figures"})
         if (st) st = make_directories(stage.path(sub));
     if (!st) return st.error();
-    st = save_png(stage.path("texture.png"), baked.texture.view());
-    if (!st) return st.error();
-    st = write_model(stage, mesh);
-    if (!st) return st.error();
 
     Outputs out;
     out.texture = make_texture(baked.texture.view());
-    out.renders = Json::array();
-    for (const BakeView& view : views) {
-        st = save_render(stage, "renders/view_" + view.name + ".png", mesh, out.texture, view.camera, job.threads,
-                         out.renders);
-        if (!st) return st.error();
-    }
     glm::vec3 bmin(1e30f), bmax(-1e30f);
     for (const auto& p : mesh.positions) {
         bmin = glm::min(bmin, p);
@@ -99,14 +105,18 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     }
     out.bmin = bmin;
     out.bmax = bmax;
-    for (int i = 0; i < job.turntable; ++i) {
-        const double yaw = -180.0 + (360.0 * i) / job.turntable;
-        Camera c = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size);
-        char name[64];
-        std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
-        st = save_render(stage, name, mesh, out.texture, c, job.threads, out.renders);
-        if (!st) return st.error();
-    }
+    const std::vector<Shot> shots = render_shots(job, views, bmin, bmax);
+
+    // One task per file, texture.png (the largest encode) first; each file's bytes are the same as one after
+    // another (run_tasks).
+    std::vector<std::function<Status()>> tasks;
+    tasks.push_back([&] { return save_png(stage.path("texture.png"), baked.texture.view()); });
+    tasks.push_back([&] { return write_model(stage, mesh); });
+    for (const Shot& shot : shots) tasks.push_back([&] { return save_render(stage, shot, mesh, out.texture); });
+    if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
+
+    out.renders = Json::array();
+    for (const Shot& shot : shots) out.renders.push(Json::string(shot.name));
     return out;
 }
 

@@ -24,13 +24,14 @@
 #include <glm/vec3.hpp>
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace facetex::job_steps {
 
-// ---- shared helpers (job_inputs.cpp, texture_job_json.cpp) ----
+// ---- shared helpers (job_inputs.cpp, job_tasks.cpp, texture_job_json.cpp) ----
 
 using Clock = std::chrono::steady_clock;
 
@@ -52,6 +53,13 @@ Json psnr_json(const ErrorStats& s);
 const char* assign_word(ViewAssign a);   // "weighted", "best-view"
 const char* seam_rule_word(SeamRule r);  // "mrf", "majority"
 const char* gain_mode_word(GainMode g);  // "automatic", "none"
+
+// Runs every task, up to `threads` at once (parallel.hpp's pool; 0 = default_threads()), in list order as
+// threads come free, and returns the first failed status in list order: every task runs, so neither the
+// outputs nor the error reported depend on the thread count (job_tasks.cpp). Tasks must be independent
+// (each writes only its own outputs) and call the library with threads = 1: a parallel loop inside a task
+// would start threads of its own. Put the longest tasks first: that is all the order decides.
+Status run_tasks(const std::vector<std::function<Status()>>& tasks, int threads);
 
 // The RGB channels of an RGBA image.
 Image rgba_to_rgb(const Image& img);

@@ -26,6 +26,8 @@ constexpr ModeWord<ProjectionMethod> kMethodWords[] = {
     {ProjectionMethod::pinhole, "pinhole"}, {ProjectionMethod::thesis, "thesis"}};
 constexpr ModeWord<UvAtlas> kUvWords[] = {
     {UvAtlas::mesh, "mesh"}, {UvAtlas::cylindrical, "cylindrical"}, {UvAtlas::charts, "charts"}};
+constexpr ModeWord<FigureMode> kFigureWords[] = {
+    {FigureMode::none, "none"}, {FigureMode::sheet, "sheet"}, {FigureMode::all, "all"}};
 // The bake's modes (texture.hpp), as the job record and report.json spell them.
 constexpr ModeWord<ViewAssign> kAssignWords[] = {{ViewAssign::weighted, "weighted"}, {ViewAssign::best_view, "best-view"}};
 constexpr ModeWord<GainMode> kGainWords[] = {{GainMode::automatic, "automatic"}, {GainMode::none, "none"}};
@@ -55,6 +57,8 @@ const char* to_string(ProjectionMethod m) { return word_of(kMethodWords, m); }
 std::optional<ProjectionMethod> parse_projection_method(const std::string& word) { return value_of(kMethodWords, word); }
 const char* to_string(UvAtlas m) { return word_of(kUvWords, m); }
 std::optional<UvAtlas> parse_uv_atlas(const std::string& word) { return value_of(kUvWords, word); }
+const char* to_string(FigureMode m) { return word_of(kFigureWords, m); }
+std::optional<FigureMode> parse_figure_mode(const std::string& word) { return value_of(kFigureWords, word); }
 
 namespace job_steps {
 
@@ -101,7 +105,7 @@ Json texture_job_to_json(const TextureJob& job) {
     j.set("despill", Json::boolean(job.despill));
     j.set("turntable", Json::number(job.turntable));
     j.set("render_size", Json::number(job.render_size));
-    j.set("figures", Json::boolean(job.figures));
+    j.set("figures", Json::string(to_string(job.figures)));
     const BakeOptions& b = job.bake;
     Json o = Json::object();
     o.set("texture_size", Json::number(b.texture_size));
@@ -295,7 +299,11 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         else if (k == "despill") r.boolean(v, k, job.despill);
         else if (k == "turntable") r.integer(v, k, 0, 360, job.turntable);
         else if (k == "render_size") r.integer(v, k, 16, 8192, job.render_size);
-        else if (k == "figures") r.boolean(v, k, job.figures);
+        else if (k == "figures") {
+            // A record written before the figure modes existed says true (all) or false (none).
+            if (v.is_bool()) job.figures = v.as_bool() ? FigureMode::all : FigureMode::none;
+            else r.mode(v, k, parse_figure_mode, "\"none\", \"sheet\" or \"all\"", job.figures);
+        }
         else if (k == "bake") read_bake_options(r, v, job.bake);
         else r.fail(v, "unknown job member \"" + k + "\"");
         if (!r.ok) break;

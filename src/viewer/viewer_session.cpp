@@ -370,7 +370,7 @@ Result<TextureJob> viewer_job_from_outdir(const std::string& out_dir) {
     job->out_dir = out_dir;
     job->truth_dir.clear();
     job->truth_texture_path.clear();
-    job->figures = false;
+    job->figures = FigureMode::none;
     job->turntable = 0;
     return job;
 }
