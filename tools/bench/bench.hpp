@@ -42,6 +42,10 @@ double available_parallelism(int threads);
 void row(const std::string& label, const std::vector<std::string>& cols);
 std::string fmt(double v, int decimals = 2);
 
+// facetex bench texture --cli (bench_texture_cli.cpp): the whole `facetex texture` job, spawned, against the
+// in-process bake; `data` is the shared data folder. Returns an exit code.
+int run_texture_cli(const std::vector<std::string>& args, const std::string& data);
+
 // Value of "--name V" in args, or def.
 std::string arg(const std::vector<std::string>& args, const std::string& name, const std::string& def);
 

@@ -1,6 +1,7 @@
 // facetex bench texture: the texturing pipeline's stages on the LPS head (17,684 triangles) with the three
 // 1024² lps_flat photos and a 2048² atlas, 1 and 2 threads, with peak RSS; then a large case (a 100k-triangle
-// procedural head, 12-megapixel synthetic photos, 4096² atlas) when --large is given.
+// procedural head, 12-megapixel synthetic photos, 4096² atlas) when --large is given; with --cli, the whole
+// CLI job instead (bench_texture_cli.cpp).
 #include "bench.hpp"
 
 #include "facetex/camera.hpp"
@@ -74,6 +75,7 @@ int run(const std::vector<std::string>& args) {
     const char* env = std::getenv("FACETEX_SHARED_DATA");
     const std::string data = arg(args, "--data", env && *env ? env : "../shared/data");
     const bool large = std::find(args.begin(), args.end(), "--large") != args.end();
+    if (std::find(args.begin(), args.end(), "--cli") != args.end()) return run_texture_cli(args, data);
     {
         Inputs in;
         auto mesh = load_obj(data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
@@ -137,7 +139,10 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --large: 100k tris, 12 MP, 4096²", run});
+RegisterBenchmark reg({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --large: 100k tris, "
+                                  "12 MP, 4096²; --cli [--rounds N]: the whole facetex texture job (figures or not, 1 and 2 "
+                                  "threads) beside the in-process bake, with the ratios of issue 20",
+                       run});
 
 }  // namespace
 }  // namespace facetex::bench
