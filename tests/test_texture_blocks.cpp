@@ -116,3 +116,23 @@ TEST_CASE("contact sheet draws panels and labels", "[texture]") {
     CHECK(lit > 20);
     CHECK(text_width("abc", 2) > 0);
 }
+
+TEST_CASE("contact sheet of the panels' thumbnails is the same sheet, byte for byte", "[texture]") {
+    // Shrunk (box), enlarged (nearest), wide, tall and exactly fitting panels; grey, grey+alpha, RGB, RGBA.
+    const int sizes[][3] = {{200, 90, 3}, {10, 30, 2}, {64, 48, 4}, {7, 300, 1}, {333, 41, 3}, {1, 1, 4}};
+    std::vector<SheetPanel> panels, thumbs;
+    std::uint32_t seed = 12345;
+    for (const auto& sz : sizes) {
+        Image img(sz[0], sz[1], sz[2]);
+        for (auto& b : img.data) {
+            seed = seed * 1664525u + 1013904223u;
+            b = static_cast<std::uint8_t>(seed >> 24);
+        }
+        Image t = sheet_thumbnail(img.view(), 64, 48);
+        CHECK((t.width == 64 || t.height == 48));
+        CHECK(sheet_thumbnail(t.view(), 64, 48).data == t.data);  // a thumbnail is its own thumbnail
+        panels.push_back({"p", std::move(img)});
+        thumbs.push_back({"p", std::move(t)});
+    }
+    CHECK(contact_sheet(panels, 4, 64, 48).data == contact_sheet(thumbs, 4, 64, 48).data);
+}

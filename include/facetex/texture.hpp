@@ -77,6 +77,11 @@ struct SheetPanel {
     Image image;  // 1, 3 or 4 channels (alpha composited over the background)
 };
 Image contact_sheet(const std::vector<SheetPanel>& panels, int columns, int cell_w, int cell_h);
+// A panel as contact_sheet scales it into a cell_w×cell_h cell: the largest size inside the cell with the
+// image's aspect (integer division), by resize_fit. A thumbnail is its own thumbnail (resizing to the same
+// size copies), so a sheet of thumbnails is the sheet of the images, byte for byte: the job makes each
+// panel's thumbnail beside its figure and frees the figure before the sheet.
+Image sheet_thumbnail(ConstImageView img, int cell_w, int cell_h);
 
 // Nearest/box resampling of an 8-bit image to w×h (box average when shrinking by an integer-or-more factor
 // on an axis, nearest when enlarging), integer arithmetic, rounding (sum + n/2) / n.

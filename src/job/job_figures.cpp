@@ -12,43 +12,34 @@ namespace facetex::job_steps {
 
 namespace {
 
-// The figures in their fixed order (report.json "figures", the sheet's panels): each one's file name and
-// label, and the task that makes its image. The tasks run in parallel (run_tasks), each on one thread.
+// One figure: its file name (in figures/) and where its image comes from.
+struct Figure {
+    std::string name;
+    std::function<Result<Image>()> make;  // makes the image (on one thread), or
+    const Image* image = nullptr;         // the image exists already
+    std::string same_as;                  // a file of OUTDIR with exactly this figure's bytes: copied, not encoded
+    bool slow = false;                    // among the longest tasks: run first
+};
+
+// The figures in their fixed order (report.json "figures", the sheet's panels) and the sheet's thumbnails.
 struct FigurePlan {
-    std::vector<std::string> names;
-    std::vector<SheetPanel> panels;  // label, and the image its task makes
-    std::vector<std::function<Status()>> make;
+    std::vector<Figure> figures;
+    std::vector<SheetPanel> panels;  // label and thumbnail (sheet_thumbnail) per figure
 
-    std::vector<bool> longest;  // run first (run_order)
-
-    // Adds a figure whose image `make_image` computes (on one thread); `slow`: among the longest tasks.
-    void add(const std::string& name, const std::string& label, std::function<Result<Image>()> make_image,
-             bool slow = false) {
-        const std::size_t i = names.size();
-        longest.push_back(slow);
-        names.push_back(name);
+    void add(Figure f, const std::string& label) {
+        figures.push_back(std::move(f));
         panels.push_back(SheetPanel{label, Image()});
-        make.push_back([this, i, mk = std::move(make_image)]() -> Status {
-            auto img = mk();
-            if (!img) return img.error();
-            panels[i].image = std::move(*img);
-            return Status::success();
-        });
     }
-    // The tasks, the slow ones first (so no thread is left with one at the end); the order decides nothing
-    // else: each task writes only its own panel.
-    std::vector<std::function<Status()>> run_order() const {
-        std::vector<std::function<Status()>> tasks;
-        for (int pass = 0; pass < 2; ++pass)
-            for (std::size_t i = 0; i < make.size(); ++i)
-                if (longest[i] == (pass == 0)) tasks.push_back(make[i]);
-        return tasks;
+    void add(const std::string& name, const std::string& label, std::function<Result<Image>()> make,
+             bool slow = false) {
+        add(Figure{name, std::move(make), nullptr, "", slow}, label);
     }
-    // Adds a figure that is an image already made (copied: the panels own their images).
-    void add_image(const std::string& name, const std::string& label, const Image& img) {
-        add(name, label, [&img]() -> Result<Image> { return img; });
+    void add_image(const std::string& name, const std::string& label, const Image& img, std::string same_as = "") {
+        add(Figure{name, nullptr, &img, std::move(same_as), false}, label);
     }
 };
+
+constexpr int kSheetCell = 320;  // the sheet's cells, 4 to a row
 
 // The photo as loaded (before the despilled cut-out replaced it).
 const Image& loaded_photo(const BakeView& view, const Image& original) {
@@ -167,14 +158,16 @@ void blending_figures(FigurePlan& plan, const JobBake& bake) {
     }, true);
     plan.add_image("5.3_after_blending.png",
                    "5.3 after: gains + " + std::to_string(bake.result.report.blend_levels) + "-level blend",
-                   bake.result.texture);
+                   bake.result.texture, "texture.png");  // the same image as texture.png
 }
 
 // 5.4: the textured model from the front camera and from a novel view (yaw 30, pitch 10).
 void model_figures(FigurePlan& plan, const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
                    const Outputs& out) {
-    plan.add("5.4_textured_model.png", "5.4 textured model",
-             [&] { return front_render(mesh, views, out.texture, false); });
+    // The same render as renders/view_NAME.png of the middle view (write_outputs): its bytes copied.
+    plan.add(Figure{"5.4_textured_model.png", [&] { return front_render(mesh, views, out.texture, false); }, nullptr,
+                    "renders/view_" + views[views.size() / 2].name + ".png", false},
+             "5.4 textured model");
     plan.add("5.4_novel_view.png", "5.4 novel view (yaw 30, pitch 10)", [&]() -> Result<Image> {
         const Camera c = orbit_camera(out.bmin, out.bmax, 30.0, 10.0, 0.0, 30.0, job.render_size, job.render_size);
         auto fb = render_textured(mesh, out.texture, c, 1);
@@ -183,20 +176,41 @@ void model_figures(FigurePlan& plan, const TextureJob& job, const Mesh& mesh, co
     });
 }
 
-// The encodes: figures/sheet.png (every figure labelled, 4 to a row: the longest task, so first), then, with
-// FigureMode::all, each figure's own file. Run in parallel; returns report.json "figures".
-Result<Json> save_figures(const TextureJob& job, const OutputDir& stage, const FigurePlan& plan) {
+// Figure i as a task: its image made, its thumbnail kept for the sheet and (FigureMode::all) its file written
+// (encoded, or copied from the output with the same bytes); the full image is freed when the task ends.
+Status figure_task(const TextureJob& job, const OutputDir& stage, FigurePlan& plan, std::size_t i) {
+    const Figure& f = plan.figures[i];
+    Image made;
+    const Image* img = f.image;
+    if (!img) {
+        auto r = f.make();
+        if (!r) return r.error();
+        made = std::move(*r);
+        img = &made;
+    }
+    if (!img->empty()) plan.panels[i].image = sheet_thumbnail(img->view(), kSheetCell, kSheetCell);
+    if (job.figures != FigureMode::all) return Status::success();
+    const std::string path = stage.path("figures/" + f.name);
+    if (f.same_as.empty()) return save_png(path, img->view());
+    auto bytes = read_file(stage.path(f.same_as));
+    if (!bytes) return bytes.error();
+    return write_file_atomic(path, bytes->data(), bytes->size());
+}
+
+// Every figure's task (the slow ones first, so no thread is left with one at the end; each task writes only
+// its own file and thumbnail), then figures/sheet.png from the thumbnails. Returns report.json "figures".
+Result<Json> save_figures(const TextureJob& job, const OutputDir& stage, FigurePlan& plan) {
     std::vector<std::function<Status()>> tasks;
-    tasks.push_back([&] {
-        const Image sheet = contact_sheet(plan.panels, 4, 320, 320);
-        return save_png(stage.path("figures/sheet.png"), sheet.view());
-    });
-    const bool all = job.figures == FigureMode::all;
-    for (std::size_t i = 0; all && i < plan.names.size(); ++i)
-        tasks.push_back([&, i] { return save_png(stage.path("figures/" + plan.names[i]), plan.panels[i].image.view()); });
+    for (int pass = 0; pass < 2; ++pass)
+        for (std::size_t i = 0; i < plan.figures.size(); ++i)
+            if (plan.figures[i].slow == (pass == 0))
+                tasks.push_back([&, i] { return figure_task(job, stage, plan, i); });
     if (Status st = run_tasks(tasks, job.threads); !st) return st.error();
+    const Image sheet = contact_sheet(plan.panels, 4, kSheetCell, kSheetCell);
+    if (Status st = save_png(stage.path("figures/sheet.png"), sheet.view()); !st) return st.error();
     Json list = Json::array();
-    for (std::size_t i = 0; all && i < plan.names.size(); ++i) list.push(Json::string("figures/" + plan.names[i]));
+    if (job.figures == FigureMode::all)
+        for (const Figure& f : plan.figures) list.push(Json::string("figures/" + f.name));
     list.push(Json::string("figures/sheet.png"));
     return list;
 }
@@ -213,9 +227,6 @@ Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const 
     source_figures(plan, mesh, views, bake.result);
     blending_figures(plan, bake);
     model_figures(plan, job, mesh, views, out);
-    // The images first (5.3's re-bake, the longest, ahead of the renders), then the encodes: every task on
-    // one thread, the tasks spread over job.threads.
-    if (Status st = run_tasks(plan.run_order(), job.threads); !st) return st.error();
     return save_figures(job, stage, plan);
 }
 

@@ -102,6 +102,16 @@ Image resize_fit(ConstImageView src, int w, int h) {
     return out;
 }
 
+Image sheet_thumbnail(ConstImageView img, int cell_w, int cell_h) {
+    assert(!img.empty() && cell_w >= 1 && cell_h >= 1);
+    // The largest w×h inside the cell with the image's aspect, by integer division: the wider side fills it.
+    int tw = cell_w, th = cell_h;
+    const std::int64_t iw = img.width, ih = img.height;
+    if (iw * cell_h > ih * cell_w) th = static_cast<int>(std::max<std::int64_t>(1, ih * cell_w / iw));
+    else tw = static_cast<int>(std::max<std::int64_t>(1, iw * cell_h / ih));
+    return resize_fit(img, tw, th);
+}
+
 Image contact_sheet(const std::vector<SheetPanel>& panels, int columns, int cell_w, int cell_h) {
     assert(columns >= 1 && cell_w >= 8 && cell_h >= 8);
     const int pad = 8, label_h = text_height("Ag", 2) + 6;
@@ -114,11 +124,8 @@ Image contact_sheet(const std::vector<SheetPanel>& panels, int columns, int cell
         const SheetPanel& p = panels[static_cast<std::size_t>(i)];
         const int cx = pad + (i % columns) * (cell_w + pad), cy = pad + (i / columns) * (cell_h + label_h + pad);
         if (!p.image.empty()) {
-            int tw = cell_w, th = cell_h;
-            const std::int64_t iw = p.image.width, ih = p.image.height;
-            if (iw * cell_h > ih * cell_w) th = static_cast<int>(std::max<std::int64_t>(1, ih * cell_w / iw));
-            else tw = static_cast<int>(std::max<std::int64_t>(1, iw * cell_h / ih));
-            Image r = resize_fit(p.image.view(), tw, th);
+            const Image r = sheet_thumbnail(p.image.view(), cell_w, cell_h);
+            const int tw = r.width, th = r.height;
             const int ox = cx + (cell_w - tw) / 2, oy = cy + (cell_h - th) / 2;
             for (int y = 0; y < th; ++y)
                 for (int x = 0; x < tw; ++x) {
