@@ -4,6 +4,8 @@
 // so ratios compare like with like. Timings never go into tests.
 #pragma once
 
+#include "facetex/texture.hpp"
+
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -41,6 +43,13 @@ double available_parallelism(int threads);
 // Prints one aligned table row: label, then the columns.
 void row(const std::string& label, const std::vector<std::string>& cols);
 std::string fmt(double v, int decimals = 2);
+
+// The lps_flat case of bench texture (bench_texture.cpp): the LPS head and the three photos of
+// DATA/captures/lps_flat with their cameras, as facetex texture loads them; false when DATA lacks them.
+bool load_lps_flat(const std::string& data, Mesh& mesh, std::vector<BakeView>& views);
+
+// Each view's matte from its photo (segment_green_screen with despill, as facetex texture keys them).
+Status segment_for_bake(std::vector<BakeView>& views, int threads);
 
 // facetex bench texture --cli (bench_texture_cli.cpp): the whole `facetex texture` job, spawned, against the
 // in-process bake; `data` is the shared data folder. Returns an exit code.

@@ -37,16 +37,9 @@ int run_case(const Inputs& in, int texture_size, const std::string& label) {
         reset_peak_rss();
         const double t0 = now_ms();
         std::vector<BakeView> views = in.views;
-        for (auto& v : views) {
-            SegmentOptions so;
-            so.despill = true;
-            so.threads = threads;
-            auto s = segment_green_screen(v.photo.view(), so);
-            if (!s) {
-                std::fprintf(stderr, "segment: %s\n", s.error().message.c_str());
-                return 1;
-            }
-            v.matte = std::move(s->matte);
+        if (Status s = segment_for_bake(views, threads); !s) {
+            std::fprintf(stderr, "segment: %s\n", s.error().message.c_str());
+            return 1;
         }
         const double t1 = now_ms();
         BakeOptions bo;
@@ -71,6 +64,41 @@ int run_case(const Inputs& in, int texture_size, const std::string& label) {
     return 0;
 }
 
+}  // namespace
+
+Status segment_for_bake(std::vector<BakeView>& views, int threads) {
+    for (auto& v : views) {
+        SegmentOptions so;
+        so.despill = true;
+        so.threads = threads;
+        auto s = segment_green_screen(v.photo.view(), so);
+        if (!s) return s.error();
+        v.matte = std::move(s->matte);
+    }
+    return Status::success();
+}
+
+bool load_lps_flat(const std::string& data, Mesh& mesh, std::vector<BakeView>& views) {
+    auto m = load_obj(data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
+    auto cams = load_cameras(data + "/captures/lps_flat/photos/cameras.json");
+    if (!m || !cams) return false;
+    mesh = std::move(*m);
+    views.clear();
+    for (const char* n : {"left", "front", "right"}) {
+        BakeView v;
+        v.name = n;
+        auto img = load_image(data + "/captures/lps_flat/photos/" + n + ".png", 3);
+        if (!img) return false;
+        v.photo = std::move(*img);
+        for (const auto& c : *cams)
+            if (c.name == n) v.camera = c;
+        views.push_back(std::move(v));
+    }
+    return true;
+}
+
+namespace {
+
 int run(const std::vector<std::string>& args) {
     const char* env = std::getenv("FACETEX_SHARED_DATA");
     const std::string data = arg(args, "--data", env && *env ? env : "../shared/data");
@@ -78,22 +106,9 @@ int run(const std::vector<std::string>& args) {
     if (std::find(args.begin(), args.end(), "--cli") != args.end()) return run_texture_cli(args, data);
     {
         Inputs in;
-        auto mesh = load_obj(data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
-        auto cams = load_cameras(data + "/captures/lps_flat/photos/cameras.json");
-        if (!mesh || !cams) {
+        if (!load_lps_flat(data, in.mesh, in.views)) {
             std::fprintf(stderr, "facetex bench texture: needs %s (captures/lps_flat, meshes/lee_perry_smith); --data DIR\n", data.c_str());
             return 1;
-        }
-        in.mesh = std::move(*mesh);
-        for (const char* n : {"left", "front", "right"}) {
-            BakeView v;
-            v.name = n;
-            auto img = load_image(data + "/captures/lps_flat/photos/" + n + ".png", 3);
-            if (!img) return 1;
-            v.photo = std::move(*img);
-            for (const auto& c : *cams)
-                if (c.name == n) v.camera = c;
-            in.views.push_back(std::move(v));
         }
         std::printf("facetex bench texture: LPS head %zu triangles, three 1024x1024 photos, 2048x2048 atlas\n",
                     in.mesh.triangles.size());

@@ -6,11 +6,7 @@
 // 1 thread / 2 threads with figures >= 1.6).
 #include "bench.hpp"
 
-#include "facetex/camera.hpp"
-#include "facetex/image.hpp"
-#include "facetex/obj.hpp"
 #include "facetex/parallel.hpp"
-#include "facetex/segment.hpp"
 #include "facetex/texture.hpp"
 
 #include <algorithm>
@@ -86,14 +82,7 @@ double time_bake(const BakeInputs& in, int threads) {
     set_default_threads(threads);
     const double t0 = seconds_now();
     std::vector<BakeView> views = in.views;
-    for (auto& v : views) {
-        SegmentOptions so;
-        so.despill = true;
-        so.threads = threads;
-        auto s = segment_green_screen(v.photo.view(), so);
-        if (!s) return -1.0;
-        v.matte = std::move(s->matte);
-    }
+    if (!segment_for_bake(views, threads)) return -1.0;
     BakeOptions bo;
     bo.texture_size = 2048;  // the CLI's default atlas
     bo.threads = threads;
@@ -113,23 +102,10 @@ int run_texture_cli(const std::vector<std::string>& args, const std::string& dat
     const std::string mesh = data + "/meshes/lee_perry_smith/LeePerrySmith.obj";
     const std::string photos = data + "/captures/lps_flat/photos";
     BakeInputs in;
-    auto m = load_obj(mesh);
-    auto cams = load_cameras(photos + "/cameras.json");
-    if (exe.empty() || !m || !cams) {
+    if (exe.empty() || !load_lps_flat(data, in.mesh, in.views)) {
         std::fprintf(stderr, "facetex bench texture --cli: needs the facetex binary beside facetex-bench and %s "
                              "(captures/lps_flat, meshes/lee_perry_smith); --data DIR\n", data.c_str());
         return 1;
-    }
-    in.mesh = std::move(*m);
-    for (const char* n : {"left", "front", "right"}) {
-        BakeView v;
-        v.name = n;
-        auto img = load_image(photos + "/" + n + ".png", 3);
-        if (!img) return 1;
-        v.photo = std::move(*img);
-        for (const auto& c : *cams)
-            if (c.name == n) v.camera = c;
-        in.views.push_back(std::move(v));
     }
     char tmpl[] = "/tmp/facetex-bench-texture-cli-XXXXXX";
     const char* dir = ::mkdtemp(tmpl);
