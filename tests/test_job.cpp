@@ -91,7 +91,7 @@ TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no gree
     CHECK(bound - psnr < 1.5);
 }
 
-TEST_CASE("texture: --threads 1 and 3 write the same bytes in every file, figures included - golden hashes",
+TEST_CASE("texture: --threads 1 and 3 write the same bytes in every file - figures included - golden hashes",
           "[texture]") {
     const std::string cap = test::procedural_capture(256);
     test::TempDir out;

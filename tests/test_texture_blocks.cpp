@@ -117,7 +117,7 @@ TEST_CASE("contact sheet draws panels and labels", "[texture]") {
     CHECK(text_width("abc", 2) > 0);
 }
 
-TEST_CASE("contact sheet of the panels' thumbnails is the same sheet, byte for byte", "[texture]") {
+TEST_CASE("contact sheet of the panels' thumbnails is the same sheet byte for byte", "[texture]") {
     // Shrunk (box), enlarged (nearest), wide, tall and exactly fitting panels; grey, grey+alpha, RGB, RGBA.
     const int sizes[][3] = {{200, 90, 3}, {10, 30, 2}, {64, 48, 4}, {7, 300, 1}, {333, 41, 3}, {1, 1, 4}};
     std::vector<SheetPanel> panels, thumbs;

@@ -143,7 +143,8 @@ struct Outputs {
     Json renders;               // report.json "renders"
     glm::vec3 bmin{0.0f}, bmax{0.0f};  // the mesh's binary32 bounding box (turntable and novel-view cameras)
 };
-// Stages OUTDIR and writes texture.png, model.obj + model.mtl and renders/ (each camera, the turntable).
+// Stages OUTDIR and writes texture.png, model.obj + model.mtl and renders/ (each camera, the turntable),
+// each file a task of its own (run_tasks).
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
                               const std::vector<BakeView>& views, const BakeResult& baked);
 
@@ -157,7 +158,8 @@ Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& tr
 
 // ---- 7. figures (job_figures.cpp) ----
 
-// figures/*.png and figures/sheet.png (nothing without job.figures); report.json "figures".
+// figures/*.png (FigureMode::all) and figures/sheet.png (all, sheet; nothing with none), as parallel tasks
+// (run_tasks); report.json "figures".
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
                            const Parametrization& param, const JobBake& bake, const Outputs& out);
