@@ -93,12 +93,21 @@ Result<Mesh> load_job_mesh(const TextureJob& job) {
 
 Result<std::vector<BakeView>> load_photos(const TextureJob& job) {
     const std::size_t NV = job.photo_paths.size();
+    // Decoded in parallel, one task per photo (stb_image keeps its failure reason per thread); then checked
+    // in view order, so the error reported is the one the views give one after another.
+    std::vector<Result<Image>> decoded(NV, Result<Image>(Image()));
+    std::vector<std::function<Status()>> tasks;
+    for (std::size_t v = 0; v < NV; ++v)
+        tasks.push_back([&, v] {
+            decoded[v] = load_image(job.photo_paths[v], 3);
+            return Status::success();
+        });
+    if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
     std::vector<BakeView> views(NV);
     for (std::size_t v = 0; v < NV; ++v) {
         views[v].name = job.view_names[v];
-        auto img = load_image(job.photo_paths[v], 3);
-        if (!img) return img.error();
-        views[v].photo = std::move(*img);
+        if (!decoded[v]) return decoded[v].error();
+        views[v].photo = std::move(*decoded[v]);
         if (v > 0 && (views[v].photo.width != views[0].photo.width || views[v].photo.height != views[0].photo.height))
             return Error(job.photo_paths[v], "photo is " + std::to_string(views[v].photo.width) + "x" +
                                                  std::to_string(views[v].photo.height) + " but " + job.photo_paths[0] +
