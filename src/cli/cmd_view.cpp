@@ -29,7 +29,8 @@ int run(Args& args, Context& ctx) {
                                        "--truth", "--truth-texture", "--texture-size", "--assign", "--gain",
                                        "--gain-adjust", "--gains-file", "--blend-levels", "--turntable",
                                        "--render-size", "--feather", "--method", "--uv", "--align",
-                                       "--progress"};
+                                       "--progress", "--figures", "--mesh-landmarks", "--landmarks", "--seam",
+                                       "--fovy"};
         for (const char* o : valued)
             for (const auto& v : args.options(o)) {
                 texture_argv.push_back(o);

@@ -57,16 +57,33 @@ Status write_model(const OutputDir& stage, const Mesh& mesh) {
     return write_obj(stage.path("model.obj"), out_mesh, wo);
 }
 
-// renders/NAME.png of a camera's view of the textured mesh; the name appended to `renders`.
-Status save_render(const OutputDir& stage, const std::string& name, const Mesh& mesh, const Texture& tex,
-                   const Camera& cam, int threads, Json& renders, Progress* progress) {
-    auto fb = render_textured(mesh, tex, cam, threads);
+// A file of renders/: its name and the camera it is seen from.
+struct Shot {
+    std::string name;
+    Camera camera;
+};
+
+// renders/: each input camera's view, then the turntable of job.turntable orbit cameras around the box.
+std::vector<Shot> render_shots(const TextureJob& job, const std::vector<BakeView>& views, glm::vec3 bmin,
+                               glm::vec3 bmax) {
+    std::vector<Shot> shots;
+    for (const BakeView& view : views) shots.push_back(Shot{"renders/view_" + view.name + ".png", view.camera});
+    for (int i = 0; i < job.turntable; ++i) {
+        const double yaw = -180.0 + (360.0 * i) / job.turntable;
+        char name[64];
+        std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
+        shots.push_back(Shot{name, orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size)});
+    }
+    return shots;
+}
+
+// renders/NAME.png of a camera's view of the textured mesh, on one thread (a task of write_outputs).
+Status save_render(const OutputDir& stage, const Shot& shot, const Mesh& mesh, const Texture& tex, Progress* progress) {
+    auto fb = render_textured(mesh, tex, shot.camera, 1);
     if (!fb) return fb.error();
-    Status st = save_png(stage.path(name), fb->color.view());
-    if (!st) return st;
-    renders.push(Json::string(name));
-    progress_advance(progress);
-    return Status::success();
+    Status st = save_png(stage.path(shot.name), fb->color.view());
+    if (st) progress_advance(progress);
+    return st;
 }
 
 }  // namespace
@@ -100,26 +117,9 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     for (const char* sub : {"renders", "figures"})
         if (st) st = make_directories(stage.path(sub));
     if (!st) return st.error();
-    // texture.png's bytes are kept for model.glb, which embeds them (decoding the file again would cost more).
-    const std::vector<std::uint8_t> png = encode_png(baked.texture.view());
-    st = write_file_atomic(stage.path("texture.png"), png.data(), png.size());
-    if (!st) return st.error();
-    progress_advance(progress);
-    st = write_model(stage, mesh);
-    if (!st) return st.error();
-    // model.glb: the same mesh with texture.png's bytes embedded (facetex/gltf.hpp).
-    st = write_glb(stage.path("model.glb"), mesh, png, job.mesh_path);
-    if (!st) return st.error();
-    progress_advance(progress);
 
     Outputs out;
     out.texture = make_texture(baked.texture.view());
-    out.renders = Json::array();
-    for (const BakeView& view : views) {
-        st = save_render(stage, "renders/view_" + view.name + ".png", mesh, out.texture, view.camera, job.threads,
-                         out.renders, progress);
-        if (!st) return st.error();
-    }
     glm::vec3 bmin(1e30f), bmax(-1e30f);
     for (const auto& p : mesh.positions) {
         bmin = glm::min(bmin, p);
@@ -127,14 +127,29 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
     }
     out.bmin = bmin;
     out.bmax = bmax;
-    for (int i = 0; i < job.turntable; ++i) {
-        const double yaw = -180.0 + (360.0 * i) / job.turntable;
-        Camera c = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, 30.0, job.render_size, job.render_size);
-        char name[64];
-        std::snprintf(name, sizeof name, "renders/turntable_%02d.png", i);
-        st = save_render(stage, name, mesh, out.texture, c, job.threads, out.renders, progress);
-        if (!st) return st.error();
-    }
+    const std::vector<Shot> shots = render_shots(job, views, bmin, bmax);
+
+    // One task per file, texture.png (the largest encode) first; each file's bytes are the same as one after
+    // another (run_tasks). model.glb embeds texture.png's bytes, so the texture's task writes both (decoding
+    // the file again would cost more).
+    std::vector<std::function<Status()>> tasks;
+    tasks.push_back([&] {
+        const std::vector<std::uint8_t> png = encode_png(baked.texture.view());
+        Status t = write_file_atomic(stage.path("texture.png"), png.data(), png.size());
+        if (t) t = write_glb(stage.path("model.glb"), mesh, png, job.mesh_path);  // facetex/gltf.hpp
+        if (t) progress_advance(progress);
+        return t;
+    });
+    tasks.push_back([&] {
+        Status t = write_model(stage, mesh);
+        if (t) progress_advance(progress);
+        return t;
+    });
+    for (const Shot& shot : shots) tasks.push_back([&] { return save_render(stage, shot, mesh, out.texture, progress); });
+    if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
+
+    out.renders = Json::array();
+    for (const Shot& shot : shots) out.renders.push(Json::string(shot.name));
     return out;
 }
 

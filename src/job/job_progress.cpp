@@ -15,7 +15,7 @@ std::vector<std::string> job_progress_plan(const TextureJob& job) {
     for (const std::string& s : bake_progress_stages(bo)) plan.push_back(s);
     plan.push_back("renders");
     if (!job.truth_dir.empty()) plan.push_back("truth");
-    if (job.figures) plan.push_back("figures");
+    if (job.figures != FigureMode::none) plan.push_back("figures");
     return plan;
 }
 

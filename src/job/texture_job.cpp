@@ -79,7 +79,7 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     if (!truth_json) return truth_json.error();
     timings.stop("truth_s");
     timings.start();
-    if (progress && job.figures) progress->begin("figures", figure_progress_units(*views, *seg, *bake));
+    if (progress && job.figures != FigureMode::none) progress->begin("figures", figure_progress_units(*views, *seg, *bake));
     auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out, progress);
     if (!figures) return figures.error();
     timings.stop("figures_s");
