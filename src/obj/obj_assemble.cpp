@@ -53,10 +53,12 @@ inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& 
     return table[static_cast<std::size_t>(local)];
 }
 
-// Reserves exactly n elements. Large arrays are marked for transparent huge pages, so the first touch costs
-// one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it), and their page range is added
-// to `ranges` so the caller can have the kernel fault them in (zero them) on several threads before the
-// (single-threaded) resize writes them.
+// Reserves exactly n elements. Large arrays are marked MADV_NOHUGEPAGE (glibc.malloc.hugetlb=1, which the
+// CLI sets, would otherwise ask for transparent huge pages) and their page range is added to `ranges` so the
+// caller can have the kernel fault them in (zero them) on several threads before the (single-threaded) resize
+// writes them. Why not huge pages: measured on the virtual machines facetex is benchmarked on, zeroing fresh
+// 2 MiB pages cost 3 to 5 times what zeroing recycled 4 KiB pages did (130-270 ms against 40-55 ms of kernel
+// time for the 155 MB of a 216 MB mesh): a new huge page comes from memory the host has not backed yet.
 template <class T>
 void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
@@ -67,7 +69,7 @@ void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std:
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
         if (hi > lo) {
-            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
             ranges.emplace_back(lo, hi);
         }
     }

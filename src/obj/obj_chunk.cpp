@@ -72,7 +72,7 @@ private:
     bool normal();
 
     // kind: 0 position, 1 texcoord, 2 normal.
-    // One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+    // One index at c.p. Fast path: scan_index (obj_internal.hpp).
     bool index(int kind, Index& out);
 
     [[gnu::noinline]] bool index_general(int kind, Index& out);
@@ -82,8 +82,6 @@ private:
     struct Corner {
         Index p, t, n;
     };
-    // A positive index of at most 11 digits within the file's count at q (the fast path of index()).
-    bool fast_index(const char*& q, std::int64_t total, Index& out) const;
 
     // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
     // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
@@ -296,17 +294,10 @@ bool ChunkParser::normal() {
 }
 
 // kind: 0 position, 1 texcoord, 2 normal.
-// One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+// One index at c.p. Fast path: scan_index (obj_internal.hpp).
 bool ChunkParser::index(int kind, Index& out) {
-    std::uint64_t val = 0;
-    int n = 0;
-    const char* q = obj_detail::digit_run(c_.p, c_.end, val, n);
     const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
-    if (q && n > 0 && n < 12 && val != 0 && val <= std::uint64_t(total)) {
-        out = static_cast<Index>(val - 1);
-        c_.p = q;
-        return true;
-    }
+    if (scan_index(c_.p, c_.end, static_cast<std::uint64_t>(total), out)) return true;
     return index_general(kind, out);
 }
 
@@ -362,24 +353,15 @@ bool ChunkParser::at_corner_end() const {
     return c_.p >= c_.end || is_sep(*c_.p) || is_term(*c_.p) || at_continuation(c_.p, c_.end);
 }
 
-// A positive index of at most 11 digits within the file's count at q (the fast path of index()).
-bool ChunkParser::fast_index(const char*& q, std::int64_t total, Index& out) const {
-    std::uint64_t val = 0;
-    int n = 0;
-    const char* r = obj_detail::digit_run(q, c_.end, val, n);
-    if (!r || n == 0 || n >= 12 || val == 0 || val > std::uint64_t(total)) return false;
-    out = static_cast<Index>(val - 1);
-    q = r;
-    return true;
-}
-
 // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
 // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
 bool ChunkParser::fast_corners() {
     corners_.clear();
     const char* q = c_.p;
-    const char* e = c_.end;
+    const char* const e = c_.end;
+    const auto tv = static_cast<std::uint64_t>(totals_.v), tt = static_cast<std::uint64_t>(totals_.vt),
+               tn = static_cast<std::uint64_t>(totals_.vn);
     int first_form = -1;
     for (;;) {
         while (q < e && is_sep(*q)) ++q;
@@ -387,22 +369,24 @@ bool ChunkParser::fast_corners() {
         if (is_term(*q)) break;
         Corner k{0, kNoIndex, kNoIndex};
         int form = 0;
-        if (!fast_index(q, totals_.v, k.p)) return false;
+        if (!scan_index(q, e, tv, k.p)) return false;
         if (q < e && *q == '/') {
             ++q;
             if (q < e && *q != '/') {
-                if (!fast_index(q, totals_.vt, k.t)) return false;
-                form |= 1;
+                if (!scan_index(q, e, tt, k.t)) return false;
+                form = 1;
             }
             if (q < e && *q == '/') {
                 ++q;
-                if (!fast_index(q, totals_.vn, k.n)) return false;
+                if (!scan_index(q, e, tn, k.n)) return false;
                 form |= 2;
             }
         }
         if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
-        if (first_form < 0) first_form = form;
-        else if (form != first_form) return false;
+        if (form != first_form) {
+            if (first_form >= 0) return false;
+            first_form = form;
+        }
         corners_.push_back(k);
     }
     c_.p = q;

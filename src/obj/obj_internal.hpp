@@ -5,7 +5,7 @@
 //   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
 //   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
 //   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
-//   obj_source.cpp     where the text comes from (memory or pread chunks) and the file-side boundary search
+//   obj_source.cpp     where the text comes from (memory or mapped chunks) and the file-side boundary search
 //   obj_assemble.cpp   allocation, merging chunks (names, crossing state), pass 3 (state fix-up, triangulation),
 //                      per-vertex attributes
 //   obj_triangulate.cpp  the triangulator (SPEC 1.4), shared with the writer so it can undo it
@@ -25,6 +25,8 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -198,48 +200,28 @@ bool read_names(Cursor& c, std::vector<std::string>& names, ParseError& err);
 bool read_rest(Cursor& c, std::string& out, ParseError& err);
 
 // ---------------------------------------------------------------------------------------------------
-// Numbers: the digit run and the fast float path, inline because pass 2 calls them per number and index.
+// Numbers: the index and float fast paths, inline because pass 2 calls them per number and index.
 // ---------------------------------------------------------------------------------------------------
-// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22, as integers 10^0 .. 10^8.
+// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22.
 inline constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
 inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-inline constexpr std::uint64_t kPow10u[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
 
-
-// the run, or nullptr once nd would exceed 19 (m could overflow; the caller falls back). Eight bytes at a time
-// (SWAR) where eight bytes are left and the byte order is little-endian.
-inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, int& nd) {
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    while (end - p >= 8) {
-        std::uint64_t v;
-        std::memcpy(&v, p, 8);
-        // A byte is a digit iff its high nibble is 3 and adding 6 keeps it 3. A carry out of a byte >= 0xFA only
-        // reaches later bytes, after the first non-digit, which are not used.
-        const std::uint64_t bad = ((v & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
-                                  (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
-        const int n = bad ? __builtin_ctzll(bad) >> 3 : 8;
-        if (n == 0) return p;
-        if (nd + n > 19) return nullptr;
-        // Digit values; a borrow out of a non-digit byte only reaches later bytes, which the shift drops. The
-        // shift puts the n digits last, behind 8 - n zero digits.
-        std::uint64_t d = (v - 0x3030303030303030ull) << (8 * (8 - n));
-        d = (d * 10) + (d >> 8);
-        d = (((d & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
-             (((d >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
-        m = m * kPow10u[n] + (d & 0xFFFFFFFFull);
-        nd += n;
-        p += n;
-        if (n < 8) return p;
+// The fast path of the reader's indices: a positive decimal index of 1 to 10 digits at q that is at most
+// `total`. On true, out is the 0-based index and q the byte after the digits; false (q unchanged) means "use
+// the general path" (signs, 0, more digits, out of range: it reads them again and reports them). Reads only
+// [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
+[[gnu::always_inline]] inline bool scan_index(const char*& q, const char* end, std::uint64_t total, Index& out) {
+    const char* r = q;
+    std::uint64_t v = 0;
+    while (r < end && static_cast<unsigned char>(*r - '0') < 10u) {
+        v = v * 10u + static_cast<unsigned char>(*r - '0');
+        ++r;
     }
-#endif
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-        if (nd == 19) return nullptr;
-        m = m * 10u + static_cast<std::uint64_t>(*p - '0');
-        ++nd;
-        ++p;
-    }
-    return p;
+    if (r == q || r - q > 10 || v == 0 || v > total) return false;
+    out = static_cast<Index>(v - 1);
+    q = r;
+    return true;
 }
 
 // The fast path of the reader's numbers: [-]digits[.digits][(e|E)[+-]digits] (at least one digit, at most 19
@@ -253,16 +235,26 @@ inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, i
         neg = true;
         ++p;
     }
+    // A plain byte loop (measured faster than eight digits at a time with SWAR for the 6 to 9 digits exporters
+    // write). More than 19 digits may wrap m; such numbers are refused below, so the wrapped m is never used.
     std::uint64_t m = 0;
-    int nd = 0, scale = 0;
-    p = digit_run(p, end, m, nd);
-    if (!p) return false;
-    if (p < end && *p == '.') {
-        const int before = nd;
-        p = digit_run(p + 1, end, m, nd);
-        if (!p) return false;
-        scale = before - nd;
+    const char* ds = p;
+    while (p < end && static_cast<unsigned char>(*p - '0') < 10u) {
+        m = m * 10u + static_cast<unsigned char>(*p - '0');
+        ++p;
     }
+    int nd = static_cast<int>(std::min<std::ptrdiff_t>(p - ds, 1000)), scale = 0;
+    if (p < end && *p == '.') {
+        const char* fs = ++p;
+        while (p < end && static_cast<unsigned char>(*p - '0') < 10u) {
+            m = m * 10u + static_cast<unsigned char>(*p - '0');
+            ++p;
+        }
+        const int nf = static_cast<int>(std::min<std::ptrdiff_t>(p - fs, 1000));
+        nd += nf;
+        scale = -nf;
+    }
+    if (nd > 19) return false;
     if (nd == 0) return false;
     if (p < end && (*p == 'e' || *p == 'E')) {
         ++p;
@@ -357,10 +349,12 @@ void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const
 // ---------------------------------------------------------------------------------------------------
 // The text source and the chunks (obj_source.cpp).
 // ---------------------------------------------------------------------------------------------------
-// Where the OBJ text comes from: memory (parse_obj) or an open file read with pread (load_obj_file). A file is
-// read chunk by chunk into reused buffers, not memory-mapped: on virtual machines a fault per 4 KiB page of a
-// mapping costs several times more than copying the page out of the page cache, and the copy leaves no file
-// pages resident in the process (peak memory = the Mesh + one buffer per thread).
+// Where the OBJ text comes from: memory (parse_obj) or an open file (load_obj_file), mapped chunk by chunk
+// with MAP_POPULATE while a pass works on the chunk (pread into a reused buffer where mapping fails). Not one
+// mapping of the whole file: its pages would stay resident and count in the process's memory, where chunk
+// by chunk at most one chunk per thread is (peak memory = the Mesh + a chunk per thread). MAP_POPULATE because
+// on virtual machines a fault per 4 KiB page of a mapping costs several times more than copying the page;
+// populating maps them in one call, and mapping instead of copying (pread) saves a copy of the file per pass.
 struct TextSource {
     const char* data = nullptr;  // the whole text, or nullptr: read from fd
     int fd = -1;
@@ -454,7 +448,7 @@ inline void add_warning(ObjResult& res, std::size_t max_warnings, ObjWarning w) 
 // elements of one kind is an Error (32-bit indices).
 Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& name);
 
-// Sizes every array of m to its final count, allocated once (large ones on huge pages, faulted in on
+// Sizes every array of m to its final count, allocated once (large ones on 4 KiB pages, faulted in on
 // `threads` threads), and returns the write pointers of pass 2.
 Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
 

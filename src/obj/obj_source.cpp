@@ -1,5 +1,5 @@
-// Where the OBJ text comes from and how it is cut (SPEC.md 1.1): memory or a file read chunk by chunk with
-// pread (obj_internal.hpp says why not mmap), the header checks, the chunk boundaries, and running a pass
+// Where the OBJ text comes from and how it is cut (SPEC.md 1.1): memory or a file mapped chunk by chunk
+// (obj_internal.hpp says why chunk by chunk), the header checks, the chunk boundaries, and running a pass
 // over every chunk in parallel.
 #include "obj_internal.hpp"
 
@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace facetex::obj_detail {
@@ -118,7 +120,11 @@ Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t s
     return chunks;
 }
 
+// A file chunk's text: mapped with MAP_POPULATE (the page-cache pages themselves: no copy, and no fault per
+// page), or, where mapping fails or the file got shorter, read into a pooled buffer (whose read reports the
+// shorter file). Either way about one chunk per running thread is resident at a time.
 Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
+    static const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
     parallel_for(static_cast<std::int64_t>(chunks_.size()), threads_, [&](std::int64_t i) {
         ChunkResult& ch = chunks_[static_cast<std::size_t>(i)];
         const std::size_t n = ch.off_end - ch.off;
@@ -126,6 +132,23 @@ Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
             ch.begin = src_.data + ch.off;
             ch.end = ch.begin + n;
             fn(ch);
+            return;
+        }
+        const std::size_t at = ch.off & ~(page - 1), len = ch.off_end - at;
+        void* m = ::mmap(nullptr, len, PROT_READ, MAP_PRIVATE | MAP_POPULATE, src_.fd, static_cast<off_t>(at));
+        struct stat st {};
+        if (m != MAP_FAILED && (::fstat(src_.fd, &st) != 0 || static_cast<std::size_t>(st.st_size) < ch.off_end)) {
+            // The file got shorter since it was opened: touching the pages past its end would raise SIGBUS, so
+            // pread below reports it as a read error instead.
+            ::munmap(m, len);
+            m = MAP_FAILED;
+        }
+        if (m != MAP_FAILED) {
+            ch.begin = static_cast<const char*>(m) + (ch.off - at);
+            ch.end = ch.begin + n;
+            fn(ch);
+            ::munmap(m, len);
+            ch.begin = ch.end = nullptr;
             return;
         }
         BufferPool::Buffer b = pool_.acquire(n);
