@@ -38,6 +38,24 @@ if(FACETEX_HAVE_GL)
 endif()
 install(TARGETS facetex_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# fast_obj (thisistherk/fast_obj, a one-header OBJ parser) as the whole-process peer of `facetex bench obj`:
+# -DFACETEX_PEER_FAST_OBJ=DIR names a folder holding fast_obj.h, fetched outside the repository (e.g. /tmp).
+# Our driver tools/peers/fast_obj_info.c is compiled against it into facetex-peer-fast-obj, which the bench
+# times as a process beside `facetex obj-info`. Empty (the default): nothing is built.
+set(FACETEX_PEER_FAST_OBJ "" CACHE PATH "folder with fast_obj.h: build facetex-peer-fast-obj for `facetex bench obj`")
+if(FACETEX_PEER_FAST_OBJ)
+  if(NOT EXISTS "${FACETEX_PEER_FAST_OBJ}/fast_obj.h")
+    message(FATAL_ERROR "FACETEX_PEER_FAST_OBJ=${FACETEX_PEER_FAST_OBJ}: no fast_obj.h there")
+  endif()
+  add_executable(facetex_peer_fast_obj ${CMAKE_CURRENT_SOURCE_DIR}/peers/fast_obj_info.c)
+  set_target_properties(facetex_peer_fast_obj PROPERTIES OUTPUT_NAME facetex-peer-fast-obj
+                        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_include_directories(facetex_peer_fast_obj SYSTEM PRIVATE ${FACETEX_PEER_FAST_OBJ})
+  target_compile_definitions(facetex_bench PRIVATE
+                             FACETEX_PEER_FAST_OBJ_BIN="$<TARGET_FILE:facetex_peer_fast_obj>")
+  add_dependencies(facetex_bench facetex_peer_fast_obj)
+endif()
+
 # Generators of reference vectors from OpenCV (tools/gen/*.cpp, one executable each), only with OpenCV.
 file(GLOB FACETEX_GEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen/*.cpp)
 if(OpenCV_FOUND)

@@ -1,14 +1,23 @@
 // facetex bench obj [--file F.obj] [--mb 200] [--reps 3] [--keep] [--no-peer]
+//                   [--peer-fast-obj BIN] [--rounds 7] [--facetex BIN] [--processes-only]
 //
 // Parses a large dense mesh ("f a/a/a b/b/b c/c/c", like a scanned face) with facetex on 1 and 2 threads and,
 // when built with libtinyobjloader-dev, with tinyobjloader (LoadObj, triangulate) in the same process, and
 // reports MB/s, triangles/s, the ratio to tinyobjloader and facetex's peak memory against the parsed mesh's
 // size. Without --file the mesh is generated (about --mb MB) in $TMPDIR and deleted afterwards.
+//
+// Whole processes against fast_obj (what users compare: the load of a file by a program): with
+// --peer-fast-obj BIN (default: facetex-peer-fast-obj when CMake was given -DFACETEX_PEER_FAST_OBJ=DIR), each
+// of --rounds rounds runs `facetex obj-info --threads 1 F`, `... --threads 2 F` and `BIN F`, in alternating
+// order (forward, then backward), and reports per contender the median wall time and peak RSS (wait4's
+// ru_maxrss), the ratio fast_obj / facetex of the medians and the worst round's ratio. --processes-only
+// skips the in-process part.
 #include "bench.hpp"
 
 #include "facetex/obj.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -16,7 +25,11 @@
 #include <fstream>
 #include <string>
 #include <ctime>
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/time.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #ifdef FACETEX_HAVE_TINYOBJ
@@ -99,15 +112,142 @@ std::uint64_t mesh_bytes(const Mesh& m) {
            m.lines.size() * sizeof(LineSegment) + m.points.size() * sizeof(Point);
 }
 
+// One whole process: argv[0] run with stdout to `out_path` (stderr kept); wall seconds and peak RSS.
+struct ProcessRun {
+    double wall_s = 0.0;
+    double peak_mib = 0.0;
+    bool ok = false;
+};
+
+ProcessRun run_process(const std::vector<std::string>& argv, const std::string& out_path) {
+    ProcessRun r;
+    std::vector<char*> av;
+    std::vector<std::string> copy = argv;
+    for (auto& a : copy) av.push_back(a.data());
+    av.push_back(nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    const pid_t pid = ::fork();
+    if (pid < 0) return r;
+    if (pid == 0) {
+        const int fd = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+            ::dup2(fd, 1);
+            ::close(fd);
+        }
+        ::execv(av[0], av.data());
+        ::_exit(127);
+    }
+    int status = 0;
+    rusage ru{};
+    if (::wait4(pid, &status, 0, &ru) != pid) return r;
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.peak_mib = double(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+    r.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    return r;
+}
+
+// The "name: N" lines of a process's output that both obj-info and the fast_obj driver print.
+std::string common_counts(const std::string& path) {
+    std::ifstream f(path);
+    std::string line, out;
+    while (std::getline(f, line))
+        for (const char* k : {"vertices: ", "texcoords: ", "normals: ", "polygons: "})
+            if (line.rfind(k, 0) == 0) out += line + "\n";
+    return out;
+}
+
+double median_of(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// facetex obj-info on 1 and 2 threads against the fast_obj driver, whole processes, alternating rounds.
+int run_whole_process(const std::string& file, const std::string& facetex, const std::string& peer, int rounds) {
+    const char* tmp = std::getenv("TMPDIR");
+    const std::string out = std::string(tmp && *tmp ? tmp : "/tmp") + "/facetex-bench-obj-out-" +
+                            std::to_string(::getpid()) + ".txt";
+    struct Contender {
+        std::string label;
+        std::vector<std::string> argv;
+        std::vector<double> wall, peak;
+    };
+    std::vector<Contender> cs = {{"facetex obj-info, 1 thread", {facetex, "obj-info", "--threads", "1", file}, {}, {}},
+                                 {"facetex obj-info, 2 threads", {facetex, "obj-info", "--threads", "2", file}, {}, {}},
+                                 {"fast_obj (fast_obj_read)", {peer, file}, {}, {}}};
+    // Both parsers must see the same file: the counts they both print agree.
+    std::string counts[2];
+    for (int k : {0, 2}) {
+        if (!run_process(cs[static_cast<std::size_t>(k)].argv, out).ok) {
+            std::fprintf(stderr, "facetex bench obj: %s failed on %s\n", cs[static_cast<std::size_t>(k)].argv[0].c_str(),
+                         file.c_str());
+            ::unlink(out.c_str());
+            return 1;
+        }
+        counts[k / 2] = common_counts(out);
+    }
+    if (counts[0] != counts[1]) {
+        std::fprintf(stderr, "facetex bench obj: facetex and fast_obj disagree on the counts:\n%s--\n%s", counts[0].c_str(),
+                     counts[1].c_str());
+        ::unlink(out.c_str());
+        return 1;
+    }
+    std::vector<double> worst(2, 1e300);
+    for (int r = 0; r < rounds; ++r) {
+        double wall[3] = {0, 0, 0};
+        for (int j = 0; j < 3; ++j) {
+            const int k = r % 2 == 0 ? j : 2 - j;
+            Contender& c = cs[static_cast<std::size_t>(k)];
+            const ProcessRun pr = run_process(c.argv, out);
+            if (!pr.ok) {
+                std::fprintf(stderr, "facetex bench obj: %s failed\n", c.label.c_str());
+                ::unlink(out.c_str());
+                return 1;
+            }
+            c.wall.push_back(pr.wall_s);
+            c.peak.push_back(pr.peak_mib);
+            wall[k] = pr.wall_s;
+        }
+        for (int k = 0; k < 2; ++k) worst[static_cast<std::size_t>(k)] = std::min(worst[static_cast<std::size_t>(k)], wall[2] / wall[k]);
+    }
+    ::unlink(out.c_str());
+    const double fo = median_of(cs[2].wall);
+    std::printf("whole processes, %d alternating rounds (medians; x fast_obj = fast_obj time / this time):\n", rounds);
+    row("process", {"wall s", "peak MiB", "x fast_obj", "worst round"});
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+        const double w = median_of(cs[k].wall);
+        row(cs[k].label, {fmt(w, 3), fmt(median_of(cs[k].peak), 1), fmt(fo / w, 2),
+                          k < 2 ? fmt(worst[k], 2) : std::string("-")});
+    }
+    std::printf("available parallelism on 2 threads: %.2f (2 on a quiet machine)\n", available_parallelism(2));
+    return 0;
+}
+
+std::string sibling_facetex() {
+    char self[4096];
+    const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+    if (n <= 0) return "facetex";
+    self[n] = 0;
+    std::string p(self);
+    return p.substr(0, p.find_last_of('/') + 1) + "facetex";
+}
+
 int run(const std::vector<std::string>& args) {
     std::string file = arg(args, "--file", "");
     const double mb = std::atof(arg(args, "--mb", "200").c_str());
     const int reps = std::max(1, std::atoi(arg(args, "--reps", "3").c_str()));
-    bool keep = false, peer = true;
+    bool keep = false, peer = true, processes_only = false;
     for (const auto& a : args) {
         if (a == "--keep") keep = true;
         if (a == "--no-peer") peer = false;
+        if (a == "--processes-only") processes_only = true;
     }
+#ifdef FACETEX_PEER_FAST_OBJ_BIN
+    std::string fast_obj = arg(args, "--peer-fast-obj", peer ? FACETEX_PEER_FAST_OBJ_BIN : "");
+#else
+    std::string fast_obj = arg(args, "--peer-fast-obj", "");
+#endif
+    const int rounds = std::max(1, std::atoi(arg(args, "--rounds", "7").c_str()));
+    const std::string facetex = arg(args, "--facetex", sibling_facetex());
     bool generated = false;
     if (file.empty()) {
         const char* tmp = std::getenv("TMPDIR");
@@ -134,6 +274,16 @@ int run(const std::vector<std::string>& args) {
         while (warm.read(buf.data(), static_cast<std::streamsize>(buf.size())) || warm.gcount() > 0) {}
     }
     std::printf("file: %s, %.1f MB\n", file.c_str(), size_mb);
+    if (processes_only) {
+        if (fast_obj.empty()) {
+            std::fprintf(stderr, "facetex bench obj: --processes-only needs the fast_obj peer (--peer-fast-obj BIN)\n");
+            rc = 1;
+        } else {
+            rc = run_whole_process(file, facetex, fast_obj, rounds);
+        }
+        if (generated && !keep) ::unlink(file.c_str());
+        return rc;
+    }
     // facetex first, so its peak-memory figure is not flattered by memory tinyobjloader left in the heap.
     struct Run {
         std::string label;
@@ -211,6 +361,12 @@ int run(const std::vector<std::string>& args) {
     if (!runs.empty())
         std::printf("mesh: %zu triangles, %.1f MB parsed size; peak = VmHWM growth during the parse\n", runs[0].tris,
                     double(runs[0].mbytes) / 1e6);
+    if (rc == 0 && !fast_obj.empty()) {
+        std::printf("\n");
+        rc = run_whole_process(file, facetex, fast_obj, rounds);
+    } else if (fast_obj.empty()) {
+        std::printf("(no fast_obj peer: configure with -DFACETEX_PEER_FAST_OBJ=DIR or pass --peer-fast-obj BIN)\n");
+    }
     if (generated && !keep) ::unlink(file.c_str());
     return rc;
 }
