@@ -605,3 +605,45 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
         CHECK(obj_detail::fast_float(t, t + std::strlen(t), v, stop));
     }
 }
+
+namespace {
+
+bool same_counts(const obj_detail::Counts& a, const obj_detail::Counts& b) {
+    return a.lines == b.lines && a.v == b.v && a.vt == b.vt && a.vn == b.vn && a.tris == b.tris &&
+           a.faces == b.faces && a.segs == b.segs && a.lelems == b.lelems && a.points == b.points &&
+           a.pelems == b.pelems;
+}
+
+}  // namespace
+
+TEST_CASE("obj: the prescan's SSE2 and AVX2 plain-line paths count the same", "[obj]") {
+    // Lines of every shape the plain path takes or leaves to the general grammar, in random order and lengths,
+    // so that terminators, CRLF pairs, tokens and special bytes fall on every position of the 64-byte blocks.
+    const char* const pieces[] = {"v 1 2 3\n", "vt 0.5 0.25\n", "vn 0 0 1\n", "f 1 2 3\n", "f 1/1/1 2/2/2 3/3/3 4/4/4\n",
+                                  "f\t1//1\t2//2  3//3 \n", "  v 1 2 3\n", "l 1 2 3\n", "p 1\n", "p\n", "f 1 2\n",
+                                  "vx 1\n", "f1 2 3\n", "v 1 2 3\r\n", "f 1 2 3 4\r\n", "v 1 2\r3\n", "# c\n",
+                                  "f 1 2 3 # 4 5\n", "f 1 2 \\\n 3 4\n", "g a#b\n", "\n", "\r\n", "\r", "vt 1\\\\\n",
+                                  "f 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29\n"};
+    std::mt19937 rng(7);
+    for (int round = 0; round < 300; ++round) {
+        std::string text;
+        const int n = static_cast<int>(rng() % 200);
+        for (int i = 0; i < n; ++i) text += pieces[rng() % (sizeof pieces / sizeof pieces[0])];
+        if (rng() % 2 && !text.empty()) text.pop_back();  // no final terminator
+        const std::vector<char> buf(text.begin(), text.end());  // exact size: reading past it is an ASan finding
+        const char* b = buf.data();
+        const char* e = b + buf.size();
+        const obj_detail::Counts sse = obj_detail::prescan(b, e, obj_detail::ScanIsa::Sse2);
+        INFO(text);
+        // The general grammar alone (no 64-byte block ever complete) is the reference.
+        obj_detail::Counts ref;
+        for (const char* p = b; p < e;) {
+            const char* q = obj_detail::find_boundary(b, p + 1 < e ? p + 1 : e, e);
+            if (q <= p) q = e;
+            ref.add(obj_detail::prescan(p, q, obj_detail::ScanIsa::Sse2));
+            p = q;
+        }
+        CHECK(same_counts(sse, ref));
+        if (obj_detail::have_avx2()) CHECK(same_counts(obj_detail::prescan(b, e, obj_detail::ScanIsa::Avx2), sse));
+    }
+}

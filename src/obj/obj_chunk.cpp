@@ -150,6 +150,23 @@ void ChunkParser::run() {
 bool ChunkParser::statement() {
     Cursor& c = c_;
     const char* ks = c.p;
+    // The keywords of nearly every line, told by their first two or three bytes (a separator after them ends
+    // the token, as token_end would find).
+    if (c.end - ks >= 3) {
+        if (ks[0] == 'v') {
+            if (is_sep(ks[1])) {
+                c.p = ks + 1;
+                return vertex();
+            }
+            if (is_sep(ks[2]) && (ks[1] == 't' || ks[1] == 'n')) {
+                c.p = ks + 2;
+                return ks[1] == 't' ? texcoord() : normal();
+            }
+        } else if (ks[0] == 'f' && is_sep(ks[1])) {
+            c.p = ks + 1;
+            return face(ks);
+        }
+    }
     const char* ke = token_end(c);
     c.p = ke;
     const std::string_view k(ks, static_cast<std::size_t>(ke - ks));

@@ -2,6 +2,8 @@
 // cursor shared by every pass and by the MTL reader, the number and index fast paths, the per-chunk records
 // the passes hand on, and the steps parse_buffer (obj.cpp) chains. Files:
 //   obj_scan.cpp       pass 1: statement boundaries and the prescan (counts per chunk)
+//   obj_scan_plain.hpp the prescan's 64-bytes-at-a-time path for plain lines, compiled by obj_scan.cpp (SSE2)
+//   obj_scan_avx2.cpp  and by this file for AVX2 (chosen at run time)
 //   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
 //   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
 //   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
@@ -110,7 +112,12 @@ inline const char* skip_token(const char* p, const char* end) {
 }
 
 // Pass 1 over [p, end): counts physical lines and every element kind with the parser's grammar (obj_scan.cpp).
-Counts prescan(const char* p, const char* end);
+// The plain-line fast path's instruction set: Auto = AVX2 where the CPU has it, else SSE2 (the counts are the
+// same; the tests compare the two). Avx2 asserts that the CPU has it.
+enum class ScanIsa { Auto, Sse2, Avx2 };
+Counts prescan(const char* p, const char* end, ScanIsa isa = ScanIsa::Auto);
+// Whether the CPU has AVX2 and POPCNT (obj_scan_avx2.cpp; false where that file could not use them).
+bool have_avx2();
 
 // ---------------------------------------------------------------------------------------------------
 // Triangulation (SPEC 1.4).

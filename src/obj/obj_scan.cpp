@@ -1,7 +1,9 @@
 // Pass 1 of the OBJ reader (SPEC.md 1.1, 1.2): statement boundaries (where chunks may be cut) and the prescan,
 // which counts per chunk the physical lines and every element kind with the same grammar as the parser, so
 // that pass 2 knows each chunk's global line number and offsets and every array is allocated once.
-#include "obj_internal.hpp"
+#include "obj_scan_plain.hpp"
+
+#include <cassert>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -43,16 +45,6 @@ const char* skip_args(const char* p, const char* end, std::int64_t& lines) {
     return p;
 }
 
-// Plain-line fast path of the prescan: 64 bytes at a time, bit masks of '\n', separators and the bytes that
-// need the general grammar ('\\', '#', a '\r' not followed by '\n'). Only LF- or CRLF-terminated lines
-// without any of those are counted here; for them the statement is the line and its tokens are the maximal
-// runs of non-separator bytes, so a token start is a non-separator byte after a separator, a terminator or the
-// line start. prescan_plain returns the start of the first line it did not count (one holding a special byte,
-// or the tail of fewer than 64 bytes), always a statement boundary.
-struct Masks64 {
-    std::uint64_t nl, ws, cr, spc;  // ws: ' ' or '\t'; spc: '\\' or '#'
-};
-
 inline Masks64 masks64(const char* b) {
     Masks64 m{0, 0, 0, 0};
 #if defined(__SSE2__)
@@ -89,63 +81,20 @@ inline int popcount64(std::uint64_t x) {
     return static_cast<int>((x * 0x0101010101010101ull) >> 56);
 }
 
-// Counts one plain line [line, '\n'] with `tokens` tokens (keyword included).
-inline void count_plain_line(const char* line, std::int64_t tokens, Counts& c) {
-    ++c.lines;
-    const char* q = line;
-    while (is_sep(*q)) ++q;  // stops at the '\n' at the latest
-    const char k0 = *q;
-    if (k0 != 'v' && k0 != 'f' && k0 != 'l' && k0 != 'p') return;
-    const char k1 = q[1];  // q[0] is not the '\n', so q[1] is in the line or its '\n'
-    const bool one = is_sep(k1) || is_term(k1);  // a '\r' here is the first byte of "\r\n"
-    if (k0 == 'v') {
-        if (one) ++c.v;
-        else if ((k1 == 't' || k1 == 'n') && (is_sep(q[2]) || is_term(q[2]))) ++(k1 == 't' ? c.vt : c.vn);
-        return;
-    }
-    if (!one) return;
-    const std::int64_t n = tokens - 1;  // corners
-    if (k0 == 'f' && n >= 3) { c.tris += n - 2; ++c.faces; }
-    else if (k0 == 'l' && n >= 2) { c.segs += n - 1; ++c.lelems; }
-    else if (k0 == 'p' && n >= 1) { c.points += n; ++c.pelems; }
-}
-
-const char* prescan_plain(const char* p, const char* end, Counts& c) {
-    const char* line = p;
-    std::int64_t tokens = 0;
-    std::uint64_t carry = 1;  // the byte before the block was a separator or LF (or p is a line start)
-    for (const char* b = p; end - b >= 64; b += 64) {
-        const Masks64 m = masks64(b);
-        const std::uint64_t crlf = m.cr & (m.nl >> 1);  // a CR in bit 63 is special (its LF is not in view)
-        const std::uint64_t spc = m.spc | (m.cr & ~crlf);
-        const std::uint64_t white = m.ws | m.nl | crlf;
-        std::uint64_t starts = ~white & ((white << 1) | carry);
-        carry = white >> 63;
-        std::uint64_t nl = m.nl;
-        if (spc) nl &= (spc & (0 - spc)) - 1;  // only the lines that end before the first special byte
-        while (nl) {
-            const int i = __builtin_ctzll(nl);
-            const std::uint64_t upto = (std::uint64_t(2) << i) - 1;  // bits 0..i (all of them when i = 63)
-            tokens += popcount64(starts & upto);
-            starts &= ~upto;
-            count_plain_line(line, tokens, c);
-            line = b + i + 1;
-            tokens = 0;
-            nl &= nl - 1;
-        }
-        if (spc) return line;
-        tokens += popcount64(starts);
-    }
-    return line;
+const char* prescan_plain(const char* p, const char* end, Counts& c, bool avx2) {
+    return avx2 ? prescan_plain_avx2(p, end, c) : prescan_plain_t<masks64, popcount64>(p, end, c);
 }
 
 }  // namespace
 
-Counts prescan(const char* p, const char* end) {
+Counts prescan(const char* p, const char* end, ScanIsa isa) {
+    static const bool cpu_avx2 = have_avx2();
+    assert(isa != ScanIsa::Avx2 || cpu_avx2);
+    const bool avx2 = isa == ScanIsa::Avx2 || (isa == ScanIsa::Auto && cpu_avx2);
     Counts c;
     while (p < end) {
         if (end - p >= 64) {
-            const char* q = prescan_plain(p, end, c);
+            const char* q = prescan_plain(p, end, c, avx2);
             if (q != p) {
                 p = q;
                 continue;
@@ -166,20 +115,20 @@ Counts prescan(const char* p, const char* end) {
         const char* ks = p;
         p = skip_token(p, end);
         const std::size_t klen = static_cast<std::size_t>(p - ks);
-        int kind = 0;  // 1 f, 2 l, 3 p
+        LineKind kind = LineKind::Other;
         if (klen == 1) {
             switch (*ks) {
                 case 'v': ++c.v; break;
-                case 'f': kind = 1; break;
-                case 'l': kind = 2; break;
-                case 'p': kind = 3; break;
+                case 'f': kind = LineKind::Face; break;
+                case 'l': kind = LineKind::Line; break;
+                case 'p': kind = LineKind::Point; break;
                 default: break;
             }
         } else if (klen == 2 && ks[0] == 'v') {
             if (ks[1] == 't') ++c.vt;
             else if (ks[1] == 'n') ++c.vn;
         }
-        if (kind == 0) {
+        if (kind == LineKind::Other) {
             p = skip_args(p, end, c.lines);
             continue;
         }
@@ -197,9 +146,7 @@ Counts prescan(const char* p, const char* end) {
             ++tokens;
             p = skip_token(p, end);
         }
-        if (kind == 1 && tokens >= 3) { c.tris += tokens - 2; ++c.faces; }
-        if (kind == 2 && tokens >= 2) { c.segs += tokens - 1; ++c.lelems; }
-        if (kind == 3 && tokens >= 1) { c.points += tokens; ++c.pelems; }
+        count_corners(kind, tokens + 1, c);
     }
     return c;
 }
