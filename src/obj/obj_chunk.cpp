@@ -62,6 +62,8 @@ private:
     // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
     // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
     // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+    // kTerminated: the chunk's last byte is a terminator (terminated_), so digit loops need no bounds test.
+    template <bool kTerminated>
     int fast_numbers(float* vals, int max);
 
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
@@ -86,6 +88,7 @@ private:
     // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
     // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
     // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+    template <bool kTerminated>
     bool fast_corners();
 
     // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
@@ -119,6 +122,7 @@ private:
     Cursor c_{};
     std::int32_t mtl_ = kInherit, grp_ = kInherit, obj_ = kInherit;
     std::uint32_t s_ = kInheritS;
+    bool terminated_ = false;  // the chunk ends with a terminator (every chunk but possibly the text's last)
     std::vector<Corner> corners_;
     std::vector<std::string> names_;
     std::string name_;
@@ -128,6 +132,7 @@ private:
 void ChunkParser::run() {
     Cursor& c = c_;
     c = Cursor{r_.begin, r_.end, r_.begin, r_.base.lines + 1};
+    terminated_ = r_.end > r_.begin && is_term(r_.end[-1]);
     while (c.p < c.end) {
         skip_seps(c);
         if (c.p >= c.end) break;
@@ -216,6 +221,7 @@ bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg,
 // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
 // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
 // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+template <bool kTerminated>
 int ChunkParser::fast_numbers(float* vals, int max) {
     const char* q = c_.p;
     const char* e = c_.end;
@@ -226,7 +232,7 @@ int ChunkParser::fast_numbers(float* vals, int max) {
         if (is_term(*q)) break;
         if (n == max) return -1;
         const char* stop = nullptr;
-        if (!fast_float_impl(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+        if (!fast_float_impl<kTerminated>(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
         ++n;
         q = stop;
     }
@@ -236,7 +242,8 @@ int ChunkParser::fast_numbers(float* vals, int max) {
 
 // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
 int ChunkParser::numbers(float* vals, int max, const char* kw) {
-    if (const int fast = fast_numbers(vals, max); fast >= 0) return fast;
+    if (const int fast = terminated_ ? fast_numbers<true>(vals, max) : fast_numbers<false>(vals, max); fast >= 0)
+        return fast;
     int n = 0;
     for (;;) {
         skip_seps(c_);
@@ -373,6 +380,7 @@ bool ChunkParser::at_corner_end() const {
 // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
 // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+template <bool kTerminated>
 bool ChunkParser::fast_corners() {
     corners_.clear();
     const char* q = c_.p;
@@ -386,16 +394,16 @@ bool ChunkParser::fast_corners() {
         if (is_term(*q)) break;
         Corner k{0, kNoIndex, kNoIndex};
         int form = 0;
-        if (!scan_index(q, e, tv, k.p)) return false;
+        if (!scan_index<kTerminated>(q, e, tv, k.p)) return false;
         if (q < e && *q == '/') {
             ++q;
             if (q < e && *q != '/') {
-                if (!scan_index(q, e, tt, k.t)) return false;
+                if (!scan_index<kTerminated>(q, e, tt, k.t)) return false;
                 form = 1;
             }
             if (q < e && *q == '/') {
                 ++q;
-                if (!scan_index(q, e, tn, k.n)) return false;
+                if (!scan_index<kTerminated>(q, e, tn, k.n)) return false;
                 form |= 2;
             }
         }
@@ -413,7 +421,7 @@ bool ChunkParser::fast_corners() {
 // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
 // say which fields the keyword takes.
 bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
-    if (allow_t && allow_n && fast_corners()) return true;
+    if (allow_t && allow_n && (terminated_ ? fast_corners<true>() : fast_corners<false>())) return true;
     corners_.clear();
     int first_form = -1;
     bool mixed_warned = false;

@@ -218,10 +218,13 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
 // `total`. On true, out is the 0-based index and q the byte after the digits; false (q unchanged) means "use
 // the general path" (signs, 0, more digits, out of range: it reads them again and reports them). Reads only
 // [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
+// kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
+// loops need no bounds test (one compare and branch less per digit).
+template <bool kTerminated = false>
 [[gnu::always_inline]] inline bool scan_index(const char*& q, const char* end, std::uint64_t total, Index& out) {
     const char* r = q;
     std::uint64_t v = 0;
-    while (r < end && static_cast<unsigned char>(*r - '0') < 10u) {
+    while ((kTerminated || r < end) && static_cast<unsigned char>(*r - '0') < 10u) {
         v = v * 10u + static_cast<unsigned char>(*r - '0');
         ++r;
     }
@@ -235,7 +238,8 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
 // significant-or-not digits before the exponent) whose value is provably the float std::from_chars gives
 // (Clinger's conditions in float or in double, the latter unless the double lands exactly halfway between two
 // floats). On true, out is that float and stop the byte after the number; false means "use from_chars" and is
-// no judgement on the text. Reads only [p, end).
+// no judgement on the text. Reads only [p, end). kTerminated: as for scan_index (end[-1] is a terminator).
+template <bool kTerminated = false>
 [[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
     bool neg = false;
     if (p < end && *p == '-') {
@@ -246,14 +250,14 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
     // write). More than 19 digits may wrap m; such numbers are refused below, so the wrapped m is never used.
     std::uint64_t m = 0;
     const char* ds = p;
-    while (p < end && static_cast<unsigned char>(*p - '0') < 10u) {
+    while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
         m = m * 10u + static_cast<unsigned char>(*p - '0');
         ++p;
     }
     int nd = static_cast<int>(std::min<std::ptrdiff_t>(p - ds, 1000)), scale = 0;
     if (p < end && *p == '.') {
         const char* fs = ++p;
-        while (p < end && static_cast<unsigned char>(*p - '0') < 10u) {
+        while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
             m = m * 10u + static_cast<unsigned char>(*p - '0');
             ++p;
         }
