@@ -19,9 +19,10 @@
 //  * Parsing is deterministic: the same bytes give the same Mesh (bit for bit) for any thread count and any
 //    chunk size; `threads`/`chunk_bytes` only change speed.
 //
-// Memory: the file is read (pread) in chunks split at statement boundaries, one reused buffer per thread; a
-// first pass counts every kind of element so each array is allocated once at its final size (no growth, no
-// per-line allocation). Peak memory is therefore about the size of the Mesh plus the chunks in flight.
+// Memory: the file is mapped (mmap, MAP_POPULATE) chunk by chunk, chunks split at statement boundaries, each
+// unmapped when a pass is done with it (pread into a reused buffer where mapping fails); a first pass counts
+// every kind of element so each array is allocated once at its final size (no growth, no per-line
+// allocation). Peak memory is therefore about the size of the Mesh plus the chunks in flight.
 #pragma once
 
 #include "facetex/common.hpp"
