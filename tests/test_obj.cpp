@@ -482,6 +482,14 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
                 CHECK(r->warnings[i].to_string() == ref->warnings[i].to_string());
         }
     }
+    // Chunks read with pread (where mapping fails) give the same result.
+    for (int threads : {1, 3}) {
+        auto r = obj_detail::load_file(path, opts(), obj_detail::ChunkPlan{4096, threads, false});
+        INFO("pread, threads " << threads);
+        REQUIRE(r.ok());
+        CHECK(mesh_difference(ref->mesh, r->mesh) == "");
+        CHECK(r->warning_count == ref->warning_count);
+    }
     // An error late in the file keeps its line and column.
     test::write_text(path, s + "\nf 1 2 99\n");
     auto e0 = parse_obj_reference(s + "\nf 1 2 99\n", path, opts());

@@ -88,6 +88,7 @@ Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, 
     TextSource src;
     src.fd = fd;
     src.size = static_cast<std::size_t>(st.st_size);
+    src.map = plan.map_file;
 #if defined(POSIX_FADV_SEQUENTIAL)
     ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);  // a hint for the read-ahead of a file not yet cached
 #endif

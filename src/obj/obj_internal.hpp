@@ -370,6 +370,7 @@ struct TextSource {
     const char* data = nullptr;  // the whole text, or nullptr: read from fd
     int fd = -1;
     std::size_t size = 0;
+    bool map = true;  // a file source: map its chunks (else pread them)
 };
 
 // Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
@@ -418,6 +419,7 @@ inline constexpr std::size_t kWholeText = std::numeric_limits<std::size_t>::max(
 struct ChunkPlan {
     std::size_t chunk_bytes = kWholeText;
     int threads = 1;
+    bool map_file = true;  // false: file chunks always read with pread (the tests reach that fallback so)
 };
 
 // Where the statements start: the header checks (UTF-16 byte order marks, binary bytes in the first 4 KiB)

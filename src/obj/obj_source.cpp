@@ -135,7 +135,8 @@ Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
             return;
         }
         const std::size_t at = ch.off & ~(page - 1), len = ch.off_end - at;
-        void* m = ::mmap(nullptr, len, PROT_READ, MAP_PRIVATE | MAP_POPULATE, src_.fd, static_cast<off_t>(at));
+        void* m = src_.map ? ::mmap(nullptr, len, PROT_READ, MAP_PRIVATE | MAP_POPULATE, src_.fd, static_cast<off_t>(at))
+                           : MAP_FAILED;
         struct stat st {};
         if (m != MAP_FAILED && (::fstat(src_.fd, &st) != 0 || static_cast<std::size_t>(st.st_size) < ch.off_end)) {
             // The file got shorter since it was opened: touching the pages past its end would raise SIGBUS, so
