@@ -245,25 +245,36 @@ void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Map
     parallel_for(static_cast<std::int64_t>(chunks.size()), threads, [&](std::int64_t i) {
         const ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
         const Mapping& mp = maps[static_cast<std::size_t>(i)];
+        // The stateless prefix holds the defaults (-1, -1, -1, 0): rewritten only when the start state is not.
+        const bool keep_prefix = mp.start_mtl == -1 && mp.start_grp == -1 && mp.start_obj == -1 && mp.start_s == 0;
+        auto fill = [&](auto* e, std::int64_t n) {
+            for (std::int64_t k = 0; k < n; ++k, ++e) {
+                e->material = mp.start_mtl;
+                e->group = mp.start_grp;
+                e->object = mp.start_obj;
+            }
+        };
+        auto map = [&](auto* e, std::int64_t n) {
+            for (std::int64_t k = 0; k < n; ++k, ++e) {
+                e->material = map_id(e->material, mp.mtl, mp.start_mtl);
+                e->group = map_id(e->group, mp.grp, mp.start_grp);
+                e->object = map_id(e->object, mp.obj, mp.start_obj);
+            }
+        };
         Triangle* t = m.triangles.data() + ch.base.tris;
-        for (std::int64_t k = 0; k < ch.count.tris; ++k, ++t) {
-            t->material = map_id(t->material, mp.mtl, mp.start_mtl);
-            t->group = map_id(t->group, mp.grp, mp.start_grp);
-            t->object = map_id(t->object, mp.obj, mp.start_obj);
-            if (t->smoothing == kInheritS) t->smoothing = mp.start_s;
+        if (!keep_prefix) {
+            fill(t, ch.prefix_tris);
+            for (std::int64_t k = 0; k < ch.prefix_tris; ++k) t[k].smoothing = mp.start_s;
         }
+        map(t + ch.prefix_tris, ch.count.tris - ch.prefix_tris);
+        for (std::int64_t k = ch.prefix_tris; k < ch.count.tris; ++k)
+            if (t[k].smoothing == kInheritS) t[k].smoothing = mp.start_s;
         LineSegment* s = m.lines.data() + ch.base.segs;
-        for (std::int64_t k = 0; k < ch.count.segs; ++k, ++s) {
-            s->material = map_id(s->material, mp.mtl, mp.start_mtl);
-            s->group = map_id(s->group, mp.grp, mp.start_grp);
-            s->object = map_id(s->object, mp.obj, mp.start_obj);
-        }
+        if (!keep_prefix) fill(s, ch.prefix_segs);
+        map(s + ch.prefix_segs, ch.count.segs - ch.prefix_segs);
         Point* q = m.points.data() + ch.base.points;
-        for (std::int64_t k = 0; k < ch.count.points; ++k, ++q) {
-            q->material = map_id(q->material, mp.mtl, mp.start_mtl);
-            q->group = map_id(q->group, mp.grp, mp.start_grp);
-            q->object = map_id(q->object, mp.obj, mp.start_obj);
-        }
+        if (!keep_prefix) fill(q, ch.prefix_points);
+        map(q + ch.prefix_points, ch.count.points - ch.prefix_points);
         Pass3Scratch scratch;
         for (const PendingPolygon& pp : ch.pending) finish_polygon(m, pp, scratch);
     });

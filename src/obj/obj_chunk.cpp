@@ -98,7 +98,11 @@ private:
     // bit 1 for a texcoord, bit 2 for a normal. The corner must end at a separator, terminator or the end.
     bool corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form);
 
+    // The state fields of an element. Until the chunk's first state statement they are the Mesh defaults
+    // (-1, no smoothing), and pass 3 fills that prefix only where the chunk's start state differs from them.
     void stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const;
+    // Called by every o/g/s/usemtl statement before it changes the state: ends the chunk's stateless prefix.
+    void state_statement();
 
     bool face(const char* ks);
 
@@ -122,6 +126,7 @@ private:
     Cursor c_{};
     std::int32_t mtl_ = kInherit, grp_ = kInherit, obj_ = kInherit;
     std::uint32_t s_ = kInheritS;
+    bool stateful_ = false;   // a state statement was seen in this chunk (stamp() writes mtl_/grp_/obj_/s_)
     bool terminated_ = false;  // the chunk ends with a terminator (every chunk but possibly the text's last)
     std::vector<Corner> corners_;
     std::vector<std::string> names_;
@@ -145,6 +150,11 @@ void ChunkParser::run() {
             r_.failed = true;
             return;
         }
+    }
+    if (!stateful_) {
+        r_.prefix_tris = r_.done.tris;
+        r_.prefix_segs = r_.done.segs;
+        r_.prefix_points = r_.done.points;
     }
     if (!counts_agree()) {
         fail(c.line, 0, "internal error: prescan and parse disagree (please report this file)");
@@ -481,9 +491,17 @@ bool ChunkParser::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, 
 }
 
 void ChunkParser::stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const {
-    m = mtl_;
-    g = grp_;
-    o = obj_;
+    m = stateful_ ? mtl_ : -1;
+    g = stateful_ ? grp_ : -1;
+    o = stateful_ ? obj_ : -1;
+}
+
+void ChunkParser::state_statement() {
+    if (stateful_) return;
+    stateful_ = true;
+    r_.prefix_tris = r_.done.tris;
+    r_.prefix_segs = r_.done.segs;
+    r_.prefix_points = r_.done.points;
 }
 
 bool ChunkParser::face(const char* ks) {
@@ -512,7 +530,7 @@ bool ChunkParser::face(const char* ks) {
         }
         stamp(t->material, t->group, t->object);
         t->polygon = poly;
-        t->smoothing = s_;
+        t->smoothing = stateful_ ? s_ : 0u;
         ++t;
     };
     if (n > std::size_t(kEarClipMaxCorners))
@@ -589,6 +607,7 @@ bool ChunkParser::name_statement(std::int64_t& line, std::int64_t& col) {
 }
 
 bool ChunkParser::object() {
+    state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
     if (name_.empty()) {
@@ -603,6 +622,7 @@ bool ChunkParser::object() {
 }
 
 bool ChunkParser::group() {
+    state_statement();
     ParseError e;
     if (!read_names(c_, names_, e)) return fail(e);
     ++r_.recognized;
@@ -622,6 +642,7 @@ bool ChunkParser::group() {
 }
 
 bool ChunkParser::smoothing() {
+    state_statement();
     skip_seps(c_);
     const std::int64_t line = c_.line, col = col_of(c_, c_.p);
     ParseError e;
@@ -657,6 +678,7 @@ bool ChunkParser::smoothing() {
 }
 
 bool ChunkParser::usemtl() {
+    state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
     if (name_.empty() && opt_.strict) return fail(line, col, "'usemtl' without a material name (strict mode)");

@@ -343,6 +343,10 @@ struct ChunkResult {
     std::vector<std::pair<std::int64_t, std::int64_t>> mtl_pos;  // first usemtl of each name (line, column)
     std::int32_t end_obj = kInherit, end_grp = kInherit, end_mtl = kInherit;
     std::uint32_t end_s = kInheritS;
+    // Elements before the chunk's first o/g/s/usemtl statement (all of them when it has none): pass 2 wrote
+    // them with the Mesh defaults (-1, -1, -1, smoothing 0) instead of "inherit", so pass 3 rewrites them only
+    // when the chunk's start state is not that default (the common files need no pass-3 sweep at all).
+    std::int64_t prefix_tris = 0, prefix_segs = 0, prefix_points = 0;
     std::vector<glm::vec3> colors;  // empty, or one per vertex of this chunk
     std::vector<float> w;           // empty, or one per vertex of this chunk
     std::int64_t colored = 0, weighted = 0;
@@ -497,8 +501,9 @@ Status check_is_obj(const std::vector<ChunkResult>& chunks, const std::string& n
 Status resolve_materials(const std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
                          NameMerge& names, ObjResult& res);
 
-// Pass 3, per chunk in parallel: local ids and "inherit" states to global ones; polygons over 3 corners
-// triangulated for real (their provisional fans rebuilt into rings).
+// Pass 3, per chunk in parallel: local ids and "inherit" states to global ones (the stateless prefix of a
+// chunk only when its start state is not the default); polygons over 3 corners triangulated for real (their
+// provisional fans rebuilt into rings).
 void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Mapping>& maps, Mesh& m, int threads);
 
 // The optional per-vertex colours and w values into the Mesh (a warning when only some vertices have a colour).
