@@ -504,6 +504,56 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
     }
 }
 
+TEST_CASE("obj: the index fast path (8 bytes at a time) equals a byte loop for every digit run and stop byte", "[obj]") {
+    std::mt19937_64 rng(20);
+    std::uint64_t swar = 0;
+    for (int len = 0; len <= 12; ++len) {
+        for (int stop = 0; stop < 256; ++stop) {
+            for (int rep = 0; rep < 8; ++rep) {
+                std::string t;
+                for (int i = 0; i < len; ++i) t += static_cast<char>('0' + rng() % 10);
+                t += static_cast<char>(stop);
+                while (t.size() < 16) t += static_cast<char>(rng() % 256);
+                std::uint64_t ref = 0;
+                int nd = 0;
+                while (nd < static_cast<int>(t.size()) && t[static_cast<std::size_t>(nd)] >= '0' &&
+                       t[static_cast<std::size_t>(nd)] <= '9') {
+                    if (nd < 19) ref = ref * 10 + static_cast<std::uint64_t>(t[static_cast<std::size_t>(nd)] - '0');
+                    ++nd;
+                }
+                INFO("len " << len << " stop " << stop);
+                int n = -1;
+                const std::uint64_t v = obj_detail::swar_digits(t.data(), n);
+                REQUIRE(n == std::min(nd, 8));
+                if (n >= 1 && n <= 7) {
+                    REQUIRE(v == ref);
+                    ++swar;
+                }
+                // scan_index on the whole buffer and on an exact-size copy (< 8 bytes left: the byte loop).
+                for (std::uint64_t total : {std::uint64_t(0), std::uint64_t(ref), std::uint64_t(ref ? ref - 1 : 0),
+                                            std::uint64_t(1) << 40}) {
+                    const bool want = nd >= 1 && nd <= 10 && ref >= 1 && ref <= total;
+                    for (std::size_t size : {t.size(), static_cast<std::size_t>(len + 1)}) {
+                        if (size < t.size() && nd > len) continue;  // a digit stop byte: the run goes on past the copy
+                        std::vector<char> buf(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(size));
+                        const char* q = buf.data();
+                        Index out = 12345;
+                        const bool got = obj_detail::scan_index(q, buf.data() + buf.size(), total, out);
+                        REQUIRE(got == want);
+                        if (got) {
+                            REQUIRE(out == static_cast<Index>(ref - 1));
+                            REQUIRE(q == buf.data() + nd);
+                        } else {
+                            REQUIRE(q == buf.data());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    CHECK(swar > 10000);
+}
+
 TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenever it answers", "[obj]") {
     std::uint64_t answered = 0, asked = 0;
     auto check = [&](const std::string& t) {

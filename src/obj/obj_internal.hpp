@@ -220,8 +220,52 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
 // [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
 // kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
 // loops need no bounds test (one compare and branch less per digit).
+// The value of the leading decimal digits of the 8 bytes at q, eight at a time (SWAR, little-endian loads):
+// their count in n (0 to 8) and, when 1 <= n <= 7, their value. A byte is a digit when its high nibble is 3 and
+// adding 6 keeps it so ('0'..'9' = 0x30..0x39); carries of those tests and of the subtraction of '0' run only
+// towards later bytes, so the bytes before the first non-digit are judged and converted exactly. The digits
+// are shifted to the top (zeros in front, as leading zeros) and summed pairwise: 10 a + b per byte pair,
+// 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
+[[gnu::always_inline]] inline std::uint64_t swar_digits(const char* q, int& n) {
+    std::uint64_t x;
+    std::memcpy(&x, q, sizeof x);
+    constexpr std::uint64_t kHi = 0xF0F0F0F0F0F0F0F0ull, k30 = 0x3030303030303030ull;
+    const std::uint64_t bad = ((x & kHi) ^ k30) | (((x + 0x0606060606060606ull) & kHi) ^ k30);
+    if (bad == 0) {
+        n = 8;
+        return 0;
+    }
+    n = __builtin_ctzll(bad) >> 3;
+    if (n == 0) return 0;
+    std::uint64_t d = (x - k30) << (64 - 8 * n);
+    d = (d * 2561) >> 8;
+    d = ((d & 0x00FF00FF00FF00FFull) * 6553601) >> 16;
+    return ((d & 0x0000FFFF0000FFFFull) * 42949672960001ull) >> 32;
+}
+
+// Whether swar_digits may be used: a little-endian target (the byte order of its loads).
+inline constexpr bool kSwarDigits = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
+// The fast path of the reader's indices: a positive decimal index of 1 to 10 digits at q that is at most
+// `total`. On true, out is the 0-based index and q the byte after the digits; false (q unchanged) means "use
+// the general path" (signs, 0, more digits, out of range: it reads them again and reports them). Reads only
+// [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
+// Runs of at most 7 digits with 8 bytes left are read by swar_digits (no branch per digit: index lengths vary
+// from statement to statement, so a byte loop's exit is mispredicted often), longer ones by the byte loop.
+// kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
+// loops need no bounds test (one compare and branch less per digit).
 template <bool kTerminated = false>
 [[gnu::always_inline]] inline bool scan_index(const char*& q, const char* end, std::uint64_t total, Index& out) {
+    if (kSwarDigits && end - q >= 8) {
+        int n;
+        const std::uint64_t v = swar_digits(q, n);
+        if (n < 8) {
+            if (n == 0 || v == 0 || v > total) return false;
+            out = static_cast<Index>(v - 1);
+            q += n;
+            return true;
+        }
+    }
     const char* r = q;
     std::uint64_t v = 0;
     while ((kTerminated || r < end) && static_cast<unsigned char>(*r - '0') < 10u) {
