@@ -564,11 +564,21 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
         const char* e = b + buf.size();
         float fast = 0.0f;
         const char* stop = nullptr;
-        if (!obj_detail::fast_float(b, e, fast, stop)) return;
+        const bool ok = obj_detail::fast_float(b, e, fast, stop);
+        // The same number followed by a separator and more bytes (the digit runs then take the 8-bytes-at-a-
+        // time path): the same answer, stop and bits.
+        const std::string padded = t + " 12345678";
+        float fast2 = 0.0f;
+        const char* stop2 = nullptr;
+        const bool ok2 = obj_detail::fast_float(padded.data(), padded.data() + padded.size(), fast2, stop2);
+        INFO("'" << t << "'");
+        REQUIRE(ok == ok2);
+        if (!ok) return;
+        REQUIRE(stop2 - padded.data() == stop - b);
+        REQUIRE(std::memcmp(&fast, &fast2, 4) == 0);
         ++answered;
         float ref = 0.0f;
         const auto r = std::from_chars(b, e, ref, std::chars_format::general);
-        INFO("'" << t << "'");
         REQUIRE(r.ec == std::errc());
         REQUIRE(r.ptr == stop);
         std::uint32_t x, y;

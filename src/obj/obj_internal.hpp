@@ -278,6 +278,27 @@ template <bool kTerminated = false>
     return true;
 }
 
+// m = m * 10^n + the n digits at p (the whole run), p advanced past them: runs of at most 7 digits with 8
+// bytes left by swar_digits, others by a byte loop. Unsigned arithmetic: m wraps (defined) when the digits
+// before it and these exceed 19, which the caller refuses. kTerminated: as for scan_index.
+inline constexpr std::uint64_t kPow10u[8] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000};
+template <bool kTerminated>
+[[gnu::always_inline]] inline void digit_run(const char*& p, const char* end, std::uint64_t& m) {
+    if (kSwarDigits && end - p >= 8) {
+        int n;
+        const std::uint64_t v = swar_digits(p, n);
+        if (n < 8) {
+            m = m * kPow10u[n] + v;
+            p += n;
+            return;
+        }
+    }
+    while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
+        m = m * 10u + static_cast<unsigned char>(*p - '0');
+        ++p;
+    }
+}
+
 // The fast path of the reader's numbers: [-]digits[.digits][(e|E)[+-]digits] (at least one digit, at most 19
 // significant-or-not digits before the exponent) whose value is provably the float std::from_chars gives
 // (Clinger's conditions in float or in double, the latter unless the double lands exactly halfway between two
@@ -290,8 +311,7 @@ template <bool kTerminated = false>
         neg = true;
         ++p;
     }
-    // A plain byte loop (measured faster than eight digits at a time with SWAR for the 6 to 9 digits exporters
-    // write). More than 19 digits may wrap m; such numbers are refused below, so the wrapped m is never used.
+    // More than 19 digits may wrap m; such numbers are refused below, so the wrapped m is never used.
     std::uint64_t m = 0;
     const char* ds = p;
     while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
@@ -301,10 +321,7 @@ template <bool kTerminated = false>
     int nd = static_cast<int>(std::min<std::ptrdiff_t>(p - ds, 1000)), scale = 0;
     if (p < end && *p == '.') {
         const char* fs = ++p;
-        while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
-            m = m * 10u + static_cast<unsigned char>(*p - '0');
-            ++p;
-        }
+        digit_run<kTerminated>(p, end, m);
         const int nf = static_cast<int>(std::min<std::ptrdiff_t>(p - fs, 1000));
         nd += nf;
         scale = -nf;
