@@ -237,12 +237,14 @@ int ChunkParser::fast_numbers(float* vals, int max) {
     const char* e = c_.end;
     int n = 0;
     for (;;) {
-        while (q < e && is_sep(*q)) ++q;
-        if (q >= e) return -1;
+        while ((kTerminated || q < e) && is_sep(*q)) ++q;
+        if (!kTerminated && q >= e) return -1;
         if (is_term(*q)) break;
         if (n == max) return -1;
         const char* stop = nullptr;
-        if (!fast_float_impl<kTerminated>(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+        if (!fast_float_impl<kTerminated>(q, e, vals[n], stop) || (!kTerminated && stop >= e) ||
+            !(is_sep(*stop) || is_term(*stop)))
+            return -1;
         ++n;
         q = stop;
     }
@@ -399,25 +401,25 @@ bool ChunkParser::fast_corners() {
                tn = static_cast<std::uint64_t>(totals_.vn);
     int first_form = -1;
     for (;;) {
-        while (q < e && is_sep(*q)) ++q;
-        if (q >= e) return false;
+        while ((kTerminated || q < e) && is_sep(*q)) ++q;
+        if (!kTerminated && q >= e) return false;
         if (is_term(*q)) break;
         Corner k{0, kNoIndex, kNoIndex};
         int form = 0;
         if (!scan_index<kTerminated>(q, e, tv, k.p)) return false;
-        if (q < e && *q == '/') {
+        if ((kTerminated || q < e) && *q == '/') {
             ++q;
-            if (q < e && *q != '/') {
+            if ((kTerminated || q < e) && *q != '/') {
                 if (!scan_index<kTerminated>(q, e, tt, k.t)) return false;
                 form = 1;
             }
-            if (q < e && *q == '/') {
+            if ((kTerminated || q < e) && *q == '/') {
                 ++q;
                 if (!scan_index<kTerminated>(q, e, tn, k.n)) return false;
                 form |= 2;
             }
         }
-        if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
+        if ((!kTerminated && q >= e) || !(is_sep(*q) || is_term(*q))) return false;
         if (form != first_form) {
             if (first_form >= 0) return false;
             first_form = form;

@@ -303,11 +303,12 @@ template <bool kTerminated>
 // significant-or-not digits before the exponent) whose value is provably the float std::from_chars gives
 // (Clinger's conditions in float or in double, the latter unless the double lands exactly halfway between two
 // floats). On true, out is that float and stop the byte after the number; false means "use from_chars" and is
-// no judgement on the text. Reads only [p, end). kTerminated: as for scan_index (end[-1] is a terminator).
+// no judgement on the text. Reads only [p, end). kTerminated: end[-1] is a terminator and p < end; then every
+// byte the parse looks at before the terminator is not one, so no test against end is needed and stop < end.
 template <bool kTerminated = false>
 [[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
     bool neg = false;
-    if (p < end && *p == '-') {
+    if ((kTerminated || p < end) && *p == '-') {
         neg = true;
         ++p;
     }
@@ -319,7 +320,7 @@ template <bool kTerminated = false>
         ++p;
     }
     int nd = static_cast<int>(std::min<std::ptrdiff_t>(p - ds, 1000)), scale = 0;
-    if (p < end && *p == '.') {
+    if ((kTerminated || p < end) && *p == '.') {
         const char* fs = ++p;
         digit_run<kTerminated>(p, end, m);
         const int nf = static_cast<int>(std::min<std::ptrdiff_t>(p - fs, 1000));
@@ -328,15 +329,15 @@ template <bool kTerminated = false>
     }
     if (nd > 19) return false;
     if (nd == 0) return false;
-    if (p < end && (*p == 'e' || *p == 'E')) {
+    if ((kTerminated || p < end) && (*p == 'e' || *p == 'E')) {
         ++p;
         bool eneg = false;
-        if (p < end && (*p == '+' || *p == '-')) {
+        if ((kTerminated || p < end) && (*p == '+' || *p == '-')) {
             eneg = *p == '-';
             ++p;
         }
         int e = 0, ed = 0;
-        while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+        while ((kTerminated || p < end) && static_cast<unsigned>(*p - '0') < 10u) {
             if (e < 1000) e = e * 10 + (*p - '0');
             ++ed;
             ++p;
