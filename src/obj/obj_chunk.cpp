@@ -48,7 +48,9 @@ public:
 
 private:
     // One statement at c_.p (not blank, not a comment): its keyword and the handler of that keyword.
-    bool statement();
+    // (Inlined into run(): out of line, its call and the cursor kept in memory cost ~9M instructions on an
+    // 18.5 MB mesh.)
+    [[gnu::always_inline]] inline bool statement();
     // Pass 2 found exactly the elements and lines pass 1 counted?
     bool counts_agree() const;
     bool fail(std::int64_t line, std::int64_t col, std::string msg);
@@ -162,7 +164,7 @@ void ChunkParser::run() {
     }
 }
 
-bool ChunkParser::statement() {
+inline bool ChunkParser::statement() {
     Cursor& c = c_;
     const char* ks = c.p;
     // The keywords of nearly every line, told by their first two or three bytes (a separator after them ends
