@@ -65,8 +65,9 @@ private:
     // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
     // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
     // kTerminated: the chunk's last byte is a terminator (terminated_), so digit loops need no bounds test.
+    // Inlined into numbers() (saves its call per v/vt/vn line: ~3M instructions on an 18.5 MB mesh).
     template <bool kTerminated>
-    int fast_numbers(float* vals, int max);
+    [[gnu::always_inline]] inline int fast_numbers(float* vals, int max);
 
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
     int numbers(float* vals, int max, const char* kw);
@@ -234,7 +235,7 @@ bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg,
 // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
 // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
 template <bool kTerminated>
-int ChunkParser::fast_numbers(float* vals, int max) {
+inline int ChunkParser::fast_numbers(float* vals, int max) {
     const char* q = c_.p;
     const char* e = c_.end;
     int n = 0;
