@@ -88,14 +88,15 @@ private:
         Index p, t, n;
     };
 
-    // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+    // The common case of 'f' (face() tries it before corners()): corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
     // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
     // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
     template <bool kTerminated>
-    bool fast_corners();
+    // Inlined into face(), its only caller (one call less per 'f' line).
+    [[gnu::always_inline]] inline bool fast_corners();
 
-    // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
-    // say which fields the keyword takes.
+    // The corners of an f/l/p statement into corners_ (the general path, warnings included). Forms: bit 1 =
+    // has vt, bit 2 = has vn; allow_t/allow_n say which fields the keyword takes.
     bool corners(const char* kw, bool allow_t, bool allow_n);
     // One corner at c_.p (general path: signs, relative indices, empty fields, warnings) into k; form gets
     // bit 1 for a texcoord, bit 2 for a normal. The corner must end at a separator, terminator or the end.
@@ -396,7 +397,7 @@ bool ChunkParser::at_corner_end() const {
 // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
 template <bool kTerminated>
-bool ChunkParser::fast_corners() {
+inline bool ChunkParser::fast_corners() {
     corners_.clear();
     const char* q = c_.p;
     const char* const e = c_.end;
@@ -436,7 +437,6 @@ bool ChunkParser::fast_corners() {
 // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
 // say which fields the keyword takes.
 bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
-    if (allow_t && allow_n && (terminated_ ? fast_corners<true>() : fast_corners<false>())) return true;
     corners_.clear();
     int first_form = -1;
     bool mixed_warned = false;
@@ -511,7 +511,7 @@ void ChunkParser::state_statement() {
 
 bool ChunkParser::face(const char* ks) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
-    if (!corners("f", true, true)) return false;
+    if (!(terminated_ ? fast_corners<true>() : fast_corners<false>()) && !corners("f", true, true)) return false;
     ++r_.recognized;
     const std::size_t n = corners_.size();
     if (n < 3) {
