@@ -482,6 +482,14 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
                 CHECK(r->warnings[i].to_string() == ref->warnings[i].to_string());
         }
     }
+    // Chunks read with pread (where mapping fails) give the same result.
+    for (int threads : {1, 3}) {
+        auto r = obj_detail::load_file(path, opts(), obj_detail::ChunkPlan{4096, threads, false});
+        INFO("pread, threads " << threads);
+        REQUIRE(r.ok());
+        CHECK(mesh_difference(ref->mesh, r->mesh) == "");
+        CHECK(r->warning_count == ref->warning_count);
+    }
     // An error late in the file keeps its line and column.
     test::write_text(path, s + "\nf 1 2 99\n");
     auto e0 = parse_obj_reference(s + "\nf 1 2 99\n", path, opts());
@@ -496,6 +504,56 @@ TEST_CASE("obj: load_obj_file reads chunks like parse_obj - also where a boundar
     }
 }
 
+TEST_CASE("obj: the index fast path (8 bytes at a time) equals a byte loop for every digit run and stop byte", "[obj]") {
+    std::mt19937_64 rng(20);
+    std::uint64_t swar = 0;
+    for (int len = 0; len <= 12; ++len) {
+        for (int stop = 0; stop < 256; ++stop) {
+            for (int rep = 0; rep < 8; ++rep) {
+                std::string t;
+                for (int i = 0; i < len; ++i) t += static_cast<char>('0' + rng() % 10);
+                t += static_cast<char>(stop);
+                while (t.size() < 16) t += static_cast<char>(rng() % 256);
+                std::uint64_t ref = 0;
+                int nd = 0;
+                while (nd < static_cast<int>(t.size()) && t[static_cast<std::size_t>(nd)] >= '0' &&
+                       t[static_cast<std::size_t>(nd)] <= '9') {
+                    if (nd < 19) ref = ref * 10 + static_cast<std::uint64_t>(t[static_cast<std::size_t>(nd)] - '0');
+                    ++nd;
+                }
+                INFO("len " << len << " stop " << stop);
+                int n = -1;
+                const std::uint64_t v = obj_detail::swar_digits(t.data(), n);
+                REQUIRE(n == std::min(nd, 8));
+                if (n >= 1 && n <= 7) {
+                    REQUIRE(v == ref);
+                    ++swar;
+                }
+                // scan_index on the whole buffer and on an exact-size copy (< 8 bytes left: the byte loop).
+                for (std::uint64_t total : {std::uint64_t(0), std::uint64_t(ref), std::uint64_t(ref ? ref - 1 : 0),
+                                            std::uint64_t(1) << 40}) {
+                    const bool want = nd >= 1 && nd <= 10 && ref >= 1 && ref <= total;
+                    for (std::size_t size : {t.size(), static_cast<std::size_t>(len + 1)}) {
+                        if (size < t.size() && nd > len) continue;  // a digit stop byte: the run goes on past the copy
+                        std::vector<char> buf(t.begin(), t.begin() + static_cast<std::ptrdiff_t>(size));
+                        const char* q = buf.data();
+                        Index out = 12345;
+                        const bool got = obj_detail::scan_index(q, buf.data() + buf.size(), total, out);
+                        REQUIRE(got == want);
+                        if (got) {
+                            REQUIRE(out == static_cast<Index>(ref - 1));
+                            REQUIRE(q == buf.data() + nd);
+                        } else {
+                            REQUIRE(q == buf.data());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    CHECK(swar > 10000);
+}
+
 TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenever it answers", "[obj]") {
     std::uint64_t answered = 0, asked = 0;
     auto check = [&](const std::string& t) {
@@ -506,11 +564,21 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
         const char* e = b + buf.size();
         float fast = 0.0f;
         const char* stop = nullptr;
-        if (!obj_detail::fast_float(b, e, fast, stop)) return;
+        const bool ok = obj_detail::fast_float(b, e, fast, stop);
+        // The same number followed by a separator and more bytes (the digit runs then take the 8-bytes-at-a-
+        // time path): the same answer, stop and bits.
+        const std::string padded = t + " 12345678";
+        float fast2 = 0.0f;
+        const char* stop2 = nullptr;
+        const bool ok2 = obj_detail::fast_float(padded.data(), padded.data() + padded.size(), fast2, stop2);
+        INFO("'" << t << "'");
+        REQUIRE(ok == ok2);
+        if (!ok) return;
+        REQUIRE(stop2 - padded.data() == stop - b);
+        REQUIRE(std::memcmp(&fast, &fast2, 4) == 0);
         ++answered;
         float ref = 0.0f;
         const auto r = std::from_chars(b, e, ref, std::chars_format::general);
-        INFO("'" << t << "'");
         REQUIRE(r.ec == std::errc());
         REQUIRE(r.ptr == stop);
         std::uint32_t x, y;
@@ -603,5 +671,47 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
         float v;
         const char* stop;
         CHECK(obj_detail::fast_float(t, t + std::strlen(t), v, stop));
+    }
+}
+
+namespace {
+
+bool same_counts(const obj_detail::Counts& a, const obj_detail::Counts& b) {
+    return a.lines == b.lines && a.v == b.v && a.vt == b.vt && a.vn == b.vn && a.tris == b.tris &&
+           a.faces == b.faces && a.segs == b.segs && a.lelems == b.lelems && a.points == b.points &&
+           a.pelems == b.pelems;
+}
+
+}  // namespace
+
+TEST_CASE("obj: the prescan's SSE2 and AVX2 plain-line paths count the same", "[obj]") {
+    // Lines of every shape the plain path takes or leaves to the general grammar, in random order and lengths,
+    // so that terminators, CRLF pairs, tokens and special bytes fall on every position of the 64-byte blocks.
+    const char* const pieces[] = {"v 1 2 3\n", "vt 0.5 0.25\n", "vn 0 0 1\n", "f 1 2 3\n", "f 1/1/1 2/2/2 3/3/3 4/4/4\n",
+                                  "f\t1//1\t2//2  3//3 \n", "  v 1 2 3\n", "l 1 2 3\n", "p 1\n", "p\n", "f 1 2\n",
+                                  "vx 1\n", "f1 2 3\n", "v 1 2 3\r\n", "f 1 2 3 4\r\n", "v 1 2\r3\n", "# c\n",
+                                  "f 1 2 3 # 4 5\n", "f 1 2 \\\n 3 4\n", "g a#b\n", "\n", "\r\n", "\r", "vt 1\\\\\n",
+                                  "f 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29\n"};
+    std::mt19937 rng(7);
+    for (int round = 0; round < 300; ++round) {
+        std::string text;
+        const int n = static_cast<int>(rng() % 200);
+        for (int i = 0; i < n; ++i) text += pieces[rng() % (sizeof pieces / sizeof pieces[0])];
+        if (rng() % 2 && !text.empty()) text.pop_back();  // no final terminator
+        const std::vector<char> buf(text.begin(), text.end());  // exact size: reading past it is an ASan finding
+        const char* b = buf.data();
+        const char* e = b + buf.size();
+        const obj_detail::Counts sse = obj_detail::prescan(b, e, obj_detail::ScanIsa::Sse2);
+        INFO(text);
+        // The general grammar alone (no 64-byte block ever complete) is the reference.
+        obj_detail::Counts ref;
+        for (const char* p = b; p < e;) {
+            const char* q = obj_detail::find_boundary(b, p + 1 < e ? p + 1 : e, e);
+            if (q <= p) q = e;
+            ref.add(obj_detail::prescan(p, q, obj_detail::ScanIsa::Sse2));
+            p = q;
+        }
+        CHECK(same_counts(sse, ref));
+        if (obj_detail::have_avx2()) CHECK(same_counts(obj_detail::prescan(b, e, obj_detail::ScanIsa::Avx2), sse));
     }
 }

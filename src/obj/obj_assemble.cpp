@@ -53,10 +53,12 @@ inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& 
     return table[static_cast<std::size_t>(local)];
 }
 
-// Reserves exactly n elements. Large arrays are marked for transparent huge pages, so the first touch costs
-// one fault per 2 MiB instead of per 4 KiB (a hint; the kernel may ignore it), and their page range is added
-// to `ranges` so the caller can have the kernel fault them in (zero them) on several threads before the
-// (single-threaded) resize writes them.
+// Reserves exactly n elements. Large arrays are marked MADV_NOHUGEPAGE (glibc.malloc.hugetlb=1, which the
+// CLI sets, would otherwise ask for transparent huge pages) and their page range is added to `ranges` so the
+// caller can have the kernel fault them in (zero them) on several threads before the (single-threaded) resize
+// writes them. Why not huge pages: measured on the virtual machines facetex is benchmarked on, zeroing fresh
+// 2 MiB pages cost 3 to 5 times what zeroing recycled 4 KiB pages did (130-270 ms against 40-55 ms of kernel
+// time for the 155 MB of a 216 MB mesh): a new huge page comes from memory the host has not backed yet.
 template <class T>
 void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
@@ -67,7 +69,7 @@ void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std:
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
         if (hi > lo) {
-            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
             ranges.emplace_back(lo, hi);
         }
     }
@@ -243,25 +245,36 @@ void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Map
     parallel_for(static_cast<std::int64_t>(chunks.size()), threads, [&](std::int64_t i) {
         const ChunkResult& ch = chunks[static_cast<std::size_t>(i)];
         const Mapping& mp = maps[static_cast<std::size_t>(i)];
+        // The stateless prefix holds the defaults (-1, -1, -1, 0): rewritten only when the start state is not.
+        const bool keep_prefix = mp.start_mtl == -1 && mp.start_grp == -1 && mp.start_obj == -1 && mp.start_s == 0;
+        auto fill = [&](auto* e, std::int64_t n) {
+            for (std::int64_t k = 0; k < n; ++k, ++e) {
+                e->material = mp.start_mtl;
+                e->group = mp.start_grp;
+                e->object = mp.start_obj;
+            }
+        };
+        auto map = [&](auto* e, std::int64_t n) {
+            for (std::int64_t k = 0; k < n; ++k, ++e) {
+                e->material = map_id(e->material, mp.mtl, mp.start_mtl);
+                e->group = map_id(e->group, mp.grp, mp.start_grp);
+                e->object = map_id(e->object, mp.obj, mp.start_obj);
+            }
+        };
         Triangle* t = m.triangles.data() + ch.base.tris;
-        for (std::int64_t k = 0; k < ch.count.tris; ++k, ++t) {
-            t->material = map_id(t->material, mp.mtl, mp.start_mtl);
-            t->group = map_id(t->group, mp.grp, mp.start_grp);
-            t->object = map_id(t->object, mp.obj, mp.start_obj);
-            if (t->smoothing == kInheritS) t->smoothing = mp.start_s;
+        if (!keep_prefix) {
+            fill(t, ch.prefix_tris);
+            for (std::int64_t k = 0; k < ch.prefix_tris; ++k) t[k].smoothing = mp.start_s;
         }
+        map(t + ch.prefix_tris, ch.count.tris - ch.prefix_tris);
+        for (std::int64_t k = ch.prefix_tris; k < ch.count.tris; ++k)
+            if (t[k].smoothing == kInheritS) t[k].smoothing = mp.start_s;
         LineSegment* s = m.lines.data() + ch.base.segs;
-        for (std::int64_t k = 0; k < ch.count.segs; ++k, ++s) {
-            s->material = map_id(s->material, mp.mtl, mp.start_mtl);
-            s->group = map_id(s->group, mp.grp, mp.start_grp);
-            s->object = map_id(s->object, mp.obj, mp.start_obj);
-        }
+        if (!keep_prefix) fill(s, ch.prefix_segs);
+        map(s + ch.prefix_segs, ch.count.segs - ch.prefix_segs);
         Point* q = m.points.data() + ch.base.points;
-        for (std::int64_t k = 0; k < ch.count.points; ++k, ++q) {
-            q->material = map_id(q->material, mp.mtl, mp.start_mtl);
-            q->group = map_id(q->group, mp.grp, mp.start_grp);
-            q->object = map_id(q->object, mp.obj, mp.start_obj);
-        }
+        if (!keep_prefix) fill(q, ch.prefix_points);
+        map(q + ch.prefix_points, ch.count.points - ch.prefix_points);
         Pass3Scratch scratch;
         for (const PendingPolygon& pp : ch.pending) finish_polygon(m, pp, scratch);
     });

@@ -48,7 +48,9 @@ public:
 
 private:
     // One statement at c_.p (not blank, not a comment): its keyword and the handler of that keyword.
-    bool statement();
+    // (Inlined into run(): out of line, its call and the cursor kept in memory cost ~9M instructions on an
+    // 18.5 MB mesh.)
+    [[gnu::always_inline]] inline bool statement();
     // Pass 2 found exactly the elements and lines pass 1 counted?
     bool counts_agree() const;
     bool fail(std::int64_t line, std::int64_t col, std::string msg);
@@ -62,7 +64,10 @@ private:
     // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
     // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
     // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
-    int fast_numbers(float* vals, int max);
+    // kTerminated: the chunk's last byte is a terminator (terminated_), so digit loops need no bounds test.
+    // Inlined into numbers() (saves its call per v/vt/vn line: ~3M instructions on an 18.5 MB mesh).
+    template <bool kTerminated>
+    [[gnu::always_inline]] inline int fast_numbers(float* vals, int max);
 
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
     int numbers(float* vals, int max, const char* kw);
@@ -72,7 +77,7 @@ private:
     bool normal();
 
     // kind: 0 position, 1 texcoord, 2 normal.
-    // One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+    // One index at c.p. Fast path: scan_index (obj_internal.hpp).
     bool index(int kind, Index& out);
 
     [[gnu::noinline]] bool index_general(int kind, Index& out);
@@ -82,22 +87,26 @@ private:
     struct Corner {
         Index p, t, n;
     };
-    // A positive index of at most 11 digits within the file's count at q (the fast path of index()).
-    bool fast_index(const char*& q, std::int64_t total, Index& out) const;
 
-    // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
+    // The common case of 'f' (face() tries it before corners()): corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
     // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
     // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
-    bool fast_corners();
+    template <bool kTerminated>
+    // Inlined into face(), its only caller (one call less per 'f' line).
+    [[gnu::always_inline]] inline bool fast_corners();
 
-    // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
-    // say which fields the keyword takes.
+    // The corners of an f/l/p statement into corners_ (the general path, warnings included). Forms: bit 1 =
+    // has vt, bit 2 = has vn; allow_t/allow_n say which fields the keyword takes.
     bool corners(const char* kw, bool allow_t, bool allow_n);
     // One corner at c_.p (general path: signs, relative indices, empty fields, warnings) into k; form gets
     // bit 1 for a texcoord, bit 2 for a normal. The corner must end at a separator, terminator or the end.
     bool corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form);
 
+    // The state fields of an element. Until the chunk's first state statement they are the Mesh defaults
+    // (-1, no smoothing), and pass 3 fills that prefix only where the chunk's start state differs from them.
     void stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const;
+    // Called by every o/g/s/usemtl statement before it changes the state: ends the chunk's stateless prefix.
+    void state_statement();
 
     bool face(const char* ks);
 
@@ -121,6 +130,8 @@ private:
     Cursor c_{};
     std::int32_t mtl_ = kInherit, grp_ = kInherit, obj_ = kInherit;
     std::uint32_t s_ = kInheritS;
+    bool stateful_ = false;   // a state statement was seen in this chunk (stamp() writes mtl_/grp_/obj_/s_)
+    bool terminated_ = false;  // the chunk ends with a terminator (every chunk but possibly the text's last)
     std::vector<Corner> corners_;
     std::vector<std::string> names_;
     std::string name_;
@@ -130,6 +141,7 @@ private:
 void ChunkParser::run() {
     Cursor& c = c_;
     c = Cursor{r_.begin, r_.end, r_.begin, r_.base.lines + 1};
+    terminated_ = r_.end > r_.begin && is_term(r_.end[-1]);
     while (c.p < c.end) {
         skip_seps(c);
         if (c.p >= c.end) break;
@@ -143,15 +155,37 @@ void ChunkParser::run() {
             return;
         }
     }
+    if (!stateful_) {
+        r_.prefix_tris = r_.done.tris;
+        r_.prefix_segs = r_.done.segs;
+        r_.prefix_points = r_.done.points;
+    }
     if (!counts_agree()) {
         fail(c.line, 0, "internal error: prescan and parse disagree (please report this file)");
         r_.failed = true;
     }
 }
 
-bool ChunkParser::statement() {
+inline bool ChunkParser::statement() {
     Cursor& c = c_;
     const char* ks = c.p;
+    // The keywords of nearly every line, told by their first two or three bytes (a separator after them ends
+    // the token, as token_end would find).
+    if (c.end - ks >= 3) {
+        if (ks[0] == 'v') {
+            if (is_sep(ks[1])) {
+                c.p = ks + 1;
+                return vertex();
+            }
+            if (is_sep(ks[2]) && (ks[1] == 't' || ks[1] == 'n')) {
+                c.p = ks + 2;
+                return ks[1] == 't' ? texcoord() : normal();
+            }
+        } else if (ks[0] == 'f' && is_sep(ks[1])) {
+            c.p = ks + 1;
+            return face(ks);
+        }
+    }
     const char* ke = token_end(c);
     c.p = ke;
     const std::string_view k(ks, static_cast<std::size_t>(ke - ks));
@@ -201,17 +235,20 @@ bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg,
 // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
 // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
 // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
-int ChunkParser::fast_numbers(float* vals, int max) {
+template <bool kTerminated>
+inline int ChunkParser::fast_numbers(float* vals, int max) {
     const char* q = c_.p;
     const char* e = c_.end;
     int n = 0;
     for (;;) {
-        while (q < e && is_sep(*q)) ++q;
-        if (q >= e) return -1;
+        while ((kTerminated || q < e) && is_sep(*q)) ++q;
+        if (!kTerminated && q >= e) return -1;
         if (is_term(*q)) break;
         if (n == max) return -1;
         const char* stop = nullptr;
-        if (!fast_float_impl(q, e, vals[n], stop) || stop >= e || !(is_sep(*stop) || is_term(*stop))) return -1;
+        if (!fast_float_impl<kTerminated>(q, e, vals[n], stop) || (!kTerminated && stop >= e) ||
+            !(is_sep(*stop) || is_term(*stop)))
+            return -1;
         ++n;
         q = stop;
     }
@@ -221,7 +258,8 @@ int ChunkParser::fast_numbers(float* vals, int max) {
 
 // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
 int ChunkParser::numbers(float* vals, int max, const char* kw) {
-    if (const int fast = fast_numbers(vals, max); fast >= 0) return fast;
+    if (const int fast = terminated_ ? fast_numbers<true>(vals, max) : fast_numbers<false>(vals, max); fast >= 0)
+        return fast;
     int n = 0;
     for (;;) {
         skip_seps(c_);
@@ -296,17 +334,10 @@ bool ChunkParser::normal() {
 }
 
 // kind: 0 position, 1 texcoord, 2 normal.
-// One index at c.p. Fast path: a positive index of at most 11 digits within the file's count.
+// One index at c.p. Fast path: scan_index (obj_internal.hpp).
 bool ChunkParser::index(int kind, Index& out) {
-    std::uint64_t val = 0;
-    int n = 0;
-    const char* q = obj_detail::digit_run(c_.p, c_.end, val, n);
     const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
-    if (q && n > 0 && n < 12 && val != 0 && val <= std::uint64_t(total)) {
-        out = static_cast<Index>(val - 1);
-        c_.p = q;
-        return true;
-    }
+    if (scan_index(c_.p, c_.end, static_cast<std::uint64_t>(total), out)) return true;
     return index_general(kind, out);
 }
 
@@ -362,47 +393,41 @@ bool ChunkParser::at_corner_end() const {
     return c_.p >= c_.end || is_sep(*c_.p) || is_term(*c_.p) || at_continuation(c_.p, c_.end);
 }
 
-// A positive index of at most 11 digits within the file's count at q (the fast path of index()).
-bool ChunkParser::fast_index(const char*& q, std::int64_t total, Index& out) const {
-    std::uint64_t val = 0;
-    int n = 0;
-    const char* r = obj_detail::digit_run(q, c_.end, val, n);
-    if (!r || n == 0 || n >= 12 || val == 0 || val > std::uint64_t(total)) return false;
-    out = static_cast<Index>(val - 1);
-    q = r;
-    return true;
-}
-
 // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
 // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
-bool ChunkParser::fast_corners() {
+template <bool kTerminated>
+inline bool ChunkParser::fast_corners() {
     corners_.clear();
     const char* q = c_.p;
-    const char* e = c_.end;
+    const char* const e = c_.end;
+    const auto tv = static_cast<std::uint64_t>(totals_.v), tt = static_cast<std::uint64_t>(totals_.vt),
+               tn = static_cast<std::uint64_t>(totals_.vn);
     int first_form = -1;
     for (;;) {
-        while (q < e && is_sep(*q)) ++q;
-        if (q >= e) return false;
+        while ((kTerminated || q < e) && is_sep(*q)) ++q;
+        if (!kTerminated && q >= e) return false;
         if (is_term(*q)) break;
         Corner k{0, kNoIndex, kNoIndex};
         int form = 0;
-        if (!fast_index(q, totals_.v, k.p)) return false;
-        if (q < e && *q == '/') {
+        if (!scan_index<kTerminated>(q, e, tv, k.p)) return false;
+        if ((kTerminated || q < e) && *q == '/') {
             ++q;
-            if (q < e && *q != '/') {
-                if (!fast_index(q, totals_.vt, k.t)) return false;
-                form |= 1;
+            if ((kTerminated || q < e) && *q != '/') {
+                if (!scan_index<kTerminated>(q, e, tt, k.t)) return false;
+                form = 1;
             }
-            if (q < e && *q == '/') {
+            if ((kTerminated || q < e) && *q == '/') {
                 ++q;
-                if (!fast_index(q, totals_.vn, k.n)) return false;
+                if (!scan_index<kTerminated>(q, e, tn, k.n)) return false;
                 form |= 2;
             }
         }
-        if (q >= e || !(is_sep(*q) || is_term(*q))) return false;
-        if (first_form < 0) first_form = form;
-        else if (form != first_form) return false;
+        if ((!kTerminated && q >= e) || !(is_sep(*q) || is_term(*q))) return false;
+        if (form != first_form) {
+            if (first_form >= 0) return false;
+            first_form = form;
+        }
         corners_.push_back(k);
     }
     c_.p = q;
@@ -412,7 +437,6 @@ bool ChunkParser::fast_corners() {
 // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
 // say which fields the keyword takes.
 bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
-    if (allow_t && allow_n && fast_corners()) return true;
     corners_.clear();
     int first_form = -1;
     bool mixed_warned = false;
@@ -472,14 +496,22 @@ bool ChunkParser::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, 
 }
 
 void ChunkParser::stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const {
-    m = mtl_;
-    g = grp_;
-    o = obj_;
+    m = stateful_ ? mtl_ : -1;
+    g = stateful_ ? grp_ : -1;
+    o = stateful_ ? obj_ : -1;
+}
+
+void ChunkParser::state_statement() {
+    if (stateful_) return;
+    stateful_ = true;
+    r_.prefix_tris = r_.done.tris;
+    r_.prefix_segs = r_.done.segs;
+    r_.prefix_points = r_.done.points;
 }
 
 bool ChunkParser::face(const char* ks) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
-    if (!corners("f", true, true)) return false;
+    if (!(terminated_ ? fast_corners<true>() : fast_corners<false>()) && !corners("f", true, true)) return false;
     ++r_.recognized;
     const std::size_t n = corners_.size();
     if (n < 3) {
@@ -503,7 +535,7 @@ bool ChunkParser::face(const char* ks) {
         }
         stamp(t->material, t->group, t->object);
         t->polygon = poly;
-        t->smoothing = s_;
+        t->smoothing = stateful_ ? s_ : 0u;
         ++t;
     };
     if (n > std::size_t(kEarClipMaxCorners))
@@ -580,6 +612,7 @@ bool ChunkParser::name_statement(std::int64_t& line, std::int64_t& col) {
 }
 
 bool ChunkParser::object() {
+    state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
     if (name_.empty()) {
@@ -594,6 +627,7 @@ bool ChunkParser::object() {
 }
 
 bool ChunkParser::group() {
+    state_statement();
     ParseError e;
     if (!read_names(c_, names_, e)) return fail(e);
     ++r_.recognized;
@@ -613,6 +647,7 @@ bool ChunkParser::group() {
 }
 
 bool ChunkParser::smoothing() {
+    state_statement();
     skip_seps(c_);
     const std::int64_t line = c_.line, col = col_of(c_, c_.p);
     ParseError e;
@@ -648,6 +683,7 @@ bool ChunkParser::smoothing() {
 }
 
 bool ChunkParser::usemtl() {
+    state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
     if (name_.empty() && opt_.strict) return fail(line, col, "'usemtl' without a material name (strict mode)");

@@ -2,10 +2,12 @@
 // cursor shared by every pass and by the MTL reader, the number and index fast paths, the per-chunk records
 // the passes hand on, and the steps parse_buffer (obj.cpp) chains. Files:
 //   obj_scan.cpp       pass 1: statement boundaries and the prescan (counts per chunk)
+//   obj_scan_plain.hpp the prescan's 64-bytes-at-a-time path for plain lines, compiled by obj_scan.cpp (SSE2)
+//   obj_scan_avx2.cpp  and by this file for AVX2 (chosen at run time)
 //   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
 //   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
 //   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
-//   obj_source.cpp     where the text comes from (memory or pread chunks) and the file-side boundary search
+//   obj_source.cpp     where the text comes from (memory or mapped chunks) and the file-side boundary search
 //   obj_assemble.cpp   allocation, merging chunks (names, crossing state), pass 3 (state fix-up, triangulation),
 //                      per-vertex attributes
 //   obj_triangulate.cpp  the triangulator (SPEC 1.4), shared with the writer so it can undo it
@@ -25,6 +27,8 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -108,7 +112,12 @@ inline const char* skip_token(const char* p, const char* end) {
 }
 
 // Pass 1 over [p, end): counts physical lines and every element kind with the parser's grammar (obj_scan.cpp).
-Counts prescan(const char* p, const char* end);
+// The plain-line fast path's instruction set: Auto = AVX2 where the CPU has it, else SSE2 (the counts are the
+// same; the tests compare the two). Avx2 asserts that the CPU has it.
+enum class ScanIsa { Auto, Sse2, Avx2 };
+Counts prescan(const char* p, const char* end, ScanIsa isa = ScanIsa::Auto);
+// Whether the CPU has AVX2 and POPCNT (obj_scan_avx2.cpp; false where that file could not use them).
+bool have_avx2();
 
 // ---------------------------------------------------------------------------------------------------
 // Triangulation (SPEC 1.4).
@@ -198,81 +207,137 @@ bool read_names(Cursor& c, std::vector<std::string>& names, ParseError& err);
 bool read_rest(Cursor& c, std::string& out, ParseError& err);
 
 // ---------------------------------------------------------------------------------------------------
-// Numbers: the digit run and the fast float path, inline because pass 2 calls them per number and index.
+// Numbers: the index and float fast paths, inline because pass 2 calls them per number and index.
 // ---------------------------------------------------------------------------------------------------
-// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22, as integers 10^0 .. 10^8.
+// Exact powers of ten: in float 10^0 .. 10^10, in double 10^0 .. 10^22.
 inline constexpr float kPow10f[11] = {1e0f, 1e1f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f, 1e7f, 1e8f, 1e9f, 1e10f};
 inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-inline constexpr std::uint64_t kPow10u[9] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
 
-
-// the run, or nullptr once nd would exceed 19 (m could overflow; the caller falls back). Eight bytes at a time
-// (SWAR) where eight bytes are left and the byte order is little-endian.
-inline const char* digit_run(const char* p, const char* end, std::uint64_t& m, int& nd) {
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    while (end - p >= 8) {
-        std::uint64_t v;
-        std::memcpy(&v, p, 8);
-        // A byte is a digit iff its high nibble is 3 and adding 6 keeps it 3. A carry out of a byte >= 0xFA only
-        // reaches later bytes, after the first non-digit, which are not used.
-        const std::uint64_t bad = ((v & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull) |
-                                  (((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) ^ 0x3030303030303030ull);
-        const int n = bad ? __builtin_ctzll(bad) >> 3 : 8;
-        if (n == 0) return p;
-        if (nd + n > 19) return nullptr;
-        // Digit values; a borrow out of a non-digit byte only reaches later bytes, which the shift drops. The
-        // shift puts the n digits last, behind 8 - n zero digits.
-        std::uint64_t d = (v - 0x3030303030303030ull) << (8 * (8 - n));
-        d = (d * 10) + (d >> 8);
-        d = (((d & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
-             (((d >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
-        m = m * kPow10u[n] + (d & 0xFFFFFFFFull);
-        nd += n;
-        p += n;
-        if (n < 8) return p;
+// The fast path of the reader's indices: a positive decimal index of 1 to 10 digits at q that is at most
+// `total`. On true, out is the 0-based index and q the byte after the digits; false (q unchanged) means "use
+// the general path" (signs, 0, more digits, out of range: it reads them again and reports them). Reads only
+// [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
+// kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
+// loops need no bounds test (one compare and branch less per digit).
+// The value of the leading decimal digits of the 8 bytes at q, eight at a time (SWAR, little-endian loads):
+// their count in n (0 to 8) and, when 1 <= n <= 7, their value. A byte is a digit when its high nibble is 3 and
+// adding 6 keeps it so ('0'..'9' = 0x30..0x39); carries of those tests and of the subtraction of '0' run only
+// towards later bytes, so the bytes before the first non-digit are judged and converted exactly. The digits
+// are shifted to the top (zeros in front, as leading zeros) and summed pairwise: 10 a + b per byte pair,
+// 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
+[[gnu::always_inline]] inline std::uint64_t swar_digits(const char* q, int& n) {
+    std::uint64_t x;
+    std::memcpy(&x, q, sizeof x);
+    constexpr std::uint64_t kHi = 0xF0F0F0F0F0F0F0F0ull, k30 = 0x3030303030303030ull;
+    const std::uint64_t bad = ((x & kHi) ^ k30) | (((x + 0x0606060606060606ull) & kHi) ^ k30);
+    if (bad == 0) {
+        n = 8;
+        return 0;
     }
-#endif
-    while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
-        if (nd == 19) return nullptr;
-        m = m * 10u + static_cast<std::uint64_t>(*p - '0');
-        ++nd;
+    n = __builtin_ctzll(bad) >> 3;
+    if (n == 0) return 0;
+    std::uint64_t d = (x - k30) << (64 - 8 * n);
+    d = (d * 2561) >> 8;
+    d = ((d & 0x00FF00FF00FF00FFull) * 6553601) >> 16;
+    return ((d & 0x0000FFFF0000FFFFull) * 42949672960001ull) >> 32;
+}
+
+// Whether swar_digits may be used: a little-endian target (the byte order of its loads).
+inline constexpr bool kSwarDigits = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
+// The fast path of the reader's indices: a positive decimal index of 1 to 10 digits at q that is at most
+// `total`. On true, out is the 0-based index and q the byte after the digits; false (q unchanged) means "use
+// the general path" (signs, 0, more digits, out of range: it reads them again and reports them). Reads only
+// [q, end). Ten digits stay below 2^34, so the sum cannot wrap; a longer run may, and is refused.
+// Runs of at most 7 digits with 8 bytes left are read by swar_digits (no branch per digit: index lengths vary
+// from statement to statement, so a byte loop's exit is mispredicted often), longer ones by the byte loop.
+// kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
+// loops need no bounds test (one compare and branch less per digit).
+template <bool kTerminated = false>
+[[gnu::always_inline]] inline bool scan_index(const char*& q, const char* end, std::uint64_t total, Index& out) {
+    if (kSwarDigits && end - q >= 8) {
+        int n;
+        const std::uint64_t v = swar_digits(q, n);
+        if (n < 8) {
+            if (n == 0 || v == 0 || v > total) return false;
+            out = static_cast<Index>(v - 1);
+            q += n;
+            return true;
+        }
+    }
+    const char* r = q;
+    std::uint64_t v = 0;
+    while ((kTerminated || r < end) && static_cast<unsigned char>(*r - '0') < 10u) {
+        v = v * 10u + static_cast<unsigned char>(*r - '0');
+        ++r;
+    }
+    if (r == q || r - q > 10 || v == 0 || v > total) return false;
+    out = static_cast<Index>(v - 1);
+    q = r;
+    return true;
+}
+
+// m = m * 10^n + the n digits at p (the whole run), p advanced past them: runs of at most 7 digits with 8
+// bytes left by swar_digits, others by a byte loop. Unsigned arithmetic: m wraps (defined) when the digits
+// before it and these exceed 19, which the caller refuses. kTerminated: as for scan_index.
+inline constexpr std::uint64_t kPow10u[8] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000};
+template <bool kTerminated>
+[[gnu::always_inline]] inline void digit_run(const char*& p, const char* end, std::uint64_t& m) {
+    if (kSwarDigits && end - p >= 8) {
+        int n;
+        const std::uint64_t v = swar_digits(p, n);
+        if (n < 8) {
+            m = m * kPow10u[n] + v;
+            p += n;
+            return;
+        }
+    }
+    while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
+        m = m * 10u + static_cast<unsigned char>(*p - '0');
         ++p;
     }
-    return p;
 }
 
 // The fast path of the reader's numbers: [-]digits[.digits][(e|E)[+-]digits] (at least one digit, at most 19
 // significant-or-not digits before the exponent) whose value is provably the float std::from_chars gives
 // (Clinger's conditions in float or in double, the latter unless the double lands exactly halfway between two
 // floats). On true, out is that float and stop the byte after the number; false means "use from_chars" and is
-// no judgement on the text. Reads only [p, end).
+// no judgement on the text. Reads only [p, end). kTerminated: end[-1] is a terminator and p < end; then every
+// byte the parse looks at before the terminator is not one, so no test against end is needed and stop < end.
+template <bool kTerminated = false>
 [[gnu::always_inline]] inline bool fast_float_impl(const char* p, const char* end, float& out, const char*& stop) {
     bool neg = false;
-    if (p < end && *p == '-') {
+    if ((kTerminated || p < end) && *p == '-') {
         neg = true;
         ++p;
     }
+    // More than 19 digits may wrap m; such numbers are refused below, so the wrapped m is never used.
     std::uint64_t m = 0;
-    int nd = 0, scale = 0;
-    p = digit_run(p, end, m, nd);
-    if (!p) return false;
-    if (p < end && *p == '.') {
-        const int before = nd;
-        p = digit_run(p + 1, end, m, nd);
-        if (!p) return false;
-        scale = before - nd;
+    const char* ds = p;
+    while ((kTerminated || p < end) && static_cast<unsigned char>(*p - '0') < 10u) {
+        m = m * 10u + static_cast<unsigned char>(*p - '0');
+        ++p;
     }
+    int nd = static_cast<int>(std::min<std::ptrdiff_t>(p - ds, 1000)), scale = 0;
+    if ((kTerminated || p < end) && *p == '.') {
+        const char* fs = ++p;
+        digit_run<kTerminated>(p, end, m);
+        const int nf = static_cast<int>(std::min<std::ptrdiff_t>(p - fs, 1000));
+        nd += nf;
+        scale = -nf;
+    }
+    if (nd > 19) return false;
     if (nd == 0) return false;
-    if (p < end && (*p == 'e' || *p == 'E')) {
+    if ((kTerminated || p < end) && (*p == 'e' || *p == 'E')) {
         ++p;
         bool eneg = false;
-        if (p < end && (*p == '+' || *p == '-')) {
+        if ((kTerminated || p < end) && (*p == '+' || *p == '-')) {
             eneg = *p == '-';
             ++p;
         }
         int e = 0, ed = 0;
-        while (p < end && static_cast<unsigned>(*p - '0') < 10u) {
+        while ((kTerminated || p < end) && static_cast<unsigned>(*p - '0') < 10u) {
             if (e < 1000) e = e * 10 + (*p - '0');
             ++ed;
             ++p;
@@ -340,6 +405,10 @@ struct ChunkResult {
     std::vector<std::pair<std::int64_t, std::int64_t>> mtl_pos;  // first usemtl of each name (line, column)
     std::int32_t end_obj = kInherit, end_grp = kInherit, end_mtl = kInherit;
     std::uint32_t end_s = kInheritS;
+    // Elements before the chunk's first o/g/s/usemtl statement (all of them when it has none): pass 2 wrote
+    // them with the Mesh defaults (-1, -1, -1, smoothing 0) instead of "inherit", so pass 3 rewrites them only
+    // when the chunk's start state is not that default (the common files need no pass-3 sweep at all).
+    std::int64_t prefix_tris = 0, prefix_segs = 0, prefix_points = 0;
     std::vector<glm::vec3> colors;  // empty, or one per vertex of this chunk
     std::vector<float> w;           // empty, or one per vertex of this chunk
     std::int64_t colored = 0, weighted = 0;
@@ -357,14 +426,17 @@ void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const
 // ---------------------------------------------------------------------------------------------------
 // The text source and the chunks (obj_source.cpp).
 // ---------------------------------------------------------------------------------------------------
-// Where the OBJ text comes from: memory (parse_obj) or an open file read with pread (load_obj_file). A file is
-// read chunk by chunk into reused buffers, not memory-mapped: on virtual machines a fault per 4 KiB page of a
-// mapping costs several times more than copying the page out of the page cache, and the copy leaves no file
-// pages resident in the process (peak memory = the Mesh + one buffer per thread).
+// Where the OBJ text comes from: memory (parse_obj) or an open file (load_obj_file), mapped chunk by chunk
+// with MAP_POPULATE while a pass works on the chunk (pread into a reused buffer where mapping fails). Not one
+// mapping of the whole file: its pages would stay resident and count in the process's memory, where chunk
+// by chunk at most one chunk per thread is (peak memory = the Mesh + a chunk per thread). MAP_POPULATE because
+// on virtual machines a fault per 4 KiB page of a mapping costs several times more than copying the page;
+// populating maps them in one call, and mapping instead of copying (pread) saves a copy of the file per pass.
 struct TextSource {
     const char* data = nullptr;  // the whole text, or nullptr: read from fd
     int fd = -1;
     std::size_t size = 0;
+    bool map = true;  // a file source: map its chunks (else pread them)
 };
 
 // Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
@@ -413,6 +485,7 @@ inline constexpr std::size_t kWholeText = std::numeric_limits<std::size_t>::max(
 struct ChunkPlan {
     std::size_t chunk_bytes = kWholeText;
     int threads = 1;
+    bool map_file = true;  // false: file chunks always read with pread (the tests reach that fallback so)
 };
 
 // Where the statements start: the header checks (UTF-16 byte order marks, binary bytes in the first 4 KiB)
@@ -454,7 +527,7 @@ inline void add_warning(ObjResult& res, std::size_t max_warnings, ObjWarning w) 
 // elements of one kind is an Error (32-bit indices).
 Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& name);
 
-// Sizes every array of m to its final count, allocated once (large ones on huge pages, faulted in on
+// Sizes every array of m to its final count, allocated once (large ones on 4 KiB pages, faulted in on
 // `threads` threads), and returns the write pointers of pass 2.
 Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
 
@@ -490,8 +563,9 @@ Status check_is_obj(const std::vector<ChunkResult>& chunks, const std::string& n
 Status resolve_materials(const std::vector<ChunkResult>& chunks, const std::string& name, const ObjOptions& opt,
                          NameMerge& names, ObjResult& res);
 
-// Pass 3, per chunk in parallel: local ids and "inherit" states to global ones; polygons over 3 corners
-// triangulated for real (their provisional fans rebuilt into rings).
+// Pass 3, per chunk in parallel: local ids and "inherit" states to global ones (the stateless prefix of a
+// chunk only when its start state is not the default); polygons over 3 corners triangulated for real (their
+// provisional fans rebuilt into rings).
 void fix_up_chunks(const std::vector<ChunkResult>& chunks, const std::vector<Mapping>& maps, Mesh& m, int threads);
 
 // The optional per-vertex colours and w values into the Mesh (a warning when only some vertices have a colour).
