@@ -303,10 +303,11 @@ TEST_CASE("glb golden: the fixture's SHA-256 - the same bytes on every run", "[o
     REQUIRE(a.ok());
     REQUIRE(b.ok());
     CHECK(*a == *b);
-    // Moves with facetex's version (asset.generator) and with any rule of SPEC §1.8.
+    // Moves with facetex's version (asset.generator), with any rule of SPEC §1.8 and with the fixture PNG's
+    // encoding (encode_png, SPEC §0.6: libdeflate level 4 since 2026-12-20; 1584 bytes with stb's zlib).
     CHECK(std::string(version()) == "0.1.0");
-    CHECK(a->size() == 1584);
-    CHECK(sha256_hex(a->data(), a->size()) == "1a4516ad6b80a78298ccf32061ab98b6011a3dedc1969d7c769fbaa3bc5ff234");
+    CHECK(a->size() == 1588);
+    CHECK(sha256_hex(a->data(), a->size()) == "2a836efc67b1bc30b5acf5e4f51cbe861c25f48c9607045f46c53913fddedea0");
 }
 
 TEST_CASE("facetex glb: bad inputs are errors naming the file - nothing written", "[obj]") {

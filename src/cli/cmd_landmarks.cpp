@@ -36,11 +36,15 @@ struct Region {
 };
 constexpr Region kRegions[] = {{"jaw", 1, 17}, {"brows", 18, 27}, {"nose", 28, 36}, {"eyes", 37, 48}, {"mouth", 49, 68}};
 
-// Median (mean of the middle two for an even count) and maximum.
-void median_max(std::vector<double> v, double& med, double& mx) {
+// {"points": n, "median_px", "max_px"} of distances (median: the mean of the middle two for an even count).
+Json residual_stats(std::vector<double> v) {
     std::sort(v.begin(), v.end());
-    med = v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-    mx = v.empty() ? 0.0 : v.back();
+    const double med = v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+    Json r = Json::object();
+    r.set("points", Json::number(static_cast<double>(v.size())));
+    r.set("median_px", Json::number(med));
+    r.set("max_px", Json::number(v.empty() ? 0.0 : v.back()));
+    return r;
 }
 
 // The pixel (§3.2 continuous coordinates) of a world point through a camera's GL matrices; false behind it.
@@ -146,21 +150,9 @@ Result<Json> compare_with_map(const Detection& d, const std::string& view, const
             pj.set("dy", Json::number(r.y));
             per_point.push(std::move(pj));
         }
-        double med, mx;
-        median_max(res, med, mx);
-        Json r = Json::object();
-        r.set("points", Json::number(static_cast<double>(res.size())));
-        r.set("median_px", Json::number(med));
-        r.set("max_px", Json::number(mx));
-        out.set(rg.name, std::move(r));
+        out.set(rg.name, residual_stats(std::move(res)));
     }
-    double med, mx;
-    median_max(inner, med, mx);
-    Json r = Json::object();
-    r.set("points", Json::number(static_cast<double>(inner.size())));
-    r.set("median_px", Json::number(med));
-    r.set("max_px", Json::number(mx));
-    out.set("inner_18_68", std::move(r));
+    out.set("inner_18_68", residual_stats(std::move(inner)));
     out.set("points", std::move(per_point));  // detected − projected, pixels
     return out;
 }

@@ -7,10 +7,12 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
-#pragma GCC push_options
-#pragma GCC target("avx2,popcnt")
+// clang knows neither GCC's push_options nor its target pragma (-Wunknown-pragmas): it gets its own.
 #if defined(__clang__)
 #pragma clang attribute push(__attribute__((target("avx2,popcnt"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2,popcnt")
 #endif
 
 #include "obj_scan_plain.hpp"
@@ -44,8 +46,9 @@ const char* prescan_plain_avx2(const char* p, const char* end, Counts& c) {
 
 #if defined(__clang__)
 #pragma clang attribute pop
-#endif
+#else
 #pragma GCC pop_options
+#endif
 
 namespace facetex::obj_detail {
 bool have_avx2() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt"); }
