@@ -27,6 +27,8 @@
 namespace facetex::cli {
 namespace {
 
+#ifdef FACETEX_HAVE_DLIB
+
 constexpr const char* kModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
 // The regions the reports group the 68 points by (1-based, inclusive).
@@ -55,8 +57,6 @@ bool project_px(const Camera& cam, const glm::dvec3& p, double& x, double& y) {
     y = (1.0 - (c.y / c.w)) * 0.5 * static_cast<double>(cam.height);
     return true;
 }
-
-#ifdef FACETEX_HAVE_DLIB
 
 struct Detector {
     dlib::frontal_face_detector faces = dlib::get_frontal_face_detector();
