@@ -25,10 +25,10 @@ set(FACETEX_GLM_INCLUDE ${_xinc} CACHE PATH "" FORCE)
 set(FACETEX_STB_INCLUDE ${_xinc}/stb CACHE PATH "" FORCE)
 set(FACETEX_CATCH2_INCLUDE ${_xinc} CACHE PATH "" FORCE)
 set(FACETEX_CATCH_CMAKE_DIR /usr/lib/cmake/Catch2 CACHE PATH "" FORCE)
-# libdeflate (the PNGs' zlib streams) from Debian's multiarch libdeflate-dev:arm64 (tools/determinism-matrix
-# installs it): its header through the same folder, its static library so qemu needs no arm64 libdeflate.so.
+# libdeflate (the PNGs' zlib streams) from Debian's libdeflate-dev:arm64, extracted by tools/determinism-matrix
+# (not installed): its header through the same folder, its static library so qemu needs no arm64 libdeflate.so.
 if(NOT EXISTS ${_xinc}/libdeflate.h)
   file(CREATE_LINK /usr/include/libdeflate.h ${_xinc}/libdeflate.h SYMBOLIC)
 endif()
 set(FACETEX_DEFLATE_INCLUDE ${_xinc} CACHE PATH "" FORCE)
-set(FACETEX_DEFLATE_LIBRARY /usr/lib/aarch64-linux-gnu/libdeflate.a CACHE FILEPATH "" FORCE)
+set(FACETEX_DEFLATE_LIBRARY /opt/facetex-cross/arm64/usr/lib/aarch64-linux-gnu/libdeflate.a CACHE FILEPATH "" FORCE)
