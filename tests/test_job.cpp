@@ -811,6 +811,17 @@ TEST_CASE("texture --mesh-landmarks: the front photo owns the face core - a bad 
         {"bad.json", "bad.json: error: landmark map: point 'ibug_1': vertex 99999 out of range (the mesh has 8066 vertices)"},
         {"few.json", "few.json: error: face core: the map has no ibug_18 (the face core needs ibug_18 ... ibug_68: brows, nose, eyes, mouth)"},
         {"syntax.json", "syntax.json:1:56: error: expected a string key"}};
+    // A map with a rule that has no face term is refused, not ignored.
+    for (const std::vector<std::string>& extra : {std::vector<std::string>{"--assign", "weighted"},
+                                                  std::vector<std::string>{"--assign", "best-view", "--seam", "majority"}}) {
+        auto args = texture_args(cap, out.file("o_rule"));
+        args.insert(args.end(), extra.begin(), extra.end());
+        args.insert(args.end(), {"--no-figures", "--mesh-landmarks", map});
+        auto r = run_cli(args);
+        CHECK(r.exit_code == 1);
+        CHECK(r.err.find("--mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras) only") != std::string::npos);
+        CHECK_FALSE(exists(out.file("o_rule")));
+    }
     for (const auto& [file, msg] : bad) {
         auto args = texture_args(cap, out.file(std::string("o_") + file));
         args.insert(args.end(), {"--assign", "best-view", "--no-figures", "--mesh-landmarks", out.file(file)});

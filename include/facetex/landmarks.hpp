@@ -10,7 +10,7 @@
 // finite barycentric weights, or a duplicate name is an error at its line:column. The map's ids are checked
 // against a mesh by check_mesh_landmarks (a map is made for one mesh; loading it needs none).
 //
-// Code: src/camera/mesh_landmarks.cpp (map, rays), src/texture/face_core.cpp (face core).
+// Code: src/camera/mesh_landmarks.cpp (map, rays), src/camera/face_core.cpp (face core).
 #pragma once
 
 #include "facetex/camera.hpp"

@@ -7,6 +7,8 @@
 
 namespace facetex {
 
+using camera_detail::cross3;
+using camera_detail::dot3;
 using camera_detail::json_error;
 using camera_detail::json_finite;
 
@@ -149,17 +151,17 @@ std::optional<RayHit> cast_ray(const Mesh& mesh, const glm::dvec3& origin, const
         const Triangle& tri = mesh.triangles[i];
         const glm::dvec3 p0(mesh.positions[tri.p[0]]), p1(mesh.positions[tri.p[1]]), p2(mesh.positions[tri.p[2]]);
         const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
-        const glm::dvec3 h = glm::cross(dir, e2);
-        const double a = glm::dot(e1, h);
+        const glm::dvec3 h = cross3(dir, e2);
+        const double a = dot3(e1, h);
         if (a == 0.0 || (front_only && !(a > 0.0))) continue;  // parallel (or degenerate), or facing away
         const double f = 1.0 / a;
         const glm::dvec3 s = origin - p0;
-        const double u = f * glm::dot(s, h);
+        const double u = f * dot3(s, h);
         if (u < 0.0 || u > 1.0) continue;
-        const glm::dvec3 q = glm::cross(s, e1);
-        const double v = f * glm::dot(dir, q);
+        const glm::dvec3 q = cross3(s, e1);
+        const double v = f * dot3(dir, q);
         if (v < 0.0 || u + v > 1.0) continue;
-        const double t = f * glm::dot(e2, q);
+        const double t = f * dot3(e2, q);
         if (!(t > 0.0)) continue;
         if (!best || t < best->t) best = RayHit{static_cast<Index>(i), t, {{(1.0 - u) - v, u, v}}};
     }

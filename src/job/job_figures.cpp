@@ -200,8 +200,8 @@ Status figure_task(const TextureJob& job, const OutputDir& stage, FigurePlan& pl
 
 // Every figure's task (the slow ones first, so no thread is left with one at the end; each task writes only
 // its own file and thumbnail), then figures/sheet.png from the thumbnails. Returns report.json "figures".
-// progress: one unit per figure made (written or, with --figures sheet, only thumbnailed) and one for the
-// sheet (job_progress.cpp figure_progress_units).
+// progress: the "figures" stage, one unit per figure made (written or, with --figures sheet, only
+// thumbnailed) and one for the sheet.
 Result<Json> save_figures(const TextureJob& job, const OutputDir& stage, FigurePlan& plan, Progress* progress) {
     std::vector<std::function<Status()>> tasks;
     for (int pass = 0; pass < 2; ++pass)
@@ -212,6 +212,7 @@ Result<Json> save_figures(const TextureJob& job, const OutputDir& stage, FigureP
                     if (t) progress_advance(progress);
                     return t;
                 });
+    if (progress) progress->begin("figures", static_cast<std::int64_t>(tasks.size()) + 1);
     if (Status st = run_tasks(tasks, job.threads); !st) return st.error();
     const Image sheet = contact_sheet(plan.panels, 4, kSheetCell, kSheetCell);
     if (Status st = save_png(stage.path("figures/sheet.png"), sheet.view()); !st) return st.error();

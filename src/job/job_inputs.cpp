@@ -45,6 +45,11 @@ Status check_job(const TextureJob& job) {
     if (job.view_names.size() != NV) return Error("internal: view names and photos differ in count");
     if (!job.matte_paths.empty() && job.matte_paths.size() != NV) return Error("give a matte for every photo or none");
     if (job.out_dir.empty()) return Error("no output directory given (-o OUTDIR)");
+    // The face core is a cost of the best-view MRF; any other assignment would take the map and ignore it.
+    if (!job.mesh_landmarks_path.empty() &&
+        (job.bake.assign != ViewAssign::best_view || job.bake.seam_rule != SeamRule::mrf ||
+         job.method == ProjectionMethod::thesis))
+        return Error("--mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras) only");
     return Status::success();
 }
 

@@ -146,6 +146,7 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
         return t;
     });
     for (const Shot& shot : shots) tasks.push_back([&] { return save_render(stage, shot, mesh, out.texture, progress); });
+    if (progress) progress->begin("renders", static_cast<std::int64_t>(tasks.size()));
     if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
 
     out.renders = Json::array();

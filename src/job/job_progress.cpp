@@ -30,17 +30,8 @@ std::int64_t align_progress_units(const TextureJob& job, std::size_t views) {
     return std::max<std::int64_t>(1, searches * static_cast<std::int64_t>(views) * silhouette_progress_units(so));
 }
 
-std::int64_t render_progress_units(const TextureJob& job, std::size_t views) {
-    return 2 + static_cast<std::int64_t>(views) + std::max(0, job.turntable);
-}
 
 std::int64_t truth_progress_units(const TruthInputs& truth) { return truth.texture.texels.empty() ? 1 : 4; }
 
-std::int64_t figure_progress_units(const std::vector<BakeView>& views, const Segmentation& seg, const JobBake& bake) {
-    std::int64_t n = 0;
-    for (std::size_t v = 0; v < views.size(); ++v) n += seg.cutouts[v].empty() ? 2 : 3;  // 4.1
-    n += bake.options.thesis ? 3 : static_cast<std::int64_t>(views.size());            // 5.2
-    return n + 3 + 2 + 2 + 1;  // 5.1 and the two maps, 5.3, 5.4, the sheet
-}
 
 }  // namespace facetex::job_steps

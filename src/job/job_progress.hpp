@@ -24,12 +24,10 @@ std::unique_ptr<Progress> make_job_progress(const TextureJob& job);
 constexpr std::int64_t kLoadUnits = 3;
 // "align": one silhouette search per view, twice with job.search_fov (the field of view first).
 std::int64_t align_progress_units(const TextureJob& job, std::size_t views);
-// "renders": texture.png, the model, each view's render, each turntable render.
-std::int64_t render_progress_units(const TextureJob& job, std::size_t views);
 // "truth": the result's renders; with a ground-truth texture also its renders, the upper bound's bake and
 // its renders.
 std::int64_t truth_progress_units(const TruthInputs& truth);
-// "figures": one per file write_figures writes (figures/sheet.png included).
-std::int64_t figure_progress_units(const std::vector<BakeView>& views, const Segmentation& seg, const JobBake& bake);
+// "renders" and "figures" are begun by write_outputs and write_figures themselves, with one unit per task of
+// their task lists (and one for the sheet): counted where the tasks are made, never a second time.
 
 }  // namespace facetex::job_steps

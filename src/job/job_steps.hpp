@@ -148,8 +148,7 @@ struct Outputs {
     glm::vec3 bmin{0.0f}, bmax{0.0f};  // the mesh's binary32 bounding box (turntable and novel-view cameras)
 };
 // Stages OUTDIR and writes texture.png, model.obj + model.mtl, model.glb and renders/ (each camera, the turntable),
-// each file a task of its own (run_tasks). progress: one unit per file of the current stage ("renders",
-// job_progress.hpp render_progress_units).
+// each file a task of its own (run_tasks). progress: begins the "renders" stage, one unit per task.
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
                               const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress);
 
@@ -169,7 +168,7 @@ Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& tr
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
                            const Parametrization& param, const JobBake& bake, const Outputs& out,
-                           Progress* progress);  // one unit per figure (job_progress.hpp)
+                           Progress* progress);  // begins "figures": one unit per figure task and the sheet
 
 // ---- 8. report (job_report.cpp) ----
 

@@ -68,7 +68,6 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
 
     // ---- outputs into the staging directory, truth evaluation, figures ----
     timings.start();
-    if (progress) progress->begin("renders", render_progress_units(job, views->size()));
     auto out = write_outputs(job, stage, *mesh, *views, bake->result, progress);
     if (!out) return out.error();
     timings.stop("renders_s");
@@ -79,7 +78,6 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     if (!truth_json) return truth_json.error();
     timings.stop("truth_s");
     timings.start();
-    if (progress && job.figures != FigureMode::none) progress->begin("figures", figure_progress_units(*views, *seg, *bake));
     auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out, progress);
     if (!figures) return figures.error();
     timings.stop("figures_s");

@@ -4,10 +4,16 @@
 // (SPEC.md §6.7): seams then run around the features, never through them.
 #include "facetex/landmarks.hpp"
 
+#include "camera_internal.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace facetex {
+
+using camera_detail::cross3;
+using camera_detail::dot3;
+using camera_detail::norm3;
 
 namespace {
 
@@ -57,12 +63,6 @@ std::uint8_t hull_zone(const std::vector<P2>& h, const P2& q, double margin) {
     return 0;
 }
 
-glm::dvec3 normalized(const glm::dvec3& v) {
-    const double n = std::sqrt(((v.x * v.x) + (v.y * v.y)) + (v.z * v.z));
-    return v / n;
-}
-double dot3(const glm::dvec3& a, const glm::dvec3& b) { return ((a.x * b.x) + (a.y * b.y)) + (a.z * b.z); }
-
 }  // namespace
 
 Result<FaceCore> face_core(const Mesh& mesh, const MeshLandmarkMap& map, const FaceCoreOptions& options) {
@@ -85,15 +85,14 @@ Result<FaceCore> face_core(const Mesh& mesh, const MeshLandmarkMap& map, const F
     FaceCore fc;
     fc.origin = (er + el) * 0.5;
     const glm::dvec3 a = el - er;
-    fc.iod = std::sqrt(dot3(a, a));
+    fc.iod = norm3(a);
     if (!(fc.iod > 0.0)) return Error("face core: the eye centres coincide");
     fc.x = a / fc.iod;
     const glm::dvec3 w = fc.origin - m;
     const glm::dvec3 wp = w - (dot3(w, fc.x) * fc.x);
     if (!(dot3(wp, wp) > 0.0)) return Error("face core: the mouth is on the line through the eyes");
-    fc.y = normalized(wp);
-    fc.z = glm::dvec3((fc.x.y * fc.y.z) - (fc.x.z * fc.y.y), (fc.x.z * fc.y.x) - (fc.x.x * fc.y.z),
-                      (fc.x.x * fc.y.y) - (fc.x.y * fc.y.x));
+    fc.y = wp / norm3(wp);
+    fc.z = cross3(fc.x, fc.y);
     auto face_coords = [&](const glm::dvec3& p, double& fa, double& fb, double& fd) {
         const glm::dvec3 r = p - fc.origin;
         fa = dot3(r, fc.x) / fc.iod;
