@@ -710,12 +710,15 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     };
     const std::string map = test::source_path("reference/landmarks/lee_perry_smith.ibug68.json");
     auto run = [&](const std::string& rule) {
-        auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
-                          d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
-                          "--right", d + "/captures/lps_flat/photos/right.png", "--cameras",
-                          d + "/captures/lps_flat/photos/cameras.json", "--truth", d + "/captures/lps_lit/truth",
-                          "--assign", "best-view", "--seam", rule, "--seam-regions", kLpsSeamRegions, "--no-figures",
-                          "--mesh-landmarks", map, "--turntable", "0", "-o", out.file(rule)}, 600);
+        std::vector<std::string> args = {
+            "--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
+            d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png", "--right",
+            d + "/captures/lps_flat/photos/right.png", "--cameras", d + "/captures/lps_flat/photos/cameras.json",
+            "--truth", d + "/captures/lps_lit/truth", "--assign", "best-view", "--seam", rule, "--seam-regions",
+            kLpsSeamRegions, "--no-figures", "--turntable", "0", "-o", out.file(rule)};
+        // The face core is the MRF's (majority smoothing has no face term and refuses a map).
+        if (rule == "mrf") args.insert(args.end(), {"--mesh-landmarks", map});
+        auto r = run_cli(args, 600);
         INFO(r.err);
         REQUIRE(r.exit_code == 0);
         Json rep = report_of(out.file(rule));
@@ -735,8 +738,6 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
             REQUIRE(fc);
             CHECK(fc->find("view")->as_number() == 1);
             CHECK(fc->find("owned")->as_number() == fc->find("triangles")->as_number());
-        } else {
-            CHECK_FALSE(ms->find("face_core"));  // the majority rule has no face term
         }
         for (std::size_t v = 0; v < 3; ++v) res.triangles.push_back((*rep.find("views"))[v].find("triangles")->as_number());
         return res;
