@@ -15,6 +15,15 @@ target_include_directories(facetex_catch2 SYSTEM INTERFACE ${FACETEX_CATCH2_INCL
 add_library(facetex_test_support STATIC test_main.cpp test_support.cpp)
 target_link_libraries(facetex_test_support PUBLIC facetex facetex_catch2 facetex_flags)
 target_include_directories(facetex_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The test sources (not the library, which keeps the build's level) at -O1 in optimised builds: gcc compiles
+# a Catch2 test file 2.3x faster at -O1 than at -O3 (test_obj.cpp: 7.7 s vs 18.1 s; test_main.cpp 24 s vs
+# 37 s), a third of every CI leg's build, and the tests spend their time in the library. The last -O on the
+# command line wins, so the option follows the build type's flags. OFF gives the tests the build's level.
+option(FACETEX_TEST_O1 "compile the test sources at -O1 in Release/RelWithDebInfo/MinSizeRel builds" ON)
+if(FACETEX_TEST_O1)
+  target_compile_options(facetex_test_support PUBLIC
+    $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>,$<CONFIG:MinSizeRel>>:-O1>)
+endif()
 target_compile_definitions(facetex_test_support PUBLIC
   FACETEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FACETEX_SHARED_DATA_DEFAULT="${FACETEX_SHARED_DATA}"

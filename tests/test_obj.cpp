@@ -714,4 +714,20 @@ TEST_CASE("obj: the prescan's SSE2 and AVX2 plain-line paths count the same", "[
         CHECK(same_counts(sse, ref));
         if (obj_detail::have_avx2()) CHECK(same_counts(obj_detail::prescan(b, e, obj_detail::ScanIsa::Avx2), sse));
     }
+    // A blank (or separators-only) line whose '\n' is the buffer's last byte, at the end of a full 64-byte
+    // block: the keyword look-ahead must not read past it (the libFuzzer finding
+    // tools/fuzz/corpus_obj/regress-blank-line-at-buffer-end.obj; the ASan leg of the matrix reads this too).
+    for (const char* tail : {"\n", " \n", "\t \n", "\r\n"})
+        for (std::size_t size : {64u, 128u, 192u}) {
+            std::string text;
+            while (text.size() + 8 + std::strlen(tail) <= size) text += "v 1 2 3\n";
+            while (text.size() + std::strlen(tail) < size) text += "\n";
+            text += tail;
+            REQUIRE(text.size() == size);
+            const std::vector<char> buf(text.begin(), text.end());
+            const obj_detail::Counts c = obj_detail::prescan(buf.data(), buf.data() + buf.size(), obj_detail::ScanIsa::Sse2);
+            CHECK(c.v == static_cast<std::int64_t>((size - std::strlen(tail)) / 8));
+            if (obj_detail::have_avx2())
+                CHECK(same_counts(obj_detail::prescan(buf.data(), buf.data() + buf.size(), obj_detail::ScanIsa::Avx2), c));
+        }
 }

@@ -29,6 +29,8 @@ inline LineKind classify_plain_line(const char* line, Counts& c) {
     const char* q = line;
     while (is_sep(*q)) ++q;  // stops at the '\n' at the latest
     const char k0 = *q;
+    // A blank line: its '\n' may be the buffer's last byte, so nothing after it may be read.
+    if (k0 == '\n') return LineKind::Other;
     const char k1 = q[1];  // q[0] is not the '\n', so q[1] is in the line or its '\n'
     const bool one = is_sep(k1) || is_term(k1);  // a '\r' here is the first byte of "\r\n"
     switch (k0) {

@@ -5,6 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 add_executable(fuzz_obj fuzz_obj.cpp
   ${CMAKE_SOURCE_DIR}/src/obj/obj.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_ref.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_scan.cpp
+  ${CMAKE_SOURCE_DIR}/src/obj/obj_scan_avx2.cpp
   ${CMAKE_SOURCE_DIR}/src/obj/obj_lex.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_float.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_chunk.cpp
   ${CMAKE_SOURCE_DIR}/src/obj/obj_source.cpp ${CMAKE_SOURCE_DIR}/src/obj/obj_assemble.cpp
   ${CMAKE_SOURCE_DIR}/src/obj/obj_triangulate.cpp ${CMAKE_SOURCE_DIR}/src/obj/mtl.cpp
