@@ -13,6 +13,7 @@
 
 #include "facetex/camera.hpp"
 #include "facetex/common.hpp"
+#include "facetex/pin_editor.hpp"
 #include "facetex/raster.hpp"
 #include "facetex/texture.hpp"
 #include "facetex/texture_job.hpp"
@@ -45,6 +46,7 @@ struct ViewerState {
     double yaw_deg = 0.0;                 // orbit camera (camera.hpp orbit_eye), yaw 0 = facing the face
     double pitch_deg = 0.0;               // clamped to ±85
     double zoom = 1.0;                    // distance = framing distance / zoom; 0.25..8
+    bool pin_mode = false;                // 'e': the pin editor (pin_editor.hpp) instead of the model
     bool quit = false;
 };
 
@@ -113,7 +115,19 @@ public:
     // Applies a key through viewer_key and performs its effect: re-bake starts (asynchronously), save waits
     // for the pending bake and writes. Returns the effect bits. A failed save leaves the files as they were
     // and is reported by message() and the return Status of save().
-    unsigned key(int k);
+    // 'e' switches between the model and the pin editor (when one is open, open_pins); in the pin editor keys
+    // go to PinEditor::key with the pointer (x, y) in window pixels, except 'e' and 'q' / Esc (quit); its save
+    // returns kViewerSave (landmarks saved, or not: message()).
+    unsigned key(int k, int x = -1, int y = -1);
+    // The left mouse button (down or up) and pointer motion, window pixels: in the model an orbit drag
+    // (viewer_drag by the motion since the last event while the button is down); in the pin editor
+    // PinEditor::press / release / motion.
+    unsigned mouse(bool down, int x, int y);
+    unsigned motion(int x, int y);
+
+    // Opens the pin editor on these photos (PinEditor::open); pin_mode: start in it.
+    Status open_pins(std::vector<PinPhoto> photos, std::string path, const std::string& start_from, bool pin_mode);
+    PinEditor* pins() { return pins_.get(); }
     // Starts a re-bake for the current state (a newer request supersedes an unfinished one's result).
     void request_rebake();
     // True when a finished background bake was taken over (the caller should redraw).
@@ -159,6 +173,10 @@ private:
     std::string message_;
     int last_w_ = 800, last_h_ = 800;  // size of the last rendered frame (for 'p')
     Rasterizer raster_;
+    std::unique_ptr<PinEditor> pins_;
+    bool dragging_ = false;
+    int drag_x_ = 0, drag_y_ = 0;
+    unsigned pin_effect(unsigned e);  // copies the editor's message
 };
 
 constexpr Rgba8 kViewerBackground{40, 44, 52, 255};
@@ -172,6 +190,18 @@ Result<ViewerState> viewer_initial_state(const TextureJob& job, const std::strin
 // written except by the session's save. threads = 0: default_threads(). Returns body's status, or the
 // error that prevented opening.
 Status with_viewer_session(const std::string& out_dir, int threads, const std::function<Status(ViewerSession&)>& body);
+
+// How `facetex view` opens the pin editor (SPEC.md §6.13).
+struct ViewerPinOptions {
+    std::string pins_path;     // --pins FILE: read when it exists, saved by 'w'; "" = OUTDIR/landmarks.json
+    std::string cameras_path;  // --cameras C: the editor's cameras (by view name, else by order); "" = the job's
+};
+// with_viewer_session, then the pin editor opened on the job's photos (the files its record names) and its
+// cameras (given, fitted from landmarks or from the silhouettes: those of report.json) or `pins.cameras_path`'s.
+// The pins start from pins_path (or OUTDIR/landmarks.json) when it exists, else from the job's --landmarks
+// file when it aligned with landmarks. With pins.pins_path given the session starts in the editor.
+Status with_viewer_session(const std::string& out_dir, int threads, const ViewerPinOptions& pins,
+                           const std::function<Status(ViewerSession&)>& body);
 
 // The job recorded in OUTDIR/report.json, with its output directory set to OUTDIR and truth evaluation off.
 Result<TextureJob> viewer_job_from_outdir(const std::string& out_dir);

@@ -1,4 +1,5 @@
-// facetex view OUTDIR | facetex view --mesh M --left L --front F --right R --cameras C -o OUTDIR [texture options]
+// facetex view OUTDIR [--pins FILE] [--cameras C] | facetex view --mesh M --left L --front F --right R --cameras C
+//   -o OUTDIR [texture options] [--pins FILE]
 // The window lives in facetex-viewer (tools/viewer/, built only when OpenGL + GLUT are found) beside this
 // binary, so the library and the CLI never link a window system. With pipeline options, `facetex texture`
 // runs first (the same binary, the same arguments) and the viewer opens its OUTDIR.
@@ -7,6 +8,7 @@
 #include <cerrno>
 #include <climits>
 #include <cstring>
+#include <optional>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,7 +21,9 @@ int run(Args& args, Context& ctx) {
     // Viewer options (consumed here); everything else with --mesh goes to `facetex texture`.
     auto size = args.option("--size");
     auto bench = args.option("--bench-frames");
+    auto pins = args.option("--pins");
     auto mesh = args.option("--mesh");
+    std::optional<std::string> pin_cameras;
     std::vector<std::string> rest;
     std::string out_dir;
     if (mesh) {
@@ -57,6 +61,7 @@ int run(Args& args, Context& ctx) {
         while (::waitpid(pid, &wst, 0) < 0 && errno == EINTR) {}
         if (!WIFEXITED(wst) || WEXITSTATUS(wst) != 0) return WIFEXITED(wst) ? WEXITSTATUS(wst) : kExitData;
     } else {
+        pin_cameras = args.option("--cameras");  // the pin editor's cameras (with --mesh: the job's)
         auto pos = args.positionals(1, 1);
         out_dir = pos[0];
     }
@@ -70,6 +75,14 @@ int run(Args& args, Context& ctx) {
         v.push_back("--bench-frames");
         v.push_back(*bench);
     }
+    if (pins) {
+        v.push_back("--pins");
+        v.push_back(*pins);
+    }
+    if (pin_cameras) {
+        v.push_back("--cameras");
+        v.push_back(*pin_cameras);
+    }
     if (ctx.threads > 0) {
         v.push_back("--threads");
         v.push_back(std::to_string(ctx.threads));
@@ -80,9 +93,9 @@ int run(Args& args, Context& ctx) {
 }
 
 RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on a textured model",
-                     "usage: facetex view OUTDIR [--size N] [--bench-frames N]\n"
+                     "usage: facetex view OUTDIR [--size N] [--bench-frames N] [--pins FILE] [--cameras C.json]\n"
                      "       facetex view --mesh M.obj --left L --front F --right R --cameras C.json -o OUTDIR\n"
-                     "                    [facetex texture options] [--size N]\n\n"
+                     "                    [facetex texture options] [--size N] [--pins FILE]\n\n"
                      "Opens a window on OUTDIR (the output of facetex texture; with --mesh, facetex texture runs\n"
                      "first with the same options, --force included, and the same rules for an existing OUTDIR).\n"
                      "The model is drawn by the facetex CPU rasterizer and blitted;\n"
@@ -95,7 +108,18 @@ RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on
                      "       w      wireframe (display)\n"
                      "       s      save OUTDIR/gains.json and re-bake OUTDIR/texture.png (atomically)\n"
                      "       p      print the headless equivalents (facetex texture / facetex render commands)\n"
+                     "       e      the pin editor (below) / back to the model\n"
                      "       q Esc  quit\n"
+                     "Pin editor (e, or --pins): a photo with the template's visible vertices projected by the view's\n"
+                     "camera (the job's, or --cameras C.json's); pins are template vertices pinned to photo pixels,\n"
+                     "the landmarks facetex texture --align landmarks --landmarks FILE fits its cameras to.\n"
+                     "mouse: click = pin the nearest visible vertex within 10 px to that point (or grab the pin\n"
+                     "       there); drag = move the pin (its vertex stays; a line shows where the vertex projects)\n"
+                     "keys:  1 2 3 Tab  left / middle / right / next photo      v  vertices shown / hidden\n"
+                     "       x Del      remove the pin under the pointer        u  undo\n"
+                     "       w s        save the pin file atomically (--pins FILE, default OUTDIR/landmarks.json)\n"
+                     "The pins start from that file when it exists (else from the job's --landmarks file); named\n"
+                     "points ({\"name\": ...}) and views without a photo in it are kept unchanged.\n"
                      "The saved texture.png is byte-identical to: facetex texture <the same options>\n"
                      "--gains-file OUTDIR/gains.json. OUTDIR/gains.json, when present, is the starting state.\n"
                      "Headless equivalents: gains = --gains-file or --gain-adjust left=G,front=G,right=G; 'a' off =\n"
@@ -104,6 +128,8 @@ RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on
                      "--background 40,44,52,255 [--wireframe] (same pixels; 'p' prints it).\n\n"
                      "options:\n"
                      "  --size N            window N x N pixels (default 800)\n"
+                     "  --pins FILE         the pin file to edit (read when it exists); starts in the pin editor\n"
+                     "  --cameras C.json    (with OUTDIR) the pin editor's cameras instead of the job's\n"
                      "  --bench-frames N    draw N frames turning 3 degrees each, print frames/s, then the same\n"
                      "                      frames drawn by the window's OpenGL driver (the peer), exit\n",
                      run});

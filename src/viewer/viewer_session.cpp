@@ -252,12 +252,58 @@ void ViewerSession::wait() {
     }
 }
 
-unsigned ViewerSession::key(int k) {
+unsigned ViewerSession::pin_effect(unsigned e) {
+    message_ = pins_->message();
+    return e;
+}
+
+unsigned ViewerSession::key(int k, int x, int y) {
+    if (k == 'e') {
+        if (!pins_) {
+            message_ = "no pin editor open";
+            return kViewerRedraw;
+        }
+        state_.pin_mode = !state_.pin_mode;
+        dragging_ = false;
+        message_ = state_.pin_mode ? pins_->message() : std::string();
+        return kViewerRedraw;
+    }
+    if (state_.pin_mode && pins_ && k != 'q' && k != 27) return pin_effect(pins_->key(k, x, y));
     const unsigned e = viewer_key(state_, k);
     if (e & kViewerRebake) request_rebake();
     if (e & kViewerSave) (void)save();
     if (e & kViewerPrint) message_ = headless_commands(last_w_, last_h_);
     return e;
+}
+
+unsigned ViewerSession::mouse(bool down, int x, int y) {
+    if (state_.pin_mode && pins_) return pin_effect(down ? pins_->press(x, y) : pins_->release(x, y));
+    dragging_ = down;
+    drag_x_ = x;
+    drag_y_ = y;
+    return kViewerNone;
+}
+
+unsigned ViewerSession::motion(int x, int y) {
+    if (state_.pin_mode && pins_) {
+        const unsigned e = pins_->motion(x, y);
+        return e ? pin_effect(e) : e;
+    }
+    if (!dragging_) return kViewerNone;
+    const unsigned e = viewer_drag(state_, x - drag_x_, y - drag_y_);
+    drag_x_ = x;
+    drag_y_ = y;
+    return e;
+}
+
+Status ViewerSession::open_pins(std::vector<PinPhoto> photos, std::string path, const std::string& start_from,
+                                bool pin_mode) {
+    auto e = PinEditor::open(prepared_.mesh, std::move(photos), std::move(path), threads_, start_from);
+    if (!e) return e.error();
+    pins_ = std::move(*e);
+    state_.pin_mode = pin_mode;
+    if (pin_mode) message_ = pins_->message();
+    return Status::success();
 }
 
 std::string ViewerSession::headless_commands(int w, int h) const {
@@ -319,7 +365,8 @@ Status ViewerSession::render_model(Framebuffer& fb, int w, int h) {
 Status ViewerSession::render(Framebuffer& fb, int w, int h, double fps) {
     last_w_ = w;
     last_h_ = h;
-    Status st = render_model(fb, w, h);
+    const bool pin_mode = state_.pin_mode && pins_;
+    Status st = pin_mode ? pins_->render(fb, w, h) : render_model(fb, w, h);
     if (!st) return st;
     // Status band: the bottom rows darkened to a quarter, then the text (scale 2 = 12 px per line, 24 rows).
     const int scale = w >= 640 ? 2 : 1;
@@ -330,7 +377,10 @@ Status ViewerSession::render(Framebuffer& fb, int w, int h, double fps) {
         msg.push_back(message_.substr(a, b - a));
         a = b + 1;
     }
-    const int lines = static_cast<int>(msg.size()) + 1 + (baking() ? 1 : 0);
+    // In the pin editor the band is pin_band_height() (one message line, the status) and shows no bake.
+    if (pin_mode && msg.size() > 1) msg.resize(1);
+    const bool show_baking = baking() && !pin_mode;
+    const int lines = static_cast<int>(msg.size()) + 1 + (show_baking ? 1 : 0);
     const int band = std::min(h, lines * line_h + 4);
     for (int y = h - band; y < h; ++y) {
         std::uint8_t* p = fb.color.pixel(0, y);
@@ -343,7 +393,7 @@ Status ViewerSession::render(Framebuffer& fb, int w, int h, double fps) {
     }
     static const std::uint8_t white[3] = {240, 240, 240}, yellow[3] = {255, 220, 80};
     int y = h - band + 4;
-    if (baking()) {
+    if (show_baking) {
         draw_text(fb.color, 6, y, "baking...", yellow, scale);
         y += line_h;
     }
@@ -351,7 +401,7 @@ Status ViewerSession::render(Framebuffer& fb, int w, int h, double fps) {
         draw_text(fb.color, 6, y, m, yellow, scale);
         y += line_h;
     }
-    draw_text(fb.color, 6, y, viewer_status_line(state_, fps), white, scale);
+    draw_text(fb.color, 6, y, pin_mode ? pins_->status_line() : viewer_status_line(state_, fps), white, scale);
     return Status::success();
 }
 
@@ -391,7 +441,41 @@ Result<ViewerState> viewer_initial_state(const TextureJob& job, const std::strin
     return s;
 }
 
-Status with_viewer_session(const std::string& out_dir, int threads, const std::function<Status(ViewerSession&)>& body) {
+namespace {
+
+// The editor's photos: the job's photo files, each with its view's camera (the job's, or the --cameras file's
+// of the same name, else at the same index when the file has as many cameras as there are views).
+Result<std::vector<PinPhoto>> pin_photos(const TextureJob& job, const PreparedBake& p, const std::string& cameras_path) {
+    std::vector<Camera> given;
+    if (!cameras_path.empty()) {
+        auto c = load_cameras(cameras_path);
+        if (!c) return c.error();
+        given = std::move(*c);
+    }
+    std::vector<PinPhoto> out;
+    for (std::size_t v = 0; v < p.views.size(); ++v) {
+        PinPhoto ph;
+        ph.name = p.views[v].name;
+        ph.camera = p.views[v].camera;
+        if (!cameras_path.empty()) {
+            const Camera* found = nullptr;
+            for (const Camera& c : given)
+                if (c.name == ph.name) found = &c;
+            if (!found && given.size() == p.views.size()) found = &given[v];
+            if (!found) return Error(cameras_path, "no camera named \"" + ph.name + "\"");
+            ph.camera = *found;
+        }
+        const std::string path = v < job.photo_paths.size() ? job.photo_paths[v] : std::string();
+        auto img = load_image(path);
+        if (!img) return img.error();
+        ph.photo = std::move(*img);
+        out.push_back(std::move(ph));
+    }
+    return out;
+}
+
+Status open_session(const std::string& out_dir, int threads, const ViewerPinOptions& pins,
+                    const std::function<Status(ViewerSession&)>& body, bool open_pins) {
     auto job = viewer_job_from_outdir(out_dir);
     if (!job) return job.error();
     auto init = viewer_initial_state(*job, out_dir);
@@ -403,6 +487,15 @@ Status with_viewer_session(const std::string& out_dir, int threads, const std::f
         ran = true;
         ViewerSession session(p, out_dir, *init, threads);
         result = session.status();
+        if (result && open_pins) {
+            auto photos = pin_photos(*job, p, pins.cameras_path);
+            if (!photos) result = photos.error();
+            else
+                result = session.open_pins(std::move(*photos),
+                                           pins.pins_path.empty() ? out_dir + "/landmarks.json" : pins.pins_path,
+                                           job->align == AlignMode::landmarks ? job->landmarks_path : std::string(),
+                                           !pins.pins_path.empty());
+        }
         if (result) result = body(session);
         return false;  // stop the job: the viewer writes only what its save writes
     };
@@ -410,6 +503,17 @@ Status with_viewer_session(const std::string& out_dir, int threads, const std::f
     if (!r) return r.error();
     if (!ran) return Error(out_dir, "internal: the texture job did not reach the bake");
     return result;
+}
+
+}  // namespace
+
+Status with_viewer_session(const std::string& out_dir, int threads, const std::function<Status(ViewerSession&)>& body) {
+    return open_session(out_dir, threads, ViewerPinOptions{}, body, false);
+}
+
+Status with_viewer_session(const std::string& out_dir, int threads, const ViewerPinOptions& pins,
+                           const std::function<Status(ViewerSession&)>& body) {
+    return open_session(out_dir, threads, pins, body, true);
 }
 
 }  // namespace facetex

@@ -1,7 +1,9 @@
-// facetex-viewer OUTDIR [--size N] [--threads N] [--bench-frames N] — the window of `facetex view`.
+// facetex-viewer OUTDIR [--size N] [--threads N] [--bench-frames N] [--pins FILE] [--cameras C] — the window of
+// `facetex view`.
 //
 // A thin freeglut front end over facetex::ViewerSession (facetex/viewer.hpp): GLUT events become
-// viewer_key / viewer_drag / viewer_wheel calls, and every frame is the session's RGBA8 image (the facetex
+// ViewerSession::key / mouse / motion and viewer_wheel calls (the model's orbit or the pin editor's clicks and
+// drags, facetex/pin_editor.hpp: the session decides), and every frame is the session's RGBA8 image (the facetex
 // CPU rasterizer's pixels plus the status band) copied to the window with glDrawPixels — no GL shading,
 // no filtering, one window pixel per framebuffer pixel. Frames are drawn only when something changed.
 #include "facetex/parallel.hpp"
@@ -40,8 +42,6 @@ struct App {
     std::vector<std::uint8_t> flipped;  // fb.color with rows bottom-to-top, as glDrawPixels reads them
     int width = 800, height = 800;
     int window = 0;
-    bool dragging = false;
-    int last_x = 0, last_y = 0;
     double frame_ms = 0.0;              // smoothed time of render + blit
     bool ready_printed = false;
     bool polling = false;
@@ -128,26 +128,24 @@ void after_effect(unsigned e) {
     }
 }
 
-void keyboard(unsigned char key, int, int) { after_effect(app.session->key(key)); }
+// Tab, Backspace and Delete arrive here as 9, 8 and 127 (freeglut); the pointer position goes along for the
+// pin editor's 'x' (remove the pin under it).
+void keyboard(unsigned char key, int x, int y) { after_effect(app.session->key(key, x, y)); }
 
 void mouse(int button, int state, int x, int y) {
     if (button == GLUT_LEFT_BUTTON) {
-        app.dragging = state == GLUT_DOWN;
-        app.last_x = x;
-        app.last_y = y;
-    } else if ((button == 3 || button == 4) && state == GLUT_DOWN) {
+        after_effect(app.session->mouse(state == GLUT_DOWN, x, y));
+    } else if ((button == 3 || button == 4) && state == GLUT_DOWN && !app.session->state().pin_mode) {
         after_effect(facetex::viewer_wheel(app.session->state(), button == 3 ? 1 : -1));
     }
 }
 
-void wheel(int, int dir, int, int) { after_effect(facetex::viewer_wheel(app.session->state(), dir > 0 ? 1 : -1)); }
-
-void motion(int x, int y) {
-    if (!app.dragging) return;
-    after_effect(facetex::viewer_drag(app.session->state(), x - app.last_x, y - app.last_y));
-    app.last_x = x;
-    app.last_y = y;
+void wheel(int, int dir, int, int) {
+    if (app.session->state().pin_mode) return;
+    after_effect(facetex::viewer_wheel(app.session->state(), dir > 0 ? 1 : -1));
 }
+
+void motion(int x, int y) { after_effect(app.session->motion(x, y)); }
 
 void reshape(int w, int h) {
     app.width = w > 0 ? w : 1;
@@ -245,7 +243,7 @@ void bench_idle() {
 }
 
 int usage(const char* msg) {
-    std::fprintf(stderr, "facetex-viewer: error: %s\nusage: facetex-viewer OUTDIR [--size N] [--threads N] [--bench-frames N]\n", msg);
+    std::fprintf(stderr, "facetex-viewer: error: %s\nusage: facetex-viewer OUTDIR [--size N] [--threads N] [--bench-frames N] [--pins FILE] [--cameras C]\n", msg);
     return 2;
 }
 
@@ -254,6 +252,7 @@ int usage(const char* msg) {
 int main(int argc, char** argv) {
     std::string out_dir;
     int threads = 0;
+    facetex::ViewerPinOptions pins;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&](int lo, int hi, int& out) {
@@ -272,6 +271,9 @@ int main(int argc, char** argv) {
             if (!value(0, 1024, threads)) return usage("--threads: expected 0..1024");
         } else if (a == "--bench-frames") {
             if (!value(1, 100000, app.bench_frames)) return usage("--bench-frames: expected 1..100000");
+        } else if (a == "--pins" || a == "--cameras") {
+            if (i + 1 >= argc) return usage((a + ": expected a file").c_str());
+            (a == "--pins" ? pins.pins_path : pins.cameras_path) = argv[++i];
         } else if (!a.empty() && a[0] == '-') {
             return usage(("unknown option " + a).c_str());
         } else if (out_dir.empty()) {
@@ -290,7 +292,7 @@ int main(int argc, char** argv) {
     if (threads == 0) threads = facetex::default_threads();
     std::fprintf(stderr, "facetex-viewer: preparing %s (segmentation, photo sampling)...\n", out_dir.c_str());
 
-    facetex::Status st = facetex::with_viewer_session(out_dir, threads, [&](facetex::ViewerSession& s) {
+    facetex::Status st = facetex::with_viewer_session(out_dir, threads, pins, [&](facetex::ViewerSession& s) {
         app.session = &s;
         glutSetOption(GLUT_ACTION_ON_WINDOW_CLOSE, GLUT_ACTION_GLUTMAINLOOP_RETURNS);
         glutInitDisplayMode(GLUT_RGBA | GLUT_DOUBLE | GLUT_DEPTH);
