@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 
 using namespace facetex;
 using facetex::test::read_text;
@@ -483,6 +484,22 @@ TEST_CASE("pins: the session - e switches to the editor - keys and clicks reach 
     st = with_viewer_session(out, 1, po, [&](ViewerSession&) { return Status::success(); });
     REQUIRE_FALSE(st);
     CHECK(st.error().to_string() == po.cameras_path + ": error: no camera named \"left\"");
+    // `facetex view OUTDIR --pins BAD`: the file's error before any display is needed, exit 1, nothing written
+    const std::string cli_path = FACETEX_CLI_PATH;
+    if (facetex::test::file_exists(cli_path.substr(0, cli_path.find_last_of('/')) + "/facetex-viewer")) {
+        write_text(d.file("bad.json"), "{\"views\": {\"front\": [{\"vertex\": -1, \"x\": 1, \"y\": 2}]}}");
+        const char* display = std::getenv("DISPLAY");
+        const std::string keep = display ? display : "";
+        ::unsetenv("DISPLAY");
+        auto bad = run_cli({"view", out, "--pins", d.file("bad.json")});
+        auto badcam = run_cli({"view", out, "--cameras", d.file("none.json")});
+        if (display) ::setenv("DISPLAY", keep.c_str(), 1);
+        CHECK(bad.exit_code == 1);
+        CHECK(bad.err == "facetex-viewer: " + d.file("bad.json") +
+                             ":1:33: error: pins: view 'front' point 0: vertex must be a non-negative integer id\n");
+        CHECK(badcam.exit_code == 1);
+        CHECK(badcam.err.rfind("facetex-viewer: " + d.file("none.json") + ": error: ", 0) == 0);
+    }
     // a session opened without pin options has no editor
     st = with_viewer_session(out, 1, [&](ViewerSession& s) -> Status {
         CHECK(s.pins() == nullptr);

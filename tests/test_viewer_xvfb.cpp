@@ -4,6 +4,8 @@
 // Built only with FACETEX_BUILD_TOOLS (tests/CMakeLists.txt), which builds facetex-viewer where GLUT is found.
 #include "facetex/camera.hpp"
 #include "facetex/io.hpp"
+#include "facetex/pin_editor.hpp"
+#include "facetex/project.hpp"
 #include "facetex/viewer.hpp"
 #include "test_support.hpp"
 
@@ -196,4 +198,115 @@ TEST_CASE("viewer window under Xvfb: keys 1 + + s q save the gains and the scree
     CHECK(read_text(d.file("bench.txt")).find("frames 4 at 160x160: ") != std::string::npos);
     CHECK(facetex::test::file_exists(out2 + "/texture.png"));
     CHECK(read_text(out2 + "/report.json").find("\"texture_size\": 256") != std::string::npos);
+}
+
+TEST_CASE("viewer window under Xvfb: the pin editor - clicks - a drag and x place pins - w saves landmarks.json", "[viewer]") {
+    for (const char* tool : {"Xvfb", "xdotool", "xwd"})
+        if (!have_tool(tool)) {
+            facetex::test::skip_unless_ci(std::string(tool) + " not found (apt-get install xvfb xdotool x11-apps)");
+            return;
+        }
+    const std::string cli = FACETEX_CLI_PATH;
+    const std::string viewer = cli.substr(0, cli.find_last_of('/')) + "/facetex-viewer";
+    if (!facetex::test::file_exists(viewer)) {
+        facetex::test::skip_unless_ci(viewer + " was not built (needs OpenGL and GLUT: apt-get install freeglut3-dev)");
+        return;
+    }
+    TempDir d;
+    const std::string xcmd = "Xvfb -displayfd 3 -screen 0 640x640x24 -nolisten tcp 3>" + sh_quote(d.file("display")) +
+                             " >" + sh_quote(d.file("xvfb.log")) + " 2>&1 & echo $! >" + sh_quote(d.file("xvfb.pid"));
+    REQUIRE(std::system(xcmd.c_str()) == 0);
+    Killer xvfb;
+    wait_for(5, [&] { return !trim(read_text(d.file("xvfb.pid"))).empty(); });
+    xvfb.pid = static_cast<pid_t>(std::atol(read_text(d.file("xvfb.pid")).c_str()));
+    if (!wait_for(20, [&] { return !trim(read_text(d.file("display"))).empty(); })) {
+        facetex::test::skip_unless_ci("Xvfb did not start: " + read_text(d.file("xvfb.log")));
+        return;
+    }
+    const std::string display = "DISPLAY=:" + trim(read_text(d.file("display"))) + " ";
+
+    auto r = run_cli({"synth", "--procedural", "--size", "256", "-o", d.file("cap")});
+    REQUIRE(r.exit_code == 0);
+    const std::string out = d.file("out"), pins = d.file("pins.json");
+    r = run_cli({"--threads", "2", "texture", "--mesh", d.file("cap/mesh.obj"), "--left", d.file("cap/left.png"),
+                 "--front", d.file("cap/front.png"), "--right", d.file("cap/right.png"), "--cameras",
+                 d.file("cap/cameras.json"), "--texture-size", "256", "--no-figures", "--turntable", "0", "-o", out});
+    REQUIRE(r.exit_code == 0);
+
+    // `facetex view OUTDIR --pins FILE` opens in the pin editor
+    const std::string vcmd = "(" + display + sh_quote(cli) + " --threads 2 view " + sh_quote(out) + " --size 400 --pins " +
+                             sh_quote(pins) + " >" + sh_quote(d.file("viewer.log")) + " 2>&1; echo $? >" +
+                             sh_quote(d.file("viewer.rc")) + ") & echo $! >" + sh_quote(d.file("viewer.pid"));
+    REQUIRE(std::system(vcmd.c_str()) == 0);
+    Killer viewer_proc;
+    wait_for(5, [&] { return !trim(read_text(d.file("viewer.pid"))).empty(); });
+    viewer_proc.pid = static_cast<pid_t>(std::atol(read_text(d.file("viewer.pid")).c_str()));
+    const bool ready = wait_for(60, [&] { return read_text(d.file("viewer.log")).find("ready") != std::string::npos; });
+    INFO(read_text(d.file("viewer.log")));
+    REQUIRE(ready);
+
+    const std::string xdo = display + "xdotool ";
+    REQUIRE(std::system((xdo + "search --sync --name 'facetex view' >" + sh_quote(d.file("wid"))).c_str()) == 0);
+    const std::string wid = trim(read_text(d.file("wid"))).substr(0, trim(read_text(d.file("wid"))).find('\n'));
+    REQUIRE(std::system((xdo + "windowfocus --sync " + wid).c_str()) == 0);
+    // The front photo; a pin on the nose, one 40 px left of it dragged by (12, 7), one below; x on the nose pin
+    // removes it; w saves. The same events replayed on a headless session give the file's bytes.
+    const std::string at = "mousemove --window " + wid + " ";
+    const std::string script = "key 2 " + at + "200 197 click 1 " + at + "160 197 click 1 " + at + "160 197 mousedown 1 " +
+                               at + "166 200 " + at + "172 204 mouseup 1 " + at + "200 257 click 1 " + at +
+                               "202 196 key x key w";
+    REQUIRE(std::system((xdo + script).c_str()) == 0);
+    REQUIRE(wait_for(60, [&] { return read_text(d.file("viewer.log")).find("saved " + pins) != std::string::npos; }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the redraw after the save
+    REQUIRE(std::system((display + "xwd -silent -id " + wid + " >" + sh_quote(d.file("shot.xwd"))).c_str()) == 0);
+    auto bytes = read_file(d.file("shot.xwd"));
+    REQUIRE(bytes);
+    Image shot;
+    REQUIRE(decode_xwd(*bytes, shot));
+    REQUIRE(shot.width == 400);
+    REQUIRE(shot.height == 400);
+    REQUIRE(std::system((xdo + "key q").c_str()) == 0);
+    REQUIRE(wait_for(30, [&] { return !trim(read_text(d.file("viewer.rc"))).empty(); }));
+    CHECK(trim(read_text(d.file("viewer.rc"))) == "0");
+    viewer_proc.pid = 0;
+
+    const std::string saved = read_text(pins);
+    CHECK(saved == "{\n  \"views\": {\n    \"front\": [\n      {\n        \"vertex\": 4408,\n        \"x\": 108.6875,\n"
+                   "        \"y\": 143.8125\n      },\n      {\n        \"vertex\": 5825,\n        \"x\": 128.375,\n"
+                   "        \"y\": 181.125\n      }\n    ]\n  }\n}\n");
+    ViewerPinOptions po;
+    po.pins_path = d.file("replay.json");
+    Status st = with_viewer_session(out, 2, po, [&](ViewerSession& s) -> Status {
+        Framebuffer fb;
+        Status rs = s.render(fb, 400, 400, 0.0);
+        if (!rs) return rs;
+        s.key('2', 0, 0);
+        s.mouse(true, 200, 197);
+        s.mouse(false, 200, 197);
+        s.mouse(true, 160, 197);
+        s.mouse(false, 160, 197);
+        s.mouse(true, 160, 197);
+        s.motion(166, 200);
+        s.motion(172, 204);
+        s.mouse(false, 172, 204);
+        s.mouse(true, 200, 257);
+        s.mouse(false, 200, 257);
+        s.key('x', 202, 196);
+        CHECK(pin_file_json(s.pins()->file()) == saved);
+        // the screen above the status band is the editor's frame
+        Framebuffer mine;
+        rs = s.render(mine, 400, 400, 0.0);
+        if (!rs) return rs;
+        std::size_t differ = 0;
+        for (int y = 0; y < 400 - pin_band_height(400, 400); ++y)
+            for (int x = 0; x < 400; ++x)
+                for (int k = 0; k < 3; ++k) differ += shot.pixel(x, y)[k] != mine.color.pixel(x, y)[k];
+        CHECK(differ == 0);
+        return Status::success();
+    });
+    REQUIRE(st);
+    // the project's reader takes the file (test_viewer_pins.cpp fits cameras to one with six pins a view)
+    auto doc = parse_json(saved);
+    REQUIRE(doc);
+    CHECK(landmarks_from_json(*doc, pins).ok());
 }

@@ -15,6 +15,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <sys/stat.h>
 #include <string>
 #include <vector>
 
@@ -288,6 +290,18 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "facetex-viewer: %s\n", job.error().to_string().c_str());
         return 1;
     }
+    // So are a pin file or a camera file that does not parse (vertex ids are checked against the mesh later).
+    struct stat pin_st {};
+    if (!pins.pins_path.empty() && ::stat(pins.pins_path.c_str(), &pin_st) == 0)
+        if (auto f = facetex::load_pin_file(pins.pins_path, std::numeric_limits<std::size_t>::max()); !f) {
+            std::fprintf(stderr, "facetex-viewer: %s\n", f.error().to_string().c_str());
+            return 1;
+        }
+    if (!pins.cameras_path.empty())
+        if (auto c = facetex::load_cameras(pins.cameras_path); !c) {
+            std::fprintf(stderr, "facetex-viewer: %s\n", c.error().to_string().c_str());
+            return 1;
+        }
     glutInit(&argc, argv);  // exits with a message when no display can be opened
     if (threads == 0) threads = facetex::default_threads();
     std::fprintf(stderr, "facetex-viewer: preparing %s (segmentation, photo sampling)...\n", out_dir.c_str());
