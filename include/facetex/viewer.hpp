@@ -7,6 +7,9 @@
 // very mesh, views, options and cache `facetex texture` uses; a saved texture.png is the bytes
 // `facetex texture <the job's options> --gains-file OUTDIR/gains.json` writes.
 //
+// Key 'e' switches to the pin editor (pin_editor.hpp, SPEC.md §6.13) on the job's photos and cameras: the
+// session forwards keys and the mouse to it and draws its frame with the same status band.
+//
 // The window front end (tools/viewer/, optional) only translates events into the functions below and blits
 // ViewerSession::render()'s RGBA8 frame (row 0 = top) to the screen; every shown pixel comes from here.
 #pragma once

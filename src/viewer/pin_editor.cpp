@@ -28,8 +28,8 @@ Result<PinViewGeometry> pin_view_geometry(const Mesh& mesh, const Camera& cam, i
     Rasterizer raster;
     if (Status st = raster.draw(mesh, coverage_render_params(cam, threads), fb); !st) return st.error();
 
-    // Which triangles each vertex is a corner of is only needed for the vertices a pixel's triangle might
-    // own: test the three corners of the triangle found there.
+    // Vertices no triangle uses are never visible (nothing to pin on); a used one is tested against the
+    // triangle its pixel holds (is it one of its corners?) or that triangle's depth.
     std::vector<std::uint8_t> used(n, 0);
     for (const Triangle& t : mesh.triangles)
         for (Index k : t.p)
@@ -204,7 +204,9 @@ glm::dvec2 PinDisplay::photo_point(int X, int Y, bool* inside) const {
 }
 
 std::pair<int, int> PinDisplay::window_pixel(const glm::dvec2& p) const {
-    return {static_cast<int>(std::floor(ox + (scale * p.x))), static_cast<int>(std::floor(oy + (scale * p.y)))};
+    // far outside any window (a vertex just in front of the camera plane): clamped so the cast is defined
+    auto px = [](double v) { return static_cast<int>(std::floor(std::min(1e9, std::max(-1e9, v)))); };
+    return {px(ox + (scale * p.x)), px(oy + (scale * p.y))};
 }
 
 // ---- the editor -----------------------------------------------------------------------------------------
