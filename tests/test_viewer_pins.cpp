@@ -330,6 +330,12 @@ TEST_CASE("pins: a file with named points - they are kept unchanged on save", "[
                              "        \"y\": 138.1875\n      },\n      {\n        \"name\": \"ibug_31\",\n        \"x\": 128.25,\n"
                              "        \"y\": 150\n      }\n    ],\n    \"top\": [\n      {\n        \"name\": \"ibug_9\",\n"
                              "        \"x\": 1,\n        \"y\": 2\n      }\n    ]\n  }\n}\n");
+    // named points are drawn (grey '+'), not edited
+    Framebuffer fb;
+    REQUIRE(ed->render(fb, 400, 400));
+    const auto [GX, GY] = ed->display().window_pixel(glm::dvec2(128.25, 150.0));
+    CHECK(fb.color.pixel(GX - 3, GY)[0] == 200);
+    CHECK(fb.color.pixel(GX, GY + 3)[1] == 200);
     // the start file (the job's --landmarks) is read when the pin file does not exist yet; saves go to the pin file
     auto other = open_editor(d.file("new.json"), path);
     CHECK(other->message() == "pins from " + path);

@@ -146,8 +146,8 @@ public:
     void set_window(int w, int h);
     PinDisplay display() const;
 
-    // Photo (nearest) with the visible vertices as dots, each pin as a square with its vertex id and a line to
-    // where its vertex projects now, on kViewerBackground; the band rows are left background (the session
+    // Photo (nearest) with the visible vertices as dots, the file's named points as grey '+' with their names,
+    // each pin as a square with its vertex id and a line to where its vertex projects now, on kViewerBackground; the band rows are left background (the session
     // draws its status there).
     Status render(Framebuffer& fb, int w, int h);
     // "pins | left (1/3) | 6 pins here, 18 in all | saved" (or "modified", "not saved yet").

@@ -505,6 +505,21 @@ Status PinEditor::render(Framebuffer& fb, int w, int h) {
                 const auto [X, Y] = d.window_pixel(g.pixel[v]);
                 if (Y < area_h) put(img, X, Y, dot);
             }
+    // Named points of the file (kept, not edited): a grey '+' with the name.
+    static const std::uint8_t named[3] = {200, 200, 200};
+    if (const int fv = file_view(view_); fv >= 0)
+        for (const Json& k : file_.views[static_cast<std::size_t>(fv)].kept) {
+            const Json *jx = k.find("x"), *jy = k.find("y"), *jn = k.find("name");
+            if (!jx || !jy || !jx->is_number() || !jy->is_number() || !std::isfinite(jx->as_number()) ||
+                !std::isfinite(jy->as_number()))
+                continue;
+            const auto [X, Y] = d.window_pixel(glm::dvec2(jx->as_number(), jy->as_number()));
+            for (int t = -3; t <= 3; ++t) {
+                put(img, X + t, Y, named);
+                put(img, X, Y + t, named);
+            }
+            if (jn && jn->is_string()) draw_text(img, X + 5, Y + 2, jn->as_string(), named, 1);
+        }
     for (const VertexPin& p : pins(view_)) {
         const auto [X, Y] = d.window_pixel(glm::dvec2(p.x, p.y));
         const glm::dvec2 at_v = g.pixel[p.vertex];
