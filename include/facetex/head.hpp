@@ -32,6 +32,12 @@ struct HeadParams {
 // (OBJ convention). Triangles: 2 * NS * (NR - 1) = 16,128 with the defaults.
 Mesh procedural_head_mesh(const HeadParams& params = {});
 
+// The head's surface point at (theta, phi) degrees (theta 0 = front, +90 = +X; phi 0 = top pole, 90 = the
+// equator), in binary64 before any rounding to binary32: the function the mesh's vertices sample (a vertex is
+// this point of its grid angles, rounded). The anchors of `synth --template-deform` on the procedural head are
+// such points at the features' stated angles (synth.hpp).
+glm::dvec3 procedural_head_point(double theta_deg, double phi_deg);
+
 // The skin texture (RGB, texture_size^2, row 0 = top): skin tone with low-frequency mottling and per-texel
 // noise, freckles, hair on the crown and back, eyebrows, eyes (sclera, iris, pupil, lid line), nostrils, lips
 // and mouth line, painted in the same (theta, phi) coordinates as the geometry's features.

@@ -112,6 +112,8 @@ std::uint8_t to8(double v) {
 
 }  // namespace
 
+glm::dvec3 procedural_head_point(double theta_deg, double phi_deg) { return head_point(theta_deg, phi_deg); }
+
 Mesh procedural_head_mesh(const HeadParams& hp) {
     assert(hp.columns >= 8 && hp.columns % 4 == 0 && hp.rows >= 8 && hp.rows % 2 == 0);
     const int ns = hp.columns, nr = hp.rows;

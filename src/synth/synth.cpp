@@ -5,11 +5,16 @@
 #include "facetex/camera.hpp"
 #include "facetex/io.hpp"
 #include "facetex/json.hpp"
+#include "facetex/landmarks.hpp"
+#include "facetex/obj.hpp"
 #include "facetex/raster.hpp"
 #include "facetex/texture.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include <glm/mat4x4.hpp>
 
 namespace facetex {
 
@@ -44,6 +49,125 @@ Json camera_json(const Camera& c) {
     return j ? *j : Json::object();
 }
 
+// clip = proj·(view·[p 1]) in binary64, sums left to right (the bake's projection, SPEC §6.4).
+glm::dvec4 project_point(const glm::dmat4& view, const glm::dmat4& proj, const glm::dvec3& p) {
+    auto mul = [](const glm::dmat4& m, const glm::dvec4& v) {
+        glm::dvec4 r;
+        for (int k = 0; k < 4; ++k) r[k] = (((m[0][k] * v.x) + (m[1][k] * v.y)) + (m[2][k] * v.z)) + (m[3][k] * v.w);
+        return r;
+    };
+    return mul(proj, mul(view, glm::dvec4(p, 1.0)));
+}
+
+// The truth views (SPEC §6.11) of `mesh` into `dir`: truth_YAW.png, truth_mask_YAW.png, truth_cameras.json;
+// the cameras frame the box [bmin, bmax] (the synthesised mesh's, for the template too).
+Status write_truth(const Mesh& mesh, const Texture& tex, const SynthOptions& o, const glm::vec3& bmin,
+                   const glm::vec3& bmax, const std::string& dir) {
+    const int S = o.size;
+    Status st;
+    Json tv = Json::array();
+    for (double yaw : o.truth_yaws) {
+        Camera cam = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, o.fovy_deg, S, S);
+        char name[32];
+        std::snprintf(name, sizeof name, "%g", yaw);
+        cam.name = name;
+        Framebuffer fb(S, S, Rgba8{0, 0, 0, 0});
+        st = draw_textured(mesh, tex, cam, fb, o.threads);
+        if (!st) return st;
+        Image rgb(S, S, 3), mask(S, S, 1);
+        for (std::size_t i = 0, m = static_cast<std::size_t>(S) * S; i < m; ++i) {
+            for (int k = 0; k < 3; ++k) rgb.data[i * 3 + static_cast<std::size_t>(k)] = fb.color.data[i * 4 + static_cast<std::size_t>(k)];
+            mask.data[i] = fb.color.data[i * 4 + 3] ? 255 : 0;
+        }
+        const std::string f = std::string("truth_") + name + ".png", mf = std::string("truth_mask_") + name + ".png";
+        st = save_png(dir + "/" + f, rgb.view());
+        if (!st) return st;
+        st = save_png(dir + "/" + mf, mask.view());
+        if (!st) return st;
+        Json j = camera_json(cam);
+        j.set("file", Json::string(f));
+        j.set("mask", Json::string(mf));
+        j.set("yaw_deg", Json::number(yaw));
+        tv.push(j);
+    }
+    Json td = Json::object();
+    td.set("generator", Json::string(std::string("facetex synth ") + version()));
+    td.set("views", tv);
+    return write_file_atomic(dir + "/truth_cameras.json", td.dump() + "\n");
+}
+
+// Area-weighted vertex directions of `mesh` (binary64): per position the sum, in triangle order, of
+// (p1 − p0) × (p2 − p0) of the triangles having it as a corner (not normalised).
+std::vector<glm::dvec3> position_normals(const Mesh& mesh) {
+    std::vector<glm::dvec3> acc(mesh.positions.size(), glm::dvec3(0.0));
+    for (const Triangle& t : mesh.triangles) {
+        const glm::dvec3 a(mesh.positions[t.p[0]]), b(mesh.positions[t.p[1]]), c(mesh.positions[t.p[2]]);
+        const glm::dvec3 e1 = b - a, e2 = c - a;
+        const glm::dvec3 n((e1.y * e2.z) - (e1.z * e2.y), (e1.z * e2.x) - (e1.x * e2.z), (e1.x * e2.y) - (e1.y * e2.x));
+        for (int k = 0; k < 3; ++k) acc[t.p[k]] = acc[t.p[k]] + n;
+    }
+    return acc;
+}
+
+double dot3d(const glm::dvec3& a, const glm::dvec3& b) { return ((a.x * b.x) + (a.y * b.y)) + (a.z * b.z); }
+
+// SPEC §6.13: the template (mesh, material), its pins in every photo and its truth views.
+Status write_template(const Mesh& mesh, const Texture& tex, const SynthOptions& o, const glm::vec3& bmin,
+                      const glm::vec3& bmax, const std::vector<Camera>& photo_cams, const std::string& dir) {
+    const TemplateOptions& to = *o.template_deform;
+    Mesh tpl = deform_template(mesh, to.anchors, to.strength);
+    Material mat;
+    mat.name = "skin";
+    mat.Kd = glm::vec3(1.0f);
+    mat.has_Kd = true;
+    mat.maps.emplace_back("map_Kd", to.texture_file);
+    tpl.materials = {mat};
+    for (auto& t : tpl.triangles) t.material = 0;
+    ObjWriteOptions wo;
+    wo.mtl_name = "template.mtl";
+    Status st = write_obj(dir + "/template.obj", tpl, wo);
+    if (!st) return st;
+    // Pins: each pin vertex of the original mesh (the person) where it projects in each photo, when it is in
+    // the photo, faces the camera (n·(eye − P) >= 0.25·|n|·|eye − P|) and nothing lies before it on the ray
+    // from the eye (cast_ray, both sides; a hit at t < 1 − 2^-20 on a triangle without it as a corner).
+    const std::vector<Index> pins = template_pin_vertices(mesh, to.anchors);
+    const std::vector<glm::dvec3> normals = position_normals(mesh);
+    Json views = Json::object();
+    for (const Camera& cam : photo_cams) {
+        const glm::dmat4 view(cam.view), proj(cam.proj);
+        Json arr = Json::array();
+        for (Index v : pins) {
+            const glm::dvec3 P(mesh.positions[v]);
+            const glm::dvec3 e = cam.eye - P;
+            const double el = std::sqrt(dot3d(e, e)), nl = std::sqrt(dot3d(normals[v], normals[v]));
+            if (!(dot3d(normals[v], e) >= (0.25 * nl) * el)) continue;
+            const glm::dvec4 c = project_point(view, proj, P);
+            if (!(c.w > 0.0)) continue;
+            const double px = (((c.x / c.w) + 1.0) * 0.5) * static_cast<double>(cam.width);
+            const double py = ((1.0 - (c.y / c.w)) * 0.5) * static_cast<double>(cam.height);
+            if (!(px >= 0.0 && py >= 0.0 && px < cam.width && py < cam.height)) continue;
+            const auto hit = cast_ray(mesh, cam.eye, P - cam.eye, false);
+            if (hit && hit->t < 1.0 - 0x1p-20) {
+                const Triangle& t = mesh.triangles[hit->triangle];
+                if (t.p[0] != v && t.p[1] != v && t.p[2] != v) continue;
+            }
+            Json pin = Json::object();
+            pin.set("vertex", Json::number(static_cast<double>(v)));
+            pin.set("x", Json::number(px));
+            pin.set("y", Json::number(py));
+            arr.push(pin);
+        }
+        views.set(cam.name, arr);
+    }
+    Json doc = Json::object();
+    doc.set("views", views);
+    st = write_file_atomic(dir + "/template_pins.json", doc.dump() + "\n");
+    if (!st) return st;
+    st = make_directories(dir + "/template_truth");
+    if (!st) return st;
+    return write_truth(tpl, tex, o, bmin, bmax, dir + "/template_truth");
+}
+
 }  // namespace
 
 Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOptions& o, const std::string& dir) {
@@ -58,6 +182,13 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
     if (!textured || texture.empty()) return Error("synth: the mesh needs texture coordinates and a texture");
     for (double g : o.gains)
         if (!(g > 0.0) || g > 4.0) return Error("synth: gains must be in (0, 4]");
+    if (o.template_deform) {
+        const double ts = o.template_deform->strength;
+        if (!(ts >= 0.0 && ts <= 1.0)) return Error("synth: the template strength must be in [0, 1], got " + json_number(ts));
+        const std::string bad = check_face_anchors(o.template_deform->anchors, mesh);
+        if (!bad.empty()) return Error("synth: " + bad);
+        if (o.template_deform->texture_file.empty()) return Error("synth: the template needs the texture's file name");
+    }
     for (const char* sub : {"", "/matte", "/truth"}) {
         Status s = make_directories(dir + sub);
         if (!s) return s;
@@ -70,10 +201,12 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
     const Texture tex = make_texture(texture.view());
     const int S = o.size, K = o.supersample, SK = S * K;
     Json views = Json::array();
+    std::vector<Camera> photo_cams;
     for (std::size_t v = 0; v < n; ++v) {
         const Camera hi = orbit_camera(bmin, bmax, o.yaws[v], 0.0, 0.0, o.fovy_deg, SK, SK);
         Camera cam = orbit_camera(bmin, bmax, o.yaws[v], 0.0, 0.0, o.fovy_deg, S, S);
         cam.name = o.names[v];
+        photo_cams.push_back(cam);
         Framebuffer fb(SK, SK, Rgba8{0, 0, 0, 0});
         Status st = draw_textured(mesh, tex, hi, fb, o.threads);
         if (!st) return st;
@@ -153,35 +286,9 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
     Status st = write_file_atomic(dir + "/cameras.json", doc.dump() + "\n");
     if (!st) return st;
     // Ground truth: unlit, gain 1, black background, no supersampling; mask = pixel centre covered.
-    Json tv = Json::array();
-    for (double yaw : o.truth_yaws) {
-        Camera cam = orbit_camera(bmin, bmax, yaw, 0.0, 0.0, o.fovy_deg, S, S);
-        char name[32];
-        std::snprintf(name, sizeof name, "%g", yaw);
-        cam.name = name;
-        Framebuffer fb(S, S, Rgba8{0, 0, 0, 0});
-        st = draw_textured(mesh, tex, cam, fb, o.threads);
-        if (!st) return st;
-        Image rgb(S, S, 3), mask(S, S, 1);
-        for (std::size_t i = 0, m = static_cast<std::size_t>(S) * S; i < m; ++i) {
-            for (int k = 0; k < 3; ++k) rgb.data[i * 3 + static_cast<std::size_t>(k)] = fb.color.data[i * 4 + static_cast<std::size_t>(k)];
-            mask.data[i] = fb.color.data[i * 4 + 3] ? 255 : 0;
-        }
-        const std::string f = std::string("truth_") + name + ".png", mf = std::string("truth_mask_") + name + ".png";
-        st = save_png(dir + "/truth/" + f, rgb.view());
-        if (!st) return st;
-        st = save_png(dir + "/truth/" + mf, mask.view());
-        if (!st) return st;
-        Json j = camera_json(cam);
-        j.set("file", Json::string(f));
-        j.set("mask", Json::string(mf));
-        j.set("yaw_deg", Json::number(yaw));
-        tv.push(j);
-    }
-    Json td = Json::object();
-    td.set("generator", Json::string(std::string("facetex synth ") + version()));
-    td.set("views", tv);
-    return write_file_atomic(dir + "/truth/truth_cameras.json", td.dump() + "\n");
+    st = write_truth(mesh, tex, o, bmin, bmax, dir + "/truth");
+    if (!st || !o.template_deform) return st;
+    return write_template(mesh, tex, o, bmin, bmax, photo_cams, dir);
 }
 
 }  // namespace facetex
