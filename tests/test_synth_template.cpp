@@ -121,11 +121,13 @@ TEST_CASE("template field: S = 0 is the identity - the stated magnitudes at S = 
     CHECK(std::fabs(f(top).y - want_top) < 1e-12);
     // Jaw: below the mouth (and away from the nose) x about o.x ×1.12.
     const double ox = (a.eye_r.x + a.eye_l.x) * 0.5;
-    const glm::dvec3 pl(ox - 1.0, a.mouth.y - 0.6, 0.0), pr(ox + 1.0, a.mouth.y - 0.6, 0.0);
+    const double jy = (a.mouth.y + a.chin.y) * 0.5;
+    const glm::dvec3 pl(ox - 1.0, jy, 0.0), pr(ox + 1.0, jy, 0.0);
     CHECK(std::fabs((f(pr).x - f(pl).x) / 2.0 - 1.12 * s) < 1e-12);
     // Continuity across the pieces' boundaries (jaw fade at the mouth and eye heights, skull at the brow line,
     // bump rims): the field moves by O(step) across each.
-    for (const double y : {a.mouth.y, (a.eye_r.y + a.eye_l.y) * 0.5, a.brow_y}) {
+    const double L = (a.eye_r.y + a.eye_l.y) * 0.5 - a.mouth.y;
+    for (const double y : {a.mouth.y, (a.eye_r.y + a.eye_l.y) * 0.5, a.brow_y, a.chin.y, a.chin.y - L}) {
         const glm::dvec3 below(0.7, y - 1e-9, 1.0), above(0.7, y + 1e-9, 1.0);
         CHECK(glm::length(f(above) - f(below)) < 1e-8);
     }
@@ -333,12 +335,12 @@ TEST_CASE("synth --template-landmarks: bad maps are errors at their line - nothi
     CHECK(r.exit_code == 1);
     CHECK(r.err.find(dir.file("scheme.json") + ": error: template anchors: the landmark map's scheme is 'mp468', "
                                                "expected ibug68") != std::string::npos);
-    test::write_text(dir.file("few.json"), "{\"scheme\": \"ibug68\", \"points\": {\"ibug_18\": {\"vertex\": 5}}}\n");
+    test::write_text(dir.file("few.json"), "{\"scheme\": \"ibug68\", \"points\": {\"ibug_9\": {\"vertex\": 5}, \"ibug_18\": {\"vertex\": 5}}}\n");
     r = run_cli({"synth", "--procedural", "--size", "32", "--template-deform", "1", "--template-landmarks",
                  dir.file("few.json"), "-o", out});
     CHECK(r.exit_code == 1);
     CHECK(r.err.find(dir.file("few.json") + ": error: template anchors: the map has no ibug_19 (the template needs "
-                                            "ibug_18 … ibug_68)") != std::string::npos);
+                                            "ibug_9 and ibug_18 … ibug_68)") != std::string::npos);
     test::write_text(dir.file("range.json"),
                      "{\"scheme\": \"ibug68\",\n \"points\": {\"ibug_18\": {\"vertex\": 99999999}}}\n");
     r = run_cli({"synth", "--procedural", "--size", "32", "--template-deform", "1", "--template-landmarks",

@@ -22,19 +22,20 @@ namespace facetex {
 //
 // Anchors: where the features are on the head, in mesh coordinates (binary64). From an ibug68 landmark map:
 //   eye_r = mean P_37..42, eye_l = mean P_43..48 (sums in index order, then / 6), nose_root = P_28,
-//   nose_tip = P_31, mouth = mean P_49..68 (/ 20), brow_y = (mean P_18..27).y (/ 10);
+//   nose_tip = P_31, mouth = mean P_49..68 (/ 20), chin = P_9, brow_y = (mean P_18..27).y (/ 10);
 // for the procedural head (head.hpp) the construction's own angles, p(θ, φ) = procedural_head_point:
 //   eye_r = p(−17, 87), eye_l = p(17, 87), nose_root = p(0, 87), nose_tip = p(0, 106), mouth = p(0, 119),
-//   brow_y = p(0, 76).y.
+//   chin = p(0, 134), brow_y = p(0, 76).y.
 // Derived: o = (eye_r + eye_l)·0.5, iod = |eye_l − eye_r|; box = the positions' bounding box (binary64 of
 // the binary32 coordinates): centre c = (lo + hi)·0.5, top = hi.y.
 struct FaceAnchors {
-    glm::dvec3 eye_r{0.0}, eye_l{0.0}, nose_root{0.0}, nose_tip{0.0}, mouth{0.0};
+    glm::dvec3 eye_r{0.0}, eye_l{0.0}, nose_root{0.0}, nose_tip{0.0}, mouth{0.0}, chin{0.0};
     double brow_y = 0.0;
 };
 // Errors: "template anchors: the landmark map's scheme is 'S', expected ibug68", "template anchors: the map
-// has no ibug_N (the template needs ibug_18 … ibug_68)", "template anchors: the eye centres coincide",
-// "template anchors: the mouth is not below the eyes", "template anchors: the nose tip coincides with its
+// has no ibug_N (the template needs ibug_9 and ibug_18 … ibug_68)", "template anchors: the eye centres
+// coincide", "template anchors: the mouth is not below the eyes", "template anchors: the chin is not below the
+// mouth", "template anchors: the nose tip coincides with its
 // root", "template anchors: the brows are not below the top of the head". Contract: map checked against mesh.
 Result<FaceAnchors> face_anchors_from_map(const Mesh& mesh, const MeshLandmarkMap& map);
 FaceAnchors procedural_head_anchors();
@@ -43,7 +44,7 @@ std::string check_face_anchors(const FaceAnchors& a, const Mesh& mesh);
 
 // The five components and their magnitudes at S = 1 (each scales linearly with S; SPEC.md §6.13):
 struct TemplateDeformMagnitudes {
-    double jaw_width = 0.12;     // x about o.x ×1.12 below the mouth, fading to 0 at the eyes
+    double jaw_width = 0.12;     // x about o.x ×1.12 from the mouth to the chin, fading out at the eyes and the neck
     double eye_distance = 0.08;  // the eye centres' x separation +8 %
     double nose_length = 0.20;   // nose tip moved by 0.20·(tip − root): root-to-tip +20 %
     double skull_height = 0.10;  // brow line to the top of the head +10 %

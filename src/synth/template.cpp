@@ -52,6 +52,7 @@ std::string check_face_anchors(const FaceAnchors& a, const Mesh& mesh) {
     if (!(length(d) > 0.0)) return "template anchors: the eye centres coincide";
     const double oy = (a.eye_r.y + a.eye_l.y) * 0.5;
     if (!(a.mouth.y < oy)) return "template anchors: the mouth is not below the eyes";
+    if (!(a.chin.y < a.mouth.y)) return "template anchors: the chin is not below the mouth";
     if (!(length(a.nose_tip - a.nose_root) > 0.0)) return "template anchors: the nose tip coincides with its root";
     glm::dvec3 lo, hi;
     box_of(mesh, lo, hi);
@@ -62,16 +63,17 @@ std::string check_face_anchors(const FaceAnchors& a, const Mesh& mesh) {
 Result<FaceAnchors> face_anchors_from_map(const Mesh& mesh, const MeshLandmarkMap& map) {
     if (map.scheme != "ibug68")
         return Error("template anchors: the landmark map's scheme is '" + map.scheme + "', expected ibug68");
-    for (int i = 18; i <= 68; ++i)
+    for (int i = 9; i <= 68; i = i == 9 ? 18 : i + 1)
         if (!find_mesh_point(map, "ibug_" + std::to_string(i)))
             return Error("template anchors: the map has no ibug_" + std::to_string(i) +
-                         " (the template needs ibug_18 … ibug_68)");
+                         " (the template needs ibug_9 and ibug_18 … ibug_68)");
     FaceAnchors a;
     a.eye_r = mean_points(mesh, map, 37, 42);
     a.eye_l = mean_points(mesh, map, 43, 48);
     a.nose_root = mesh_point_position(mesh, *find_mesh_point(map, "ibug_28"));
     a.nose_tip = mesh_point_position(mesh, *find_mesh_point(map, "ibug_31"));
     a.mouth = mean_points(mesh, map, 49, 68);
+    a.chin = mesh_point_position(mesh, *find_mesh_point(map, "ibug_9"));
     a.brow_y = mean_points(mesh, map, 18, 27).y;
     const std::string bad = check_face_anchors(a, mesh);
     if (!bad.empty()) return Error(bad);
@@ -80,13 +82,14 @@ Result<FaceAnchors> face_anchors_from_map(const Mesh& mesh, const MeshLandmarkMa
 
 FaceAnchors procedural_head_anchors() {
     // The construction's angles (head.cpp): eye sockets and painted eyes at θ = ±17°, φ = 87°; the nose bump's
-    // tip at φ = 106°; the mouth groove at φ = 119°; the brow ridge at φ = 76°.
+    // tip at φ = 106°; the mouth groove at φ = 119°; the chin bump at φ = 134°; the brow ridge at φ = 76°.
     FaceAnchors a;
     a.eye_r = procedural_head_point(-17.0, 87.0);
     a.eye_l = procedural_head_point(17.0, 87.0);
     a.nose_root = procedural_head_point(0.0, 87.0);
     a.nose_tip = procedural_head_point(0.0, 106.0);
     a.mouth = procedural_head_point(0.0, 119.0);
+    a.chin = procedural_head_point(0.0, 134.0);
     a.brow_y = procedural_head_point(0.0, 76.0).y;
     return a;
 }
@@ -96,13 +99,18 @@ glm::dvec3 template_deform_point(const glm::dvec3& p, const FaceAnchors& a, cons
     const glm::dvec3 o((a.eye_r.x + a.eye_l.x) * 0.5, (a.eye_r.y + a.eye_l.y) * 0.5, (a.eye_r.z + a.eye_l.z) * 0.5);
     const double iod = length(a.eye_l - a.eye_r);
     glm::dvec3 d(0.0);
-    // 1. Jaw width: x about o.x times 1 + S·jaw_width below the mouth, h = 1; fading to 0 at the eyes with
-    //    smoothstep h = t²(3 − 2t), t = (o.y − y)/(o.y − mouth.y).
+    // 1. Jaw width: x about o.x times 1 + S·jaw_width from the mouth down to the chin, h = 1; fading to 0 with
+    //    smoothstep h = t²(3 − 2t) up to the eyes, t = (o.y − y)/(o.y − mouth.y), and as far below the chin
+    //    (the neck, a bust's shoulders stay), t = (y − (chin.y − L))/L, L = o.y − mouth.y.
     {
+        const double L = o.y - a.mouth.y, bottom = a.chin.y - L;
         double h = 0.0;
-        if (p.y <= a.mouth.y) h = 1.0;
-        else if (p.y < o.y) {
-            const double t = (o.y - p.y) / (o.y - a.mouth.y);
+        if (p.y <= a.mouth.y && p.y >= a.chin.y) h = 1.0;
+        else if (p.y > a.mouth.y && p.y < o.y) {
+            const double t = (o.y - p.y) / L;
+            h = (t * t) * (3.0 - (2.0 * t));
+        } else if (p.y < a.chin.y && p.y > bottom) {
+            const double t = (p.y - bottom) / L;
             h = (t * t) * (3.0 - (2.0 * t));
         }
         d.x = d.x + (((S * m.jaw_width) * (p.x - o.x)) * h);
