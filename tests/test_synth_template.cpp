@@ -346,12 +346,13 @@ TEST_CASE("synth --template-landmarks: bad maps are errors at their line - nothi
     r = run_cli({"synth", "--procedural", "--size", "32", "--template-deform", "1", "--template-landmarks",
                  dir.file("range.json"), "-o", out});
     CHECK(r.exit_code == 1);
-    CHECK(r.err.find("99999999") != std::string::npos);
+    CHECK(r.err.find(dir.file("range.json") + ": error: landmark map: point 'ibug_18': vertex 99999999 out of range "
+                                              "(the mesh has 8066 vertices)") != std::string::npos);
     test::write_text(dir.file("syntax.json"), "{\"scheme\": \"ibug68\",\n \"points\": {\"ibug_18\": {\"vertex\": x}}}\n");
     r = run_cli({"synth", "--procedural", "--size", "32", "--template-deform", "1", "--template-landmarks",
                  dir.file("syntax.json"), "-o", out});
     CHECK(r.exit_code == 1);
-    CHECK(r.err.find(dir.file("syntax.json") + ":2:") != std::string::npos);
+    CHECK(r.err.find(dir.file("syntax.json") + ":2:35: error: expected a value") != std::string::npos);
     CHECK_FALSE(test::file_exists(out));
     CHECK(test::list_dir(dir.path()) == std::vector<std::string>{"few.json", "range.json", "scheme.json", "syntax.json"});
 }
@@ -395,4 +396,55 @@ TEST_CASE("template of the LPS head: no flipped triangle at S = 1 - pins - a tex
     const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     WARN("LPS template, S = 1, 256 px photos: pins" << counts << "; texture PSNR " << psnr << " dB");
     CHECK(psnr > 15.0);
+}
+
+TEST_CASE("synthesize_capture with a template: strength and anchors checked first - nothing written", "[synth]") {
+    HeadParams hp;
+    hp.columns = 16;
+    hp.rows = 8;
+    hp.texture_size = 16;
+    const Mesh head = procedural_head_mesh(hp);
+    const Image tex = procedural_head_texture(hp);
+    SynthOptions o;
+    o.size = 16;
+    o.supersample = 1;
+    TemplateOptions to;
+    to.anchors = procedural_head_anchors();
+    to.texture_file = "texture.png";
+    test::TempDir dir;
+    auto fails = [&](const TemplateOptions& t) {
+        o.template_deform = t;
+        const Status st = synthesize_capture(head, tex, o, dir.file("cap"));
+        CHECK_FALSE(test::file_exists(dir.file("cap")));
+        return st ? std::string() : st.error().message;
+    };
+    for (const double bad : {-0.5, 1.0000001, std::nan("")}) {
+        to.strength = bad;
+        CHECK(fails(to).rfind("synth: the template strength must be in [0, 1], got ", 0) == 0);
+    }
+    to.strength = 1.0;
+    TemplateOptions t2 = to;
+    t2.anchors.mouth.y = t2.anchors.eye_l.y + 1.0;
+    CHECK(fails(t2) == "synth: template anchors: the mouth is not below the eyes");
+    t2 = to;
+    t2.anchors.eye_l = t2.anchors.eye_r;
+    CHECK(fails(t2) == "synth: template anchors: the eye centres coincide");
+    t2 = to;
+    t2.anchors.chin.y = t2.anchors.mouth.y;
+    CHECK(fails(t2) == "synth: template anchors: the chin is not below the mouth");
+    t2 = to;
+    t2.anchors.nose_tip = t2.anchors.nose_root;
+    CHECK(fails(t2) == "synth: template anchors: the nose tip coincides with its root");
+    t2 = to;
+    t2.anchors.brow_y = 100.0;
+    CHECK(fails(t2) == "synth: template anchors: the brows are not below the top of the head");
+    t2 = to;
+    t2.texture_file.clear();
+    CHECK(fails(t2) == "synth: the template needs the texture's file name");
+    // A small head's template is written whole.
+    o.template_deform = to;
+    REQUIRE(synthesize_capture(head, tex, o, dir.file("cap")).ok());
+    for (const char* f : {"template.obj", "template.mtl", "template_pins.json", "template_truth/truth_0.png",
+                          "template_truth/truth_mask_0.png", "template_truth/truth_cameras.json"})
+        CHECK(test::file_exists(dir.file("cap/") + f));
 }
