@@ -1,4 +1,4 @@
-// Template test data (`facetex synth --template-deform S`, SPEC.md §6.13): the deformation field, the template
+// Template test data (`facetex synth --template-deform S`, SPEC.md §6.14): the deformation field, the template
 // (identity at S = 0, no flipped triangle at S = 1), its pins, its truth renders, a texture job on it, golden
 // hashes, bad strengths and maps.
 #include "test_support.hpp"

@@ -17,7 +17,7 @@
 namespace facetex {
 
 // ---------------------------------------------------------------------------------------------------------
-// Template test data (`facetex synth --template-deform S`, SPEC.md §6.13): the synthesised head ("the person")
+// Template test data (`facetex synth --template-deform S`, SPEC.md §6.14): the synthesised head ("the person")
 // deformed smoothly into "a different person" of the same topology, the template a user would texture.
 //
 // Anchors: where the features are on the head, in mesh coordinates (binary64). From an ibug68 landmark map:
@@ -42,7 +42,7 @@ FaceAnchors procedural_head_anchors();
 // The same checks for any anchors (the map's reader calls it too): "" when usable, else the message.
 std::string check_face_anchors(const FaceAnchors& a, const Mesh& mesh);
 
-// The five components and their magnitudes at S = 1 (each scales linearly with S; SPEC.md §6.13):
+// The five components and their magnitudes at S = 1 (each scales linearly with S; SPEC.md §6.14):
 struct TemplateDeformMagnitudes {
     double jaw_width = 0.12;     // x about o.x ×1.12 from the mouth to the chin, fading out at the eyes and the neck
     double eye_distance = 0.08;  // the eye centres' x separation +8 %
@@ -50,7 +50,7 @@ struct TemplateDeformMagnitudes {
     double skull_height = 0.10;  // brow line to the top of the head +10 %
     double scale = 0.93;         // overall, about the box centre
 };
-// The field at one point p (binary64, the order of SPEC.md §6.13), strength S in [0, 1]: p + D(p), exactly p
+// The field at one point p (binary64, the order of SPEC.md §6.14), strength S in [0, 1]: p + D(p), exactly p
 // when S = 0. Contract: anchors checked, 0 <= S <= 1.
 glm::dvec3 template_deform_point(const glm::dvec3& p, const FaceAnchors& a, const glm::dvec3& box_lo,
                                  const glm::dvec3& box_hi, double S, const TemplateDeformMagnitudes& m = {});
@@ -61,7 +61,7 @@ glm::dvec3 template_deform_point(const glm::dvec3& p, const FaceAnchors& a, cons
 // corners name it (zero sum: (0, 1, 0)), as procedural_head_mesh computes its own. Contract: as above.
 Mesh deform_template(const Mesh& mesh, const FaceAnchors& a, double S, const TemplateDeformMagnitudes& m = {});
 
-// The pin vertices (SPEC.md §6.13): a 13 × 14 grid in the face's plane, g(i, j) = (o.x + a_i·iod, o.y + b_j·iod)
+// The pin vertices (SPEC.md §6.14): a 13 × 14 grid in the face's plane, g(i, j) = (o.x + a_i·iod, o.y + b_j·iod)
 // with a_i = (i − 6)/4 (i = 0 … 12, −1.5 … 1.5) and b_j = 1 − j/4 (j = 0 … 13, 1 … −2.25), j outer, i inner;
 // each cast from z = hi.z + 1 toward −z (cast_ray, front_only) into `mesh`: the hit triangle's corner of the
 // largest barycentric weight (ties: the lower corner) is the pin; misses are skipped, repeats kept once (first).
@@ -91,7 +91,7 @@ struct SynthOptions {
 // truth_cameras.json, truth_YAW.png (unlit, gain 1, black background) and truth_mask_YAW.png (255 where the
 // mesh covers the pixel centre). Errors: mesh without textured triangles, option counts that differ, sizes
 // out of range.
-// With template_deform, also (SPEC.md §6.13): template.obj + template.mtl (deform_template, one material "skin"
+// With template_deform, also (SPEC.md §6.14): template.obj + template.mtl (deform_template, one material "skin"
 // with map_Kd texture_file on every triangle), template_pins.json ({"views": {NAME: [{"vertex", "x", "y"}]}},
 // the pin vertices where the ORIGINAL mesh's vertex projects in each photo, kept when visible and facing the
 // camera), and template_truth/ (truth renders of the template with the original texture from the truth
