@@ -14,6 +14,7 @@
 #include "facetex/obj.hpp"
 #include "facetex/path.hpp"
 #include "facetex/raster.hpp"
+#include "facetex/texture.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -128,11 +129,10 @@ Result<Detection> detect(const Image& img, const std::string& file, double thres
     return d;
 }
 
-// --compare-map: where the map's points project through the photo's camera, against the detection.
-Result<Json> compare_with_map(const Detection& d, const std::string& view, const Mesh& mesh,
-                              const MeshLandmarkMap& map, const std::string& cameras, int w, int h) {
-    auto cam = scene_camera(mesh.positions, cameras, view, std::make_pair(w, h), OrbitSpec{});
-    if (!cam) return cam.error();
+// Where the map's points project through `cam`, against 68 detected points: per region the median and largest
+// distance, and per point the offset (detected − projected, pixels). A point the map lacks or that projects
+// behind the camera is left out (the region's "points" says how many were compared).
+Json compare_points(const std::vector<glm::dvec2>& pts, const Mesh& mesh, const MeshLandmarkMap& map, const Camera& cam) {
     Json out = Json::object(), per_point = Json::array();
     std::vector<double> inner;
     for (const Region& rg : kRegions) {
@@ -140,8 +140,8 @@ Result<Json> compare_with_map(const Detection& d, const std::string& view, const
         for (int i = rg.first; i <= rg.last; ++i) {
             const MeshPoint* p = find_mesh_point(map, "ibug_" + std::to_string(i));
             double x, y;
-            if (!p || !project_px(*cam, mesh_point_position(mesh, *p), x, y)) continue;
-            const glm::dvec2 r = d.pts[static_cast<std::size_t>(i - 1)] - glm::dvec2(x, y);
+            if (!p || static_cast<std::size_t>(i) > pts.size() || !project_px(cam, mesh_point_position(mesh, *p), x, y)) continue;
+            const glm::dvec2 r = pts[static_cast<std::size_t>(i - 1)] - glm::dvec2(x, y);
             res.push_back(glm::length(r));
             if (i >= 18) inner.push_back(res.back());
             Json pj = Json::object();
@@ -153,12 +153,80 @@ Result<Json> compare_with_map(const Detection& d, const std::string& view, const
         out.set(rg.name, residual_stats(std::move(res)));
     }
     out.set("inner_18_68", residual_stats(std::move(inner)));
-    out.set("points", std::move(per_point));  // detected − projected, pixels
+    out.set("points", std::move(per_point));
     return out;
+}
+
+// A point's confidence in [0, 1] (SPEC.md §3.6): q_det · q_pt rounded to 1/1000, with
+//   q_det = clamp((score + 1) / 2, 0, 1)   the HOG detection score (frontal faces ≥ 1, 45° views 0 … 0.3),
+//   q_pt  = 1 / (1 + spread / (0.02 · box width))   half when the point moves by 2 % of the face's width
+// when the box is jittered (see detect): the model's own agreement with itself.
+double point_confidence(double score, double spread_px, long box_width) {
+    const double q_det = std::min(1.0, std::max(0.0, (score + 1.0) * 0.5));
+    const double q_pt = 1.0 / (1.0 + (spread_px / (0.02 * static_cast<double>(std::max(1L, box_width)))));
+    return std::floor(((q_det * q_pt) * 1000.0) + 0.5) / 1000.0;
+}
+
+// A user's pin file (--pins): {"scheme": "ibug68" (optional), "views": {VIEW: [{"name": "ibug_N" | "vertex": ID,
+// "x": X, "y": Y, "confidence": C (optional, in [0, 1])}, ...]}}. Kept as parsed (the points are written back
+// as they are); checked here so that a bad file is an error at its line:column before anything is written.
+Status check_user_pins(const Json& j, const std::string& file) {
+    auto err = [&](const Json& at, const std::string& m) { return Status(Error(file, at.line, at.column, "pins: " + m)); };
+    if (!j.is_object()) return err(j, "expected an object with \"views\"");
+    const Json* views = nullptr;
+    for (const auto& [key, v] : j.members()) {
+        if (key == "views") views = &v;
+        else if (key == "scheme") {
+            if (!v.is_string() || v.as_string() != "ibug68") return err(v, "scheme must be \"ibug68\"");
+        } else return err(v, "unknown member '" + key + "' (expected scheme, views)");
+    }
+    if (!views) return err(j, "missing \"views\"");
+    if (!views->is_object()) return err(*views, "\"views\" must be an object");
+    for (const auto& [name, arr] : views->members()) {
+        if (!arr.is_array()) return err(arr, "view '" + name + "': expected an array of points");
+        std::vector<std::string> seen;
+        for (std::size_t i = 0; i < arr.size(); ++i) {
+            const Json& pt = arr[i];
+            const std::string where = "view '" + name + "' point " + std::to_string(i);
+            if (!pt.is_object()) return err(pt, where + ": expected {\"name\" or \"vertex\", \"x\", \"y\"}");
+            bool named = false, vertex = false, hx = false, hy = false;
+            for (const auto& [k, v] : pt.members()) {
+                if (k == "name") {
+                    const std::string n = v.is_string() ? v.as_string() : std::string();
+                    const int id = n.size() > 5 && n.compare(0, 5, "ibug_") == 0 && n.size() <= 7 &&
+                                           std::all_of(n.begin() + 5, n.end(), [](char c) { return c >= '0' && c <= '9'; }) && n[5] != '0'
+                                       ? std::stoi(n.substr(5))
+                                       : 0;
+                    if (id < 1 || id > 68) return err(v, where + ": name must be ibug_1 ... ibug_68");
+                    if (std::find(seen.begin(), seen.end(), n) != seen.end()) return err(v, where + ": " + n + " pinned twice");
+                    seen.push_back(n);
+                    named = true;
+                } else if (k == "vertex") {
+                    const double d = v.is_number() ? v.as_number() : -1.0;
+                    if (!(d >= 0.0 && d < 4294967295.0) || d != std::floor(d))
+                        return err(v, where + ": vertex must be a non-negative integer id");
+                    vertex = true;
+                } else if (k == "x" || k == "y") {
+                    if (!v.is_number() || !std::isfinite(v.as_number())) return err(v, where + ": " + k + ": expected a finite number");
+                    (k == "x" ? hx : hy) = true;
+                } else if (k == "confidence") {
+                    if (!v.is_number() || !(v.as_number() >= 0.0 && v.as_number() <= 1.0))
+                        return err(v, where + ": confidence must be a number in [0, 1]");
+                } else {
+                    return err(v, where + ": unknown member '" + k + "' (expected name or vertex, x, y, confidence)");
+                }
+            }
+            if (named == vertex) return err(pt, where + ": needs a name or a vertex (not both)");
+            if (!hx || !hy) return err(pt, where + ": needs x and y");
+        }
+    }
+    return {};
 }
 
 int run_landmarks(Args& args, Context& ctx) {
     const auto out_path = args.option("-o");
+    const auto report_path = args.option("--report");
+    const auto pins_path = args.option("--pins");
     const auto map_path = args.option("--compare-map");
     const auto mesh_path = args.option("--mesh");
     const auto cameras = args.option("--cameras");
@@ -178,6 +246,14 @@ int run_landmarks(Args& args, Context& ctx) {
         if (Status s = check_mesh_landmarks(*mp, mesh, *map_path); !s) return report(s.error());
         map = std::move(*mp);
     }
+    Json user;
+    if (pins_path) {
+        auto u = load_json(*pins_path);
+        if (!u) return report(u.error());
+        if (Status s = check_user_pins(*u, *pins_path); !s) return report(s.error());
+        user = std::move(*u);
+    }
+    const Json* user_views = pins_path ? user.find("views") : nullptr;
     Json views = Json::object(), dets = Json::object(), cmp = Json::object();
     for (const std::string& photo : photos) {
         auto img = load_image(photo);
@@ -187,13 +263,29 @@ int run_landmarks(Args& args, Context& ctx) {
         std::string view = base_name(photo);
         if (const auto dot = view.rfind('.'); dot != std::string::npos && dot > 0) view.resize(dot);
         if (views.find(view)) return report(Error(photo, "two photos named '" + view + "'"));
+        // The user's pins of this view first, as they are; then each detected point the user did not pin.
         Json pts = Json::array();
+        std::vector<std::string> pinned;
+        const Json* mine = user_views ? user_views->find(view) : nullptr;
+        if (mine)
+            for (const Json& p : mine->items()) {
+                if (const Json* n = p.find("name")) pinned.push_back(n->as_string());
+                pts.push(p);
+            }
+        Json spread = Json::array();
+        int overridden = 0;
         for (std::size_t i = 0; i < d->pts.size(); ++i) {
+            const std::string name = "ibug_" + std::to_string(i + 1);
+            spread.push(Json::number(d->spread[i]));
+            if (std::find(pinned.begin(), pinned.end(), name) != pinned.end()) {
+                ++overridden;
+                continue;
+            }
             Json p = Json::object();
-            p.set("name", Json::string("ibug_" + std::to_string(i + 1)));
+            p.set("name", Json::string(name));
             p.set("x", Json::number(d->pts[i].x));
             p.set("y", Json::number(d->pts[i].y));
-            p.set("spread_px", Json::number(d->spread[i]));
+            p.set("confidence", Json::number(point_confidence(d->score, d->spread[i], d->box[2] - d->box[0] + 1)));
             pts.push(std::move(p));
         }
         views.set(view, std::move(pts));
@@ -205,24 +297,42 @@ int run_landmarks(Args& args, Context& ctx) {
         Json box = Json::array();
         for (long b : d->box) box.push(Json::number(static_cast<double>(b)));
         dj.set("box", std::move(box));
+        dj.set("spread_px", std::move(spread));
+        if (mine) {
+            dj.set("user_pins", Json::number(static_cast<double>(mine->size())));
+            dj.set("detected_points_overridden", Json::number(overridden));
+        }
         dets.set(view, std::move(dj));
         if (map_path) {
-            auto c = compare_with_map(*d, view, mesh, map, *cameras, img->width, img->height);
-            if (!c) return report(c.error());
-            cmp.set(view, std::move(*c));
+            auto cam = scene_camera(mesh.positions, *cameras, view, std::make_pair(img->width, img->height), OrbitSpec{});
+            if (!cam) return report(cam.error());
+            cmp.set(view, compare_points(d->pts, mesh, map, *cam));
         }
-        ctx.info(photo + ": " + std::to_string(d->faces) + " face(s), score " + json_number(d->score));
+        ctx.info(photo + ": " + std::to_string(d->faces) + " face(s)" + (d->faces > 1 ? ", the largest taken" : "") +
+                 ", score " + json_number(d->score));
     }
+    // Views the user pinned but gave no photo of: carried over as they are (the output stays the union).
+    if (user_views)
+        for (const auto& [name, arr] : user_views->members())
+            if (!views.find(name)) views.set(name, arr);
+    Json pins = Json::object();
+    pins.set("scheme", Json::string("ibug68"));
+    pins.set("views", std::move(views));
     Json doc = Json::object();
     doc.set("scheme", Json::string("ibug68"));
     doc.set("detector", Json::string("dlib " + std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION) +
                                      " HOG face detector + shape_predictor_68_face_landmarks"));
-    doc.set("views", std::move(views));
     doc.set("detections", std::move(dets));
+    if (pins_path) doc.set("user_pins", Json::string(*pins_path));
     if (map_path) doc.set("compare_map", std::move(cmp));
     if (out_path)
-        if (Status s = write_file_atomic(*out_path, doc.dump() + "\n"); !s) return report(s.error());
-    if (json) out(doc.dump() + "\n");
+        if (Status s = write_file_atomic(*out_path, pins.dump() + "\n"); !s) return report(s.error());
+    if (report_path)
+        if (Status s = write_file_atomic(*report_path, doc.dump() + "\n"); !s) return report(s.error());
+    if (json) {
+        doc.set("pins", std::move(pins));
+        out(doc.dump() + "\n");
+    }
     return kExitOk;
 }
 
@@ -267,23 +377,84 @@ Index nearest_vertex(const Mesh& mesh, const glm::dvec3& p) {
     return best;
 }
 
+// How landmark-map draws the template for the detector (parsed once from --shade).
+//   unlit:   the texture as it is (unlit, bilinear, repeat);
+//   lambert: a headlight: the base colour (the texture when given, else grey 200) × (0.25 + 0.75·max(n·l, 0)),
+//            n the smooth vertex normals (vertex_normals), l the direction from the target to the eye —
+//            a face of any template without an albedo still shows eyes, nose and mouth by its shading.
+enum class MapShade { unlit, lambert };
+
+// One render of the template for the detector: grey 128 background, no culling, the camera's matrices.
+Status draw_for_detector(const Mesh& mesh, MapShade shade, const Texture* tex, const Camera& cam, int threads, Framebuffer& fb) {
+    RenderParams rp;
+    rp.view = cam.view;
+    rp.proj = cam.proj;
+    rp.texture = tex;
+    rp.threads = threads;
+    if (shade == MapShade::lambert) {
+        rp.shade = Shade::lambert;
+        rp.flat_color = Rgba8{200, 200, 200, 255};
+        rp.ambient = 0.25f;
+        rp.diffuse = 0.75f;
+        const glm::dvec3 l = cam.eye - cam.target;
+        rp.light_dir = glm::vec3(static_cast<float>(l.x), static_cast<float>(l.y), static_cast<float>(l.z));
+    }
+    return render(mesh, rp, fb, nullptr);
+}
+
 int run_landmark_map(Args& args, Context& ctx) {
     const auto tex_path = args.option("--texture");
     const auto out_path = args.option("-o");
+    const auto report_path = args.option("--report");
+    const auto shade_text = args.option("--shade");
     const auto yaw_text = args.option_or("--yaws", "-10,0,10");
+    const auto check_text = args.option_or("--check-yaws", "");
     const double pitch = args.option_double("--pitch", -45.0, 45.0).value_or(0.0);
     const int size = static_cast<int>(args.option_int("--size", 256, 4096).value_or(1024));
     const double threshold = args.option_double("--threshold", -2.0, 2.0).value_or(-0.5);
     auto pos = args.positionals(1, 1);
-    if (!tex_path) throw UsageError("give --texture T.png (the template's own texture: the detector needs a face)");
+    MapShade shade = tex_path ? MapShade::unlit : MapShade::lambert;
+    if (shade_text) {
+        if (*shade_text == "unlit") shade = MapShade::unlit;
+        else if (*shade_text == "lambert") shade = MapShade::lambert;
+        else throw UsageError("option --shade: expected unlit or lambert");
+    }
+    if (shade == MapShade::unlit && !tex_path)
+        throw UsageError("--shade unlit needs --texture T.png (without a texture the template is drawn with --shade lambert)");
     if (!out_path) throw UsageError("give -o MAP.json");
     auto yaws = parse_double_list(yaw_text);
     if (!yaws || yaws->empty()) throw UsageError("option --yaws: expected degrees a,b,c");
-    auto mesh = load_obj(pos[0]);
-    if (!mesh) return report(mesh.error());
-    auto img = load_image(*tex_path);
-    if (!img) return report(img.error());
-    const Texture tex = make_texture(img->view());
+    std::vector<double> check_yaws;
+    if (!check_text.empty()) {
+        auto c = parse_double_list(check_text);
+        if (!c || c->empty()) throw UsageError("option --check-yaws: expected degrees a,b,c");
+        check_yaws = *c;
+    }
+    auto loaded = load_obj(pos[0]);
+    if (!loaded) return report(loaded.error());
+    Mesh mesh = std::move(*loaded);
+    // The drawn mesh: with the smooth normals the shading uses (the cast rays use `mesh`, which they ignore).
+    Mesh drawn = mesh;
+    if (shade == MapShade::lambert) {
+        const std::vector<glm::dvec3> n = vertex_normals(mesh);
+        drawn.normals.clear();
+        for (const glm::dvec3& v : n) drawn.normals.push_back(glm::vec3(static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)));
+        for (Triangle& t : drawn.triangles)
+            for (int k = 0; k < 3; ++k) t.n[k] = t.p[k];
+    }
+    Texture tex;
+    if (tex_path) {
+        auto img = load_image(*tex_path);
+        if (!img) return report(img.error());
+        tex = make_texture(img->view());
+    }
+    const Texture* texp = tex_path ? &tex : nullptr;
+    auto orbit = [&](double yaw) {
+        OrbitSpec o;
+        o.yaw = yaw;
+        o.pitch = pitch;
+        return scene_camera(mesh.positions, std::string(), std::string(), std::make_pair(size, size), o);
+    };
     // The reference camera: the yaw nearest 0 (first on ties); the averaged points are snapped along its rays.
     std::size_t ref = 0;
     for (std::size_t k = 1; k < yaws->size(); ++k)
@@ -291,37 +462,43 @@ int run_landmark_map(Args& args, Context& ctx) {
     std::vector<glm::dvec3> sum(68, glm::dvec3(0.0));
     std::vector<int> count(68, 0);
     std::vector<Camera> cams;
+    Json made = Json::array();
     for (double yaw : *yaws) {
-        OrbitSpec o;
-        o.yaw = yaw;
-        o.pitch = pitch;
-        auto cam = scene_camera(mesh->positions, std::string(), std::string(), std::make_pair(size, size), o);
+        auto cam = orbit(yaw);
         if (!cam) return report(cam.error());
         cams.push_back(*cam);
-        RenderParams rp;
-        rp.view = cam->view;
-        rp.proj = cam->proj;
-        rp.texture = &tex;
-        rp.threads = ctx.threads;
         Framebuffer fb(size, size, Rgba8{128, 128, 128, 255});
-        if (Status st = render(*mesh, rp, fb, nullptr); !st) return report(st.error());
+        if (Status st = draw_for_detector(drawn, shade, texp, *cam, ctx.threads, fb); !st) return report(st.error());
         auto d = detect(fb.color, pos[0] + " (render at yaw " + json_number(yaw) + ")", threshold);
         if (!d) return report(d.error());
+        int hits = 0;
         for (std::size_t i = 0; i < d->pts.size() && i < 68; ++i) {
             glm::dvec3 p;
             bool on_hole = false;
             std::optional<RayHit> hit;
-            if (!surface_point(*mesh, *cam, d->pts[i], p, on_hole, hit)) continue;
+            if (!surface_point(mesh, *cam, d->pts[i], p, on_hole, hit)) continue;
             sum[i] = sum[i] + p;
             ++count[i];
+            ++hits;
         }
-        ctx.info("yaw " + json_number(yaw) + ": " + std::to_string(d->faces) + " face(s), score " + json_number(d->score));
+        Json y = Json::object();
+        y.set("yaw", Json::number(yaw));
+        y.set("faces", Json::number(d->faces));
+        y.set("score", Json::number(d->score));
+        y.set("points_on_mesh", Json::number(hits));
+        made.push(std::move(y));
+        ctx.info("yaw " + json_number(yaw) + ": " + std::to_string(d->faces) + " face(s), score " + json_number(d->score) +
+                 ", " + std::to_string(hits) + " of 68 points on the mesh");
     }
     MeshLandmarkMap map;
     map.scheme = "ibug68";
-    map.origin = "facetex landmark-map " + base_name(pos[0]) + " --texture " + base_name(*tex_path) + " --yaws " + yaw_text +
-                 " --pitch " + json_number(pitch) + " --size " + std::to_string(size) +
-                 ": dlib's 68 points on facetex renders (unlit, bilinear), each cast into the mesh, the hits averaged in 3D "
+    map.origin = "facetex landmark-map " + base_name(pos[0]) +
+                 (tex_path ? " --texture " + base_name(*tex_path) : std::string()) +
+                 (shade == MapShade::lambert ? " --shade lambert" : std::string()) + " --yaws " + yaw_text +
+                 " --pitch " + json_number(pitch) + " --size " + std::to_string(size) + ": dlib's 68 points on facetex renders (" +
+                 (shade == MapShade::lambert ? std::string(tex_path ? "textured, " : "grey, ") + "headlight Lambert"
+                                             : std::string("unlit, bilinear")) +
+                 "), each cast into the mesh, the hits averaged in 3D "
                  "and snapped along the ray of the yaw nearest 0 (over an eye or lip slit: the nearest vertex)";
     for (std::size_t i = 0; i < 68; ++i) {
         if (count[i] == 0) continue;
@@ -331,18 +508,50 @@ int run_landmark_map(Args& args, Context& ctx) {
         glm::dvec3 at;
         bool on_hole = false;
         std::optional<RayHit> hit;
-        if (!surface_point(*mesh, cams[ref], glm::dvec2(x, y), at, on_hole, hit)) continue;
+        if (!surface_point(mesh, cams[ref], glm::dvec2(x, y), at, on_hole, hit)) continue;
         MeshPoint p;
         p.name = "ibug_" + std::to_string(i + 1);
         if (on_hole) {
-            p.vertex = nearest_vertex(*mesh, mean);  // over a hole: the rim vertex nearest the point
+            p.vertex = nearest_vertex(mesh, mean);  // over a hole: the rim vertex nearest the point
         } else {
             p.triangle = hit->triangle;
             p.bary = hit->bary;
         }
         map.points.push_back(p);
     }
+    // --check-yaws: dlib on renders at other yaws against where the new map's points project.
+    Json checks = Json::array();
+    for (double yaw : check_yaws) {
+        auto cam = orbit(yaw);
+        if (!cam) return report(cam.error());
+        Framebuffer fb(size, size, Rgba8{128, 128, 128, 255});
+        if (Status st = draw_for_detector(drawn, shade, texp, *cam, ctx.threads, fb); !st) return report(st.error());
+        Json c = Json::object();
+        c.set("yaw", Json::number(yaw));
+        auto d = detect(fb.color, pos[0] + " (check render at yaw " + json_number(yaw) + ")", threshold);
+        if (!d) {
+            c.set("faces", Json::number(0));
+            ctx.info("check yaw " + json_number(yaw) + ": no face");
+        } else {
+            c.set("faces", Json::number(d->faces));
+            c.set("score", Json::number(d->score));
+            Json r = compare_points(d->pts, mesh, map, *cam);
+            ctx.info("check yaw " + json_number(yaw) + ": inner 18-68 median " + json_number(r.find("inner_18_68")->find("median_px")->as_number()) +
+                     " px, max " + json_number(r.find("inner_18_68")->find("max_px")->as_number()) + " px; jaw median " +
+                     json_number(r.find("jaw")->find("median_px")->as_number()) + " px");
+            c.set("compare", std::move(r));
+        }
+        checks.push(std::move(c));
+    }
     if (Status s = write_file_atomic(*out_path, mesh_landmarks_to_json(map).dump() + "\n"); !s) return report(s.error());
+    if (report_path) {
+        Json rep = Json::object();
+        rep.set("map", Json::string(*out_path));
+        rep.set("points", Json::number(static_cast<double>(map.points.size())));
+        rep.set("made_from", std::move(made));
+        rep.set("checks", std::move(checks));
+        if (Status s = write_file_atomic(*report_path, rep.dump() + "\n"); !s) return report(s.error());
+    }
     ctx.info("wrote " + *out_path + ": " + std::to_string(map.points.size()) + " of 68 points");
     return kExitOk;
 }
@@ -359,30 +568,38 @@ int run_landmark_map(Args& a, Context& c) { return missing(a, c); }
 #endif
 
 RegisterCommand reg({"landmarks", "68 face points per photo with dlib (optional build)",
-                     "usage: facetex landmarks PHOTO... -o L.json [--json] [--threshold T]\n"
-                     "       [--compare-map MAP.json --mesh M.obj --cameras C.json]\n\n"
+                     "usage: facetex landmarks PHOTO... -o L.json [--report R.json] [--json] [--threshold T]\n"
+                     "       [--pins USER.json] [--compare-map MAP.json --mesh M.obj --cameras C.json]\n\n"
                      "Finds the largest face in each photo (dlib's HOG detector; --threshold, default -0.5, lower\n"
                      "finds faces turned further away) and its 68 iBUG points (dlib's shape_predictor_68_face_landmarks,\n"
-                     "trained on iBUG 300-W: non-commercial research use only upstream). Writes\n"
-                     "{\"scheme\": \"ibug68\", \"views\": {STEM: [{\"name\": \"ibug_N\", \"x\", \"y\", \"spread_px\"}, ...]},\n"
-                     " \"detections\": {STEM: {faces, chosen, score, box}}}: views named by the photo's file stem,\n"
-                     "x/y continuous pixel coordinates (pixel centres at +0.5), spread_px how far the point moves when\n"
-                     "the face box is shifted or scaled by 4 % (a confidence: large = unsure; side views move most).\n"
-                     "--compare-map: per region (jaw, brows, nose, eyes, mouth, inner 18-68) the median and largest\n"
-                     "distance between each point and where the map's point projects through the photo's camera\n"
-                     "in C.json (matched by the stem), and per point the offset dx, dy (detected - projected). No face: exit 1 naming the photo. Needs dlib (exit 1 without).\n",
+                     "trained on iBUG 300-W: non-commercial research use only upstream). Writes a pin file\n"
+                     "{\"scheme\": \"ibug68\", \"views\": {STEM: [{\"name\": \"ibug_N\", \"x\", \"y\", \"confidence\"}, ...]}}:\n"
+                     "views named by the photo's file stem, x/y continuous pixel coordinates (pixel centres at +0.5),\n"
+                     "confidence in [0, 1] from the detection score and how far the point moves when the face box is\n"
+                     "shifted or scaled by 4 % (SPEC.md 3.6). --pins USER.json: the user's pins win: per view the\n"
+                     "user's points come first as they are, then the detected points the user did not name; views\n"
+                     "only the user has are kept. --report: per photo {file, faces, chosen, score, box, spread_px}\n"
+                     "(several faces: the largest is taken and \"chosen\" says so). --compare-map: per region (jaw,\n"
+                     "brows, nose, eyes, mouth, inner 18-68) the median and largest distance between each point and\n"
+                     "where the map's point projects through the photo's camera in C.json (matched by the stem), and\n"
+                     "per point dx, dy (detected - projected), in the report. No face: exit 1 naming the photo.\n"
+                     "Needs dlib (exit 1 without).\n",
                      run_landmarks});
 RegisterCommand reg_map({"landmark-map", "an ibug68 landmark map of a template mesh, from dlib on renders of it",
-                         "usage: facetex landmark-map MESH.obj --texture T.png -o MAP.json [--yaws -10,0,10]\n"
-                         "       [--pitch 0] [--size 1024] [--threshold T]\n\n"
-                         "Renders the textured mesh (unlit, bilinear, orbit cameras at each yaw, fov 30, grey\n"
-                         "background), finds the 68 points in each render (as facetex landmarks), casts each into\n"
-                         "the mesh, averages the hits in 3D and snaps the mean along the ray of the yaw nearest 0\n"
-                         "(a point over a hole - an eye or lip slit - is taken on the surface spanning it, and\n"
-                         "stored as the nearest vertex):\n"
+                         "usage: facetex landmark-map MESH.obj [--texture T.png] [--shade unlit|lambert] -o MAP.json\n"
+                         "       [--yaws -10,0,10] [--check-yaws Y,...] [--report R.json] [--pitch 0] [--size 1024]\n"
+                         "       [--threshold T]\n\n"
+                         "Renders the mesh (orbit cameras at each yaw, fov 30, grey background): --shade unlit, the\n"
+                         "default with --texture, draws the texture as it is (bilinear); --shade lambert, the default\n"
+                         "without one, lights it with a headlight (grey albedo or the texture, ambient 0.25, diffuse\n"
+                         "0.75, smooth normals) so a template without a texture still shows a face. Finds the 68 points\n"
+                         "in each render (as facetex landmarks), casts each into the mesh, averages the hits in 3D and\n"
+                         "snaps the mean along the ray of the yaw nearest 0 (a point over a hole - an eye or lip slit -\n"
+                         "is taken on the surface spanning it, and stored as the nearest vertex):\n"
                          "{\"scheme\": \"ibug68\", \"origin\": ..., \"points\": {\"ibug_N\": {\"triangle\", \"bary\"}}}\n"
-                         "(SPEC.md §3.6). Check a map on photos it was not made from with facetex landmarks\n"
-                         "--compare-map. Needs dlib (exit 1 without).\n",
+                         "(SPEC.md 3.6). --check-yaws: dlib on renders at those yaws against the new map's projection,\n"
+                         "per region, in the report (--report R.json; also made_from: faces and score per yaw). Check a\n"
+                         "map on photos with facetex landmarks --compare-map. Needs dlib (exit 1 without).\n",
                          run_landmark_map});
 
 }  // namespace
