@@ -255,16 +255,18 @@ TEST_CASE("facetex landmarks: dlib on the corrected lps_flat photos against the 
     auto r = test::run_cli({"--quiet", "landmarks", P + "/front.png", P + "/left.png", "--compare-map",
                             test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"), "--mesh",
                             *data + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--cameras", P + "/cameras.json",
-                            "-o", out.file("l.json")}, 300);
+                            "-o", out.file("l.json"), "--report", out.file("r.json")}, 300);
     if (r.exit_code == 1 && r.err.find("built without dlib") != std::string::npos) {
         WARN("SKIPPED: facetex was built without dlib (FACETEX_DLIB=1 tools/setup installs it)");
         return;
     }
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
-    auto doc = load_json(out.file("l.json"));
+    auto pins = load_json(out.file("l.json"));
+    REQUIRE(pins);
+    REQUIRE(pins->find("views")->find("front")->size() == 68);
+    auto doc = load_json(out.file("r.json"));
     REQUIRE(doc);
-    REQUIRE(doc->find("views")->find("front")->size() == 68);
     CHECK(doc->find("detections")->find("front")->find("faces")->as_number() == 1);
     const Json* inner = doc->find("compare_map")->find("front")->find("inner_18_68");
     // The issue's bar (inner points: median <= 3 px, max <= 8 px). Measured 2026-12-20: median 1.81, max 7.79
@@ -288,6 +290,14 @@ TEST_CASE("facetex landmarks and landmark-map: usage and data errors", "[camera]
         CHECK(r.exit_code == 1);  // the command is there and says what it needs
         return;
     }
+    // Without --texture the mesh is drawn shaded (--shade lambert): the missing mesh is the error.
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("/nonexistent.obj") != std::string::npos);
+    CHECK_FALSE(test::file_exists(out.file("m.json")));
+    r = test::run_cli({"landmark-map", "/nonexistent.obj", "--shade", "unlit", "-o", out.file("m.json")});
     CHECK(r.exit_code == 2);
-    CHECK(r.err.find("give --texture T.png") != std::string::npos);
+    CHECK(r.err.find("--shade unlit needs --texture T.png") != std::string::npos);
+    r = test::run_cli({"landmark-map", "/nonexistent.obj", "--shade", "phong", "-o", out.file("m.json")});
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("option --shade: expected unlit or lambert") != std::string::npos);
 }
