@@ -165,3 +165,32 @@ TEST_CASE("reference/landmarks: the ICT-FaceKit map is what landmark-map makes (
     if (!data) return;
     check_remade({*data + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj"}, "reference/landmarks/ict_facekit.ibug68.json");
 }
+
+TEST_CASE("reference/landmarks: the MediaPipe map fits the canonical face - ibug 18 to 68 facing the front", "[camera]") {
+    auto data = test::shared_data_or_skip("MediaPipe canonical face");
+    if (!data) return;
+    auto mesh = load_obj(*data + "/meshes/mediapipe_canonical_face/canonical_face_model.obj");
+    REQUIRE(mesh);
+    auto map = load_mesh_landmarks(test::source_path("reference/landmarks/mediapipe_canonical_face.ibug68.json"));
+    REQUIRE(map);
+    const MapCheck c = check_map(*mesh, *map, "mediapipe_canonical_face.ibug68.json");
+    // The jaw (ibug 1..17) is left out (--points 18-68): the mask ends at the face's outline, so dlib's jaw
+    // contour lies on the mask's border (11-12 px median off on renders at yaw ±5, README). The rest is
+    // there, in order, which is all the face core needs.
+    REQUIRE(c.points == 51);
+    for (std::size_t k = 0; k < map->points.size(); ++k) CHECK(map->points[k].name == "ibug_" + std::to_string(18 + k));
+    CHECK(c.hidden == 0);
+    INFO("symmetry (IOD units): inner median " << c.sym_inner_median << " max " << c.sym_inner_max << "; core "
+                                                << c.core_triangles << ", IOD " << c.iod);
+    // Measured 2026-12-21: mirrored to within 0.016 IOD (median 0.0083; IOD 5.82 cm); the core is 788 of the
+    // mask's 898 triangles (all but its rim).
+    CHECK(c.sym_inner_max <= 0.03);
+    CHECK(c.core_triangles == 788);
+}
+
+TEST_CASE("reference/landmarks: the MediaPipe map is what landmark-map makes (dlib)", "[camera]") {
+    auto data = test::shared_data_or_skip("MediaPipe canonical face");
+    if (!data) return;
+    check_remade({*data + "/meshes/mediapipe_canonical_face/canonical_face_model.obj", "--points", "18-68"},
+                 "reference/landmarks/mediapipe_canonical_face.ibug68.json");
+}

@@ -343,7 +343,7 @@ int run_landmarks(Args& args, Context& ctx) {
 // (mean of the middle two, over the rays that hit) by more than 1 % of it, or misses, the point is taken at
 // the ring's median distance along the centre ray. Returns false when neither gives a point.
 bool surface_point(const Mesh& mesh, const Camera& cam, const glm::dvec2& px, glm::dvec3& point, bool& on_hole,
-                   std::optional<RayHit>& hit) {
+                   std::optional<RayHit>& hit, int* ring_misses = nullptr) {
     glm::dvec3 o3, dir;
     camera_pixel_ray(cam, px.x, px.y, o3, dir);
     hit = cast_ray(mesh, o3, dir, true);
@@ -354,6 +354,7 @@ bool surface_point(const Mesh& mesh, const Camera& cam, const glm::dvec2& px, gl
         camera_pixel_ray(cam, px.x + (6.0 * c8[k]), px.y + (6.0 * c8[(k + 2) % 8]), ro, rd);
         if (auto h = cast_ray(mesh, ro, rd, true)) ring.push_back(h->t);
     }
+    if (ring_misses) *ring_misses = 8 - static_cast<int>(ring.size());
     std::sort(ring.begin(), ring.end());
     const double med = ring.empty() ? 0.0 : (ring.size() % 2 ? ring[ring.size() / 2] : 0.5 * (ring[ring.size() / 2 - 1] + ring[ring.size() / 2]));
     on_hole = !ring.empty() && (!hit || hit->t > med * 1.01);
@@ -412,6 +413,7 @@ int run_landmark_map(Args& args, Context& ctx) {
     const double pitch = args.option_double("--pitch", -45.0, 45.0).value_or(0.0);
     const int size = static_cast<int>(args.option_int("--size", 256, 4096).value_or(1024));
     const double threshold = args.option_double("--threshold", -2.0, 2.0).value_or(-0.5);
+    const auto points_text = args.option_or("--points", "1-68");
     auto pos = args.positionals(1, 1);
     MapShade shade = tex_path ? MapShade::unlit : MapShade::lambert;
     if (shade_text) {
@@ -429,6 +431,21 @@ int run_landmark_map(Args& args, Context& ctx) {
         auto c = parse_double_list(check_text);
         if (!c || c->empty()) throw UsageError("option --check-yaws: expected degrees a,b,c");
         check_yaws = *c;
+    }
+    // --points A-B,C,...: the ibug ids to write (1-based, inclusive ranges).
+    std::vector<bool> keep(68, false);
+    {
+        std::size_t at = 0;
+        while (at <= points_text.size()) {
+            const std::size_t comma = std::min(points_text.find(',', at), points_text.size());
+            const std::string item = points_text.substr(at, comma - at);
+            const std::size_t dash = item.find('-');
+            const auto a = parse_int(item.substr(0, dash));
+            const auto b = dash == std::string::npos ? a : parse_int(item.substr(dash + 1));
+            if (!a || !b || *a < 1 || *b > 68 || *a > *b) throw UsageError("option --points: expected ibug ids 1..68 as A-B,C,...");
+            for (long long k = *a; k <= *b; ++k) keep[static_cast<std::size_t>(k - 1)] = true;
+            at = comma + 1;
+        }
     }
     auto loaded = load_obj(pos[0]);
     if (!loaded) return report(loaded.error());
@@ -495,22 +512,40 @@ int run_landmark_map(Args& args, Context& ctx) {
     map.origin = "facetex landmark-map " + base_name(pos[0]) +
                  (tex_path ? " --texture " + base_name(*tex_path) : std::string()) +
                  (shade == MapShade::lambert ? " --shade lambert" : std::string()) + " --yaws " + yaw_text +
-                 " --pitch " + json_number(pitch) + " --size " + std::to_string(size) + ": dlib's 68 points on facetex renders (" +
+                 " --pitch " + json_number(pitch) + " --size " + std::to_string(size) +
+                 (points_text != "1-68" ? " --points " + points_text : std::string()) + ": dlib's 68 points on facetex renders (" +
                  (shade == MapShade::lambert ? std::string(tex_path ? "textured, " : "grey, ") + "headlight Lambert"
                                              : std::string("unlit, bilinear")) +
                  "), each cast into the mesh, the hits averaged in 3D "
                  "and snapped along the ray of the yaw nearest 0 (over an eye or lip slit: the nearest vertex)";
+    Json placed = Json::array();
     for (std::size_t i = 0; i < 68; ++i) {
-        if (count[i] == 0) continue;
+        const std::string name = "ibug_" + std::to_string(i + 1);
+        Json pj = Json::object();
+        pj.set("name", Json::string(name));
+        pj.set("yaws_on_mesh", Json::number(count[i]));
+        if (count[i] == 0) {
+            placed.push(std::move(pj));
+            continue;
+        }
         const glm::dvec3 mean = sum[i] / static_cast<double>(count[i]);
         double x, y;
         if (!project_px(cams[ref], mean, x, y)) continue;
         glm::dvec3 at;
         bool on_hole = false;
         std::optional<RayHit> hit;
-        if (!surface_point(mesh, cams[ref], glm::dvec2(x, y), at, on_hole, hit)) continue;
+        int misses = 0;
+        const bool ok = surface_point(mesh, cams[ref], glm::dvec2(x, y), at, on_hole, hit, &misses);
+        pj.set("ring_misses", Json::number(misses));
+        pj.set("over_hole", Json::boolean(on_hole));
+        // --points: the ids kept (a mask's jaw points sit on its border, not on a face contour: left out).
+        const bool drop = ok && !keep[i];
+        pj.set("kept", Json::boolean(ok && !drop));
+        placed.push(std::move(pj));
+        if (!ok) continue;
+        if (drop) continue;
         MeshPoint p;
-        p.name = "ibug_" + std::to_string(i + 1);
+        p.name = name;
         if (on_hole) {
             p.vertex = nearest_vertex(mesh, mean);  // over a hole: the rim vertex nearest the point
         } else {
@@ -535,6 +570,7 @@ int run_landmark_map(Args& args, Context& ctx) {
         } else {
             c.set("faces", Json::number(d->faces));
             c.set("score", Json::number(d->score));
+            c.set("box_width_px", Json::number(static_cast<double>(d->box[2] - d->box[0] + 1)));
             Json r = compare_points(d->pts, mesh, map, *cam);
             ctx.info("check yaw " + json_number(yaw) + ": inner 18-68 median " + json_number(r.find("inner_18_68")->find("median_px")->as_number()) +
                      " px, max " + json_number(r.find("inner_18_68")->find("max_px")->as_number()) + " px; jaw median " +
@@ -549,6 +585,7 @@ int run_landmark_map(Args& args, Context& ctx) {
         rep.set("map", Json::string(*out_path));
         rep.set("points", Json::number(static_cast<double>(map.points.size())));
         rep.set("made_from", std::move(made));
+        rep.set("placed", std::move(placed));
         rep.set("checks", std::move(checks));
         if (Status s = write_file_atomic(*report_path, rep.dump() + "\n"); !s) return report(s.error());
     }
@@ -587,8 +624,8 @@ RegisterCommand reg({"landmarks", "68 face points per photo with dlib (optional 
                      run_landmarks});
 RegisterCommand reg_map({"landmark-map", "an ibug68 landmark map of a template mesh, from dlib on renders of it",
                          "usage: facetex landmark-map MESH.obj [--texture T.png] [--shade unlit|lambert] -o MAP.json\n"
-                         "       [--yaws -10,0,10] [--check-yaws Y,...] [--report R.json] [--pitch 0] [--size 1024]\n"
-                         "       [--threshold T]\n\n"
+                         "       [--yaws -10,0,10] [--check-yaws Y,...] [--report R.json] [--points 1-68] [--pitch 0]\n"
+                         "       [--size 1024] [--threshold T]\n\n"
                          "Renders the mesh (orbit cameras at each yaw, fov 30, grey background): --shade unlit, the\n"
                          "default with --texture, draws the texture as it is (bilinear); --shade lambert, the default\n"
                          "without one, lights it with a headlight (grey albedo or the texture, ambient 0.25, diffuse\n"
@@ -599,7 +636,10 @@ RegisterCommand reg_map({"landmark-map", "an ibug68 landmark map of a template m
                          "{\"scheme\": \"ibug68\", \"origin\": ..., \"points\": {\"ibug_N\": {\"triangle\", \"bary\"}}}\n"
                          "(SPEC.md 3.6). --check-yaws: dlib on renders at those yaws against the new map's projection,\n"
                          "per region, in the report (--report R.json; also made_from: faces and score per yaw). Check a\n"
-                         "map on photos with facetex landmarks --compare-map. Needs dlib (exit 1 without).\n",
+                         "map on photos with facetex landmarks --compare-map. --points A-B,C: only those ibug ids go into the\n"
+                         "map (a face mask's jaw points lie on its border, not on a contour: --points 18-68); the report's\n"
+                         "\"placed\" gives per point the yaws it hit, its ring's misses and whether it was kept. Needs dlib\n"
+                         "(exit 1 without).\n",
                          run_landmark_map});
 
 }  // namespace
