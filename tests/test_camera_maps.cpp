@@ -194,3 +194,19 @@ TEST_CASE("reference/landmarks: the MediaPipe map is what landmark-map makes (dl
     check_remade({*data + "/meshes/mediapipe_canonical_face/canonical_face_model.obj", "--points", "18-68"},
                  "reference/landmarks/mediapipe_canonical_face.ibug68.json");
 }
+
+TEST_CASE("reference/landmarks: the Lee Perry-Smith map is what landmark-map makes (dlib)", "[camera]") {
+    auto data = test::shared_data_or_skip("Lee Perry-Smith mesh");
+    if (!data) return;
+    const std::string D = *data + "/meshes/lee_perry_smith/";
+    check_remade({D + "LeePerrySmith.obj", "--texture", D + "Map-COL.jpg"}, "reference/landmarks/lee_perry_smith.ibug68.json");
+}
+
+TEST_CASE("reference/landmarks: the procedural head's map is what landmark-map makes (dlib)", "[camera]") {
+    // The head and texture as `facetex synth --procedural` writes them (neither depends on --size).
+    test::TempDir syn;
+    auto r = test::run_cli({"--quiet", "synth", "--procedural", "--size", "256", "--supersample", "1", "-o", syn.file("s")});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    check_remade({syn.file("s/mesh.obj"), "--texture", syn.file("s/texture.png")}, "reference/landmarks/procedural_head.ibug68.json");
+}
