@@ -101,7 +101,8 @@ Result<Detection> detect(const Image& img, const std::string& file, double thres
         }
     std::vector<std::pair<double, dlib::rectangle>> found;
     (*det)->faces(a, found, threshold);
-    if (found.empty()) return Error(file, "no face found (detector threshold " + std::to_string(threshold) + ")");
+    if (found.empty()) return Error(file, "no face found (dlib's HOG detector at threshold " + json_number(threshold) +
+                                             "; a lower --threshold finds faces turned further away)");
     std::size_t best = 0;
     for (std::size_t i = 1; i < found.size(); ++i)
         if (found[i].second.area() > found[best].second.area()) best = i;
@@ -158,12 +159,16 @@ Json compare_points(const std::vector<glm::dvec2>& pts, const Mesh& mesh, const 
 }
 
 // A point's confidence in [0, 1] (SPEC.md §3.6): q_det · q_pt rounded to 1/1000, with
-//   q_det = clamp((score + 1) / 2, 0, 1)   the HOG detection score (frontal faces ≥ 1, 45° views 0 … 0.3),
-//   q_pt  = 1 / (1 + spread / (0.02 · box width))   half when the point moves by 2 % of the face's width
-// when the box is jittered (see detect): the model's own agreement with itself.
+//   q_det = clamp((score + 1) / 2, 0, 1)   the HOG detection score (the lps_flat front 1.59, its ±45° views
+//                                          0.20 and −0.14);
+//   q_pt  = j / (j + spread)               j = max(1, ⌊w/25⌋) the box jitter of detect() (w the box width):
+//                                          one half when the point moves by as much as the box did.
+// A point the regressor pins to the image stays put when the box moves (q_pt → 1); one it only guesses from
+// the box moves with it. On the lps_flat photos the spread ranks the true error with Spearman 0.6 (README).
 double point_confidence(double score, double spread_px, long box_width) {
     const double q_det = std::min(1.0, std::max(0.0, (score + 1.0) * 0.5));
-    const double q_pt = 1.0 / (1.0 + (spread_px / (0.02 * static_cast<double>(std::max(1L, box_width)))));
+    const double j = static_cast<double>(std::max(1L, box_width / 25));
+    const double q_pt = j / (j + spread_px);
     return std::floor(((q_det * q_pt) * 1000.0) + 0.5) / 1000.0;
 }
 
