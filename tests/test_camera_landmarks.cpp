@@ -300,4 +300,10 @@ TEST_CASE("facetex landmarks and landmark-map: usage and data errors", "[camera]
     r = test::run_cli({"landmark-map", "/nonexistent.obj", "--shade", "phong", "-o", out.file("m.json")});
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("option --shade: expected unlit or lambert") != std::string::npos);
+    for (const char* bad : {"0-68", "18-69", "30-20", "a", "18-68,"}) {
+        INFO(bad);
+        r = test::run_cli({"landmark-map", "/nonexistent.obj", "--points", bad, "-o", out.file("m.json")});
+        CHECK(r.exit_code == 2);
+        CHECK(r.err.find("option --points: expected ibug ids 1..68 as A-B,C,...") != std::string::npos);
+    }
 }

@@ -119,14 +119,21 @@ MapCheck check_map(const Mesh& mesh, const MeshLandmarkMap& map, const std::stri
     return r;
 }
 
-// `facetex landmark-map` made again into a temporary file, compared with the shipped one; false (with a
-// warning) when facetex is built without dlib.
-void check_remade(const std::vector<std::string>& args, const std::string& shipped) {
+// `facetex landmark-map` made again into a temporary file, compared with the shipped one (a warning and
+// nothing else when facetex is built without dlib). Same bytes need the same dlib build (Debian's 19.24 here;
+// it is compiled for the baseline x86-64, so its floating point does not depend on the CPU it runs on). With
+// check_yaw, the new map is also checked on the shaded render at that yaw (not one it was made from):
+// its inner points' median and largest distance in pixels must be within the bounds.
+void check_remade(const std::vector<std::string>& args, const std::string& shipped, double check_yaw = 0.0,
+                  double median_px = 0.0, double max_px = 0.0) {
     test::TempDir out;
     std::vector<std::string> a = {"--quiet", "landmark-map"};
     a.insert(a.end(), args.begin(), args.end());
     a.push_back("-o");
     a.push_back(out.file("map.json"));
+    if (median_px > 0.0) {
+        a.insert(a.end(), {"--check-yaws", json_number(check_yaw), "--report", out.file("report.json")});
+    }
     auto r = test::run_cli(a, 600);
     if (r.exit_code == 1 && r.err.find("built without dlib") != std::string::npos) {
         WARN("SKIPPED: facetex was built without dlib (FACETEX_DLIB=1 tools/setup installs it)");
@@ -135,6 +142,18 @@ void check_remade(const std::vector<std::string>& args, const std::string& shipp
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
     CHECK(slurp(out.file("map.json")) == slurp(test::source_path(shipped)));
+    if (median_px > 0.0) {
+        auto rep = load_json(out.file("report.json"));
+        REQUIRE(rep);
+        const Json& c = rep->find("checks")->items().at(0);
+        CHECK(c.find("faces")->as_number() == 1);
+        const Json* inner = c.find("compare")->find("inner_18_68");
+        INFO("yaw " << check_yaw << ": inner median " << inner->find("median_px")->as_number() << " px, max "
+                    << inner->find("max_px")->as_number() << " px");
+        CHECK(inner->find("points")->as_number() == 51);
+        CHECK(inner->find("median_px")->as_number() <= median_px);
+        CHECK(inner->find("max_px")->as_number() <= max_px);
+    }
 }
 
 }  // namespace
@@ -163,7 +182,9 @@ TEST_CASE("reference/landmarks: the ICT-FaceKit map fits its head - all 68 point
 TEST_CASE("reference/landmarks: the ICT-FaceKit map is what landmark-map makes (dlib)", "[camera]") {
     auto data = test::shared_data_or_skip("ICT-FaceKit head");
     if (!data) return;
-    check_remade({*data + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj"}, "reference/landmarks/ict_facekit.ibug68.json");
+    // Checked at yaw 5 (measured 2026-12-21: inner median 1.42 px, max 6.51 px; box 311 px).
+    check_remade({*data + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj"}, "reference/landmarks/ict_facekit.ibug68.json",
+                 5.0, 2.0, 8.0);
 }
 
 TEST_CASE("reference/landmarks: the MediaPipe map fits the canonical face - ibug 18 to 68 facing the front", "[camera]") {
@@ -191,8 +212,9 @@ TEST_CASE("reference/landmarks: the MediaPipe map fits the canonical face - ibug
 TEST_CASE("reference/landmarks: the MediaPipe map is what landmark-map makes (dlib)", "[camera]") {
     auto data = test::shared_data_or_skip("MediaPipe canonical face");
     if (!data) return;
+    // Checked at yaw -5 (measured 2026-12-21: inner median 2.79 px, max 6.86 px; box 536 px).
     check_remade({*data + "/meshes/mediapipe_canonical_face/canonical_face_model.obj", "--points", "18-68"},
-                 "reference/landmarks/mediapipe_canonical_face.ibug68.json");
+                 "reference/landmarks/mediapipe_canonical_face.ibug68.json", -5.0, 3.5, 8.0);
 }
 
 TEST_CASE("reference/landmarks: the Lee Perry-Smith map is what landmark-map makes (dlib)", "[camera]") {
