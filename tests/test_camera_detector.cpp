@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 using namespace facetex;
@@ -77,7 +78,7 @@ TEST_CASE("facetex landmarks: the lps_flat photos - a pin file with confidences 
             CHECK(p.find("name")->as_string() == "ibug_" + std::to_string(i + 1));
             const double c = p.find("confidence")->as_number();
             CHECK((c > 0.0 && c <= 1.0));
-            CHECK(c * 1000.0 == std::floor(c * 1000.0 + 0.5));  // rounded to 1/1000
+            CHECK(std::fabs(c * 1000.0 - std::floor(c * 1000.0 + 0.5)) < 1e-9);  // rounded to 1/1000
         }
     }
     // The front view is trusted more than the 45-degree views (measured 2026-12-21: median 0.502 against

@@ -158,7 +158,7 @@ void check_remade(const std::vector<std::string>& args, const std::string& shipp
 
 }  // namespace
 
-TEST_CASE("reference/landmarks: the ICT-FaceKit map fits its head - all 68 points, facing the front", "[camera]") {
+TEST_CASE("reference/landmarks: the ICT-FaceKit map fits its head - all 68 points facing the front", "[camera]") {
     auto data = test::shared_data_or_skip("ICT-FaceKit head");
     if (!data) return;
     auto mesh = load_obj(*data + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj");
