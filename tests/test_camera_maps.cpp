@@ -225,9 +225,15 @@ TEST_CASE("reference/landmarks: the Lee Perry-Smith map is what landmark-map mak
 }
 
 TEST_CASE("reference/landmarks: the procedural head's map is what landmark-map makes (dlib)", "[camera]") {
-    // The head and texture as `facetex synth --procedural` writes them (neither depends on --size).
+    // The head and texture as `facetex synth --procedural` writes them (neither depends on --size); asked
+    // only of a facetex with dlib (the sanitizer and emulator legs have none: no synth run for nothing).
     test::TempDir syn;
-    auto r = test::run_cli({"--quiet", "synth", "--procedural", "--size", "256", "--supersample", "1", "-o", syn.file("s")});
+    auto r = test::run_cli({"landmark-map", syn.file("none.obj"), "-o", syn.file("m.json")});
+    if (r.exit_code == 1 && r.err.find("built without dlib") != std::string::npos) {
+        WARN("SKIPPED: facetex was built without dlib (FACETEX_DLIB=1 tools/setup installs it)");
+        return;
+    }
+    r = test::run_cli({"--quiet", "synth", "--procedural", "--size", "256", "--supersample", "1", "-o", syn.file("s")});
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
     check_remade({syn.file("s/mesh.obj"), "--texture", syn.file("s/texture.png")}, "reference/landmarks/procedural_head.ibug68.json");
