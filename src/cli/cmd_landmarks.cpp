@@ -529,13 +529,13 @@ int run_landmark_map(Args& args, Context& ctx) {
         Json pj = Json::object();
         pj.set("name", Json::string(name));
         pj.set("yaws_on_mesh", Json::number(count[i]));
-        if (count[i] == 0) {
+        const glm::dvec3 mean = count[i] ? sum[i] / static_cast<double>(count[i]) : glm::dvec3(0.0);
+        double x = 0.0, y = 0.0;
+        if (count[i] == 0 || !project_px(cams[ref], mean, x, y)) {
+            pj.set("kept", Json::boolean(false));
             placed.push(std::move(pj));
             continue;
         }
-        const glm::dvec3 mean = sum[i] / static_cast<double>(count[i]);
-        double x, y;
-        if (!project_px(cams[ref], mean, x, y)) continue;
         glm::dvec3 at;
         bool on_hole = false;
         std::optional<RayHit> hit;
