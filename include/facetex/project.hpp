@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace facetex {
@@ -192,6 +193,100 @@ Result<LandmarkFit> fit_camera_points(const std::vector<glm::dvec3>& world, cons
 //   "landmark fit: landmark K: vertex id V out of range (mesh has N vertices)"
 Result<LandmarkFit> fit_camera_landmarks(const Mesh& mesh, const std::vector<Landmark>& landmarks,
                                          const LandmarkFitOptions& options);
+
+// ---------------------------------------------------------------------------------------------------------
+// One camera for all photos (SPEC §3.3 "Shared focal length", `--focal shared`, the default of --align
+// landmarks): the photos come from one camera, so ONE focal length f (square pixels) and one principal point
+// serve every view, each view keeping its own pose. A free per-view focal length absorbs the shape difference
+// between a template and the person photographed (2282 vs 6278 px for two photos of one capture); shared and
+// bounded, that difference stays visible as pin residual.
+//   1. per view: the checks and the DLT of fit_camera_points (square pixels, the principal-point policy of the
+//      options; no refinement): a pose and a focal f_v = (fx0 + fy0) / 2;
+//   2. start: f0 = the median of the f_v (mean of the middle two for an even count; binary64 sort ascending),
+//      clamped to [f_min, f_max]; each view's translation moved along its optical axis so that its points'
+//      centroid keeps its image size: t_z <- t_z - ((f0 / f_v - 1) * w_c), w_c = the centroid's depth;
+//      a fitted principal point starts at the mean of the views' DLT principal points (view order);
+//   3. Levenberg–Marquardt over [view 0: w (3), t (3) | view 1: ... | f | (cx, cy)] on the sum of all views'
+//      squared residuals, §3.3's rules (Cayley rotation increments, lambda schedule, stopping rule), f kept in
+//      [f_min, f_max]: a step's f is clamped to the range, and while f sits on a bound with the gradient
+//      pointing out of the range, f is held (its row and column of the system replaced by the identity's).
+struct SharedFitView {
+    std::string name;                 // for error messages: 'view "NAME": ...'
+    std::vector<glm::dvec3> world;    // >= 6 points (a template's vertices or named points)
+    std::vector<glm::dvec2> image;    // their pixels (continuous, y down)
+};
+
+struct SharedFitOptions {
+    int width = 0;                    // every photo's size (SPEC §6.1: one size)
+    int height = 0;
+    bool fit_principal_point = false; // false: fixed at (cx, cy) if has_principal_point, else the image centre
+    bool has_principal_point = false;
+    double cx = 0.0, cy = 0.0;
+    double f_min = 0.0;               // the focal range, 0 < f_min <= f_max (e.g. plausible_focal_range)
+    double f_max = 0.0;
+    int max_iterations = 200;         // LM iterations (accepted or rejected steps), >= 0
+};
+
+struct SharedFit {
+    std::vector<PinholeCamera> cameras;   // one per view, fx = fy = focal_px, one principal point
+    double focal_px = 0.0;                // the shared focal length
+    double start_focal_px = 0.0;          // f0 of step 2
+    bool focal_at_bound = false;          // focal_px == f_min or == f_max
+    std::vector<double> dlt_focal_px;     // f_v of step 1, per view
+    std::vector<double> rms_px;           // per view: sqrt(sum((dx^2 + dy^2)) / n_v), after refinement
+    double rms_px_all = 0.0;              // the same over every point of every view
+    int iterations = 0;
+};
+
+// Errors: "landmark fit: no views"; "landmark fit: the focal range [A, B] px is not 0 < min <= max";
+// a view's own fit_camera_points error as 'view "NAME": landmark fit: ...'; and
+// 'view "NAME": landmark fit: N of M points are behind the camera at the shared start focal length'.
+Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& views, const SharedFitOptions& options);
+
+// ---------------------------------------------------------------------------------------------------------
+// Plausible cameras (SPEC §3.7): the limits a fitted camera is held to, and its figures.
+// Focal length: the field of view across the image's longer side L = max(width, height) between 10° and 90°,
+//   f in [L / (2 tan 45°), L / (2 tan 5°)] = [0.5 L, 5.715 L] (det_tan_deg): a 35 mm-equivalent lens of
+//   18 to 206 mm, wider than any phone's main camera and longer than any portrait lens.
+// Yaw (camera_yaw_deg, the captures' convention: yaw > 0 = camera on the +X side): a view named "front" has
+//   |yaw| <= 22.5°, "left" yaw <= -22.5°, "right" yaw >= +22.5° (22.5° = half of the thesis' 45° between
+//   the front and a side view: a side camera nearer the front than its nominal side is not a side view);
+//   other names have no yaw limit.
+// Pin residual: per view RMS <= 1/50 of the image diagonal (29.0 px at 1024x1024).
+// Silhouette: IoU >= 0.9.
+struct CameraLimits {
+    double focal_min_px = 0.0, focal_max_px = 0.0;
+    double side_yaw_min_deg = 22.5;   // |yaw| of a left/right view at least this, on its side
+    double front_yaw_max_deg = 22.5;  // |yaw| of a front view at most this
+    double rms_max_px = 0.0;          // diagonal / 50
+    double iou_min = 0.9;
+};
+CameraLimits camera_limits(int width, int height);
+
+// A camera's yaw: the direction from what it looks at toward the camera is row 2 of R (camera +Z in world
+// coordinates), yaw = det_atan2(R[2][0], R[2][2]) in degrees, (-180, 180] (an orbit camera's yaw).
+double camera_yaw_deg(const PinholeCamera& camera);
+
+// One fitted view's figures. has_rms: a pin fit; has_iou: a silhouette fit.
+struct CameraFigures {
+    std::string view;
+    double focal_px = 0.0;
+    double yaw_deg = 0.0;
+    bool has_rms = false;
+    double rms_px = 0.0;
+    bool has_iou = false;
+    double iou = 0.0;
+};
+
+// Each limit the view breaks, in the order focal, yaw, residual, IoU, one message each (exact, see tests):
+//   "camera check: view V: focal length F px is outside the plausible range A..B px (field of view 10..90° across the longer image side)"
+//   "camera check: view V: yaw Y° is not on the left side (expected <= -22.5°)"   (right: ">= +22.5°")
+//   "camera check: view V: yaw Y° is not frontal (expected |yaw| <= 22.5°)"
+//   "camera check: view V: pin residual R px RMS is above the limit L px (1/50 of the image diagonal)"
+//   "camera check: view V: silhouette IoU I is below the limit 0.900"
+// Numbers: px and degrees with one decimal, IoU with three (printf %.1f / %.3f), the sign always written for
+// yaws. Empty: plausible.
+std::vector<std::string> camera_check_failures(const CameraLimits& limits, const CameraFigures& figures);
 
 // Landmark files (`--align landmarks`): {"views": {"NAME": [{"vertex": ID, "x": X, "y": Y}, ...], ...}} with
 // ID a non-negative integer and X, Y pixel coordinates (continuous, y down, pixel centres at +0.5). Views keep

@@ -28,6 +28,22 @@ enum class AlignMode {
 const char* to_string(AlignMode m);
 std::optional<AlignMode> parse_align_mode(const std::string& word);
 
+// --focal: the focal length of --align landmarks (SPEC.md §3.3).
+enum class FocalMode {
+    shared,    // "shared": one focal length for every photo, bounded to the plausible range (the default)
+    per_view,  // "per-view": each photo its own, unbounded (the fit before shared focal lengths)
+};
+const char* to_string(FocalMode m);
+std::optional<FocalMode> parse_focal_mode(const std::string& word);
+
+// What a fitted camera outside the plausible limits (SPEC.md §3.7) does to the job.
+enum class CameraChecks {
+    error,  // "error": the job fails, naming the view and the figure, nothing written (the default)
+    warn,   // "warn": (--force) the job goes on; each failure is a warning in report.json and on stderr
+};
+const char* to_string(CameraChecks m);
+std::optional<CameraChecks> parse_camera_checks(const std::string& word);
+
 // --method: how a texel finds its photo pixel.
 enum class ProjectionMethod {
     pinhole,  // "pinhole": through the cameras (the default)
@@ -70,6 +86,8 @@ struct TextureJob {
     std::vector<std::string> matte_paths;   // empty, or one per view (given mattes skip segmentation)
     std::string cameras_path;               // camera JSON (facetex format or captures' cameras.json)
     AlignMode align = AlignMode::none;      // none (cameras_path), landmarks (landmarks_path), silhouette
+    FocalMode focal = FocalMode::shared;    // --align landmarks: --focal shared|per-view
+    CameraChecks camera_checks = CameraChecks::error;  // after every camera fit; --force: warn
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg
     std::string landmarks_path;             // {"views": {"left": [{"vertex": ID, "x": X, "y": Y}, ...], ...}}

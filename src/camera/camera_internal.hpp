@@ -74,7 +74,7 @@ inline Result<double> json_finite(const Json& v, const std::string& file, const 
     return v.as_number();
 }
 
-// linalg.cpp. Cholesky solve of the SPD system A x = b (n x n row-major, n <= 16), no pivoting; false when a
+// linalg.cpp. Cholesky solve of the SPD system A x = b (n x n row-major, any n >= 1), no pivoting; false when a
 // pivot is not positive (or not finite), x then partly written.
 bool cholesky_solve(int n, const double* A, const double* b, double* x);
 // Determinant of a 3 x 3 matrix by the first row: m00 (m11 m22 − m12 m21) − m01 (m10 m22 − m12 m20) + m02 (…).

@@ -7,6 +7,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <vector>
 
 namespace facetex {
 
@@ -82,31 +83,32 @@ void jacobi_eigen_symmetric(int n, const double* a_in, double* values, double* v
 
 namespace camera_detail {
 
-// Cholesky solve of the SPD system A x = b (n x n row-major, n <= 16), no pivoting; false when a pivot is not
-// positive.
+// Cholesky solve of the SPD system A x = b (n x n row-major, any n >= 1: the joint fit of several views has
+// 6 per view + 3), no pivoting; false when a pivot is not positive.
 bool cholesky_solve(int n, const double* A, const double* b, double* x) {
-    double L[16][16] = {};
+    const std::size_t N = static_cast<std::size_t>(n);
+    std::vector<double> Ls(N * N, 0.0), y(N);
+    auto L = [&](int r, int c) -> double& { return Ls[(static_cast<std::size_t>(r) * N) + static_cast<std::size_t>(c)]; };
     for (int j = 0; j < n; ++j) {
         double d = A[j * n + j];
-        for (int k = 0; k < j; ++k) d = d - (L[j][k] * L[j][k]);
+        for (int k = 0; k < j; ++k) d = d - (L(j, k) * L(j, k));
         if (!(d > 0.0) || !std::isfinite(d)) return false;
-        L[j][j] = std::sqrt(d);
+        L(j, j) = std::sqrt(d);
         for (int i = j + 1; i < n; ++i) {
             double s = A[i * n + j];
-            for (int k = 0; k < j; ++k) s = s - (L[i][k] * L[j][k]);
-            L[i][j] = s / L[j][j];
+            for (int k = 0; k < j; ++k) s = s - (L(i, k) * L(j, k));
+            L(i, j) = s / L(j, j);
         }
     }
-    double y[16];
     for (int i = 0; i < n; ++i) {
         double s = b[i];
-        for (int k = 0; k < i; ++k) s = s - (L[i][k] * y[k]);
-        y[i] = s / L[i][i];
+        for (int k = 0; k < i; ++k) s = s - (L(i, k) * y[static_cast<std::size_t>(k)]);
+        y[static_cast<std::size_t>(i)] = s / L(i, i);
     }
     for (int i = n - 1; i >= 0; --i) {
-        double s = y[i];
-        for (int k = i + 1; k < n; ++k) s = s - (L[k][i] * x[k]);
-        x[i] = s / L[i][i];
+        double s = y[static_cast<std::size_t>(i)];
+        for (int k = i + 1; k < n; ++k) s = s - (L(k, i) * x[k]);
+        x[i] = s / L(i, i);
     }
     return true;
 }

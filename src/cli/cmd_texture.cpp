@@ -128,6 +128,8 @@ void parse_inputs(Args& args, TextureArgs& a) {
     job.truth_texture_path = args.option_or("--truth-texture", "");
     job.out_dir = args.option_or("-o", args.option_or("--output", ""));
     job.force = args.flag("--force");
+    // --force also accepts implausible fitted cameras (SPEC.md §3.7), as warnings.
+    job.camera_checks = job.force ? CameraChecks::warn : CameraChecks::error;
 }
 
 // The bake's options, --texture-size to --no-despill (--gain's word kept in a.gain).
@@ -164,6 +166,7 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const std::string method = args.option_or("--method", "pinhole");
     const std::string uv = args.option_or("--uv", "mesh");
     const std::string align = args.option_or("--align", "none");
+    const std::string focal = args.option_or("--focal", "shared");
     // --no-figures: the older spelling of --figures none.
     const bool no_figures = args.flag("--no-figures");
     const std::string figures = args.option_or("--figures", no_figures ? "none" : "all");
@@ -184,6 +187,9 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const auto al = parse_align_mode(align);
     if (!al) throw UsageError("--align: expected none, landmarks or silhouette");
     job.align = *al;
+    const auto fo = parse_focal_mode(focal);
+    if (!fo) throw UsageError("--focal: expected shared or per-view, got '" + focal + "'");
+    job.focal = *fo;
     const auto pm = parse_progress_mode(progress);
     if (!pm) throw UsageError("--progress: expected " + std::string(kProgressModeWords) + ", got '" + progress + "'");
     a.progress = *pm;
@@ -231,9 +237,53 @@ Status read_gains_file(const std::string& gf, TextureJob& job) {
     return Status::success();
 }
 
+// The camera checks' warnings (--force), on stderr whatever else is printed.
+void print_camera_warnings(const Json& rep) {
+    const Json* al = rep.find("alignment");
+    const Json* ch = al ? al->find("checks") : nullptr;
+    const Json* w = ch ? ch->find("warnings") : nullptr;
+    if (!w || !w->is_array()) return;
+    for (const Json& m : w->items())
+        if (m.is_string()) std::fputs(("facetex: warning: " + m.as_string() + " (--force)\n").c_str(), stderr);
+}
+
+// --align landmarks: the focal length(s) and each view's pin residual, e.g.
+// "cameras: shared focal length 1912.3 px; pin residual RMS left 4.21 px (40 pins), front 3.90 px (51 pins), ...".
+std::string landmark_fit_line(const Json& rep) {
+    const Json* al = rep.find("alignment");
+    const Json* views = al ? al->find("views") : nullptr;
+    const Json* focal = al ? al->find("focal") : nullptr;
+    if (!views || !views->is_array() || !focal || !focal->is_object()) return "";
+    char b[160];
+    std::string s = "cameras: ";
+    if (const Json* f = focal->find("focal_px"); f && f->is_number()) {
+        std::snprintf(b, sizeof b, "shared focal length %.1f px; ", f->as_number());
+        s += b;
+    }
+    s += "pin residual RMS";
+    bool first = true;
+    for (const Json& v : views->items()) {
+        const Json* n = v.find("view");
+        const Json* r = v.find("rms_px");
+        const Json* c = v.find("landmarks");
+        const Json* f = v.find("focal_px");
+        if (!n || !r || !c || !f) continue;
+        if (focal->find("focal_px"))
+            std::snprintf(b, sizeof b, "%s %s %.2f px (%d pins)", first ? "" : ",", n->as_string().c_str(), r->as_number(),
+                          static_cast<int>(c->as_number()));
+        else
+            std::snprintf(b, sizeof b, "%s %s %.2f px (%d pins, focal %.1f px)", first ? "" : ",", n->as_string().c_str(),
+                          r->as_number(), static_cast<int>(c->as_number()), f->as_number());
+        s += b;
+        first = false;
+    }
+    return s + "\n";
+}
+
 // What was written (and the truth PSNRs) on stderr, or report.json on stdout with --json.
 void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
     const TextureJob& job = a.job;
+    print_camera_warnings(rep);
     if (a.json) {
         out(rep.dump() + "\n");
         return;
@@ -242,6 +292,7 @@ void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
     std::string s =
         "wrote " + job.out_dir + "/model.obj, model.mtl, model.glb, texture.png, renders/, figures/, report.json\n";
     if (job.figures != FigureMode::none) s += "figure sheet: " + job.out_dir + "/figures/sheet.png\n";
+    if (job.align == AlignMode::landmarks) s += landmark_fit_line(rep);
     if (const Json* t = rep.find("truth"); t && t->is_object()) {
         if (const Json* p = t->find("pooled_psnr_db_yaw_pm30"); p && p->is_number()) {
             char b[96];
@@ -285,7 +336,11 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "viewer's gains.json) is carried over. Any other directory is refused before any work.\n\n"
                      "options:\n"
                      "  --force                 replace an OUTDIR that would be refused: the old directory is\n"
-                     "                          moved aside to OUTDIR.old-N (first free N), never deleted\n"
+                     "                          moved aside to OUTDIR.old-N (first free N), never deleted; and\n"
+                     "                          accept fitted cameras that fail the checks (SPEC.md 3.7) with a\n"
+                     "                          warning each (stderr, report.json alignment.checks.warnings)\n"
+                     "  --focal shared|per-view --align landmarks: one focal length for all photos, bounded to a\n"
+                     "                          field of view of 10..90 deg (default), or each photo its own\n"
                      "  --method pinhole|thesis pinhole cameras (default) or the thesis' split + projection (3.5)\n"
                      "  --config P.json         thesis parameters (SPEC.md §3.1: degreeL, degreeR, xprp, yprp, zprp,\n"
                      "                          zvp, face_min, face_max, views {left|front|right: scale, offset});\n"

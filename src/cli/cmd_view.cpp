@@ -30,7 +30,7 @@ int run(Args& args, Context& ctx) {
                                        "--gain-adjust", "--gains-file", "--blend-levels", "--turntable",
                                        "--render-size", "--feather", "--method", "--uv", "--align",
                                        "--progress", "--figures", "--mesh-landmarks", "--landmarks", "--seam",
-                                       "--fovy"};
+                                       "--fovy", "--focal"};
         for (const char* o : valued)
             for (const auto& v : args.options(o)) {
                 texture_argv.push_back(o);

@@ -3,6 +3,7 @@
 #include "job_progress.hpp"
 #include "job_steps.hpp"
 
+#include "facetex/detmath.hpp"
 #include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 
@@ -26,12 +27,31 @@ double det4(const glm::mat4& m32) {
 }
 
 struct LandmarkCameras {
-    std::vector<Camera> cameras;  // one per view, in view order
-    Json views;                   // report.json "alignment" "views"
+    std::vector<Camera> cameras;         // one per view, in view order
+    Json views;                          // report.json "alignment" "views"
+    Json focal;                          // report.json "alignment" "focal"
+    std::vector<CameraFigures> figures;  // per view, for the plausibility checks
 };
 
-// Each photo's camera from >= 6 landmarks: normalised DLT + Levenberg–Marquardt (project.hpp), then the
-// OpenGL matrices of that pinhole camera (near/far from the mesh's bounding sphere, camera.hpp).
+// The pins of one view as world points (a vertex pin: the vertex's position) and pixels.
+Status pins_to_points(const Mesh& mesh, const LandmarkView& lv, SharedFitView& out) {
+    out.name = lv.name;
+    for (std::size_t i = 0; i < lv.points.size(); ++i) {
+        const Landmark& l = lv.points[i];
+        if (l.vertex >= mesh.positions.size())
+            return Error("view \"" + lv.name + "\": landmark fit: landmark " + std::to_string(i) + ": vertex id " +
+                         std::to_string(l.vertex) + " out of range (mesh has " + std::to_string(mesh.positions.size()) +
+                         " vertices)");
+        out.world.push_back(glm::dvec3(mesh.positions[l.vertex]));
+        out.image.push_back(glm::dvec2(l.x, l.y));
+    }
+    return Status::success();
+}
+
+// The cameras from >= 6 landmarks per photo (project.hpp): with --focal shared (the default) one joint fit,
+// one focal length for all photos bounded to the plausible range (camera_limits); with --focal per-view each
+// photo's own DLT + Levenberg–Marquardt. Then the OpenGL matrices of each pinhole camera (near/far from the
+// mesh's bounding sphere, camera.hpp).
 Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views) {
     if (job.landmarks_path.empty()) return Error("--align landmarks needs --landmarks L.json");
     auto doc = load_json(job.landmarks_path);
@@ -39,30 +59,104 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
     auto lv = landmarks_from_json(*doc, job.landmarks_path);
     if (!lv) return lv.error();
     const BoundingSphere sphere = bounding_sphere(mesh.positions);
-    LandmarkCameras out;
-    out.views = Json::array();
+    std::vector<const LandmarkView*> pins;
     for (const BakeView& view : views) {
         const LandmarkView* found = nullptr;
         for (const auto& l : *lv)
             if (l.name == view.name) found = &l;
         if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + view.name + "\"");
-        LandmarkFitOptions fo;
-        fo.width = view.photo.width;
-        fo.height = view.photo.height;
-        auto fit = fit_camera_landmarks(mesh, found->points, fo);
-        if (!fit) return Error(job.landmarks_path, "view \"" + view.name + "\": " + fit.error().message);
-        Camera c = camera_from_pinhole(fit->camera, sphere.centre, sphere.radius);
-        c.name = view.name;
+        pins.push_back(found);
+    }
+    const int W = views.empty() ? 0 : views[0].photo.width, H = views.empty() ? 0 : views[0].photo.height;
+    const CameraLimits limits = camera_limits(W, H);
+    std::vector<PinholeCamera> cams;
+    std::vector<double> rms, dlt;
+    LandmarkCameras out;
+    out.focal = Json::object();
+    out.focal.set("mode", Json::string(to_string(job.focal)));
+    if (job.focal == FocalMode::shared) {
+        std::vector<SharedFitView> sv(views.size());
+        for (std::size_t v = 0; v < views.size(); ++v)
+            if (Status st = pins_to_points(mesh, *pins[v], sv[v]); !st) return Error(job.landmarks_path, st.error().message);
+        SharedFitOptions so;
+        so.width = W;
+        so.height = H;
+        so.f_min = limits.focal_min_px;
+        so.f_max = limits.focal_max_px;
+        auto fit = fit_shared_camera_points(sv, so);
+        if (!fit) return Error(job.landmarks_path, fit.error().message);
+        cams = fit->cameras;
+        rms = fit->rms_px;
+        dlt = fit->dlt_focal_px;
+        out.focal.set("focal_px", num(fit->focal_px));
+        out.focal.set("start_focal_px", num(fit->start_focal_px));
+        out.focal.set("range_px", vec_json({limits.focal_min_px, limits.focal_max_px}));
+        out.focal.set("at_bound", Json::boolean(fit->focal_at_bound));
+        out.focal.set("rms_px", num(fit->rms_px_all));
+        out.focal.set("iterations", num(fit->iterations));
+    } else {
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            LandmarkFitOptions fo;
+            fo.width = views[v].photo.width;
+            fo.height = views[v].photo.height;
+            auto fit = fit_camera_landmarks(mesh, pins[v]->points, fo);
+            if (!fit) return Error(job.landmarks_path, "view \"" + views[v].name + "\": " + fit.error().message);
+            cams.push_back(fit->camera);
+            rms.push_back(fit->rms_px);
+            dlt.push_back(fit->dlt_rms_px);
+        }
+    }
+    out.views = Json::array();
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        Camera c = camera_from_pinhole(cams[v], sphere.centre, sphere.radius);
+        c.name = views[v].name;
         out.cameras.push_back(c);
         Json j = Json::object();
-        j.set("view", Json::string(view.name));
-        j.set("landmarks", num(static_cast<double>(found->points.size())));
-        j.set("rms_px", num(fit->rms_px));
-        j.set("dlt_rms_px", num(fit->dlt_rms_px));
-        j.set("focal_px", num(fit->camera.fx));
+        j.set("view", Json::string(views[v].name));
+        j.set("landmarks", num(static_cast<double>(pins[v]->points.size())));
+        j.set("rms_px", num(rms[v]));
+        j.set(job.focal == FocalMode::shared ? "dlt_focal_px" : "dlt_rms_px", num(dlt[v]));
+        j.set("focal_px", num(cams[v].fx));
+        j.set("yaw_deg", num(camera_yaw_deg(cams[v])));
         out.views.push(j);
+        CameraFigures f;
+        f.view = views[v].name;
+        f.focal_px = cams[v].fx;
+        f.yaw_deg = camera_yaw_deg(cams[v]);
+        f.has_rms = true;
+        f.rms_px = rms[v];
+        out.figures.push_back(f);
     }
     return out;
+}
+
+// The plausibility checks (SPEC.md §3.7) on every fitted view: alignment "checks" gets the limits and, with
+// CameraChecks::warn, "warnings" (every failure, in view order); with CameraChecks::error the first view's
+// failures are the error (every one of that view, joined by "; ").
+Status check_fitted_cameras(const TextureJob& job, int width, int height, const std::vector<CameraFigures>& figures,
+                            Json& alignment) {
+    const CameraLimits l = camera_limits(width, height);
+    Json c = Json::object();
+    c.set("on_failure", Json::string(to_string(job.camera_checks)));
+    c.set("focal_range_px", vec_json({l.focal_min_px, l.focal_max_px}));
+    c.set("side_yaw_min_deg", num(l.side_yaw_min_deg));
+    c.set("front_yaw_max_deg", num(l.front_yaw_max_deg));
+    if (job.align == AlignMode::landmarks) c.set("rms_max_px", num(l.rms_max_px));
+    if (job.align == AlignMode::silhouette) c.set("iou_min", num(l.iou_min));
+    Json warnings = Json::array();
+    for (const CameraFigures& f : figures) {
+        const std::vector<std::string> fails = camera_check_failures(l, f);
+        if (fails.empty()) continue;
+        if (job.camera_checks == CameraChecks::error) {
+            std::string msg;
+            for (const std::string& m : fails) msg += (msg.empty() ? "" : "; ") + m;
+            return Error(msg + " (--force accepts the cameras, with warnings)");
+        }
+        for (const std::string& m : fails) warnings.push(Json::string(m));
+    }
+    c.set("warnings", warnings);
+    alignment.set("checks", c);
+    return Status::success();
 }
 
 // --align silhouette: the cameras come from the mattes, after segmentation; placeholders of the photo size
@@ -150,7 +244,10 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
         auto lm = fit_landmark_cameras(job, mesh, views);
         if (!lm) return lm.error();
         fitted = std::move(lm->cameras);
+        out.alignment.set("focal", lm->focal);
         out.alignment.set("views", lm->views);
+        if (Status s = check_fitted_cameras(job, views[0].photo.width, views[0].photo.height, lm->figures, out.alignment); !s)
+            return s.error();
     } else if (job.align == AlignMode::silhouette) {
         fitted = silhouette_placeholders(views);
     }
@@ -167,6 +264,7 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
 Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment,
                          Progress* progress) {
     Json per = Json::array();
+    std::vector<CameraFigures> figures;
     if (progress) progress->begin("align", align_progress_units(job, views.size()));
     // With --search-fov every photo first searches its own field of view; the photos share one lens,
     // so the median of those is then fixed for the final fit of every photo (a frontal bust alone
@@ -184,6 +282,13 @@ Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<Ba
         if (!fit) return Error(job.photo_paths[v], fit.error().message);
         views[v].camera = fit->camera;
         views[v].camera.name = views[v].name;
+        CameraFigures f;
+        f.view = views[v].name;
+        f.focal_px = (static_cast<double>(views[v].photo.height) * 0.5) / det_tan_deg(fit->fovy_deg * 0.5);
+        f.yaw_deg = fit->yaw_deg;
+        f.has_iou = true;
+        f.iou = fit->iou;
+        figures.push_back(f);
         Json j = Json::object();
         j.set("view", Json::string(views[v].name));
         j.set("iou", num(fit->iou));
@@ -196,7 +301,8 @@ Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<Ba
         per.push(j);
     }
     alignment.set("views", per);
-    return Status::success();
+    if (views.empty()) return Status::success();
+    return check_fitted_cameras(job, views[0].photo.width, views[0].photo.height, figures, alignment);
 }
 
 }  // namespace facetex::job_steps

@@ -1,0 +1,298 @@
+// One camera for all photos (facetex/project.hpp fit_shared_camera_points, SPEC.md §3.3 "Shared focal
+// length"): per-view DLT poses, one focal length (and principal point) shared by every view, bounded, refined
+// by one Levenberg–Marquardt over all views; and the plausibility limits of a fitted camera (SPEC.md §3.7).
+//
+// Every floating-point expression is binary64 with its evaluation order written out (builds use
+// -ffp-contract=off). Sums run over views in order, then points in order, u row before v row.
+#include "facetex/project.hpp"
+
+#include "camera_internal.hpp"
+
+#include "facetex/detmath.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+
+namespace facetex {
+
+using camera_detail::cholesky_solve;
+
+namespace {
+
+// The state of the joint fit: each view's pose, the shared intrinsics.
+struct JointState {
+    std::vector<PinholeCamera> cams;  // R, t per view; fx = fy = f, cx, cy the same in every view
+    double f = 0.0, cx = 0.0, cy = 0.0;
+};
+
+void set_intrinsics(JointState& s) {
+    for (PinholeCamera& c : s.cams) {
+        c.fx = s.f;
+        c.fy = s.f;
+        c.cx = s.cx;
+        c.cy = s.cy;
+    }
+}
+
+// Sum over views (in order) of pinhole_squared_error; +inf when f is not positive or a point is not in front.
+double joint_cost(const JointState& s, const std::vector<SharedFitView>& views) {
+    if (!(s.f > 0.0)) return std::numeric_limits<double>::infinity();
+    double cost = 0.0;
+    for (std::size_t v = 0; v < views.size(); ++v) cost = cost + pinhole_squared_error(s.cams[v], views[v].world, views[v].image);
+    return cost;
+}
+
+// Gauss–Newton normal equations H = sum J^T J, g = sum J^T r at `s`; parameter layout
+// [view v: w (3), t (3) at 6 v | f at 6 V | cx, cy at 6 V + 1, 6 V + 2]. Per point only its view's 6 pose
+// parameters and the intrinsics are non-zero; the products of zeros are not added (adding +0 changes no sum).
+void joint_normal_equations(const JointState& s, const std::vector<SharedFitView>& views, bool fit_pp, int np,
+                            std::vector<double>& H, std::vector<double>& g) {
+    const int V = static_cast<int>(views.size());
+    H.assign(static_cast<std::size_t>(np) * static_cast<std::size_t>(np), 0.0);
+    g.assign(static_cast<std::size_t>(np), 0.0);
+    const int nl = fit_pp ? 9 : 7;  // local parameters per point: pose (6), f, (cx, cy)
+    for (int v = 0; v < V; ++v) {
+        const PinholeCamera& st = s.cams[static_cast<std::size_t>(v)];
+        int idx[9];
+        for (int k = 0; k < 6; ++k) idx[k] = (6 * v) + k;
+        idx[6] = 6 * V;
+        idx[7] = (6 * V) + 1;
+        idx[8] = (6 * V) + 2;
+        const std::vector<glm::dvec3>& world = views[static_cast<std::size_t>(v)].world;
+        const std::vector<glm::dvec2>& image = views[static_cast<std::size_t>(v)].image;
+        for (std::size_t i = 0; i < world.size(); ++i) {
+            const glm::dvec3& p = world[i];
+            glm::dvec3 q;
+            for (int r = 0; r < 3; ++r) q[r] = ((st.R[r][0] * p.x) + (st.R[r][1] * p.y)) + (st.R[r][2] * p.z);
+            const glm::dvec3 X(q.x + st.t[0], q.y + st.t[1], q.z + st.t[2]);
+            const double w = -X.z;
+            const double res[2] = {(st.cx + ((st.fx * X.x) / w)) - image[i].x, (st.cy - ((st.fy * X.y) / w)) - image[i].y};
+            const double du[3] = {st.fx / w, 0.0, (st.fx * X.x) / (w * w)};
+            const double dv[3] = {0.0, -(st.fy / w), -((st.fy * X.y) / (w * w))};
+            const double dX[3][3] = {{0.0, q.z, -q.y}, {-q.z, 0.0, q.x}, {q.y, -q.x, 0.0}};
+            double J[2][9] = {};
+            const double* d[2] = {du, dv};
+            for (int r = 0; r < 2; ++r) {
+                for (int k = 0; k < 3; ++k)
+                    J[r][k] = ((d[r][0] * dX[0][k]) + (d[r][1] * dX[1][k])) + (d[r][2] * dX[2][k]);
+                for (int k = 0; k < 3; ++k) J[r][3 + k] = d[r][k];
+            }
+            J[0][6] = X.x / w;
+            J[1][6] = -(X.y / w);
+            if (fit_pp) {
+                J[0][7] = 1.0;
+                J[1][8] = 1.0;
+            }
+            for (int r = 0; r < 2; ++r)
+                for (int a = 0; a < nl; ++a) {
+                    g[static_cast<std::size_t>(idx[a])] = g[static_cast<std::size_t>(idx[a])] + (J[r][a] * res[r]);
+                    for (int b = 0; b < nl; ++b) {
+                        const std::size_t h = (static_cast<std::size_t>(idx[a]) * static_cast<std::size_t>(np)) +
+                                              static_cast<std::size_t>(idx[b]);
+                        H[h] = H[h] + (J[r][a] * J[r][b]);
+                    }
+                }
+        }
+    }
+}
+
+// §3.3's Cayley step R <- C(dw) R, t <- t + dt for one view.
+void apply_pose_step(PinholeCamera& c, const double* delta) {
+    const PinholeCamera st = c;
+    const double ax = delta[0] * 0.5, ay = delta[1] * 0.5, az = delta[2] * 0.5;
+    const double K[3][3] = {{0.0, -az, ay}, {az, 0.0, -ax}, {-ay, ax, 0.0}};
+    const double k = 2.0 / (1.0 + (((ax * ax) + (ay * ay)) + (az * az)));
+    double C[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) {
+            const double k2 = ((K[r][0] * K[0][col]) + (K[r][1] * K[1][col])) + (K[r][2] * K[2][col]);
+            C[r][col] = ((r == col) ? 1.0 : 0.0) + (k * (K[r][col] + k2));
+        }
+    for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col)
+            c.R[r][col] = ((C[r][0] * st.R[0][col]) + (C[r][1] * st.R[1][col])) + (C[r][2] * st.R[2][col]);
+    for (int r = 0; r < 3; ++r) c.t[r] = st.t[r] + delta[3 + r];
+}
+
+double median_of(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return (n % 2) ? v[n / 2] : ((v[(n / 2) - 1] + v[n / 2]) * 0.5);
+}
+
+std::string fmt(const char* f, double x) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, x);
+    return b;
+}
+
+}  // namespace
+
+Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& views, const SharedFitOptions& o) {
+    if (views.empty()) return Error("landmark fit: no views");
+    if (!(o.f_min > 0.0) || !(o.f_min <= o.f_max) || !std::isfinite(o.f_max))
+        return Error("landmark fit: the focal range [" + fmt("%g", o.f_min) + ", " + fmt("%g", o.f_max) +
+                     "] px is not 0 < min <= max");
+    const std::size_t V = views.size();
+    // Step 1: each view's DLT (no refinement).
+    LandmarkFitOptions lo;
+    lo.width = o.width;
+    lo.height = o.height;
+    lo.square_pixels = true;
+    lo.fit_principal_point = o.fit_principal_point;
+    lo.has_principal_point = o.has_principal_point;
+    lo.cx = o.cx;
+    lo.cy = o.cy;
+    lo.max_iterations = 0;
+    SharedFit out;
+    JointState s;
+    for (const SharedFitView& view : views) {
+        auto fit = fit_camera_points(view.world, view.image, lo);
+        if (!fit) return Error("view \"" + view.name + "\": " + fit.error().message);
+        s.cams.push_back(fit->camera);
+        out.dlt_focal_px.push_back(fit->camera.fx);
+    }
+    // Step 2: the shared start.
+    s.f = std::min(std::max(median_of(out.dlt_focal_px), o.f_min), o.f_max);
+    out.start_focal_px = s.f;
+    if (o.fit_principal_point) {
+        double sx = 0.0, sy = 0.0;
+        for (const PinholeCamera& c : s.cams) {
+            sx = sx + c.cx;
+            sy = sy + c.cy;
+        }
+        s.cx = sx / static_cast<double>(V);
+        s.cy = sy / static_cast<double>(V);
+    } else {
+        s.cx = s.cams[0].cx;
+        s.cy = s.cams[0].cy;
+    }
+    for (std::size_t v = 0; v < V; ++v) {
+        PinholeCamera& c = s.cams[v];
+        const std::vector<glm::dvec3>& world = views[v].world;
+        double m[3] = {0.0, 0.0, 0.0};
+        for (const glm::dvec3& p : world)
+            for (int k = 0; k < 3; ++k) m[k] = m[k] + p[k];
+        for (int k = 0; k < 3; ++k) m[k] = m[k] / static_cast<double>(world.size());
+        const double wc = -((((c.R[2][0] * m[0]) + (c.R[2][1] * m[1])) + (c.R[2][2] * m[2])) + c.t[2]);
+        c.t[2] = c.t[2] - (((s.f / out.dlt_focal_px[v]) - 1.0) * wc);
+        std::size_t behind = 0;
+        for (const glm::dvec3& p : world) {
+            const double z = (((c.R[2][0] * p.x) + (c.R[2][1] * p.y)) + (c.R[2][2] * p.z)) + c.t[2];
+            if (!(z < 0.0)) ++behind;
+        }
+        if (behind)
+            return Error("view \"" + views[v].name + "\": landmark fit: " + std::to_string(behind) + " of " +
+                         std::to_string(world.size()) + " points are behind the camera at the shared start focal length");
+    }
+    set_intrinsics(s);
+
+    // Step 3: Levenberg–Marquardt over every view at once.
+    const int np = (6 * static_cast<int>(V)) + 1 + (o.fit_principal_point ? 2 : 0);
+    const int jf = 6 * static_cast<int>(V);
+    double cost = joint_cost(s, views);
+    double lambda = 1e-3;
+    int it = 0;
+    std::vector<double> H, g, A(static_cast<std::size_t>(np) * static_cast<std::size_t>(np)), rhs(static_cast<std::size_t>(np)),
+        delta(static_cast<std::size_t>(np));
+    while (it < o.max_iterations && cost > 0.0 && std::isfinite(cost)) {
+        ++it;
+        joint_normal_equations(s, views, o.fit_principal_point, np, H, g);
+        for (int a = 0; a < np; ++a) {
+            for (int b = 0; b < np; ++b) A[static_cast<std::size_t>((a * np) + b)] = H[static_cast<std::size_t>((a * np) + b)];
+            A[static_cast<std::size_t>((a * np) + a)] = H[static_cast<std::size_t>((a * np) + a)] * (1.0 + lambda);
+            rhs[static_cast<std::size_t>(a)] = -g[static_cast<std::size_t>(a)];
+        }
+        // f on a bound with the descent direction (-g) pointing out of the range: held this iteration.
+        const double gf = g[static_cast<std::size_t>(jf)];
+        if ((s.f == o.f_min && gf > 0.0) || (s.f == o.f_max && gf < 0.0)) {
+            for (int k = 0; k < np; ++k) {
+                A[static_cast<std::size_t>((jf * np) + k)] = 0.0;
+                A[static_cast<std::size_t>((k * np) + jf)] = 0.0;
+            }
+            A[static_cast<std::size_t>((jf * np) + jf)] = 1.0;
+            rhs[static_cast<std::size_t>(jf)] = 0.0;
+        }
+        bool accepted = false;
+        double new_cost = std::numeric_limits<double>::infinity();
+        JointState cand = s;
+        if (cholesky_solve(np, A.data(), rhs.data(), delta.data())) {
+            for (std::size_t v = 0; v < V; ++v) apply_pose_step(cand.cams[v], &delta[6 * v]);
+            cand.f = std::min(std::max(s.f + delta[static_cast<std::size_t>(jf)], o.f_min), o.f_max);
+            if (o.fit_principal_point) {
+                cand.cx = s.cx + delta[static_cast<std::size_t>(jf + 1)];
+                cand.cy = s.cy + delta[static_cast<std::size_t>(jf + 2)];
+            }
+            set_intrinsics(cand);
+            new_cost = joint_cost(cand, views);
+            accepted = new_cost < cost;
+        }
+        if (accepted) {
+            const double decrease = cost - new_cost;
+            s = cand;
+            cost = new_cost;
+            lambda = std::max(lambda * 0.1, 1e-12);
+            if (!(decrease > 1e-12 * cost)) break;
+        } else {
+            lambda = lambda * 10.0;
+            if (lambda > 1e16) break;
+        }
+    }
+    out.cameras = s.cams;
+    out.focal_px = s.f;
+    out.focal_at_bound = s.f == o.f_min || s.f == o.f_max;
+    out.iterations = it;
+    std::size_t n_all = 0;
+    double sum_all = 0.0;
+    for (std::size_t v = 0; v < V; ++v) {
+        const double e = pinhole_squared_error(s.cams[v], views[v].world, views[v].image);
+        out.rms_px.push_back(std::sqrt(e / static_cast<double>(views[v].world.size())));
+        sum_all = sum_all + e;
+        n_all += views[v].world.size();
+    }
+    out.rms_px_all = std::sqrt(sum_all / static_cast<double>(n_all));
+    return out;
+}
+
+// ---- plausibility (SPEC.md §3.7) ----
+
+CameraLimits camera_limits(int width, int height) {
+    CameraLimits l;
+    const double L = static_cast<double>(std::max(width, height));
+    l.focal_min_px = L * 0.5;  // L / (2 tan 45°), tan 45° = 1 exactly
+    l.focal_max_px = L / (2.0 * det_tan_deg(5.0));
+    const double w = static_cast<double>(width), h = static_cast<double>(height);
+    l.rms_max_px = std::sqrt((w * w) + (h * h)) / 50.0;
+    return l;
+}
+
+double camera_yaw_deg(const PinholeCamera& c) {
+    return det_atan2(c.R[2][0], c.R[2][2]) * (180.0 / 3.14159265358979323846);
+}
+
+std::vector<std::string> camera_check_failures(const CameraLimits& l, const CameraFigures& f) {
+    std::vector<std::string> out;
+    const std::string head = "camera check: view " + f.view + ": ";
+    if (!(f.focal_px >= l.focal_min_px && f.focal_px <= l.focal_max_px))
+        out.push_back(head + "focal length " + fmt("%.1f", f.focal_px) + " px is outside the plausible range " +
+                      fmt("%.1f", l.focal_min_px) + ".." + fmt("%.1f", l.focal_max_px) +
+                      " px (field of view 10..90\xC2\xB0 across the longer image side)");
+    const std::string yaw = "yaw " + fmt("%+.1f", f.yaw_deg) + "\xC2\xB0";
+    if (f.view == "left" && !(f.yaw_deg <= -l.side_yaw_min_deg))
+        out.push_back(head + yaw + " is not on the left side (expected <= " + fmt("%+.1f", -l.side_yaw_min_deg) + "\xC2\xB0)");
+    else if (f.view == "right" && !(f.yaw_deg >= l.side_yaw_min_deg))
+        out.push_back(head + yaw + " is not on the right side (expected >= " + fmt("%+.1f", l.side_yaw_min_deg) + "\xC2\xB0)");
+    else if (f.view == "front" && !(std::fabs(f.yaw_deg) <= l.front_yaw_max_deg))
+        out.push_back(head + yaw + " is not frontal (expected |yaw| <= " + fmt("%.1f", l.front_yaw_max_deg) + "\xC2\xB0)");
+    if (f.has_rms && !(f.rms_px <= l.rms_max_px))
+        out.push_back(head + "pin residual " + fmt("%.1f", f.rms_px) + " px RMS is above the limit " +
+                      fmt("%.1f", l.rms_max_px) + " px (1/50 of the image diagonal)");
+    if (f.has_iou && !(f.iou >= l.iou_min))
+        out.push_back(head + "silhouette IoU " + fmt("%.3f", f.iou) + " is below the limit " + fmt("%.3f", l.iou_min));
+    return out;
+}
+
+}  // namespace facetex

@@ -1,0 +1,265 @@
+// Plausible cameras or a clear refusal (SPEC.md §3.3 shared focal length, §3.7 checks) on the shared captures:
+// pins made from the Lee Perry-Smith map projected with the true lps_flat cameras (the pixel where the
+// person's feature is), placed on a template's vertices of the same names; the ICT-FaceKit head as a template
+// of a different person, refused by the silhouette checks and accepted with pins. Skips without the data.
+#include "test_support.hpp"
+
+#include "facetex/camera.hpp"
+#include "facetex/io.hpp"
+#include "facetex/json.hpp"
+#include "facetex/landmarks.hpp"
+#include "facetex/obj.hpp"
+#include "facetex/project.hpp"
+
+#include <catch2/catch.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace facetex;
+using facetex::test::run_cli;
+
+namespace {
+
+constexpr double kTrueFocal = 1910.81001;  // captures/lps_flat/photos/cameras.json fx_px = fy_px
+
+Json report_of(const std::string& dir) {
+    auto j = load_json(dir + "/report.json");
+    REQUIRE(j.ok());
+    return *j;
+}
+
+// The capture's camera as a PinholeCamera: the view matrix as it is, the intrinsics from the projection
+// (camera_from_pinhole's formulas inverted).
+PinholeCamera pinhole_of(const Camera& c) {
+    double view[16];
+    for (int k = 0; k < 16; ++k) view[k] = static_cast<double>(glm::value_ptr(c.view)[k]);
+    const glm::dmat4 P(c.proj);
+    const double W = c.width, H = c.height;
+    return pinhole_from_gl_view(view, P[0][0] * W * 0.5, P[1][1] * H * 0.5, (1.0 - P[2][0]) * W * 0.5,
+                                (P[2][1] + 1.0) * H * 0.5, c.width, c.height);
+}
+
+// A map point as one template vertex: the vertex, or the triangle's corner of the largest weight.
+Index vertex_of(const Mesh& mesh, const MeshPoint& p) {
+    if (p.vertex != kNoIndex) return p.vertex;
+    int best = 0;
+    for (int k = 1; k < 3; ++k)
+        if (p.bary[k] > p.bary[best]) best = k;
+    return mesh.triangles[p.triangle].p[best];
+}
+
+// The face normal of a map point (of its triangle, or of the first triangle using its vertex).
+glm::dvec3 normal_of(const Mesh& mesh, const MeshPoint& p) {
+    Index t = p.triangle;
+    if (t == kNoIndex)
+        for (Index i = 0; i < mesh.triangles.size() && t == kNoIndex; ++i)
+            for (int k = 0; k < 3; ++k)
+                if (mesh.triangles[i].p[k] == p.vertex) t = i;
+    const glm::dvec3 a(mesh.positions[mesh.triangles[t].p[0]]), b(mesh.positions[mesh.triangles[t].p[1]]),
+        c(mesh.positions[mesh.triangles[t].p[2]]);
+    return glm::cross(b - a, c - a);
+}
+
+// Pins {"views": {NAME: [{"vertex", "x", "y"}]}}: for each inner point ibug_18..ibug_68 of the person's map
+// (on the person's mesh) that faces the view's camera and is not hidden (cast_ray from the camera centre stops
+// no earlier), the pixel where the true camera sees it, pinned to the template's vertex of the same name.
+// `counts` gets the pins per view.
+Json pins_for(const Mesh& person, const MeshLandmarkMap& person_map, const Mesh& tmpl, const MeshLandmarkMap& tmpl_map,
+              const std::vector<Camera>& cams, std::vector<int>& counts) {
+    Json views = Json::object();
+    for (const Camera& c : cams) {
+        const PinholeCamera pc = pinhole_of(c);
+        glm::dvec3 eye(0.0);
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) eye[k] -= pc.R[r][k] * pc.t[r];
+        Json pts = Json::array();
+        for (int i = 18; i <= 68; ++i) {
+            const std::string name = "ibug_" + std::to_string(i);
+            const MeshPoint* pp = find_mesh_point(person_map, name);
+            const MeshPoint* tp = find_mesh_point(tmpl_map, name);
+            if (!pp || !tp) continue;
+            const glm::dvec3 p = mesh_point_position(person, *pp);
+            if (!(glm::dot(normal_of(person, *pp), eye - p) > 0.0)) continue;
+            const auto hit = cast_ray(person, eye, p - eye);
+            if (hit && hit->t < 1.0 - 1e-4) continue;
+            glm::dvec2 px;
+            REQUIRE(pinhole_project(pc, p, &px));
+            Json pt = Json::object();
+            pt.set("vertex", Json::number(static_cast<double>(vertex_of(tmpl, *tp))));
+            pt.set("x", Json::number(px.x));
+            pt.set("y", Json::number(px.y));
+            pts.push(pt);
+        }
+        counts.push_back(static_cast<int>(pts.size()));
+        views.set(c.name, pts);
+    }
+    Json doc = Json::object();
+    doc.set("views", views);
+    return doc;
+}
+
+struct Capture {
+    std::string d;  // shared data
+    std::vector<std::string> photos() const {
+        const std::string p = d + "/captures/lps_flat/photos/";
+        return {"--left", p + "left.png", "--front", p + "front.png", "--right", p + "right.png", "--mattes", p + "matte"};
+    }
+};
+
+std::vector<std::string> texture_args(const Capture& cap, const std::string& mesh, const std::string& out) {
+    std::vector<std::string> a = {"texture", "--mesh", mesh};
+    const auto ph = cap.photos();
+    a.insert(a.end(), ph.begin(), ph.end());
+    a.insert(a.end(), {"--texture-size", "256", "--turntable", "0", "--render-size", "64", "--no-figures", "-o", out});
+    return a;
+}
+
+std::string lps_mesh(const Capture& c) { return c.d + "/meshes/lee_perry_smith/LeePerrySmith.obj"; }
+std::string ict_mesh(const Capture& c) { return c.d + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj"; }
+
+// Pins for `tmpl_mesh` (with its map) written to `path`.
+std::vector<int> write_pins(const Capture& cap, const std::string& tmpl_mesh, const std::string& tmpl_map_path,
+                            const std::string& path) {
+    auto person = load_obj(lps_mesh(cap));
+    REQUIRE(person.ok());
+    auto person_map = load_mesh_landmarks(test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"));
+    REQUIRE(person_map.ok());
+    auto tmpl = load_obj(tmpl_mesh);
+    REQUIRE(tmpl.ok());
+    auto tmpl_map = load_mesh_landmarks(tmpl_map_path);
+    REQUIRE(tmpl_map.ok());
+    auto cams = load_cameras(cap.d + "/captures/lps_flat/photos/cameras.json");
+    REQUIRE(cams.ok());
+    std::vector<int> counts;
+    const Json doc = pins_for(*person, *person_map, *tmpl, *tmpl_map, *cams, counts);
+    test::write_text(path, doc.dump());
+    return counts;
+}
+
+std::string figures_of(const Json& rep) {
+    std::string s;
+    const Json* al = rep.find("alignment");
+    if (const Json* f = al->find("focal"); f && f->find("focal_px"))
+        s += "shared focal " + std::to_string(f->find("focal_px")->as_number()) + " px; ";
+    for (const Json& v : al->find("views")->items()) {
+        s += v.find("view")->as_string() + ": yaw " + std::to_string(v.find("yaw_deg")->as_number());
+        if (const Json* r = v.find("rms_px")) s += " rms " + std::to_string(r->as_number());
+        if (const Json* r = v.find("iou")) s += " iou " + std::to_string(r->as_number());
+        if (const Json* r = v.find("focal_px")) s += " focal " + std::to_string(r->as_number());
+        if (const Json* r = v.find("fovy_deg")) s += " fovy " + std::to_string(r->as_number());
+        s += "; ";
+    }
+    return s;
+}
+
+}  // namespace
+
+// The person's own mesh as the template: one focal length, within 1% of the capture's, every check passed;
+// --focal per-view is recorded in the job and fits one focal length per photo.
+TEST_CASE("texture --align landmarks on lps_flat with the LPS map's pins: one focal length near the capture's", "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture and LPS mesh");
+    if (!data) return;
+    const Capture cap{*data};
+    test::TempDir out;
+    const std::vector<int> counts = write_pins(cap, lps_mesh(cap), test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"),
+                                               out.file("pins.json"));
+    INFO("pins per view: " << counts[0] << " " << counts[1] << " " << counts[2]);
+    CHECK(counts[1] == 51);
+    for (int n : counts) CHECK(n >= 20);
+    for (const char* focal : {"shared", "per-view"}) {
+        auto args = texture_args(cap, lps_mesh(cap), out.file(focal));
+        args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json"), "--focal", focal});
+        auto r = run_cli(args, 600);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        const Json rep = report_of(out.file(focal));
+        INFO(focal << ": " << figures_of(rep));
+        CHECK(rep.find("job")->find("focal")->as_string() == focal);
+        CHECK(rep.find("job")->find("camera_checks")->as_string() == "error");
+        const Json* al = rep.find("alignment");
+        CHECK(al->find("checks")->find("warnings")->size() == 0);
+        CHECK(al->find("checks")->find("on_failure")->as_string() == "error");
+        const double want_yaw[3] = {-45.0, 0.0, 45.0};
+        std::size_t v = 0;
+        for (const Json& view : al->find("views")->items()) {
+            CHECK(std::fabs(view.find("yaw_deg")->as_number() - want_yaw[v]) < 1.0);
+            CHECK(view.find("rms_px")->as_number() < 3.0);
+            CHECK(std::fabs(view.find("focal_px")->as_number() / kTrueFocal - 1.0) < (std::string(focal) == "shared" ? 0.01 : 0.1));
+            ++v;
+        }
+        if (std::string(focal) == "shared") {
+            CHECK(r.err.find("cameras: shared focal length ") != std::string::npos);
+            CHECK(std::fabs(al->find("focal")->find("focal_px")->as_number() / kTrueFocal - 1.0) < 0.01);
+        }
+    }
+}
+
+// The acceptance of issue 15 item 4, part 1: the ICT head fitted to the LPS photos' silhouettes ends with
+// side cameras far short of their ±45° (the template's shape pulls them toward the front): refused, the view
+// and the figure named, nothing written; --force accepts it with the failures as warnings.
+TEST_CASE("texture --align silhouette: the ICT template on the lps_flat photos is refused - --force warns", "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture and ICT-FaceKit mesh");
+    if (!data) return;
+    const Capture cap{*data};
+    test::TempDir out;
+    auto args = texture_args(cap, ict_mesh(cap), out.file("ict"));
+    args.insert(args.end(), {"--align", "silhouette"});
+    auto r = run_cli(args, 900);
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("facetex: error: camera check: view left: yaw ") != std::string::npos);
+    CHECK(r.err.find(" is not on the left side (expected <= -22.5\xC2\xB0)") != std::string::npos);
+    CHECK(r.err.find("(--force accepts the cameras, with warnings)") != std::string::npos);
+    CHECK_FALSE(test::file_exists(out.file("ict")));
+    args.push_back("--force");
+    auto f = run_cli(args, 900);
+    INFO(f.err);
+    REQUIRE(f.exit_code == 0);
+    const Json rep = report_of(out.file("ict"));
+    INFO(figures_of(rep));
+    CHECK(rep.find("job")->find("camera_checks")->as_string() == "warn");
+    const Json* w = rep.find("alignment")->find("checks")->find("warnings");
+    REQUIRE(w->size() >= 2);
+    CHECK((*w)[0].as_string().rfind("camera check: view left: yaw ", 0) == 0);
+    for (const Json& m : w->items()) CHECK(f.err.find("facetex: warning: " + m.as_string() + " (--force)") != std::string::npos);
+}
+
+// Part 2: with pins (the LPS map's pixels on the ICT map's vertices) the ICT head is accepted, one focal
+// length shared by the views within 15% of the capture's, the per-view residual in report.json and on
+// stderr. The per-view focal lengths of --focal per-view drift and are refused.
+TEST_CASE("texture --align landmarks: the ICT template with pins is accepted with one focal length", "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture and ICT-FaceKit mesh");
+    if (!data) return;
+    const Capture cap{*data};
+    const std::string ict_map = test::source_path("reference/landmarks/ict_facekit.ibug68.json");
+    if (!test::file_exists(ict_map)) {
+        WARN("SKIP: no " << ict_map << " (the ICT-FaceKit landmark map)");
+        return;
+    }
+    test::TempDir out;
+    const std::vector<int> counts = write_pins(cap, ict_mesh(cap), ict_map, out.file("pins.json"));
+    INFO("pins per view: " << counts[0] << " " << counts[1] << " " << counts[2]);
+    auto args = texture_args(cap, ict_mesh(cap), out.file("ict"));
+    args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json")});
+    auto r = run_cli(args, 600);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const Json rep = report_of(out.file("ict"));
+    INFO(figures_of(rep));
+    const Json* al = rep.find("alignment");
+    const double f = al->find("focal")->find("focal_px")->as_number();
+    CHECK(std::fabs(f / kTrueFocal - 1.0) <= 0.15);
+    CHECK(al->find("checks")->find("warnings")->size() == 0);
+    for (const Json& v : al->find("views")->items()) {
+        CHECK(v.find("focal_px")->as_number() == f);
+        CHECK(v.find("rms_px")->as_number() > 0.0);
+        char b[64];
+        std::snprintf(b, sizeof b, " %s %.2f px (", v.find("view")->as_string().c_str(), v.find("rms_px")->as_number());
+        CHECK(r.err.find(b) != std::string::npos);
+    }
+    char b[64];
+    std::snprintf(b, sizeof b, "cameras: shared focal length %.1f px; pin residual RMS", f);
+    CHECK(r.err.find(b) != std::string::npos);
+}
