@@ -208,6 +208,8 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     j.search_fov = true;
     j.landmarks_path = "/pins.json";
     j.figures = FigureMode::sheet;
+    j.focal = FocalMode::per_view;
+    j.camera_checks = CameraChecks::warn;
     const std::string a = texture_job_to_json(j).dump();
     auto doc = parse_json(a);
     REQUIRE(doc);
@@ -223,6 +225,13 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
     CHECK(back->landmarks_path == "/pins.json");
     CHECK(back->figures == FigureMode::sheet);
     CHECK(texture_job_to_json(j).find("figures")->as_string() == "sheet");
+    // The focal-length mode and what the camera checks do (--force) are in the record too.
+    CHECK(back->focal == FocalMode::per_view);
+    CHECK(back->camera_checks == CameraChecks::warn);
+    CHECK(texture_job_to_json(j).find("focal")->as_string() == "per-view");
+    CHECK(texture_job_to_json(j).find("camera_checks")->as_string() == "warn");
+    CHECK(texture_job_to_json(TextureJob{}).find("focal")->as_string() == "shared");
+    CHECK(texture_job_to_json(TextureJob{}).find("camera_checks")->as_string() == "error");
     // A record written before the figure modes said true or false: all or none.
     for (const auto& [text, want] : {std::pair<const char*, FigureMode>{"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": true}", FigureMode::all},
                                      {"{\"mesh\": \"/m.obj\", \"views\": [\"f\"], \"photos\": [\"/f.png\"], \"figures\": false}", FigureMode::none},
@@ -245,6 +254,8 @@ TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[v
         {"{\"method\": \"ortho\"}", "r.json:1:12: error: \"method\" must be \"pinhole\" or \"thesis\""},
         {"{\"uv\": \"box\"}", "r.json:1:8: error: \"uv\" must be \"mesh\", \"cylindrical\" or \"charts\""},
         {"{\"figures\": \"some\"}", "r.json:1:13: error: \"figures\" must be \"none\", \"sheet\" or \"all\""},
+        {"{\"focal\": \"free\"}", "r.json:1:11: error: \"focal\" must be \"shared\" or \"per-view\""},
+        {"{\"camera_checks\": \"off\"}", "r.json:1:19: error: \"camera_checks\" must be \"error\" or \"warn\""},
         {"{\"mesh\": \"/m.obj\",\n  \"figures\": 1}", "r.json:2:14: error: \"figures\" must be a string"},
     };
     for (const auto& [text, want] : bad_members) {

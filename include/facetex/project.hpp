@@ -202,9 +202,13 @@ Result<LandmarkFit> fit_camera_landmarks(const Mesh& mesh, const std::vector<Lan
 // bounded, that difference stays visible as pin residual.
 //   1. per view: the checks and the DLT of fit_camera_points (square pixels, the principal-point policy of the
 //      options; no refinement): a pose and a focal f_v = (fx0 + fy0) / 2;
-//   2. start: f0 = the median of the f_v (mean of the middle two for an even count; binary64 sort ascending),
-//      clamped to [f_min, f_max]; each view's translation moved along its optical axis so that its points'
-//      centroid keeps its image size: t_z <- t_z - ((f0 / f_v - 1) * w_c), w_c = the centroid's depth;
+//      A view whose DLT gives no camera (points behind it, singular, rank-deficient, coplanar points) and that
+//      has a start yaw starts instead from an orbit camera at that yaw (pitch 0) looking at its points'
+//      centroid from distance f0 * s_world / s_image (the RMS spreads of the points and of the pixels);
+//   2. start: f0 = the median of the f_v inside [f_min, f_max] (mean of the middle two for an even count;
+//      binary64 sort ascending), sqrt(f_min * f_max) when none is; each DLT view's translation moved along its
+//      optical axis so that its points' centroid keeps its image size: t_z <- t_z - ((f0 / f_v - 1) * w_c),
+//      w_c = the centroid's depth;
 //      a fitted principal point starts at the mean of the views' DLT principal points (view order);
 //   3. Levenberg–Marquardt over [view 0: w (3), t (3) | view 1: ... | f | (cx, cy)] on the sum of all views'
 //      squared residuals, §3.3's rules (Cayley rotation increments, lambda schedule, stopping rule), f kept in
@@ -214,6 +218,9 @@ struct SharedFitView {
     std::string name;                 // for error messages: 'view "NAME": ...'
     std::vector<glm::dvec3> world;    // >= 6 points (a template's vertices or named points)
     std::vector<glm::dvec2> image;    // their pixels (continuous, y down)
+    // The nominal yaw of the view (left -45, front 0, right +45): the start when its DLT gives no camera.
+    bool has_start_yaw = false;
+    double start_yaw_deg = 0.0;
 };
 
 struct SharedFitOptions {
@@ -232,7 +239,8 @@ struct SharedFit {
     double focal_px = 0.0;                // the shared focal length
     double start_focal_px = 0.0;          // f0 of step 2
     bool focal_at_bound = false;          // focal_px == f_min or == f_max
-    std::vector<double> dlt_focal_px;     // f_v of step 1, per view
+    std::vector<double> dlt_focal_px;     // f_v of step 1, per view (f0 for a view started from its yaw)
+    std::vector<bool> started_from_yaw;   // per view: its DLT gave no camera, the orbit start was used
     std::vector<double> rms_px;           // per view: sqrt(sum((dx^2 + dy^2)) / n_v), after refinement
     double rms_px_all = 0.0;              // the same over every point of every view
     int iterations = 0;

@@ -149,15 +149,63 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
     lo.max_iterations = 0;
     SharedFit out;
     JointState s;
+    std::vector<double> dlt_ok;        // the DLT focal lengths in range, for the median
+    std::vector<bool> from_yaw(V, false);
     for (const SharedFitView& view : views) {
         auto fit = fit_camera_points(view.world, view.image, lo);
-        if (!fit) return Error("view \"" + view.name + "\": " + fit.error().message);
+        if (!fit) {
+            // A DLT that gives no camera (nearly coplanar face points, a template of another shape) is
+            // replaced by the nominal orbit start when the view has one; input errors stay errors.
+            const std::string& m = fit.error().message;
+            const bool dlt_failed = m.find("behind the fitted camera") != std::string::npos ||
+                                    m.find("singular") != std::string::npos || m.find("rank-deficient") != std::string::npos ||
+                                    m.find("coplanar") != std::string::npos;
+            if (!view.has_start_yaw || !dlt_failed) return Error("view \"" + view.name + "\": " + m);
+            from_yaw[s.cams.size()] = true;
+            s.cams.push_back(PinholeCamera{});
+            out.dlt_focal_px.push_back(0.0);
+            continue;
+        }
         s.cams.push_back(fit->camera);
         out.dlt_focal_px.push_back(fit->camera.fx);
+        if (fit->camera.fx >= o.f_min && fit->camera.fx <= o.f_max) dlt_ok.push_back(fit->camera.fx);
     }
     // Step 2: the shared start.
-    s.f = std::min(std::max(median_of(out.dlt_focal_px), o.f_min), o.f_max);
+    s.f = dlt_ok.empty() ? std::sqrt(o.f_min * o.f_max) : median_of(dlt_ok);
     out.start_focal_px = s.f;
+    for (std::size_t v = 0; v < V; ++v) {
+        if (!from_yaw[v]) continue;
+        // The orbit start: yaw start_yaw_deg, pitch 0, looking at the points' centroid from the distance at
+        // which their RMS spread about it, s_w, appears as the pixels' RMS spread about theirs, s_i: d = f0 s_w / s_i.
+        const std::vector<glm::dvec3>& world = views[v].world;
+        const std::vector<glm::dvec2>& image = views[v].image;
+        const double n = static_cast<double>(world.size());
+        glm::dvec3 m(0.0);
+        glm::dvec2 mi(0.0);
+        for (std::size_t i = 0; i < world.size(); ++i) {
+            m = glm::dvec3(m.x + world[i].x, m.y + world[i].y, m.z + world[i].z);
+            mi = glm::dvec2(mi.x + image[i].x, mi.y + image[i].y);
+        }
+        m = glm::dvec3(m.x / n, m.y / n, m.z / n);
+        mi = glm::dvec2(mi.x / n, mi.y / n);
+        double sw = 0.0, si = 0.0;
+        for (std::size_t i = 0; i < world.size(); ++i) {
+            const glm::dvec3 d(world[i].x - m.x, world[i].y - m.y, world[i].z - m.z);
+            const glm::dvec2 e(image[i].x - mi.x, image[i].y - mi.y);
+            sw = sw + (((d.x * d.x) + (d.y * d.y)) + (d.z * d.z));
+            si = si + ((e.x * e.x) + (e.y * e.y));
+        }
+        OrbitCamera oc;
+        oc.yaw_deg = views[v].start_yaw_deg;
+        oc.target = m;
+        oc.distance = si > 0.0 ? (s.f * std::sqrt(sw / n)) / std::sqrt(si / n) : 1.0;
+        oc.width = o.width;
+        oc.height = o.height;
+        auto pc = pinhole_orbit(oc);
+        if (!pc) return Error("view \"" + views[v].name + "\": landmark fit: " + pc.error().message);
+        s.cams[v] = *pc;
+        out.dlt_focal_px[v] = s.f;  // no DLT focal: the start's, so step 2's axis move is none
+    }
     if (o.fit_principal_point) {
         double sx = 0.0, sy = 0.0;
         for (const PinholeCamera& c : s.cams) {
@@ -242,6 +290,7 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
         }
     }
     out.cameras = s.cams;
+    out.started_from_yaw = from_yaw;
     out.focal_px = s.f;
     out.focal_at_bound = s.f == o.f_min || s.f == o.f_max;
     out.iterations = it;

@@ -76,8 +76,13 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
     out.focal.set("mode", Json::string(to_string(job.focal)));
     if (job.focal == FocalMode::shared) {
         std::vector<SharedFitView> sv(views.size());
-        for (std::size_t v = 0; v < views.size(); ++v)
+        for (std::size_t v = 0; v < views.size(); ++v) {
             if (Status st = pins_to_points(mesh, *pins[v], sv[v]); !st) return Error(job.landmarks_path, st.error().message);
+            // The thesis' views, as the silhouette search starts them: the start where a DLT gives no camera.
+            const std::string& n = views[v].name;
+            sv[v].has_start_yaw = n == "left" || n == "front" || n == "right";
+            sv[v].start_yaw_deg = n == "left" ? -45.0 : (n == "right" ? 45.0 : 0.0);
+        }
         SharedFitOptions so;
         so.width = W;
         so.height = H;
@@ -88,6 +93,8 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
         cams = fit->cameras;
         rms = fit->rms_px;
         dlt = fit->dlt_focal_px;
+        for (std::size_t v = 0; v < views.size(); ++v)
+            if (fit->started_from_yaw[v]) dlt[v] = 0.0;  // report.json: dlt_focal_px 0 = no DLT camera, the orbit start
         out.focal.set("focal_px", num(fit->focal_px));
         out.focal.set("start_focal_px", num(fit->start_focal_px));
         out.focal.set("range_px", vec_json({limits.focal_min_px, limits.focal_max_px}));
@@ -289,6 +296,10 @@ Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<Ba
         f.has_iou = true;
         f.iou = fit->iou;
         figures.push_back(f);
+        // Refused as soon as a view fails (the later views' searches would be wasted).
+        if (job.camera_checks == CameraChecks::error &&
+            !camera_check_failures(camera_limits(views[v].photo.width, views[v].photo.height), f).empty())
+            return check_fitted_cameras(job, views[v].photo.width, views[v].photo.height, figures, alignment);
         Json j = Json::object();
         j.set("view", Json::string(views[v].name));
         j.set("iou", num(fit->iou));
