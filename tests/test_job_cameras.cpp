@@ -159,7 +159,7 @@ std::string figures_of(const Json& rep) {
 
 // The person's own mesh as the template: one focal length, within 1% of the capture's, every check passed;
 // --focal per-view is recorded in the job and fits one focal length per photo.
-TEST_CASE("texture --align landmarks on lps_flat with the LPS map's pins: one focal length near the capture's", "[texture]") {
+TEST_CASE("texture --align landmarks: the LPS map's pins on lps_flat give one focal length near the capture's", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture and LPS mesh");
     if (!data) return;
     const Capture cap{*data};
