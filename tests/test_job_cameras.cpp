@@ -289,3 +289,66 @@ TEST_CASE("texture --align landmarks: the ICT template with pins is accepted wit
                         ": error: view \"left\": landmark fit: 45 of 45 points are behind the fitted camera\n");
     CHECK_FALSE(test::file_exists(out.file("per-view")));
 }
+
+TEST_CASE("texture --focal: a word other than shared or per-view is a usage error", "[texture]") {
+    test::TempDir out;
+    auto r = run_cli({"texture", "--mesh", out.file("m.obj"), "--front", out.file("f.png"), "-o", out.file("o"),
+                      "--align", "landmarks", "--focal", "free"});
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--focal: expected shared or per-view, got 'free'") != std::string::npos);
+    CHECK_FALSE(test::file_exists(out.file("o")));
+}
+
+// The checks on a pin fit, without shared data: the procedural capture's exact projections (as the
+// landmark test of test_job.cpp makes them) with the left and right photos' pins swapped — each fits
+// exactly (RMS ~0), but the camera named left sits on the right: refused with the figure, nothing written;
+// --force writes the outputs with both side views' warnings.
+TEST_CASE("texture --align landmarks: pins of the right photo filed under left are refused - --force warns", "[texture]") {
+    const std::string cap = test::procedural_capture(256);
+    test::TempDir out;
+    auto mesh = load_obj(cap + "/mesh.obj");
+    REQUIRE(mesh.ok());
+    auto cams = load_cameras(cap + "/cameras.json");
+    REQUIRE(cams.ok());
+    Json views = Json::object();
+    for (const Camera& c : *cams) {
+        const PinholeCamera pc = pinhole_of(c);
+        Json pts = Json::array();
+        for (int k = 0; k < 24; ++k) {
+            const std::size_t id = (static_cast<std::size_t>(k) * 337u + 11u) % mesh->positions.size();
+            glm::dvec2 px;
+            REQUIRE(pinhole_project(pc, glm::dvec3(mesh->positions[id]), &px));
+            Json pt = Json::object();
+            pt.set("vertex", Json::number(static_cast<double>(id)));
+            pt.set("x", Json::number(px.x));
+            pt.set("y", Json::number(px.y));
+            pts.push(pt);
+        }
+        views.set(c.name == "left" ? "right" : (c.name == "right" ? "left" : c.name), pts);
+    }
+    Json doc = Json::object();
+    doc.set("views", views);
+    test::write_text(out.file("pins.json"), doc.dump());
+    std::vector<std::string> args = {"texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png", "--front",
+                                     cap + "/front.png", "--right", cap + "/right.png", "--align", "landmarks",
+                                     "--landmarks", out.file("pins.json"), "--texture-size", "128", "--turntable", "0",
+                                     "--render-size", "32", "--no-figures", "-o", out.file("o")};
+    auto r = run_cli(args);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "facetex: error: camera check: view left: yaw +45.0\xC2\xB0 is not on the left side (expected <= "
+                   "-22.5\xC2\xB0) (--force accepts the cameras, with warnings)\n");
+    CHECK_FALSE(test::file_exists(out.file("o")));
+    args.push_back("--force");
+    auto f = run_cli(args);
+    INFO(f.err);
+    REQUIRE(f.exit_code == 0);
+    const Json rep = report_of(out.file("o"));
+    const Json* w = rep.find("alignment")->find("checks")->find("warnings");
+    REQUIRE(w->size() == 2);
+    CHECK((*w)[0].as_string() == "camera check: view left: yaw +45.0\xC2\xB0 is not on the left side (expected <= -22.5\xC2\xB0)");
+    CHECK((*w)[1].as_string() == "camera check: view right: yaw -45.0\xC2\xB0 is not on the right side (expected >= +22.5\xC2\xB0)");
+    CHECK(f.err.find("facetex: warning: camera check: view right: yaw -45.0\xC2\xB0 is not on the right side (expected >= "
+                     "+22.5\xC2\xB0) (--force)\n") != std::string::npos);
+    CHECK(rep.find("alignment")->find("checks")->find("rms_max_px")->as_number() == std::sqrt(2.0 * 256.0 * 256.0) / 50.0);
+    CHECK(rep.find("alignment")->find("focal")->find("rms_px")->as_number() < 1e-6);
+}
