@@ -406,8 +406,9 @@ TEST_CASE("thesis parameter file and landmark file", "[project]") {
     CHECK(lerr(R"({"views": {"front": [{"vertex": 1.5, "x": 1, "y": 2}]}})") ==
           "L.json:1:33: error: landmarks: view 'front' point 0: vertex must be a non-negative integer id");
     CHECK(lerr(R"({"views": {"front": [{"vertex": 1, "x": 1}]}})") ==
-          "L.json:1:22: error: landmarks: view 'front' point 0: needs vertex, x and y");
-    CHECK(lerr(R"({"view": {}})") == "L.json:1:10: error: landmarks: unknown member 'view' (expected views)");
+          "L.json:1:22: error: landmarks: view 'front' point 0: needs vertex or name, and x and y");
+    CHECK(lerr(R"({"view": {}})") == "L.json:1:10: error: landmarks: unknown member 'view' (expected views, scheme, detector, "
+                                      "detections, compare_map)");
 }
 
 TEST_CASE("orbit camera: the cameras.json convention and roll", "[project]") {

@@ -820,7 +820,8 @@ TEST_CASE("texture --mesh-landmarks: the front photo owns the face core - a bad 
         args.insert(args.end(), {"--no-figures", "--mesh-landmarks", map});
         auto r = run_cli(args);
         CHECK(r.exit_code == 1);
-        CHECK(r.err.find("--mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras) only") != std::string::npos);
+        CHECK(r.err.find("error: --mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras), for the "
+                         "face core, and by --align landmarks, for named pins, only") != std::string::npos);
         CHECK_FALSE(exists(out.file("o_rule")));
     }
     for (const auto& [file, msg] : bad) {

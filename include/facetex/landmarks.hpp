@@ -17,6 +17,7 @@
 #include "facetex/common.hpp"
 #include "facetex/json.hpp"
 #include "facetex/mesh.hpp"
+#include "facetex/project.hpp"
 
 #include <array>
 #include <optional>
@@ -54,6 +55,45 @@ Status check_mesh_landmarks(const MeshLandmarkMap& map, const Mesh& mesh, const 
 const MeshPoint* find_mesh_point(const MeshLandmarkMap& map, std::string_view name);
 // Its position: the vertex, or Σ bary[k]·positions[p[k]] (k = 0, 1, 2 in order, binary64). Contract: in range.
 glm::dvec3 mesh_point_position(const Mesh& mesh, const MeshPoint& p);
+
+// ---------------------------------------------------------------------------------------------------------
+// Pins resolved to template points (SPEC.md §3.3.1): a view of a pin file (project.hpp pin_file_from_json) →
+// one 3D point, pixel and label per pin, for fit_camera_points. Rules, in this order:
+//   * a vertex pin is the mesh position of its vertex; a named pin NAME is the map's point NAME
+//     (mesh_point_position: the vertex, or the triangle's barycentric point);
+//   * a vertex pin overrides a named pin NAME of its view (the named pin is left out, its name listed in
+//     `overridden`) when it carries the same name, or when the map's NAME is {"vertex": V} and the vertex pin
+//     pins V: a pin placed by hand on a template vertex beats a detected one, wherever it is in the file;
+//   * the map's points that the view does not name are simply not pinned (fewer pins, no error);
+//   * labels: "vertex V" (unnamed vertex pin), "NAME (vertex V)" (named vertex pin), "NAME" (named pin).
+// Errors, at the pin's line:column in `file`, "landmarks: view 'V' pin K (LABEL): " followed by
+//   "vertex id V out of range (the mesh has N vertices)"
+//   "a named pin needs the template's landmark map (--mesh-landmarks M.json)"
+//   "'NAME' is not in the landmark map MAP_FILE"
+//   "pixel (X, Y) is outside the WxH photo"      (a pin must lie in [0, W] x [0, H]; every pin is checked)
+// and, at the file's "scheme" (when a view has a named pin and the file states one):
+//   "landmarks: the pins' scheme is 'S' but the landmark map MAP_FILE is 'T'".
+// Contract: `map` (when given) checked against `mesh` (check_mesh_landmarks); width, height > 0.
+struct ResolvedPin {
+    std::string label;
+    Index vertex = kNoIndex;   // the vertex pin's vertex; kNoIndex for a named pin
+    glm::dvec3 world{0.0};     // the template point, binary64
+    glm::dvec2 pixel{0.0};     // continuous pixel coordinates
+    double confidence = -1.0;  // as in the file (-1: none)
+    std::int64_t line = 0, column = 0;  // the pin in the file
+};
+struct ResolvedView {
+    std::string name;
+    std::vector<ResolvedPin> pins;        // file order, overridden named pins left out
+    std::size_t vertex_pins = 0;          // of pins: vertex pins
+    std::size_t named_pins = 0;           // of pins: named pins (through the map)
+    std::vector<std::string> overridden;  // the named pins a vertex pin replaced, file order
+};
+Result<ResolvedView> resolve_pins(const PinFile& pins, const LandmarkView& view, const Mesh& mesh,
+                                  const MeshLandmarkMap* map, const std::string& file, const std::string& map_file,
+                                  int width, int height);
+// Whether any view of the file has a named pin (one that needs a map).
+bool pins_need_map(const PinFile& pins);
 
 // The ray through the centre of pixel (px, py) (image rows down, pixel (0, 0)'s centre at (0.5, 0.5)) of a
 // camera: the points of NDC (x, y, −1) and (x, y, 1), x = 2·px/W − 1, y = 1 − 2·py/H, mapped back by the inverse

@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace facetex {
@@ -160,6 +161,10 @@ struct LandmarkFitOptions {
     bool has_principal_point = false; // fixed principal point: (cx, cy) if set, else (width / 2, height / 2);
     double cx = 0.0, cy = 0.0;        // with fit_principal_point, ignored (the DLT's is the start)
     int max_iterations = 100;         // LM iterations (accepted or rejected steps), >= 0
+    // Optional: one label per point (a pin's, resolve_pins), named in the messages about single points
+    // ("point K (LABEL) is not finite", "N of M points are behind the fitted camera: LABEL, LABEL"); empty or
+    // of another size: points by index only.
+    std::vector<std::string> labels;
 };
 
 struct LandmarkFit {
@@ -184,7 +189,7 @@ struct Landmark {
 //   "landmark fit: the 2D points are collinear (or coincident)"
 //   "landmark fit: the correspondences do not determine a camera (rank-deficient DLT system)"
 //   "landmark fit: the DLT camera is singular"
-//   "landmark fit: N of M points are behind the fitted camera"
+//   "landmark fit: N of M points are behind the fitted camera"  (with labels: ": LABEL, LABEL, ...")
 //   "landmark fit: image size WxH must be positive"
 Result<LandmarkFit> fit_camera_points(const std::vector<glm::dvec3>& world, const std::vector<glm::dvec2>& image,
                                       const LandmarkFitOptions& options);
@@ -193,15 +198,49 @@ Result<LandmarkFit> fit_camera_points(const std::vector<glm::dvec3>& world, cons
 Result<LandmarkFit> fit_camera_landmarks(const Mesh& mesh, const std::vector<Landmark>& landmarks,
                                          const LandmarkFitOptions& options);
 
-// Landmark files (`--align landmarks`): {"views": {"NAME": [{"vertex": ID, "x": X, "y": Y}, ...], ...}} with
-// ID a non-negative integer and X, Y pixel coordinates (continuous, y down, pixel centres at +0.5). Views keep
-// the file order. Unknown members are errors; errors carry file/line/column. Vertex ids are checked against a
-// mesh later, by fit_camera_landmarks.
+// Pin files (`--align landmarks --landmarks L.json`, SPEC.md §3.3.1): which template point is where in each photo.
+//   {"scheme": "ibug68",                                   (optional: the scheme of the named pins)
+//    "views": {"front": [{"vertex": 123, "x": X, "y": Y},   (a vertex pin: template vertex 123 at pixel X, Y)
+//                        {"name": "ibug_31", "x": X, "y": Y, "confidence": 0.9},   (a named pin, via the map)
+//                        {"vertex": 456, "name": "ibug_9", "x": X, "y": Y}, ...],  (a vertex pin for a name)
+//              ...}}
+// X, Y are continuous pixel coordinates (x right, y down, pixel centres at +0.5). A pin's members: "vertex" (a
+// non-negative integer id) and/or "name" (a non-empty string) — at least one —, "x" and "y" (finite numbers),
+// optional "confidence" (a number in [0, 1]) and "spread_px" (a number >= 0, what `facetex landmarks` writes);
+// neither of the last two changes the fit (they are carried to the report). The file's other members:
+// "scheme" (a string), and the informational members `facetex landmarks` writes, "detector" (a string),
+// "detections" and "compare_map" (objects, not read further), so its output is a pin file as it is. Unknown
+// members are errors. Checked here, at the offending value's line:column: two vertex pins of one vertex, or two
+// pins of one name of the same kind (both vertex pins, or both named) in a view ("... is pinned twice (first at
+// L:C)"). A vertex pin and a named pin of the same name are not a duplicate: the vertex pin overrides the named
+// one (resolve_pins, landmarks.hpp). Vertex ids, names and pixels are checked against a mesh, a map and a photo
+// later, by resolve_pins.
+struct PinEntry {
+    Index vertex = kNoIndex;   // kNoIndex: a named pin (its point comes from the template's map)
+    std::string name;          // "" for an unnamed vertex pin
+    double x = 0.0;            // pixel coordinates (continuous, y down)
+    double y = 0.0;
+    double confidence = -1.0;  // in [0, 1] when the file gives one, else -1
+    double spread_px = -1.0;   // >= 0 when the file gives one, else -1
+    std::int64_t line = 0, column = 0;  // the pin's object in the file
+};
 struct LandmarkView {
     std::string name;
-    std::vector<Landmark> points;
+    std::vector<Landmark> points;  // the vertex pins (vertex, x, y), in file order
+    std::vector<PinEntry> pins;    // every pin, vertex and named, in file order
+    std::int64_t line = 0, column = 0;  // the view's array in the file
 };
+struct PinFile {
+    std::string scheme;            // "" when the file has none
+    std::int64_t scheme_line = 0, scheme_column = 0;
+    std::vector<LandmarkView> views;  // in file order
+};
+Result<PinFile> pin_file_from_json(const Json& j, const std::string& file);
+// The views of pin_file_from_json (the pre-named-pin entry point).
 Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file);
+// The pin file as JSON, the inverse of pin_file_from_json: "scheme" when not empty, then "views", each pin
+// {"vertex"?, "name"?, "x", "y", "confidence"?, "spread_px"?} (numbers shortest round-trip).
+Json pin_file_to_json(const PinFile& pins);
 
 // Symmetric eigen-decomposition by cyclic Jacobi, fixed order (exposed for tests). `a` is n x n row-major,
 // symmetric, n <= 16. On return `values` holds the eigenvalues in ascending order (stable by index) and

@@ -96,7 +96,8 @@ Status fit_check_inputs(const std::vector<glm::dvec3>& world, const std::vector<
     for (std::size_t i = 0; i < n; ++i) {
         if (!std::isfinite(world[i].x) || !std::isfinite(world[i].y) || !std::isfinite(world[i].z) ||
             !std::isfinite(image[i].x) || !std::isfinite(image[i].y))
-            return Error("landmark fit: point " + std::to_string(i) + " is not finite");
+            return Error("landmark fit: point " + std::to_string(i) +
+                         (o.labels.size() == n ? " (" + o.labels[i] + ")" : std::string()) + " is not finite");
     }
     return Status::success();
 }
@@ -275,16 +276,22 @@ PinholeCamera fit_start_camera(const DltCamera& d, const LandmarkFitOptions& o) 
 }
 
 // Error unless every point is in front of the camera (camera-space Z < 0).
-Status fit_check_in_front(const PinholeCamera& c, const std::vector<glm::dvec3>& world) {
+// With labels, the message lists the points behind (in index order).
+Status fit_check_in_front(const PinholeCamera& c, const std::vector<glm::dvec3>& world,
+                          const std::vector<std::string>& labels) {
     const std::size_t n = world.size();
     std::size_t behind = 0;
+    std::string which;
     for (std::size_t i = 0; i < n; ++i) {
         const double z = (((c.R[2][0] * world[i].x) + (c.R[2][1] * world[i].y)) + (c.R[2][2] * world[i].z)) + c.t[2];
-        if (!(z < 0.0)) ++behind;
+        if (!(z < 0.0)) {
+            ++behind;
+            if (labels.size() == n) which += (which.empty() ? ": " : ", ") + labels[i];
+        }
     }
     if (behind)
         return Error("landmark fit: " + std::to_string(behind) + " of " + std::to_string(n) +
-                     " points are behind the fitted camera");
+                     " points are behind the fitted camera" + which);
     return Status::success();
 }
 
@@ -448,7 +455,7 @@ Result<LandmarkFit> fit_camera_points(const std::vector<glm::dvec3>& world, cons
     auto dlt = fit_rq(*proj);
     if (!dlt) return dlt.error();
     const PinholeCamera start = fit_start_camera(*dlt, o);
-    if (Status st = fit_check_in_front(start, world); !st) return st.error();
+    if (Status st = fit_check_in_front(start, world, o.labels); !st) return st.error();
 
     LandmarkFit fit;
     // The DLT camera with its own principal point and focal lengths (skew dropped), for the report.
@@ -466,48 +473,140 @@ Result<LandmarkFit> fit_camera_points(const std::vector<glm::dvec3>& world, cons
     return fit;
 }
 
-Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file) {
+namespace {
+
+// One pin of a view (project.hpp PinEntry); `where` names it in messages.
+Result<PinEntry> pin_from_json(const Json& pt, const std::string& file, const std::string& where) {
+    if (!pt.is_object())
+        return json_error(file, pt, where + ": expected {\"vertex\" or \"name\", \"x\", \"y\"}");
+    PinEntry p;
+    p.line = pt.line;
+    p.column = pt.column;
+    bool hx = false, hy = false, hname = false;
+    for (const auto& [k, v] : pt.members()) {
+        if (k == "vertex") {
+            const double d = v.is_number() ? v.as_number() : -1.0;
+            if (!(d >= 0.0 && d < 4294967295.0) || d != std::floor(d))
+                return json_error(file, v, where + ": vertex must be a non-negative integer id");
+            p.vertex = static_cast<Index>(d);
+        } else if (k == "name") {
+            if (!v.is_string() || v.as_string().empty())
+                return json_error(file, v, where + ": name must be a non-empty string");
+            p.name = v.as_string();
+            hname = true;
+        } else if (k == "x" || k == "y") {
+            auto x = json_finite(v, file, where + ": " + k);
+            if (!x) return x.error();
+            (k == "x" ? p.x : p.y) = *x;
+            (k == "x" ? hx : hy) = true;
+        } else if (k == "confidence") {
+            if (!v.is_number() || !(v.as_number() >= 0.0 && v.as_number() <= 1.0))
+                return json_error(file, v, where + ": confidence must be a number in [0, 1]");
+            p.confidence = v.as_number();
+        } else if (k == "spread_px") {
+            if (!v.is_number() || !(v.as_number() >= 0.0) || !std::isfinite(v.as_number()))
+                return json_error(file, v, where + ": spread_px must be a finite number >= 0");
+            p.spread_px = v.as_number();
+        } else {
+            return json_error(file, v, where + ": unknown member '" + k +
+                                           "' (expected vertex, name, x, y, confidence, spread_px)");
+        }
+    }
+    if ((p.vertex == kNoIndex && !hname) || !hx || !hy)
+        return json_error(file, pt, where + ": needs vertex or name, and x and y");
+    return p;
+}
+
+// "L:C" of a pin, for "first at" in the duplicate messages.
+std::string at_text(const PinEntry& p) { return std::to_string(p.line) + ":" + std::to_string(p.column); }
+
+// The duplicate rule of a view (project.hpp): an Error at the second pin, or success.
+Status check_duplicates(const LandmarkView& lv, const std::string& file) {
+    for (std::size_t i = 0; i < lv.pins.size(); ++i)
+        for (std::size_t k = 0; k < i; ++k) {
+            const PinEntry& a = lv.pins[k];
+            const PinEntry& b = lv.pins[i];
+            const bool av = a.vertex != kNoIndex, bv = b.vertex != kNoIndex;
+            std::string what;
+            if (av && bv && a.vertex == b.vertex) what = "vertex " + std::to_string(b.vertex);
+            else if (av == bv && !b.name.empty() && a.name == b.name) what = "'" + b.name + "'";
+            if (what.empty()) continue;
+            return Error(file, b.line, b.column,
+                         "landmarks: view '" + lv.name + "' pin " + std::to_string(i) + ": " + what +
+                             " is pinned twice (first at " + at_text(a) + ")");
+        }
+    return Status::success();
+}
+
+}  // namespace
+
+Result<PinFile> pin_file_from_json(const Json& j, const std::string& file) {
     if (!j.is_object()) return json_error(file, j, "landmarks: expected an object with \"views\"");
+    PinFile out;
     const Json* views = nullptr;
     for (const auto& [key, v] : j.members()) {
-        if (key == "views") views = &v;
-        else return json_error(file, v, "landmarks: unknown member '" + key + "' (expected views)");
+        if (key == "views") {
+            views = &v;
+        } else if (key == "scheme" || key == "detector") {
+            if (!v.is_string()) return json_error(file, v, "landmarks: \"" + key + "\" must be a string");
+            if (key == "scheme") {
+                out.scheme = v.as_string();
+                out.scheme_line = v.line;
+                out.scheme_column = v.column;
+            }
+        } else if (key == "detections" || key == "compare_map") {
+            if (!v.is_object()) return json_error(file, v, "landmarks: \"" + key + "\" must be an object");
+        } else {
+            return json_error(file, v, "landmarks: unknown member '" + key +
+                                           "' (expected views, scheme, detector, detections, compare_map)");
+        }
     }
     if (!views) return Error(file, j.line, j.column, "landmarks: missing \"views\"");
     if (!views->is_object()) return json_error(file, *views, "landmarks: \"views\" must be an object");
-    std::vector<LandmarkView> out;
     for (const auto& [name, arr] : views->members()) {
         if (!arr.is_array()) return json_error(file, arr, "landmarks: view '" + name + "': expected an array of points");
         LandmarkView lv;
         lv.name = name;
+        lv.line = arr.line;
+        lv.column = arr.column;
         for (std::size_t i = 0; i < arr.size(); ++i) {
-            const Json& pt = arr[i];
-            const std::string where = "landmarks: view '" + name + "' point " + std::to_string(i);
-            if (!pt.is_object()) return json_error(file, pt, where + ": expected {\"vertex\", \"x\", \"y\"}");
-            Landmark l;
-            bool hv = false, hx = false, hy = false;
-            for (const auto& [k, v] : pt.members()) {
-                if (k == "vertex") {
-                    const double d = v.is_number() ? v.as_number() : -1.0;
-                    if (!(d >= 0.0 && d < 4294967295.0) || d != std::floor(d))
-                        return json_error(file, v, where + ": vertex must be a non-negative integer id");
-                    l.vertex = static_cast<Index>(d);
-                    hv = true;
-                } else if (k == "x" || k == "y") {
-                    auto x = json_finite(v, file, where + ": " + k);
-                    if (!x) return x.error();
-                    (k == "x" ? l.x : l.y) = *x;
-                    (k == "x" ? hx : hy) = true;
-                } else {
-                    return json_error(file, v, where + ": unknown member '" + k + "' (expected vertex, x, y)");
-                }
-            }
-            if (!hv || !hx || !hy) return json_error(file, pt, where + ": needs vertex, x and y");
-            lv.points.push_back(l);
+            auto p = pin_from_json(arr[i], file, "landmarks: view '" + name + "' point " + std::to_string(i));
+            if (!p) return p.error();
+            if (p->vertex != kNoIndex) lv.points.push_back(Landmark{p->x, p->y, p->vertex});
+            lv.pins.push_back(std::move(*p));
         }
-        out.push_back(std::move(lv));
+        if (Status s = check_duplicates(lv, file); !s) return s.error();
+        out.views.push_back(std::move(lv));
     }
     return out;
+}
+
+Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file) {
+    auto pf = pin_file_from_json(j, file);
+    if (!pf) return pf.error();
+    return std::move(pf->views);
+}
+
+Json pin_file_to_json(const PinFile& pins) {
+    Json j = Json::object();
+    if (!pins.scheme.empty()) j.set("scheme", Json::string(pins.scheme));
+    Json views = Json::object();
+    for (const LandmarkView& lv : pins.views) {
+        Json arr = Json::array();
+        for (const PinEntry& p : lv.pins) {
+            Json o = Json::object();
+            if (p.vertex != kNoIndex) o.set("vertex", Json::number(static_cast<double>(p.vertex)));
+            if (!p.name.empty()) o.set("name", Json::string(p.name));
+            o.set("x", Json::number(p.x));
+            o.set("y", Json::number(p.y));
+            if (p.confidence >= 0.0) o.set("confidence", Json::number(p.confidence));
+            if (p.spread_px >= 0.0) o.set("spread_px", Json::number(p.spread_px));
+            arr.push(std::move(o));
+        }
+        views.set(lv.name, std::move(arr));
+    }
+    j.set("views", std::move(views));
+    return j;
 }
 
 Result<LandmarkFit> fit_camera_landmarks(const Mesh& mesh, const std::vector<Landmark>& landmarks,

@@ -3,10 +3,12 @@
 #include "job_progress.hpp"
 #include "job_steps.hpp"
 
+#include "facetex/landmarks.hpp"
 #include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 
 #include <algorithm>
+#include <optional>
 
 namespace facetex::job_steps {
 
@@ -28,35 +30,80 @@ double det4(const glm::mat4& m32) {
 struct LandmarkCameras {
     std::vector<Camera> cameras;  // one per view, in view order
     Json views;                   // report.json "alignment" "views"
+    bool named_pins = false;      // the pins used the landmark map (--mesh-landmarks)
 };
 
-// Each photo's camera from >= 6 landmarks: normalised DLT + Levenberg–Marquardt (project.hpp), then the
-// OpenGL matrices of that pinhole camera (near/far from the mesh's bounding sphere, camera.hpp).
+// The template's landmark map for named pins (--mesh-landmarks; checked against the mesh), or nullopt when the
+// pin file names no points. Named pins without a map, and a map that nothing uses, are errors.
+Result<std::optional<MeshLandmarkMap>> pin_map(const TextureJob& job, const Mesh& mesh, const PinFile& pins) {
+    if (!pins_need_map(pins)) {
+        if (!job.mesh_landmarks_path.empty() && !face_core_rule(job))
+            return Error(job.mesh_landmarks_path, "--mesh-landmarks is not used: the pins of " + job.landmarks_path +
+                                                      " name no points, and only --assign best-view --seam mrf "
+                                                      "(pinhole cameras) has a face core");
+        return std::optional<MeshLandmarkMap>();
+    }
+    if (job.mesh_landmarks_path.empty()) return std::optional<MeshLandmarkMap>();  // resolve_pins names the pin
+    auto map = load_mesh_landmarks(job.mesh_landmarks_path);
+    if (!map) return map.error();
+    if (Status s = check_mesh_landmarks(*map, mesh, job.mesh_landmarks_path); !s) return s.error();
+    return std::optional<MeshLandmarkMap>(std::move(*map));
+}
+
+// Each photo's camera from >= 6 pins (vertex pins, and named pins through the map: resolve_pins), fitted by
+// normalised DLT + Levenberg–Marquardt (project.hpp), then the OpenGL matrices of that pinhole camera
+// (near/far from the mesh's bounding sphere, camera.hpp). Every view is resolved before any is fitted, so a
+// bad pin is reported whichever view it is in.
 Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views) {
     if (job.landmarks_path.empty()) return Error("--align landmarks needs --landmarks L.json");
     auto doc = load_json(job.landmarks_path);
     if (!doc) return doc.error();
-    auto lv = landmarks_from_json(*doc, job.landmarks_path);
-    if (!lv) return lv.error();
+    auto pf = pin_file_from_json(*doc, job.landmarks_path);
+    if (!pf) return pf.error();
+    auto map = pin_map(job, mesh, *pf);
+    if (!map) return map.error();
+    const MeshLandmarkMap* mp = *map ? &**map : nullptr;
+    std::vector<ResolvedView> resolved;
+    for (const BakeView& view : views) {
+        const LandmarkView* found = nullptr;
+        for (const auto& l : pf->views)
+            if (l.name == view.name) found = &l;
+        if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + view.name + "\"");
+        auto rv = resolve_pins(*pf, *found, mesh, mp, job.landmarks_path, job.mesh_landmarks_path,
+                               view.photo.width, view.photo.height);
+        if (!rv) return rv.error();
+        resolved.push_back(std::move(*rv));
+    }
     const BoundingSphere sphere = bounding_sphere(mesh.positions);
     LandmarkCameras out;
     out.views = Json::array();
-    for (const BakeView& view : views) {
-        const LandmarkView* found = nullptr;
-        for (const auto& l : *lv)
-            if (l.name == view.name) found = &l;
-        if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + view.name + "\"");
+    out.named_pins = mp != nullptr;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const BakeView& view = views[v];
+        const ResolvedView& rv = resolved[v];
         LandmarkFitOptions fo;
         fo.width = view.photo.width;
         fo.height = view.photo.height;
-        auto fit = fit_camera_landmarks(mesh, found->points, fo);
+        std::vector<glm::dvec3> world;
+        std::vector<glm::dvec2> image;
+        for (const ResolvedPin& p : rv.pins) {
+            world.push_back(p.world);
+            image.push_back(p.pixel);
+            fo.labels.push_back(p.label);
+        }
+        auto fit = fit_camera_points(world, image, fo);
         if (!fit) return Error(job.landmarks_path, "view \"" + view.name + "\": " + fit.error().message);
         Camera c = camera_from_pinhole(fit->camera, sphere.centre, sphere.radius);
         c.name = view.name;
         out.cameras.push_back(c);
         Json j = Json::object();
         j.set("view", Json::string(view.name));
-        j.set("landmarks", num(static_cast<double>(found->points.size())));
+        j.set("landmarks", num(static_cast<double>(rv.pins.size())));
+        j.set("vertex_pins", num(static_cast<double>(rv.vertex_pins)));
+        j.set("named_pins", num(static_cast<double>(rv.named_pins)));
+        Json ov = Json::array();
+        for (const std::string& n : rv.overridden) ov.push(Json::string(n));
+        j.set("overridden", ov);
         j.set("rms_px", num(fit->rms_px));
         j.set("dlt_rms_px", num(fit->dlt_rms_px));
         j.set("focal_px", num(fit->camera.fx));
@@ -151,6 +198,7 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
         if (!lm) return lm.error();
         fitted = std::move(lm->cameras);
         out.alignment.set("views", lm->views);
+        out.map_for_pins = lm->named_pins;
     } else if (job.align == AlignMode::silhouette) {
         fitted = silhouette_placeholders(views);
     }
@@ -161,6 +209,15 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
     out.file_gain = job.align == AlignMode::none ? exposures_in_cameras_file(job.cameras_path, views)
                                                  : std::vector<double>(views.size(), 0.0);
     if (Status s = match_cameras(job, *cams, views); !s) return s.error();
+    if (!job.mesh_landmarks_path.empty()) {
+        // What the map was used for: named pins (here) and/or the face core (the bake's, face_core_rule).
+        Json ml = Json::object(), used = Json::array();
+        ml.set("file", Json::string(job.mesh_landmarks_path));
+        if (out.map_for_pins) used.push(Json::string("pins"));
+        if (face_core_rule(job)) used.push(Json::string("face_core"));
+        ml.set("used_for", used);
+        out.alignment.set("mesh_landmarks", ml);
+    }
     return out;
 }
 

@@ -45,12 +45,18 @@ Status check_job(const TextureJob& job) {
     if (job.view_names.size() != NV) return Error("internal: view names and photos differ in count");
     if (!job.matte_paths.empty() && job.matte_paths.size() != NV) return Error("give a matte for every photo or none");
     if (job.out_dir.empty()) return Error("no output directory given (-o OUTDIR)");
-    // The face core is a cost of the best-view MRF; any other assignment would take the map and ignore it.
-    if (!job.mesh_landmarks_path.empty() &&
-        (job.bake.assign != ViewAssign::best_view || job.bake.seam_rule != SeamRule::mrf ||
-         job.method == ProjectionMethod::thesis))
-        return Error("--mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras) only");
+    // A map is used by the best-view MRF (the face core) and by named pins (--align landmarks); a job that has
+    // neither would take it and ignore it. (With --align landmarks, a map the pin file does not need is refused
+    // once the file is read: job_cameras.cpp.)
+    if (!job.mesh_landmarks_path.empty() && !face_core_rule(job) && job.align != AlignMode::landmarks)
+        return Error("--mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras), for the face "
+                     "core, and by --align landmarks, for named pins, only");
     return Status::success();
+}
+
+bool face_core_rule(const TextureJob& job) {
+    return job.bake.assign == ViewAssign::best_view && job.bake.seam_rule == SeamRule::mrf &&
+           job.method != ProjectionMethod::thesis;
 }
 
 namespace {

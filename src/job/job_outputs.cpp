@@ -30,8 +30,9 @@ Status set_gain_reference(const TextureJob& job, const std::vector<BakeView>& vi
 
 // --mesh-landmarks: the map checked against the mesh and its face core (landmarks.hpp) into the bake options;
 // the core's triangles are the mesh's own (every atlas keeps the mesh's triangle order).
+// A map given for named pins only (a rule without a face term) gives no core.
 Status set_face_core(const TextureJob& job, const Mesh& mesh, BakeOptions& bo) {
-    if (job.mesh_landmarks_path.empty()) return Status::success();
+    if (job.mesh_landmarks_path.empty() || !face_core_rule(job)) return Status::success();
     auto map = load_mesh_landmarks(job.mesh_landmarks_path);
     if (!map) return map.error();
     if (Status s = check_mesh_landmarks(*map, mesh, job.mesh_landmarks_path); !s) return s;

@@ -71,6 +71,9 @@ Result<Framebuffer> render_textured(const Mesh& mesh, const Texture& tex, const 
 
 // The checks that need no file: photos given, one name per photo, a matte per photo or none, an OUTDIR.
 Status check_job(const TextureJob& job);
+// Whether the job's bake has a face term (--assign best-view --seam mrf, pinhole cameras): only then does
+// --mesh-landmarks give the face core (SPEC.md §3.6); otherwise a map serves named pins only.
+bool face_core_rule(const TextureJob& job);
 // OutputDir's rules for OUTDIR (generator "facetex texture", job.force, outputs written before markers).
 OutputDirOptions texture_output_options(const TextureJob& job);
 // The mesh; an error when it has no faces.
@@ -81,7 +84,8 @@ Result<std::vector<BakeView>> load_photos(const TextureJob& job);
 // ---- 2. cameras (job_cameras.cpp) ----
 
 struct JobCameras {
-    Json alignment;                 // report.json "alignment": "mode" (+ landmarks: "views")
+    Json alignment;                 // report.json "alignment": "mode" (+ landmarks: "views"; a map: "mesh_landmarks")
+    bool map_for_pins = false;      // --align landmarks resolved named pins through --mesh-landmarks
     std::vector<double> file_gain;  // per view: the exposure ("gain") the cameras file states, 0 = none
 };
 // Sets views[v].camera: from job.cameras_path (matched by name, else by order), fitted to the landmarks,
