@@ -224,3 +224,17 @@ TEST_CASE("landmark fit: the pins' labels in the messages about single points", 
     px[2].x = std::nan("");
     CHECK(fit_camera_points(w, px, o).error().message == "landmark fit: point 2 (vertex 3) is not finite");
 }
+
+TEST_CASE("camera file: a matrix entry beyond binary32 is an error at its position (a fuzz_json finding)", "[camera]") {
+    auto cam_error = [](const std::string& text) {
+        auto j = parse_json(text, "C.json");
+        REQUIRE(j.ok());
+        auto c = parse_cameras(*j, "C.json");
+        REQUIRE_FALSE(c.ok());
+        return c.error().to_string();
+    };
+    CHECK(cam_error(R"({"width": 2, "height": 3, "view": [1,0,0,0, 0,1e39,0,0, 0,0,1,0, 0,0,-5,1], "proj": [1,0,0,0, 0,1,0,0, 0,0,-1,-1, 0,0,-0.2,0]})") ==
+          "C.json:1:47: error: camera: \"view\"[5] is not finite in binary32 (the matrices are stored as float)");
+    CHECK(cam_error(R"({"width": 2, "height": 3, "eye": [1e300, 0, 0], "target": [0, 0, 0], "fovy_deg": 30, "near": 1, "far": 2})") ==
+          "C.json:1:1: error: camera: \"view\"[0] is not finite in binary32 (the matrices are stored as float)");
+}

@@ -181,6 +181,18 @@ Result<Camera> parse_one(const Json& j, const std::string& file) {
             c.proj[i / 4][i % 4] = static_cast<float>(proj[i]);
         }
     }
+    // The matrices are binary32: an entry beyond its range (given, or made from an extreme pose) would be
+    // infinite, and the camera could neither be used nor written back (fuzz_json finding).
+    for (int i = 0; i < 16; ++i) {
+        const bool view_bad = !std::isfinite(c.view[i / 4][i % 4]);
+        if (view_bad || !std::isfinite(c.proj[i / 4][i % 4])) {
+            const char* key = view_bad ? "view" : "proj";
+            const Json* at_key = has_view ? j.find(key) : nullptr;
+            return at(file, at_key ? (*at_key)[static_cast<std::size_t>(i)] : j,
+                      std::string("camera: \"") + key + "\"[" + std::to_string(i) +
+                          "] is not finite in binary32 (the matrices are stored as float)");
+        }
+    }
     return c;
 }
 

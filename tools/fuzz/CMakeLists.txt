@@ -1,5 +1,5 @@
 # libFuzzer targets (FACETEX_FUZZ=ON, clang only). The sources under test are compiled into each fuzzer with
-# coverage instrumentation and ASan/UBSan; the seed corpus lives next to this file (corpus_obj/).
+# coverage instrumentation and ASan/UBSan; the seed corpora live next to this file (corpus_obj/, corpus_json/).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FACETEX_FUZZ=ON needs clang (configure with -DCMAKE_CXX_COMPILER=clang++)")
 endif()
@@ -19,3 +19,21 @@ target_compile_options(fuzz_obj PRIVATE -fsanitize=fuzzer,address,undefined -fno
 target_link_options(fuzz_obj PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_obj PRIVATE Threads::Threads)
 set_target_properties(fuzz_obj PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The JSON reader and the readers built on it: camera files, pin files (with resolve_pins and the landmark fit)
+# and landmark maps; seed corpus corpus_json/. Every source it needs is listed (the library is not linked: its
+# other stages would need the sanitizer flags too).
+add_executable(fuzz_json fuzz_json.cpp
+  ${CMAKE_SOURCE_DIR}/src/base/json.cpp ${CMAKE_SOURCE_DIR}/src/base/common.cpp ${CMAKE_SOURCE_DIR}/src/base/io.cpp
+  ${CMAKE_SOURCE_DIR}/src/base/path.cpp ${CMAKE_SOURCE_DIR}/src/base/detmath.cpp
+  ${CMAKE_SOURCE_DIR}/src/camera/camera.cpp ${CMAKE_SOURCE_DIR}/src/camera/pinhole.cpp
+  ${CMAKE_SOURCE_DIR}/src/camera/linalg.cpp ${CMAKE_SOURCE_DIR}/src/camera/landmark_fit.cpp
+  ${CMAKE_SOURCE_DIR}/src/camera/mesh_landmarks.cpp ${CMAKE_SOURCE_DIR}/src/camera/pins.cpp)
+target_include_directories(fuzz_json PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/camera)
+target_include_directories(fuzz_json SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
+target_compile_definitions(fuzz_json PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
+target_compile_options(fuzz_json PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+  -fno-omit-frame-pointer -g -ffp-contract=off)
+target_link_options(fuzz_json PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_json PRIVATE Threads::Threads)
+set_target_properties(fuzz_json PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -70,7 +70,7 @@ Mesh small_mesh() {
     m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0.5f}, {0.5f, 1, 1}, {1, 0.3f, 1}, {0.2f, 0.7f, 0.4f}};
     for (Index t = 0; t + 2 < 8; ++t) {
         Triangle tri;
-        tri.p = {t, t + 1, t + 2};
+        for (Index k = 0; k < 3; ++k) tri.p[k] = t + k;
         m.triangles.push_back(tri);
     }
     return m;
