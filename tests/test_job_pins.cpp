@@ -197,3 +197,76 @@ TEST_CASE("texture --align landmarks: bad pins exit 1 naming the view and pin - 
                        out.file("unused_map.json") +
                        " name no points, and only --assign best-view --seam mrf (pinhole cameras) has a face core\n");
 }
+
+TEST_CASE("texture --align landmarks: the detector's file as it is - a hand pin on a vertex overrides a detected point", "[texture]") {
+    auto data = test::shared_data_or_skip("lps_flat capture");
+    if (!data) return;
+    test::TempDir out;
+    const std::string P = *data + "/captures/lps_flat/photos";
+    const std::string mesh_path = *data + "/meshes/lee_perry_smith/LeePerrySmith.obj";
+    const std::string map_path = test::source_path("reference/landmarks/lee_perry_smith.ibug68.json");
+    auto r = run_cli({"--quiet", "landmarks", P + "/left.png", P + "/front.png", P + "/right.png", "-o",
+                      out.file("detected.json")}, 300);
+    if (r.exit_code == 1 && r.err.find("built without dlib") != std::string::npos) {
+        WARN("SKIPPED: facetex was built without dlib (FACETEX_DLIB=1 tools/setup installs it)");
+        return;
+    }
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    // The user's correction: ibug_31 (the nose tip) pinned on the map's nearest vertex where the capture's
+    // camera puts it, appended to the detector's front view.
+    auto doc = load_json(out.file("detected.json"));
+    REQUIRE(doc.ok());
+    auto mesh = load_obj(mesh_path);
+    REQUIRE(mesh.ok());
+    auto cams = load_cameras(P + "/cameras.json");
+    REQUIRE(cams.ok());
+    const Camera* front = nullptr;
+    for (const Camera& c : *cams)
+        if (c.name == "front") front = &c;
+    REQUIRE(front);
+    auto map = load_mesh_landmarks(map_path);
+    REQUIRE(map.ok());
+    const MeshPoint* tip = find_mesh_point(*map, "ibug_31");
+    REQUIRE(tip);
+    const glm::dvec3 at = mesh_point_position(*mesh, *tip);
+    Index nose = 0;
+    for (Index i = 0; i < mesh->positions.size(); ++i)
+        if (glm::length(glm::dvec3(mesh->positions[i]) - at) < glm::length(glm::dvec3(mesh->positions[nose]) - at)) nose = i;
+    Json fixed = Json::object();
+    for (const auto& [k, v] : doc->members()) {
+        if (k != "views") {
+            fixed.set(k, v);
+            continue;
+        }
+        Json views = Json::object();
+        for (const auto& [name, pts] : v.members()) {
+            Json p = pts;
+            if (name == "front") p.push(pin("ibug_31", nose, project(*front, glm::dvec3(mesh->positions[nose]))));
+            views.set(name, p);
+        }
+        fixed.set("views", views);
+    }
+    test::write_text(out.file("pins.json"), fixed.dump());
+    for (const char* file : {"detected.json", "pins.json"}) {
+        r = run_cli({"--quiet", "texture", "--mesh", mesh_path, "--left", P + "/left.png", "--front", P + "/front.png",
+                     "--right", P + "/right.png", "--align", "landmarks", "--landmarks", out.file(file),
+                     "--mesh-landmarks", map_path, "--texture-size", "256", "--turntable", "0", "--no-figures",
+                     "-o", out.file(std::string("o_") + file)}, 300);
+        INFO(file << ": " << r.err);
+        REQUIRE(r.exit_code == 0);
+        auto rep = load_json(out.file(std::string("o_") + file) + "/report.json");
+        REQUIRE(rep.ok());
+        const bool hand = std::string(file) == "pins.json";
+        for (const Json& v : rep->find("alignment")->find("views")->items()) {
+            const bool is_front = v.find("view")->as_string() == "front";
+            INFO(v.dump(-1));
+            CHECK(v.find("named_pins")->as_number() == (hand && is_front ? 67 : 68));
+            CHECK(v.find("vertex_pins")->as_number() == (hand && is_front ? 1 : 0));
+            CHECK(v.find("overridden")->dump(-1) == (hand && is_front ? "[\"ibug_31\"]" : "[]"));
+            // Measured 2026-12-21: front 2.84 px (the detector's points), sides 11.8 and 13.4 px (dlib's frontal
+            // model misplaces the far side at 45 degrees, README "Landmarks").
+            if (is_front) CHECK(v.find("rms_px")->as_number() < 4.0);
+        }
+    }
+}
