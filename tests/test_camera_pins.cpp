@@ -53,7 +53,7 @@ std::string named_pins(const Mesh& head, const PinholeCamera& cam, int first, in
 
 }  // namespace
 
-TEST_CASE("pin file: vertex and named pins, the detector's own output, written back exactly", "[camera]") {
+TEST_CASE("pin file: vertex and named pins - the detector's own output - written back exactly", "[camera]") {
     auto p = pins_of(R"({"scheme": "ibug68", "detector": "dlib 19.24",
  "views": {"front": [{"name": "ibug_31", "x": 10.5, "y": 20, "confidence": 0.75},
                      {"vertex": 12, "x": 1, "y": 2},
@@ -119,7 +119,7 @@ TEST_CASE("pin file: bad members and duplicates fail at their line and column", 
     CHECK(pins_of(R"({"views": {"front": [{"name": "ibug_3", "x": 1, "y": 2}, {"vertex": 9, "name": "ibug_3", "x": 1, "y": 2}]}})").ok());
 }
 
-TEST_CASE("resolve_pins: named pins through the map, vertex pins override them, the fit recovers the camera", "[camera]") {
+TEST_CASE("resolve_pins: named pins through the map - vertex pins override them - the fit recovers the camera", "[camera]") {
     const Mesh head = procedural_head_mesh();
     REQUIRE(check_mesh_landmarks(head_map(), head, "map.json"));
     const PinholeCamera truth = front_camera();
@@ -175,7 +175,7 @@ TEST_CASE("resolve_pins: named pins through the map, vertex pins override them, 
     CHECK(rv2->overridden == std::vector<std::string>{"ibug_31"});
 }
 
-TEST_CASE("resolve_pins: each bad pin names its view, pin and position", "[camera]") {
+TEST_CASE("resolve_pins: each bad pin names its view and pin and position", "[camera]") {
     const Mesh head = procedural_head_mesh();
     auto err = [&](const std::string& text, const MeshLandmarkMap* map) {
         auto pf = pins_of(text);
