@@ -207,9 +207,10 @@ Result<LandmarkFit> fit_camera_landmarks(const Mesh& mesh, const std::vector<Lan
 // X, Y are continuous pixel coordinates (x right, y down, pixel centres at +0.5). A pin's members: "vertex" (a
 // non-negative integer id) and/or "name" (a non-empty string) — at least one —, "x" and "y" (finite numbers),
 // optional "confidence" (a number in [0, 1]) and "spread_px" (a number >= 0, what `facetex landmarks` writes);
-// neither of the last two changes the fit (they are carried to the report). The file's other members:
-// "scheme" (a string), and the informational members `facetex landmarks` writes, "detector" (a string),
-// "detections" and "compare_map" (objects, not read further), so its output is a pin file as it is. Unknown
+// neither of the last two changes the fit (both are kept in PinEntry and written back, the confidence also in
+// ResolvedPin). The file's other members: "scheme" (a string), and the informational members `facetex
+// landmarks` writes, "detector" (a string), "detections" and "compare_map" (objects, not read further), so its
+// output is a pin file as it is. Unknown
 // members are errors. Checked here, at the offending value's line:column: two vertex pins of one vertex, or two
 // pins of one name of the same kind (both vertex pins, or both named) in a view ("... is pinned twice (first at
 // L:C)"). A vertex pin and a named pin of the same name are not a duplicate: the vertex pin overrides the named
