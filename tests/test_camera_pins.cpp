@@ -15,10 +15,10 @@ using namespace facetex;
 
 namespace {
 
-Result<PinFile> pins_of(const std::string& text) {
+Result<LandmarkFile> pins_of(const std::string& text) {
     auto j = parse_json(text, "L.json");
     if (!j) return j.error();
-    return pin_file_from_json(*j, "L.json");
+    return landmark_file_from_json(*j, "L.json");
 }
 
 std::string pin_error(const std::string& text) {
@@ -79,12 +79,12 @@ TEST_CASE("pin file: vertex and named pins - the detector's own output - written
     REQUIRE(v.points.size() == 2);
     CHECK(v.points[0].vertex == 12);
     CHECK(v.points[1].x == 3.0);
-    const std::string out = pin_file_to_json(*p).dump(-1);
+    const std::string out = landmark_file_to_json(*p).dump(-1);
     CHECK(out == R"({"scheme":"ibug68","views":{"front":[{"name":"ibug_31","x":10.5,"y":20,"confidence":0.75},)"
                  R"({"vertex":12,"x":1,"y":2},{"vertex":13,"name":"ibug_9","x":3,"y":4,"spread_px":1.5}]}})");
     auto again = pins_of(out);
     REQUIRE(again.ok());
-    CHECK(pin_file_to_json(*again).dump(-1) == out);
+    CHECK(landmark_file_to_json(*again).dump(-1) == out);
 }
 
 TEST_CASE("pin file: bad members and duplicates fail at their line and column", "[camera]") {

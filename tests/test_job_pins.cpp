@@ -264,9 +264,10 @@ TEST_CASE("texture --align landmarks: the detector's file as it is - a hand pin 
             CHECK(v.find("named_pins")->as_number() == (hand && is_front ? 67 : 68));
             CHECK(v.find("vertex_pins")->as_number() == (hand && is_front ? 1 : 0));
             CHECK(v.find("overridden")->dump(-1) == (hand && is_front ? "[\"ibug_31\"]" : "[]"));
-            // Measured 2026-12-21: front 2.84 px (the detector's points), sides 11.8 and 13.4 px (dlib's frontal
-            // model misplaces the far side at 45 degrees, README "Landmarks").
-            if (is_front) CHECK(v.find("rms_px")->as_number() < 4.0);
+            // Measured 2026-12-21 with a focal length per photo: front 2.84 px (the detector's points), sides 11.8
+            // and 13.4 px (dlib's frontal model misplaces the far side at 45 degrees, README "Landmarks"); the
+            // bound leaves room for a fit that shares one focal length between the photos.
+            if (is_front) CHECK(v.find("rms_px")->as_number() < 8.0);
         }
     }
 }

@@ -57,7 +57,7 @@ const MeshPoint* find_mesh_point(const MeshLandmarkMap& map, std::string_view na
 glm::dvec3 mesh_point_position(const Mesh& mesh, const MeshPoint& p);
 
 // ---------------------------------------------------------------------------------------------------------
-// Pins resolved to template points (SPEC.md §3.3.1): a view of a pin file (project.hpp pin_file_from_json) →
+// Pins resolved to template points (SPEC.md §3.3.1): a view of a pin file (project.hpp landmark_file_from_json) →
 // one 3D point, pixel and label per pin, for fit_camera_points. Rules, in this order:
 //   * a vertex pin is the mesh position of its vertex; a named pin NAME is the map's point NAME
 //     (mesh_point_position: the vertex, or the triangle's barycentric point);
@@ -89,11 +89,11 @@ struct ResolvedView {
     std::size_t named_pins = 0;           // of pins: named pins (through the map)
     std::vector<std::string> overridden;  // the named pins a vertex pin replaced, file order
 };
-Result<ResolvedView> resolve_pins(const PinFile& pins, const LandmarkView& view, const Mesh& mesh,
+Result<ResolvedView> resolve_pins(const LandmarkFile& pins, const LandmarkView& view, const Mesh& mesh,
                                   const MeshLandmarkMap* map, const std::string& file, const std::string& map_file,
                                   int width, int height);
 // Whether any view of the file has a named pin (one that needs a map).
-bool pins_need_map(const PinFile& pins);
+bool pins_need_map(const LandmarkFile& pins);
 
 // The ray through the centre of pixel (px, py) (image rows down, pixel (0, 0)'s centre at (0.5, 0.5)) of a
 // camera: the points of NDC (x, y, −1) and (x, y, 1), x = 2·px/W − 1, y = 1 − 2·py/H, mapped back by the inverse

@@ -231,17 +231,17 @@ struct LandmarkView {
     std::vector<PinEntry> pins;    // every pin, vertex and named, in file order
     std::int64_t line = 0, column = 0;  // the view's array in the file
 };
-struct PinFile {
+struct LandmarkFile {
     std::string scheme;            // "" when the file has none
     std::int64_t scheme_line = 0, scheme_column = 0;
     std::vector<LandmarkView> views;  // in file order
 };
-Result<PinFile> pin_file_from_json(const Json& j, const std::string& file);
-// The views of pin_file_from_json (the pre-named-pin entry point).
+Result<LandmarkFile> landmark_file_from_json(const Json& j, const std::string& file);
+// The views of landmark_file_from_json (the pre-named-pin entry point).
 Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file);
-// The pin file as JSON, the inverse of pin_file_from_json: "scheme" when not empty, then "views", each pin
+// The pin file as JSON, the inverse of landmark_file_from_json: "scheme" when not empty, then "views", each pin
 // {"vertex"?, "name"?, "x", "y", "confidence"?, "spread_px"?} (numbers shortest round-trip).
-Json pin_file_to_json(const PinFile& pins);
+Json landmark_file_to_json(const LandmarkFile& pins);
 
 // Symmetric eigen-decomposition by cyclic Jacobi, fixed order (exposed for tests). `a` is n x n row-major,
 // symmetric, n <= 16. On return `values` holds the eigenvalues in ascending order (stable by index) and

@@ -540,9 +540,9 @@ Status check_duplicates(const LandmarkView& lv, const std::string& file) {
 
 }  // namespace
 
-Result<PinFile> pin_file_from_json(const Json& j, const std::string& file) {
+Result<LandmarkFile> landmark_file_from_json(const Json& j, const std::string& file) {
     if (!j.is_object()) return json_error(file, j, "landmarks: expected an object with \"views\"");
-    PinFile out;
+    LandmarkFile out;
     const Json* views = nullptr;
     for (const auto& [key, v] : j.members()) {
         if (key == "views") {
@@ -582,12 +582,12 @@ Result<PinFile> pin_file_from_json(const Json& j, const std::string& file) {
 }
 
 Result<std::vector<LandmarkView>> landmarks_from_json(const Json& j, const std::string& file) {
-    auto pf = pin_file_from_json(j, file);
+    auto pf = landmark_file_from_json(j, file);
     if (!pf) return pf.error();
     return std::move(pf->views);
 }
 
-Json pin_file_to_json(const PinFile& pins) {
+Json landmark_file_to_json(const LandmarkFile& pins) {
     Json j = Json::object();
     if (!pins.scheme.empty()) j.set("scheme", Json::string(pins.scheme));
     Json views = Json::object();

@@ -26,14 +26,14 @@ const PinEntry* overriding_pin(const LandmarkView& view, const PinEntry& named, 
 
 }  // namespace
 
-bool pins_need_map(const PinFile& pins) {
+bool pins_need_map(const LandmarkFile& pins) {
     for (const LandmarkView& v : pins.views)
         for (const PinEntry& p : v.pins)
             if (p.vertex == kNoIndex) return true;
     return false;
 }
 
-Result<ResolvedView> resolve_pins(const PinFile& pins, const LandmarkView& view, const Mesh& mesh,
+Result<ResolvedView> resolve_pins(const LandmarkFile& pins, const LandmarkView& view, const Mesh& mesh,
                                   const MeshLandmarkMap* map, const std::string& file, const std::string& map_file,
                                   int width, int height) {
     ResolvedView out;

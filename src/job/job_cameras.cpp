@@ -35,7 +35,7 @@ struct LandmarkCameras {
 
 // The template's landmark map for named pins (--mesh-landmarks; checked against the mesh), or nullopt when the
 // pin file names no points. Named pins without a map, and a map that nothing uses, are errors.
-Result<std::optional<MeshLandmarkMap>> pin_map(const TextureJob& job, const Mesh& mesh, const PinFile& pins) {
+Result<std::optional<MeshLandmarkMap>> pin_map(const TextureJob& job, const Mesh& mesh, const LandmarkFile& pins) {
     if (!pins_need_map(pins)) {
         if (!job.mesh_landmarks_path.empty() && !face_core_rule(job))
             return Error(job.mesh_landmarks_path, "--mesh-landmarks is not used: the pins of " + job.landmarks_path +
@@ -58,7 +58,7 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
     if (job.landmarks_path.empty()) return Error("--align landmarks needs --landmarks L.json");
     auto doc = load_json(job.landmarks_path);
     if (!doc) return doc.error();
-    auto pf = pin_file_from_json(*doc, job.landmarks_path);
+    auto pf = landmark_file_from_json(*doc, job.landmarks_path);
     if (!pf) return pf.error();
     auto map = pin_map(job, mesh, *pf);
     if (!map) return map.error();

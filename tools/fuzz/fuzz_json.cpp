@@ -1,10 +1,10 @@
 // libFuzzer target for the JSON reader and the readers built on it: camera files (parse_cameras), pin files
-// (pin_file_from_json, with resolve_pins and the landmark fit on what they give) and landmark maps
+// (landmark_file_from_json, with resolve_pins and the landmark fit on what they give) and landmark maps
 // (mesh_landmarks_from_json). For every input:
 //  * each reader gives a value or an error (a message with a position), never a crash, UB or a leak;
 //  * JSON: dump -> parse -> dump is the same text (compact and indented);
 //  * where a writer exists, parse -> write -> parse gives the same value, bit for bit: cameras (camera_to_json),
-//    pin files (pin_file_to_json), maps (mesh_landmarks_to_json).
+//    pin files (landmark_file_to_json), maps (mesh_landmarks_to_json).
 // Any disagreement aborts (a finding), like a sanitizer report.
 #include "facetex/camera.hpp"
 #include "facetex/json.hpp"
@@ -92,14 +92,14 @@ MeshLandmarkMap small_map() {
 }
 
 void check_pins(const Json& j) {
-    auto pf = pin_file_from_json(j, "fuzz.json");
+    auto pf = landmark_file_from_json(j, "fuzz.json");
     if (!pf) return check_error("pins", pf.error());
-    const std::string text = pin_file_to_json(*pf).dump(-1);
+    const std::string text = landmark_file_to_json(*pf).dump(-1);
     auto doc = parse_json(text, "rt.json");
     if (!doc) finding("pin round trip", doc.error().to_string() + " in " + text);
-    auto back = pin_file_from_json(*doc, "rt.json");
+    auto back = landmark_file_from_json(*doc, "rt.json");
     if (!back) finding("pin round trip", back.error().to_string() + " in " + text);
-    if (pin_file_to_json(*back).dump(-1) != text) finding("pin round trip", text);
+    if (landmark_file_to_json(*back).dump(-1) != text) finding("pin round trip", text);
     static const Mesh mesh = small_mesh();
     static const MeshLandmarkMap map = small_map();
     for (const LandmarkView& v : pf->views) {
