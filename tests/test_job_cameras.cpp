@@ -42,15 +42,6 @@ PinholeCamera pinhole_of(const Camera& c) {
                                 (P[2][1] + 1.0) * H * 0.5, c.width, c.height);
 }
 
-// A map point as one template vertex: the vertex, or the triangle's corner of the largest weight.
-Index vertex_of(const Mesh& mesh, const MeshPoint& p) {
-    if (p.vertex != kNoIndex) return p.vertex;
-    int best = 0;
-    for (int k = 1; k < 3; ++k)
-        if (p.bary[k] > p.bary[best]) best = k;
-    return mesh.triangles[p.triangle].p[best];
-}
-
 // The face normal of a map point (of its triangle, or of the first triangle using its vertex).
 glm::dvec3 normal_of(const Mesh& mesh, const MeshPoint& p) {
     Index t = p.triangle;
@@ -63,11 +54,11 @@ glm::dvec3 normal_of(const Mesh& mesh, const MeshPoint& p) {
     return glm::cross(b - a, c - a);
 }
 
-// Pins {"views": {NAME: [{"vertex", "x", "y"}]}}: for each inner point ibug_18..ibug_68 of the person's map
-// (on the person's mesh) that faces the view's camera and is not hidden (cast_ray from the camera centre stops
-// no earlier), the pixel where the true camera sees it, pinned to the template's vertex of the same name.
-// `counts` gets the pins per view.
-Json pins_for(const Mesh& person, const MeshLandmarkMap& person_map, const Mesh& tmpl, const MeshLandmarkMap& tmpl_map,
+// Named pins {"scheme": "ibug68", "views": {NAME: [{"name", "x", "y"}]}}: for each inner point ibug_18..ibug_68
+// of the person's map (on the person's mesh) that faces the view's camera and is not hidden (cast_ray from the
+// camera centre stops no earlier) and that the template's map has, the pixel where the true camera sees it;
+// the job resolves the name through the template's map (--mesh-landmarks). `counts` gets the pins per view.
+Json pins_for(const Mesh& person, const MeshLandmarkMap& person_map, const MeshLandmarkMap& tmpl_map,
               const std::vector<Camera>& cams, std::vector<int>& counts) {
     Json views = Json::object();
     for (const Camera& c : cams) {
@@ -88,7 +79,7 @@ Json pins_for(const Mesh& person, const MeshLandmarkMap& person_map, const Mesh&
             glm::dvec2 px;
             REQUIRE(pinhole_project(pc, p, &px));
             Json pt = Json::object();
-            pt.set("vertex", Json::number(static_cast<double>(vertex_of(tmpl, *tp))));
+            pt.set("name", Json::string(name));
             pt.set("x", Json::number(px.x));
             pt.set("y", Json::number(px.y));
             pts.push(pt);
@@ -97,6 +88,7 @@ Json pins_for(const Mesh& person, const MeshLandmarkMap& person_map, const Mesh&
         views.set(c.name, pts);
     }
     Json doc = Json::object();
+    doc.set("scheme", Json::string("ibug68"));
     doc.set("views", views);
     return doc;
 }
@@ -119,22 +111,20 @@ std::vector<std::string> texture_args(const Capture& cap, const std::string& mes
 
 std::string lps_mesh(const Capture& c) { return c.d + "/meshes/lee_perry_smith/LeePerrySmith.obj"; }
 std::string ict_mesh(const Capture& c) { return c.d + "/meshes/ict_facekit_neutral/ict_face_head_tri.obj"; }
+std::string lps_map() { return test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"); }
 
-// Pins for `tmpl_mesh` (with its map) written to `path`.
-std::vector<int> write_pins(const Capture& cap, const std::string& tmpl_mesh, const std::string& tmpl_map_path,
-                            const std::string& path) {
+// Named pins for a template with the map `tmpl_map_path` (pins_for) written to `path`.
+std::vector<int> write_pins(const Capture& cap, const std::string& tmpl_map_path, const std::string& path) {
     auto person = load_obj(lps_mesh(cap));
     REQUIRE(person.ok());
     auto person_map = load_mesh_landmarks(test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"));
     REQUIRE(person_map.ok());
-    auto tmpl = load_obj(tmpl_mesh);
-    REQUIRE(tmpl.ok());
     auto tmpl_map = load_mesh_landmarks(tmpl_map_path);
     REQUIRE(tmpl_map.ok());
     auto cams = load_cameras(cap.d + "/captures/lps_flat/photos/cameras.json");
     REQUIRE(cams.ok());
     std::vector<int> counts;
-    const Json doc = pins_for(*person, *person_map, *tmpl, *tmpl_map, *cams, counts);
+    const Json doc = pins_for(*person, *person_map, *tmpl_map, *cams, counts);
     test::write_text(path, doc.dump());
     return counts;
 }
@@ -157,21 +147,22 @@ std::string figures_of(const Json& rep) {
 
 }  // namespace
 
-// The person's own mesh as the template: one focal length, within 1% of the capture's, every check passed;
-// --focal per-view is recorded in the job and fits one focal length per photo.
+// The person's own mesh as the template, named pins at the exact pixels of the map's points: both focal
+// modes recover the capture's camera (measured: f 1910.8103 px shared, 1910.8101-1910.8105 per view, against
+// 1910.81; yaws -45.000 / 0.000 / +45.000; RMS < 1e-6 px), every check passed; --focal is recorded in the job.
 TEST_CASE("texture --align landmarks: the LPS map's pins on lps_flat give one focal length near the capture's", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture and LPS mesh");
     if (!data) return;
     const Capture cap{*data};
     test::TempDir out;
-    const std::vector<int> counts = write_pins(cap, lps_mesh(cap), test::source_path("reference/landmarks/lee_perry_smith.ibug68.json"),
-                                               out.file("pins.json"));
+    const std::vector<int> counts = write_pins(cap, lps_map(), out.file("pins.json"));
     INFO("pins per view: " << counts[0] << " " << counts[1] << " " << counts[2]);
     CHECK(counts[1] == 51);
     for (int n : counts) CHECK(n >= 20);
     for (const char* focal : {"shared", "per-view"}) {
         auto args = texture_args(cap, lps_mesh(cap), out.file(focal));
-        args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json"), "--focal", focal});
+        args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json"), "--mesh-landmarks", lps_map(),
+                                 "--focal", focal});
         auto r = run_cli(args, 600);
         INFO(r.err);
         REQUIRE(r.exit_code == 0);
@@ -187,23 +178,24 @@ TEST_CASE("texture --align landmarks: the LPS map's pins on lps_flat give one fo
         std::size_t v = 0;
         double fmin = 1e300, fmax = 0.0;
         for (const Json& view : al->find("views")->items()) {
-            CHECK(std::fabs(view.find("yaw_deg")->as_number() - want_yaw[v]) < (shared ? 1.5 : 2.5));
-            CHECK(view.find("rms_px")->as_number() < 3.0);
+            CHECK(std::fabs(view.find("yaw_deg")->as_number() - want_yaw[v]) < 0.01);
+            CHECK(view.find("rms_px")->as_number() < 0.01);
+            CHECK(view.find("named_pins")->as_number() == counts[v]);
+            CHECK(view.find("vertex_pins")->as_number() == 0);
             fmin = std::min(fmin, view.find("focal_px")->as_number());
             fmax = std::max(fmax, view.find("focal_px")->as_number());
             ++v;
         }
         if (shared) {
-            // Measured: f 1820.6 px (-4.7%: the pins sit on the nearest vertex, the pixels on the map's
-            // barycentric points, 2.3-2.8 px RMS), yaws -45.2 / +0.7 / +45.8.
-            CHECK(r.err.find("cameras: shared focal length ") != std::string::npos);
-            CHECK(std::fabs(al->find("focal")->find("focal_px")->as_number() / kTrueFocal - 1.0) < 0.06);
+            CHECK(r.err.find("cameras: shared focal length 1910.8 px") != std::string::npos);
+            CHECK(std::fabs(al->find("focal")->find("focal_px")->as_number() / kTrueFocal - 1.0) < 1e-5);
             CHECK(fmin == fmax);
         } else {
-            // The same pins, a focal length per photo: 3057.7 / 1390.3 / 1931.5 px — the drift a shared one
-            // removes (the residual hardly changes: 2.6 / 2.8 / 2.3 px).
-            CHECK(fmax / fmin > 1.5);
-            CHECK(r.err.find("(45 pins, focal ") != std::string::npos);
+            // One focal length per photo: exact pins leave nothing for a free focal length to absorb (the
+            // drift shows with another head: the ICT case below).
+            CHECK(fmin / kTrueFocal - 1.0 > -1e-5);
+            CHECK(fmax / kTrueFocal - 1.0 < 1e-5);
+            CHECK(r.err.find("(45 pins, focal 1910.8 px)") != std::string::npos);
         }
     }
 }
@@ -240,10 +232,11 @@ TEST_CASE("texture --align silhouette: the ICT template on the lps_flat photos i
     for (const Json& m : w->items()) CHECK(f.err.find("facetex: warning: " + m.as_string() + " (--force)") != std::string::npos);
 }
 
-// Part 2: with pins (the LPS map's pixels on the ICT map's vertices) the ICT head is accepted, one focal
-// length shared by the views within 15% of the capture's, the per-view residual in report.json and on
-// stderr. Measured: 45 / 51 / 45 pins, f 1714.6 px (-10.3% of 1910.8), yaws -41.1 / -1.4 / +41.9°, RMS
-// 4.79 / 4.73 / 5.10 px. --focal per-view does not even start there (the left DLT's camera faces away).
+// Part 2: with named pins (the pixels of the LPS map's points in the photos, resolved through the ICT map) the
+// ICT head is accepted, one focal length shared by the views within 15% of the capture's, the per-view
+// residual in report.json and on stderr. Measured: 45 / 51 / 45 pins, f 1830.3 px (-4.2% of 1910.8), yaws
+// -41.8 / -1.3 / +42.5°, RMS 4.67 / 4.64 / 4.96 px (the shape difference, left for [generic] to remove).
+// --focal per-view does not even start there (the left DLT's camera faces away).
 TEST_CASE("texture --align landmarks: the ICT template with pins is accepted with one focal length", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture and ICT-FaceKit mesh");
     if (!data) return;
@@ -254,10 +247,10 @@ TEST_CASE("texture --align landmarks: the ICT template with pins is accepted wit
         return;
     }
     test::TempDir out;
-    const std::vector<int> counts = write_pins(cap, ict_mesh(cap), ict_map, out.file("pins.json"));
+    const std::vector<int> counts = write_pins(cap, ict_map, out.file("pins.json"));
     INFO("pins per view: " << counts[0] << " " << counts[1] << " " << counts[2]);
     auto args = texture_args(cap, ict_mesh(cap), out.file("ict"));
-    args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json")});
+    args.insert(args.end(), {"--align", "landmarks", "--landmarks", out.file("pins.json"), "--mesh-landmarks", ict_map});
     auto r = run_cli(args, 600);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -285,8 +278,13 @@ TEST_CASE("texture --align landmarks: the ICT template with pins is accepted wit
     args.insert(args.end(), {"--focal", "per-view"});
     auto pv = run_cli(args, 600);
     CHECK(pv.exit_code == 1);
+    std::string behind;  // every pin of the left view, named
+    auto pins_doc = load_json(out.file("pins.json"));
+    REQUIRE(pins_doc.ok());
+    for (const Json& p : pins_doc->find("views")->find("left")->items())
+        behind += (behind.empty() ? "" : ", ") + p.find("name")->as_string();
     CHECK(pv.err == "facetex: " + out.file("pins.json") +
-                        ": error: view \"left\": landmark fit: 45 of 45 points are behind the fitted camera\n");
+                        ": error: view \"left\": landmark fit: 45 of 45 points are behind the fitted camera: " + behind + "\n");
     CHECK_FALSE(test::file_exists(out.file("per-view")));
 }
 

@@ -152,6 +152,7 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
     std::vector<double> dlt_ok;        // the DLT focal lengths in range, for the median
     std::vector<bool> from_yaw(V, false);
     for (const SharedFitView& view : views) {
+        lo.labels = view.labels;
         auto fit = fit_camera_points(view.world, view.image, lo);
         if (!fit) {
             // A DLT that gives no camera (nearly coplanar face points, a template of another shape) is

@@ -4,10 +4,12 @@
 #include "job_steps.hpp"
 
 #include "facetex/detmath.hpp"
+#include "facetex/landmarks.hpp"
 #include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 
 #include <algorithm>
+#include <optional>
 
 namespace facetex::job_steps {
 
@@ -31,53 +33,68 @@ struct LandmarkCameras {
     Json views;                          // report.json "alignment" "views"
     Json focal;                          // report.json "alignment" "focal"
     std::vector<CameraFigures> figures;  // per view, for the plausibility checks
+    bool named_pins = false;             // the pins used the landmark map (--mesh-landmarks)
 };
-
-// The pins of one view as world points (a vertex pin: the vertex's position) and pixels.
-Status pins_to_points(const Mesh& mesh, const LandmarkView& lv, SharedFitView& out) {
-    out.name = lv.name;
-    for (std::size_t i = 0; i < lv.points.size(); ++i) {
-        const Landmark& l = lv.points[i];
-        if (l.vertex >= mesh.positions.size())
-            return Error("view \"" + lv.name + "\": landmark fit: landmark " + std::to_string(i) + ": vertex id " +
-                         std::to_string(l.vertex) + " out of range (mesh has " + std::to_string(mesh.positions.size()) +
-                         " vertices)");
-        out.world.push_back(glm::dvec3(mesh.positions[l.vertex]));
-        out.image.push_back(glm::dvec2(l.x, l.y));
+// The template's landmark map for named pins (--mesh-landmarks; checked against the mesh), or nullopt when the
+// pin file names no points. Named pins without a map, and a map that nothing uses, are errors.
+Result<std::optional<MeshLandmarkMap>> pin_map(const TextureJob& job, const Mesh& mesh, const LandmarkFile& pins) {
+    if (!pins_need_map(pins)) {
+        if (!job.mesh_landmarks_path.empty() && !face_core_rule(job))
+            return Error(job.mesh_landmarks_path, "--mesh-landmarks is not used: the pins of " + job.landmarks_path +
+                                                      " name no points, and only --assign best-view --seam mrf "
+                                                      "(pinhole cameras) has a face core");
+        return std::optional<MeshLandmarkMap>();
     }
-    return Status::success();
+    if (job.mesh_landmarks_path.empty()) return std::optional<MeshLandmarkMap>();  // resolve_pins names the pin
+    auto map = load_mesh_landmarks(job.mesh_landmarks_path);
+    if (!map) return map.error();
+    if (Status s = check_mesh_landmarks(*map, mesh, job.mesh_landmarks_path); !s) return s.error();
+    return std::optional<MeshLandmarkMap>(std::move(*map));
 }
 
-// The cameras from >= 6 landmarks per photo (project.hpp): with --focal shared (the default) one joint fit,
-// one focal length for all photos bounded to the plausible range (camera_limits); with --focal per-view each
-// photo's own DLT + Levenberg–Marquardt. Then the OpenGL matrices of each pinhole camera (near/far from the
-// mesh's bounding sphere, camera.hpp).
+// The cameras from >= 6 pins per photo (vertex pins, and named pins through the map: resolve_pins): with
+// --focal shared (the default) one joint fit, one focal length for all photos bounded to the plausible range
+// (camera_limits); with --focal per-view each photo's own DLT + Levenberg–Marquardt (project.hpp). Then the
+// OpenGL matrices of each pinhole camera (near/far from the mesh's bounding sphere, camera.hpp). Every view is
+// resolved before any is fitted, so a bad pin is reported whichever view it is in.
 Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views) {
     if (job.landmarks_path.empty()) return Error("--align landmarks needs --landmarks L.json");
     auto doc = load_json(job.landmarks_path);
     if (!doc) return doc.error();
-    auto lv = landmarks_from_json(*doc, job.landmarks_path);
-    if (!lv) return lv.error();
-    const BoundingSphere sphere = bounding_sphere(mesh.positions);
-    std::vector<const LandmarkView*> pins;
+    auto pf = landmark_file_from_json(*doc, job.landmarks_path);
+    if (!pf) return pf.error();
+    auto map = pin_map(job, mesh, *pf);
+    if (!map) return map.error();
+    const MeshLandmarkMap* mp = *map ? &**map : nullptr;
+    std::vector<ResolvedView> resolved;
     for (const BakeView& view : views) {
         const LandmarkView* found = nullptr;
-        for (const auto& l : *lv)
+        for (const auto& l : pf->views)
             if (l.name == view.name) found = &l;
         if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + view.name + "\"");
-        pins.push_back(found);
+        auto rv = resolve_pins(*pf, *found, mesh, mp, job.landmarks_path, job.mesh_landmarks_path,
+                               view.photo.width, view.photo.height);
+        if (!rv) return rv.error();
+        resolved.push_back(std::move(*rv));
     }
+    const BoundingSphere sphere = bounding_sphere(mesh.positions);
     const int W = views.empty() ? 0 : views[0].photo.width, H = views.empty() ? 0 : views[0].photo.height;
     const CameraLimits limits = camera_limits(W, H);
     std::vector<PinholeCamera> cams;
     std::vector<double> rms, dlt;
     LandmarkCameras out;
+    out.named_pins = mp != nullptr;
     out.focal = Json::object();
     out.focal.set("mode", Json::string(to_string(job.focal)));
     if (job.focal == FocalMode::shared) {
         std::vector<SharedFitView> sv(views.size());
         for (std::size_t v = 0; v < views.size(); ++v) {
-            if (Status st = pins_to_points(mesh, *pins[v], sv[v]); !st) return Error(job.landmarks_path, st.error().message);
+            sv[v].name = views[v].name;
+            for (const ResolvedPin& p : resolved[v].pins) {
+                sv[v].world.push_back(p.world);
+                sv[v].image.push_back(p.pixel);
+                sv[v].labels.push_back(p.label);
+            }
             // The thesis' views, as the silhouette search starts them: the start where a DLT gives no camera.
             const std::string& n = views[v].name;
             sv[v].has_start_yaw = n == "left" || n == "front" || n == "right";
@@ -106,7 +123,14 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
             LandmarkFitOptions fo;
             fo.width = views[v].photo.width;
             fo.height = views[v].photo.height;
-            auto fit = fit_camera_landmarks(mesh, pins[v]->points, fo);
+            std::vector<glm::dvec3> world;
+            std::vector<glm::dvec2> image;
+            for (const ResolvedPin& p : resolved[v].pins) {
+                world.push_back(p.world);
+                image.push_back(p.pixel);
+                fo.labels.push_back(p.label);
+            }
+            auto fit = fit_camera_points(world, image, fo);
             if (!fit) return Error(job.landmarks_path, "view \"" + views[v].name + "\": " + fit.error().message);
             cams.push_back(fit->camera);
             rms.push_back(fit->rms_px);
@@ -115,12 +139,18 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
     }
     out.views = Json::array();
     for (std::size_t v = 0; v < views.size(); ++v) {
+        const ResolvedView& rv = resolved[v];
         Camera c = camera_from_pinhole(cams[v], sphere.centre, sphere.radius);
         c.name = views[v].name;
         out.cameras.push_back(c);
         Json j = Json::object();
         j.set("view", Json::string(views[v].name));
-        j.set("landmarks", num(static_cast<double>(pins[v]->points.size())));
+        j.set("landmarks", num(static_cast<double>(rv.pins.size())));
+        j.set("vertex_pins", num(static_cast<double>(rv.vertex_pins)));
+        j.set("named_pins", num(static_cast<double>(rv.named_pins)));
+        Json ov = Json::array();
+        for (const std::string& n : rv.overridden) ov.push(Json::string(n));
+        j.set("overridden", ov);
         j.set("rms_px", num(rms[v]));
         j.set(job.focal == FocalMode::shared ? "dlt_focal_px" : "dlt_rms_px", num(dlt[v]));
         j.set("focal_px", num(cams[v].fx));
@@ -255,6 +285,7 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
         out.alignment.set("views", lm->views);
         if (Status s = check_fitted_cameras(job, views[0].photo.width, views[0].photo.height, lm->figures, out.alignment); !s)
             return s.error();
+        out.map_for_pins = lm->named_pins;
     } else if (job.align == AlignMode::silhouette) {
         fitted = silhouette_placeholders(views);
     }
@@ -265,6 +296,15 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
     out.file_gain = job.align == AlignMode::none ? exposures_in_cameras_file(job.cameras_path, views)
                                                  : std::vector<double>(views.size(), 0.0);
     if (Status s = match_cameras(job, *cams, views); !s) return s.error();
+    if (!job.mesh_landmarks_path.empty()) {
+        // What the map was used for: named pins (here) and/or the face core (the bake's, face_core_rule).
+        Json ml = Json::object(), used = Json::array();
+        ml.set("file", Json::string(job.mesh_landmarks_path));
+        if (out.map_for_pins) used.push(Json::string("pins"));
+        if (face_core_rule(job)) used.push(Json::string("face_core"));
+        ml.set("used_for", used);
+        out.alignment.set("mesh_landmarks", ml);
+    }
     return out;
 }
 
