@@ -169,13 +169,12 @@ public:
     bool show_vertices() const { return show_vertices_; }
 
 private:
-    PinEditor(const Mesh& mesh, std::vector<PinPhoto> photos, std::string path);
+    PinEditor(std::vector<PinPhoto> photos, std::string path);
     std::vector<VertexPin>& pins_mut(int view);  // creates the file view on first use
     int file_view(int view) const;                // index into file_.views, -1 when absent
     int nearest_pin(int view, const glm::dvec2& p, double radius) const;
     void push_undo();
 
-    const Mesh& mesh_;
     std::vector<PinPhoto> photos_;
     std::vector<PinViewGeometry> geometry_;
     std::string path_;

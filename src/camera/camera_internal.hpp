@@ -80,4 +80,9 @@ bool cholesky_solve(int n, const double* A, const double* b, double* x);
 // Determinant of a 3 x 3 matrix by the first row: m00 (m11 m22 − m12 m21) − m01 (m10 m22 − m12 m20) + m02 (…).
 double det3(const double m[3][3]);
 
+// SPEC §3.3's Cayley step on a pose: R' = C(ω)·R with ω = (delta[0], delta[1], delta[2]), a = ω/2,
+// C = I + k·(K + K²), K = [a]×, k = 2 / (1 + |a|²); t' = t + (delta[3], delta[4], delta[5]). binary64, sums
+// left to right. The result keeps st's intrinsics (the caller steps those).
+PinholeCamera cayley_pose_step(const PinholeCamera& st, const double* delta);
+
 }  // namespace facetex::camera_detail

@@ -14,8 +14,31 @@
 #include <limits>
 #include <string>
 
+namespace facetex::camera_detail {
+
+PinholeCamera cayley_pose_step(const PinholeCamera& st, const double* delta) {
+    PinholeCamera out = st;
+    const double ax = delta[0] * 0.5, ay = delta[1] * 0.5, az = delta[2] * 0.5;
+    const double K[3][3] = {{0.0, -az, ay}, {az, 0.0, -ax}, {-ay, ax, 0.0}};
+    const double k = 2.0 / (1.0 + (((ax * ax) + (ay * ay)) + (az * az)));
+    double C[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            const double k2 = ((K[r][0] * K[0][c]) + (K[r][1] * K[1][c])) + (K[r][2] * K[2][c]);
+            C[r][c] = ((r == c) ? 1.0 : 0.0) + (k * (K[r][c] + k2));
+        }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            out.R[r][c] = ((C[r][0] * st.R[0][c]) + (C[r][1] * st.R[1][c])) + (C[r][2] * st.R[2][c]);
+    for (int r = 0; r < 3; ++r) out.t[r] = st.t[r] + delta[3 + r];
+    return out;
+}
+
+}  // namespace facetex::camera_detail
+
 namespace facetex {
 
+using camera_detail::cayley_pose_step;
 using camera_detail::cholesky_solve;
 using camera_detail::det3;
 using camera_detail::dot3;
@@ -366,20 +389,7 @@ NormalEquations lm_normal_equations(const PinholeCamera& st, const std::vector<g
 PinholeCamera lm_apply_step(const PinholeCamera& st, const double* delta, const LandmarkFitOptions& o,
                             const LmLayout& lay) {
     const int nf = lay.nf;
-    PinholeCamera cand = st;
-    const double ax = delta[0] * 0.5, ay = delta[1] * 0.5, az = delta[2] * 0.5;
-    const double K[3][3] = {{0.0, -az, ay}, {az, 0.0, -ax}, {-ay, ax, 0.0}};
-    const double k = 2.0 / (1.0 + (((ax * ax) + (ay * ay)) + (az * az)));
-    double C[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) {
-            const double k2 = ((K[r][0] * K[0][c]) + (K[r][1] * K[1][c])) + (K[r][2] * K[2][c]);
-            C[r][c] = ((r == c) ? 1.0 : 0.0) + (k * (K[r][c] + k2));
-        }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c)
-            cand.R[r][c] = ((C[r][0] * st.R[0][c]) + (C[r][1] * st.R[1][c])) + (C[r][2] * st.R[2][c]);
-    for (int r = 0; r < 3; ++r) cand.t[r] = st.t[r] + delta[3 + r];
+    PinholeCamera cand = cayley_pose_step(st, delta);
     if (o.square_pixels) {
         cand.fx = st.fx + delta[6];
         cand.fy = cand.fx;

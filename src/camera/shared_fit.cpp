@@ -99,24 +99,6 @@ void joint_normal_equations(const JointState& s, const std::vector<SharedFitView
     }
 }
 
-// §3.3's Cayley step R <- C(dw) R, t <- t + dt for one view.
-void apply_pose_step(PinholeCamera& c, const double* delta) {
-    const PinholeCamera st = c;
-    const double ax = delta[0] * 0.5, ay = delta[1] * 0.5, az = delta[2] * 0.5;
-    const double K[3][3] = {{0.0, -az, ay}, {az, 0.0, -ax}, {-ay, ax, 0.0}};
-    const double k = 2.0 / (1.0 + (((ax * ax) + (ay * ay)) + (az * az)));
-    double C[3][3];
-    for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col) {
-            const double k2 = ((K[r][0] * K[0][col]) + (K[r][1] * K[1][col])) + (K[r][2] * K[2][col]);
-            C[r][col] = ((r == col) ? 1.0 : 0.0) + (k * (K[r][col] + k2));
-        }
-    for (int r = 0; r < 3; ++r)
-        for (int col = 0; col < 3; ++col)
-            c.R[r][col] = ((C[r][0] * st.R[0][col]) + (C[r][1] * st.R[1][col])) + (C[r][2] * st.R[2][col]);
-    for (int r = 0; r < 3; ++r) c.t[r] = st.t[r] + delta[3 + r];
-}
-
 double median_of(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
@@ -269,7 +251,7 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
         double new_cost = std::numeric_limits<double>::infinity();
         JointState cand = s;
         if (cholesky_solve(np, A.data(), rhs.data(), delta.data())) {
-            for (std::size_t v = 0; v < V; ++v) apply_pose_step(cand.cams[v], &delta[6 * v]);
+            for (std::size_t v = 0; v < V; ++v) cand.cams[v] = camera_detail::cayley_pose_step(cand.cams[v], &delta[6 * v]);
             cand.f = std::min(std::max(s.f + delta[static_cast<std::size_t>(jf)], o.f_min), o.f_max);
             if (o.fit_principal_point) {
                 cand.cx = s.cx + delta[static_cast<std::size_t>(jf + 1)];

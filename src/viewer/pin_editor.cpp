@@ -211,8 +211,8 @@ std::pair<int, int> PinDisplay::window_pixel(const glm::dvec2& p) const {
 
 // ---- the editor -----------------------------------------------------------------------------------------
 
-PinEditor::PinEditor(const Mesh& mesh, std::vector<PinPhoto> photos, std::string path)
-    : mesh_(mesh), photos_(std::move(photos)), path_(std::move(path)) {}
+PinEditor::PinEditor(std::vector<PinPhoto> photos, std::string path)
+    : photos_(std::move(photos)), path_(std::move(path)) {}
 
 Result<std::unique_ptr<PinEditor>> PinEditor::open(const Mesh& mesh, std::vector<PinPhoto> photos, std::string path,
                                                    int threads, const std::string& start_from) {
@@ -222,7 +222,7 @@ Result<std::unique_ptr<PinEditor>> PinEditor::open(const Mesh& mesh, std::vector
             return Error("pins: view \"" + p.name + "\": the photo is " + std::to_string(p.photo.width) + "x" +
                          std::to_string(p.photo.height) + " but its camera is " + std::to_string(p.camera.width) +
                          "x" + std::to_string(p.camera.height));
-    std::unique_ptr<PinEditor> e(new PinEditor(mesh, std::move(photos), std::move(path)));
+    std::unique_ptr<PinEditor> e(new PinEditor(std::move(photos), std::move(path)));
     for (const PinPhoto& p : e->photos_) {
         auto g = pin_view_geometry(mesh, p.camera, threads);
         if (!g) return g.error();
