@@ -15,15 +15,23 @@ target_include_directories(facetex_catch2 SYSTEM INTERFACE ${FACETEX_CATCH2_INCL
 add_library(facetex_test_support STATIC test_main.cpp test_support.cpp)
 target_link_libraries(facetex_test_support PUBLIC facetex facetex_catch2 facetex_flags)
 target_include_directories(facetex_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# The test sources (not the library, which keeps the build's level) at -O1 in optimised builds: gcc compiles
-# a Catch2 test file 2.3x faster at -O1 than at -O3 (test_obj.cpp: 7.7 s vs 18.1 s; test_main.cpp 24 s vs
-# 37 s), a third of every CI leg's build, and the tests spend their time in the library. The last -O on the
-# command line wins, so the option follows the build type's flags. OFF gives the tests the build's level.
-option(FACETEX_TEST_O1 "compile the test sources at -O1 in Release/RelWithDebInfo/MinSizeRel builds" ON)
-if(FACETEX_TEST_O1)
+# The test sources' optimisation (not the library's, which keeps the build's level). FACETEX_TEST_OPT empty (the
+# default): -O1 in optimised builds (Release/RelWithDebInfo/MinSizeRel), the build's level otherwise; else the
+# flag given, in every build (the sanitizer leg of tools/determinism-matrix gives -O0). The tests spend their time
+# in the library, and a Catch2 test file compiles far faster at a low level (measured: g++ test_obj.cpp 7.7 s at
+# -O1 vs 18.1 s at -O3; clang++ with ASan+UBSan test_job.cpp 8.6 s at -O0 vs 32.2 s at -O1) — a third to a half
+# of each CI leg's build. The last -O on the command line wins, so these follow the build type's flags.
+set(FACETEX_TEST_OPT "" CACHE STRING "optimisation flag of the test sources, e.g. -O0 (empty: -O1 in optimised builds)")
+if(FACETEX_TEST_OPT)
+  target_compile_options(facetex_test_support PUBLIC ${FACETEX_TEST_OPT})
+else()
   target_compile_options(facetex_test_support PUBLIC
     $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>,$<CONFIG:MinSizeRel>>:-O1>)
 endif()
+# Catch2's runner (test_main.cpp holds its whole implementation) at -O0 and without sanitizers in every build: it
+# is the slowest file of the suite to compile (clang -O1 ASan+UBSan 82 s, g++ -O3 37 s; -O0 plain 15-21 s), and
+# neither its speed nor its memory safety is what the suite checks (the library and the test files keep theirs).
+set_source_files_properties(test_main.cpp PROPERTIES COMPILE_OPTIONS "-O0;-fno-sanitize=all")
 target_compile_definitions(facetex_test_support PUBLIC
   FACETEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FACETEX_SHARED_DATA_DEFAULT="${FACETEX_SHARED_DATA}"
