@@ -17,7 +17,7 @@ target_link_libraries(facetex_test_support PUBLIC facetex facetex_catch2 facetex
 target_include_directories(facetex_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The test sources' optimisation (not the library's, which keeps the build's level). FACETEX_TEST_OPT empty (the
 # default): -O1 in optimised builds (Release/RelWithDebInfo/MinSizeRel), the build's level otherwise; else the
-# flag given, in every build (the sanitizer and aarch64 legs of tools/determinism-matrix give -O0). The tests spend their time
+# flag given, in every build (the sanitizer leg of tools/determinism-matrix gives -O0). The tests spend their time
 # in the library, and a Catch2 test file compiles far faster at a low level (measured: g++ test_obj.cpp 7.7 s at
 # -O1 vs 18.1 s at -O3; clang++ with ASan+UBSan test_job.cpp 8.6 s at -O0 vs 32.2 s at -O1) — a third to a half
 # of each CI leg's build. The last -O on the command line wins, so these follow the build type's flags.
