@@ -85,4 +85,37 @@ double det3(const double m[3][3]);
 // left to right. The result keeps st's intrinsics (the caller steps those).
 PinholeCamera cayley_pose_step(const PinholeCamera& st, const double* delta);
 
+// One point's reprojection residual and first derivatives, shared by the per-view and the joint fit (SPEC §3.3):
+// q = R·p, X = q + t, w = −X_z; res = (cx + fx·X_x/w − x, cy − fy·X_y/w − y). pose[r][0..2] = d res_r / dω for
+// the Cayley step (dX/dω = −[q]×), pose[r][3..5] = d res_r / dt; dfx = X_x/w (row 0), dfy = −X_y/w (row 1);
+// d/dcx = (1, 0), d/dcy = (0, 1). binary64, the written order.
+struct PointJacobian {
+    double res[2];
+    double pose[2][6];
+    double dfx, dfy;
+};
+inline PointJacobian point_jacobian(const PinholeCamera& st, const glm::dvec3& p, const glm::dvec2& px) {
+    PointJacobian o;
+    glm::dvec3 q;
+    for (int r = 0; r < 3; ++r) q[r] = ((st.R[r][0] * p.x) + (st.R[r][1] * p.y)) + (st.R[r][2] * p.z);
+    const glm::dvec3 X(q.x + st.t[0], q.y + st.t[1], q.z + st.t[2]);
+    const double w = -X.z;
+    o.res[0] = (st.cx + ((st.fx * X.x) / w)) - px.x;
+    o.res[1] = (st.cy - ((st.fy * X.y) / w)) - px.y;
+    // d(u, v) / d(X, Y, Z).
+    const double du[3] = {st.fx / w, 0.0, (st.fx * X.x) / (w * w)};
+    const double dv[3] = {0.0, -(st.fy / w), -((st.fy * X.y) / (w * w))};
+    // dX / dω = −[q]×: rows (0, q3, −q2), (−q3, 0, q1), (q2, −q1, 0).
+    const double dX[3][3] = {{0.0, q.z, -q.y}, {-q.z, 0.0, q.x}, {q.y, -q.x, 0.0}};
+    const double* d[2] = {du, dv};
+    for (int r = 0; r < 2; ++r) {
+        for (int k = 0; k < 3; ++k)
+            o.pose[r][k] = ((d[r][0] * dX[0][k]) + (d[r][1] * dX[1][k])) + (d[r][2] * dX[2][k]);
+        for (int k = 0; k < 3; ++k) o.pose[r][3 + k] = d[r][k];
+    }
+    o.dfx = X.x / w;
+    o.dfy = -(X.y / w);
+    return o;
+}
+
 }  // namespace facetex::camera_detail

@@ -344,32 +344,13 @@ NormalEquations lm_normal_equations(const PinholeCamera& st, const std::vector<g
     double* H = ne.H;
     double* g = ne.g;
     for (std::size_t i = 0; i < world.size(); ++i) {
-        const glm::dvec3& p = world[i];
-        glm::dvec3 q;
-        for (int r = 0; r < 3; ++r) q[r] = ((st.R[r][0] * p.x) + (st.R[r][1] * p.y)) + (st.R[r][2] * p.z);
-        const glm::dvec3 X(q.x + st.t[0], q.y + st.t[1], q.z + st.t[2]);
-        const double w = -X.z;
-        const double res[2] = {(st.cx + ((st.fx * X.x) / w)) - image[i].x,
-                               (st.cy - ((st.fy * X.y) / w)) - image[i].y};
-        // d(u, v) / d(X, Y, Z).
-        const double du[3] = {st.fx / w, 0.0, (st.fx * X.x) / (w * w)};
-        const double dv[3] = {0.0, -(st.fy / w), -((st.fy * X.y) / (w * w))};
-        // dX / dw = -[q]x: rows (0, q3, -q2), (-q3, 0, q1), (q2, -q1, 0).
-        const double dX[3][3] = {{0.0, q.z, -q.y}, {-q.z, 0.0, q.x}, {q.y, -q.x, 0.0}};
+        const camera_detail::PointJacobian pj = camera_detail::point_jacobian(st, world[i], image[i]);
+        const double* res = pj.res;
         double J[2][10] = {};
-        const double* d[2] = {du, dv};
-        for (int r = 0; r < 2; ++r) {
-            for (int k = 0; k < 3; ++k)
-                J[r][k] = ((d[r][0] * dX[0][k]) + (d[r][1] * dX[1][k])) + (d[r][2] * dX[2][k]);
-            for (int k = 0; k < 3; ++k) J[r][3 + k] = d[r][k];
-        }
-        if (o.square_pixels) {
-            J[0][6] = X.x / w;
-            J[1][6] = -(X.y / w);
-        } else {
-            J[0][6] = X.x / w;
-            J[1][7] = -(X.y / w);
-        }
+        for (int r = 0; r < 2; ++r)
+            for (int k = 0; k < 6; ++k) J[r][k] = pj.pose[r][k];
+        J[0][6] = pj.dfx;
+        J[1][o.square_pixels ? 6 : 7] = pj.dfy;
         if (o.fit_principal_point) {
             J[0][6 + nf] = 1.0;
             J[1][7 + nf] = 1.0;

@@ -64,24 +64,13 @@ void joint_normal_equations(const JointState& s, const std::vector<SharedFitView
         const std::vector<glm::dvec3>& world = views[static_cast<std::size_t>(v)].world;
         const std::vector<glm::dvec2>& image = views[static_cast<std::size_t>(v)].image;
         for (std::size_t i = 0; i < world.size(); ++i) {
-            const glm::dvec3& p = world[i];
-            glm::dvec3 q;
-            for (int r = 0; r < 3; ++r) q[r] = ((st.R[r][0] * p.x) + (st.R[r][1] * p.y)) + (st.R[r][2] * p.z);
-            const glm::dvec3 X(q.x + st.t[0], q.y + st.t[1], q.z + st.t[2]);
-            const double w = -X.z;
-            const double res[2] = {(st.cx + ((st.fx * X.x) / w)) - image[i].x, (st.cy - ((st.fy * X.y) / w)) - image[i].y};
-            const double du[3] = {st.fx / w, 0.0, (st.fx * X.x) / (w * w)};
-            const double dv[3] = {0.0, -(st.fy / w), -((st.fy * X.y) / (w * w))};
-            const double dX[3][3] = {{0.0, q.z, -q.y}, {-q.z, 0.0, q.x}, {q.y, -q.x, 0.0}};
+            const camera_detail::PointJacobian pj = camera_detail::point_jacobian(st, world[i], image[i]);
+            const double* res = pj.res;
             double J[2][9] = {};
-            const double* d[2] = {du, dv};
-            for (int r = 0; r < 2; ++r) {
-                for (int k = 0; k < 3; ++k)
-                    J[r][k] = ((d[r][0] * dX[0][k]) + (d[r][1] * dX[1][k])) + (d[r][2] * dX[2][k]);
-                for (int k = 0; k < 3; ++k) J[r][3 + k] = d[r][k];
-            }
-            J[0][6] = X.x / w;
-            J[1][6] = -(X.y / w);
+            for (int r = 0; r < 2; ++r)
+                for (int k = 0; k < 6; ++k) J[r][k] = pj.pose[r][k];
+            J[0][6] = pj.dfx;
+            J[1][6] = pj.dfy;
             if (fit_pp) {
                 J[0][7] = 1.0;
                 J[1][8] = 1.0;
