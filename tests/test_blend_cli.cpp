@@ -55,7 +55,7 @@ double num(const Json& j, const char* key) {
 
 }  // namespace
 
-TEST_CASE("facetex pyr down|up writes the OpenCV-exact pyramid step", "[blend][cli]") {
+TEST_CASE("facetex pyr down|up writes the OpenCV-exact pyramid step - golden hash", "[blend][cli]") {
     test::TempDir dir;
     const Image img = base_picture(37, 23);
     save(dir.file("in.png"), img);
@@ -133,7 +133,7 @@ TEST_CASE("facetex blend: two exposures with auto gains - JSON report and golden
     CHECK(unc->channels == 1);
 }
 
-TEST_CASE("facetex blend: offsets on a canvas - manual gains - uncovered pixels - thread independence", "[blend][cli]") {
+TEST_CASE("facetex blend: offsets on a canvas - manual gains - uncovered pixels - thread independence - golden hash", "[blend][cli]") {
     test::TempDir dir;
     const Image base = base_picture(61, 43);
     Image a(40, 43, 3), b(40, 43, 3);

@@ -75,7 +75,7 @@ TEST_CASE("procedural head: closed - consistently wound - outward - head-sized",
     }
 }
 
-TEST_CASE("procedural head: reference hashes and determinism", "[project]") {
+TEST_CASE("procedural head: golden hashes and determinism", "[project]") {
     const Mesh m = procedural_head_mesh();
     const Mesh m2 = procedural_head_mesh();
     CHECK(le_bytes(m.positions) == le_bytes(m2.positions));
@@ -109,7 +109,7 @@ TEST_CASE("procedural head: reference hashes and determinism", "[project]") {
     CHECK(procedural_head_texture(small).data == procedural_head_texture(small).data);
 }
 
-TEST_CASE("checkerboard texture: cells - lines - odd sizes", "[project]") {
+TEST_CASE("checkerboard texture: cells - lines - odd sizes - golden hash", "[project]") {
     const std::uint8_t a[3] = {250, 250, 250}, b[3] = {30, 30, 30}, line[3] = {255, 0, 0};
     const Image img = procedural_checker_texture(13, 7, 3, 2, a, b, line);
     REQUIRE(img.width == 13);

@@ -69,6 +69,13 @@ void write_text(const std::string& path, const std::string& text) {
 
 std::string check_reference_bytes(const std::string& case_name, int w, int h, int c, const void* bytes,
                                   std::size_t size, const std::string& command) {
+    // tools/determinism-matrix --golden-only runs only the tests whose names contain "golden" (ctest -R golden):
+    // a golden case checked by any other test would be missing from such a leg, so it is refused here, in every
+    // build, before any leg can miss it.
+    const std::string test_name = Catch::getResultCapture().getCurrentTestName();
+    if (test_name.find("golden") == std::string::npos)
+        return "golden case " + case_name + " is checked by the test '" + test_name +
+               "', whose name lacks the word golden (tools/determinism-matrix --golden-only runs ctest -R golden)";
     const std::string actual = sha256_hex(bytes, size);
     const char* upd = std::getenv("FACETEX_UPDATE_REFERENCE");
     if (upd && *upd) {

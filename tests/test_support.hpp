@@ -36,7 +36,8 @@ std::string source_path(const std::string& rel);
 // Reference manifest (reference/manifest.tsv): case → width, height, channels, SHA-256 of the decoded pixel
 // bytes (row 0 = top, channels interleaved, no padding), command. check_reference() returns an empty string
 // when `img` matches the case, else a message. With FACETEX_UPDATE_REFERENCE=FILE set it also appends the
-// actual row to FILE (tools/update-reference merges those rows into the manifest).
+// actual row to FILE (tools/update-reference merges those rows into the manifest). Only a test whose name holds
+// the word "golden" may check a case (else the message says so): tools/determinism-matrix --golden-only runs those.
 std::string check_reference(const std::string& case_name, const Image& img, const std::string& command);
 std::string check_reference_bytes(const std::string& case_name, int w, int h, int c, const void* bytes,
                                   std::size_t size, const std::string& command);

@@ -136,7 +136,7 @@ TEST_CASE("template field: S = 0 is the identity - the stated magnitudes at S = 
     CHECK(glm::length(f(in) - f(out)) < 1e-8);
 }
 
-TEST_CASE("template of the procedural head: no flipped triangle up to S = 1 - same ids and texcoords", "[synth]") {
+TEST_CASE("template of the procedural head: no flipped triangle up to S = 1 - same ids and texcoords - golden positions", "[synth]") {
     const Mesh head = procedural_head_mesh();
     const FaceAnchors a = procedural_head_anchors();
     for (const double S : {0.25, 0.5, 0.75, 1.0}) {
@@ -194,7 +194,7 @@ TEST_CASE("synth --template-deform 0: the template is the head byte for byte - i
         CHECK_FALSE(test::file_exists(dir.file("plain/") + f));
 }
 
-TEST_CASE("template pins: in the photo - on the subject - where the vertex projects - the same for every S",
+TEST_CASE("template pins: in the photo - on the subject - where the vertex projects - the same for every S - golden bytes",
           "[synth]") {
     test::TempDir dir;
     const std::string cap = procedural_template(dir, "s1", "1");

@@ -5,10 +5,19 @@
 // asserted: the function returns an Error that names the input, the place in it and what was expected.
 #pragma once
 
+#include <cfloat>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
+
+// Every float and double operation rounds to its own type (FLT_EVAL_METHOD 0): on 32-bit x86, x87 arithmetic
+// keeps 80-bit intermediates and rounds twice, which moves output bytes. Such a build fails here, loudly, rather
+// than drift: build 32-bit x86 with -msse2 -mfpmath=sse (tools/cmake/i686-linux-gnu.cmake does).
+#if defined(__i386__) && !defined(__SSE2_MATH__)
+#error "facetex on 32-bit x86 needs SSE2 floating point (-msse2 -mfpmath=sse): x87 arithmetic changes output bytes"
+#endif
+static_assert(FLT_EVAL_METHOD == 0, "facetex needs float/double evaluated in their own precision (FLT_EVAL_METHOD 0)");
 
 namespace facetex {
 

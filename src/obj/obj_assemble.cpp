@@ -291,7 +291,7 @@ void merge_vertex_attributes(const std::vector<ChunkResult>& chunks, const Count
     if (colored > 0) {
         m.colors.assign(m.positions.size(), glm::vec3(1.0f));
         for (auto& ch : chunks)
-            if (!ch.colors.empty()) std::copy(ch.colors.begin(), ch.colors.end(), m.colors.begin() + ch.base.v);
+            if (!ch.colors.empty()) std::copy(ch.colors.begin(), ch.colors.end(), m.colors.begin() + static_cast<std::ptrdiff_t>(ch.base.v));
         if (colored < totals.v)
             add_warning(res, opt.max_warnings,
                         ObjWarning{name, 0, 0, std::to_string(totals.v - colored) + " of " + std::to_string(totals.v) +
@@ -300,7 +300,7 @@ void merge_vertex_attributes(const std::vector<ChunkResult>& chunks, const Count
     if (weighted > 0) {
         m.position_w.assign(m.positions.size(), 1.0f);
         for (auto& ch : chunks)
-            if (!ch.w.empty()) std::copy(ch.w.begin(), ch.w.end(), m.position_w.begin() + ch.base.v);
+            if (!ch.w.empty()) std::copy(ch.w.begin(), ch.w.end(), m.position_w.begin() + static_cast<std::ptrdiff_t>(ch.base.v));
     }
 }
 

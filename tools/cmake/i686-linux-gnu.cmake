@@ -1,0 +1,37 @@
+# Cross toolchain for the determinism matrix's i686 leg (Debian g++-i686-linux-gnu + qemu-user):
+#   cmake -S . -B build-i686 -DCMAKE_TOOLCHAIN_FILE=tools/cmake/i686-linux-gnu.cmake
+# 32-bit x86 with SSE2 arithmetic (-msse2 -mfpmath=sse): x87's 80-bit intermediates would change output bytes,
+# and facetex/common.hpp refuses to compile without SSE2 floating point on i386. Tests run through qemu-i386
+# (CTest uses CMAKE_CROSSCOMPILING_EMULATOR), whose default CPU has no AVX2: the library's runtime dispatch
+# takes its SSE2/scalar paths there, which must give the same bytes as the AVX2 ones.
+set(CMAKE_SYSTEM_NAME Linux)
+set(CMAKE_SYSTEM_PROCESSOR i686)
+set(CMAKE_C_COMPILER i686-linux-gnu-gcc)
+set(CMAKE_CXX_COMPILER i686-linux-gnu-g++)
+set(CMAKE_C_FLAGS_INIT "-msse2 -mfpmath=sse")
+set(CMAKE_CXX_FLAGS_INIT "-msse2 -mfpmath=sse")
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-i386 -L /usr/i686-linux-gnu)
+set(CMAKE_FIND_ROOT_PATH /usr/i686-linux-gnu)
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
+# The header-only dependencies through a folder of links, as in aarch64-linux-gnu.cmake (the host's
+# /usr/include would mix in the host's glibc headers).
+set(_xinc ${CMAKE_BINARY_DIR}/cross-include)
+file(MAKE_DIRECTORY ${_xinc})
+foreach(_d glm stb catch2)
+  if(NOT EXISTS ${_xinc}/${_d})
+    file(CREATE_LINK /usr/include/${_d} ${_xinc}/${_d} SYMBOLIC)
+  endif()
+endforeach()
+set(FACETEX_GLM_INCLUDE ${_xinc} CACHE PATH "" FORCE)
+set(FACETEX_STB_INCLUDE ${_xinc}/stb CACHE PATH "" FORCE)
+set(FACETEX_CATCH2_INCLUDE ${_xinc} CACHE PATH "" FORCE)
+set(FACETEX_CATCH_CMAKE_DIR /usr/lib/cmake/Catch2 CACHE PATH "" FORCE)
+# libdeflate from Debian's libdeflate-dev:i386, extracted by tools/determinism-matrix (not installed).
+if(NOT EXISTS ${_xinc}/libdeflate.h)
+  file(CREATE_LINK /usr/include/libdeflate.h ${_xinc}/libdeflate.h SYMBOLIC)
+endif()
+set(FACETEX_DEFLATE_INCLUDE ${_xinc} CACHE PATH "" FORCE)
+set(FACETEX_DEFLATE_LIBRARY /opt/facetex-cross/i386/usr/lib/i386-linux-gnu/libdeflate.a CACHE FILEPATH "" FORCE)
