@@ -105,3 +105,20 @@ add_test(NAME catch2_list_matches_ctest
 # tools/determinism-matrix's cross-leg check on fabricated rows: a missing or differing golden case fails.
 add_test(NAME determinism_matrix_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_matrix_compare.sh)
 set_tests_properties(catch2_list_matches_ctest determinism_matrix_compare PROPERTIES LABELS suite)
+
+# The C API's header as C99 (tests/capi_c_compile.c): compiled by the build's C compiler into test_capi (whose
+# tests call its C function), and by gcc and clang on their own, each -std=c99 -Wall -Wextra -Werror -pedantic,
+# as CTest tests (a compiler that is not installed has no such test; .ci/run also builds tools/example-c with both).
+if(TARGET test_capi)
+  target_sources(test_capi PRIVATE capi_c_compile.c)
+  set_source_files_properties(capi_c_compile.c PROPERTIES COMPILE_OPTIONS "-std=c99;-Wall;-Wextra;-Werror;-pedantic")
+  foreach(_cc gcc clang)
+    find_program(FACETEX_${_cc}_FOR_C_API ${_cc})
+    if(FACETEX_${_cc}_FOR_C_API AND NOT CMAKE_CROSSCOMPILING)
+      add_test(NAME capi_header_c99_${_cc}
+               COMMAND ${FACETEX_${_cc}_FOR_C_API} -std=c99 -Wall -Wextra -Werror -pedantic -fsyntax-only
+                       -I${CMAKE_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/capi_c_compile.c)
+      set_tests_properties(capi_header_c99_${_cc} PROPERTIES LABELS capi)
+    endif()
+  endforeach()
+endif()
