@@ -91,6 +91,21 @@ target_link_libraries(facetex PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:
   $<BUILD_INTERFACE:${FACETEX_DEFLATE_LIBRARY}> $<INSTALL_INTERFACE:deflate>)
 target_compile_definitions(facetex PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 set_target_properties(facetex PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# The C API (include/facetex/facetex.h) lets C programs link libfacetex, which is C++17: a static libfacetex then
+# needs the C++ runtime, which the C compiler driver does not add. FACETEX_CXX_RUNTIME = the C++ compiler's
+# implicit link libraries that the C compiler's lack (g++ and clang++ on Debian: stdc++ m). The exported target
+# adds them when the consumer links as C ($<LINK_LANGUAGE:C>; a consumer with CXX enabled links with the C++
+# driver anyway, since the package records the library's link language), and facetex.pc lists them (below).
+set(FACETEX_CXX_RUNTIME ${CMAKE_CXX_IMPLICIT_LINK_LIBRARIES})
+if(CMAKE_C_IMPLICIT_LINK_LIBRARIES AND FACETEX_CXX_RUNTIME)
+  list(REMOVE_ITEM FACETEX_CXX_RUNTIME ${CMAKE_C_IMPLICIT_LINK_LIBRARIES})
+endif()
+list(REMOVE_DUPLICATES FACETEX_CXX_RUNTIME)
+if(NOT BUILD_SHARED_LIBS)
+  foreach(_lib ${FACETEX_CXX_RUNTIME})
+    target_link_libraries(facetex INTERFACE "$<$<LINK_LANGUAGE:C>:${_lib}>")
+  endforeach()
+endif()
 
 # ---------------------------------------------------------------------------------------------------
 # CLI: src/cli/*.cpp; each command registers itself (src/cli/cli.hpp), no central switch.
@@ -156,10 +171,20 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/facetexConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/facetexConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/facetexConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/facetex)
 # A static libfacetex needs -ldeflate on the consumer's link line (pkg-config --libs); a shared one only privately.
+# Likewise the C++ runtime for C programs (FACETEX_CXX_RUNTIME above): on Libs for a static libfacetex, on
+# Libs.private for a shared one (whose own dependencies name it).
+set(FACETEX_PC_CXX_RUNTIME "")
+foreach(_lib ${FACETEX_CXX_RUNTIME})
+  if(_lib MATCHES "^[-/]")
+    string(APPEND FACETEX_PC_CXX_RUNTIME " ${_lib}")
+  else()
+    string(APPEND FACETEX_PC_CXX_RUNTIME " -l${_lib}")
+  endif()
+endforeach()
 if(BUILD_SHARED_LIBS)
   set(FACETEX_PC_LIBS "")
 else()
-  set(FACETEX_PC_LIBS " -ldeflate")
+  set(FACETEX_PC_LIBS " -ldeflate${FACETEX_PC_CXX_RUNTIME}")
 endif()
 configure_file(tools/cmake/facetex.pc.in ${CMAKE_CURRENT_BINARY_DIR}/facetex.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/facetex.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

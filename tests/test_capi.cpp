@@ -1036,3 +1036,60 @@ TEST_CASE("capi: a C99 caller", "[capi]") {
     for (std::size_t i = 0; i < fb.color.data.size(); i += 4) lit += fb.color.data[i] == 200;
     CHECK(lit > 4);
 }
+
+TEST_CASE("capi: the C example's head render is a golden case", "[capi][golden]") {
+    // tools/example-c/main.c step by step (the procedural head on a 64x32 grid written as OBJ text and parsed
+    // back, its 256^2 texture with seed 1, orbit yaw 20 pitch 10 framing the box, fov 30, back-face culling,
+    // background 0,0,0,255, 128x128): .ci/run compares the example's printed hash with this row.
+    std::size_t needed = 0;
+    REQUIRE(facetex_procedural_head_obj(64, 32, nullptr, 0, &needed, nullptr, 0) == FACETEX_ERR_BUFFER_TOO_SMALL);
+    std::string text(needed, '\0');
+    REQUIRE(facetex_procedural_head_obj(64, 32, &text[0], needed, nullptr, nullptr, 0) == FACETEX_OK);
+    Mesh_ m(parse(text.data(), text.size()));
+    facetex_mesh_info info;
+    CHECK_GOT(facetex_mesh_get_info(m.m, &info, msg, msg_size), FACETEX_OK, "");
+    CHECK(info.triangles == 3968);
+    facetex_texture* tex = nullptr;
+    CHECK_GOT(facetex_texture_procedural_head(256, 1, &tex, msg, msg_size), FACETEX_OK, "");
+    facetex_camera cam;
+    CHECK_GOT(facetex_camera_orbit(info.bbox_min, info.bbox_max, 20.0, 10.0, 0.0, 30.0, 128, 128, &cam, msg, msg_size),
+              FACETEX_OK, "");
+    facetex_render_state st;
+    facetex_render_state_default(&st);
+    st.cull = FACETEX_CULL_BACK;
+    st.clear_color[3] = 255;
+    std::vector<std::uint8_t> rgba(128 * 128 * 4);
+    std::vector<float> depth(128 * 128);
+    facetex_framebuffer fb{128, 128, rgba.data(), rgba.size(), depth.data(), depth.size(), nullptr, 0};
+    CHECK_GOT(facetex_render(m.m, tex, &cam, &st, &fb, nullptr, msg, msg_size), FACETEX_OK, "");
+    facetex_texture_destroy(tex);
+    Image img(128, 128, 4);
+    img.data = rgba;
+    const std::string cmd =
+        "tools/example-c: procedural head 64x32 grid via OBJ text, texture 256 seed 1, orbit yaw 20 pitch 10 fov 30, "
+        "cull back, background 0,0,0,255, 128x128";
+    CHECK(test::check_reference("capi/example_c_head_128", img, cmd) == "");
+    CHECK(test::check_reference_bytes("capi/example_c_head_128#depth", 128, 128, 1, depth.data(), depth.size() * 4,
+                                      cmd + " (depth plane: binary32 little-endian, row 0 = top)") == "");
+    // The same draw in C++ from the generated mesh itself (no OBJ round trip).
+    HeadParams hp;
+    hp.columns = 64;
+    hp.rows = 32;
+    hp.texture_size = 256;
+    const Mesh head = procedural_head_mesh(hp);
+    const Texture t = make_texture(procedural_head_texture(hp).view());
+    glm::vec3 lo = head.positions[0], hi = head.positions[0];
+    for (const glm::vec3& p : head.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const Camera c = orbit_camera(lo, hi, 20.0, 10.0, 0.0, 30.0, 128, 128);
+    RenderParams p;
+    p.view = c.view;
+    p.proj = c.proj;
+    p.cull = Cull::back;
+    p.texture = &t;
+    Framebuffer ref(128, 128, Rgba8{0, 0, 0, 255});
+    REQUIRE(render(head, p, ref).ok());
+    CHECK(rgba == ref.color.data);
+    std::size_t covered = 0;
+    for (float d : depth) covered += d < 1.0f;
+    CHECK(covered == 3326);  // tools/example-c prints it
+}

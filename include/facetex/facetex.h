@@ -34,9 +34,9 @@
  *   * Enumerations are passed in `int` fields and arguments with the fixed values below; any other value is
  *     FACETEX_ERR_INVALID_ARGUMENT.
  *
- * Linking: a C program links libfacetex and the C++ runtime (the library is C++17). `pkg-config --libs
- * facetex` lists it for a static libfacetex; the CMake package (facetex::facetex) makes CMake link with the
- * C++ driver, so a C project lists both languages: project(x C CXX). See tools/example-c.
+ * Linking: a C program links libfacetex and the C++ runtime (the library is C++17): `pkg-config --libs facetex`
+ * lists it (-lstdc++ -lm) for a static libfacetex, and the CMake package's facetex::facetex target adds it when
+ * the consumer links as C. See tools/example-c.
  */
 #ifndef FACETEX_FACETEX_H
 #define FACETEX_FACETEX_H
