@@ -95,10 +95,17 @@ set_target_properties(facetex PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 # ---------------------------------------------------------------------------------------------------
 # CLI: src/cli/*.cpp; each command registers itself (src/cli/cli.hpp), no central switch.
 # ---------------------------------------------------------------------------------------------------
+# Scene files and the native verdict (src/cli/scene/, SPEC.md §7.4, §7.6): built once and linked by the CLI,
+# the GL variant (facetex-gl --scene), the oracle harness and the scene tests. Not in the library: scene files
+# hold the CLI's scene words (src/cli/scene_words.hpp), which the library never parses.
+file(GLOB FACETEX_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/scene/*.cpp)
+add_library(facetex_scene STATIC ${FACETEX_SCENE_SOURCES})
+target_link_libraries(facetex_scene PUBLIC facetex PRIVATE facetex_flags)
+target_include_directories(facetex_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/scene ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 file(GLOB FACETEX_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(facetex_cli ${FACETEX_CLI_SOURCES})
 set_target_properties(facetex_cli PROPERTIES OUTPUT_NAME facetex)
-target_link_libraries(facetex_cli PRIVATE facetex facetex_flags)
+target_link_libraries(facetex_cli PRIVATE facetex_scene facetex facetex_flags)
 target_compile_definitions(facetex_cli PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 
 # ---------------------------------------------------------------------------------------------------

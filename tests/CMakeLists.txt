@@ -86,6 +86,13 @@ foreach(stage ${_stages})
   string(APPEND _test_binaries "${stage}\t$<TARGET_FILE:test_${stage}>\n")
 endforeach()
 
+# The scene files and the native verdict live in facetex_scene (src/cli/scene/), outside the library.
+foreach(_t test_scene test_oracle)
+  if(TARGET ${_t})
+    target_link_libraries(${_t} PRIVATE facetex_scene)
+  endif()
+endforeach()
+
 # The Khronos glTF-Validator for tests/test_obj_gltf.cpp (npm package gltf-validator, run with node): its
 # package folder, e.g. /tmp/facetex-node/node_modules/gltf-validator; empty = the test skips (the environment
 # variable FACETEX_GLTF_VALIDATOR, when set, wins). Never fetched by the build: npm is not reachable in CI.

@@ -1,5 +1,6 @@
 // facetex render MESH.obj [options] -o OUT.png — render a mesh with the reference rasterizer (SPEC.md §5).
 #include "cli.hpp"
+#include "scene.hpp"  // src/cli/scene: scene files (--scene)
 #include "scene_words.hpp"
 
 #include "facetex/camera.hpp"
@@ -38,7 +39,7 @@ Rgba8 parse_rgba(const std::string& opt, const std::string& s, bool alpha_defaul
 // The options of one `facetex render`, as given. Read all at once, before positionals() (which rejects any
 // option nobody asked for), in the order of the usage errors they can raise.
 struct RenderOptions {
-    std::optional<std::string> texture, camera, camera_json, size, light, background, color, depth, attributes, out;
+    std::optional<std::string> texture, camera, camera_json, size, light, background, color, depth, attributes, out, scene;
     std::string view, filter, wrap, cull, shade, mesh;
     bool wireframe = false, lequal = false, reference = false;
 };
@@ -63,7 +64,21 @@ RenderOptions read_options(Args& args) {
     o.attributes = args.option("--attributes");
     o.reference = args.flag("--reference") || bool(o.attributes);
     o.out = args.option("-o");
-    o.mesh = args.positionals(1, 1)[0];
+    o.scene = args.option("--scene");
+    if (o.scene) {
+        // The scene file holds everything but the outputs and the path choice (SPEC.md §7.6).
+        const std::pair<const char*, bool> given[] = {
+            {"--texture", bool(o.texture)}, {"--camera", bool(o.camera)}, {"--camera-json", bool(o.camera_json)},
+            {"--view", !o.view.empty()}, {"--size", bool(o.size)}, {"--filter", o.filter != "bilinear"},
+            {"--wrap", o.wrap != "repeat"}, {"--cull", o.cull != "none"}, {"--shade", o.shade != "unlit"},
+            {"--light", bool(o.light)}, {"--wireframe", o.wireframe}, {"--background", bool(o.background)},
+            {"--color", bool(o.color)}, {"--lequal", o.lequal}};
+        for (const auto& [name, on] : given)
+            if (on) throw UsageError(std::string(name) + " cannot be given with --scene (the scene file holds it)");
+        args.positionals(0, 0);
+    } else {
+        o.mesh = args.positionals(1, 1)[0];
+    }
     if (!o.out) throw UsageError("missing -o OUT.png");
     if (o.camera && o.camera_json) throw UsageError("give either --camera or --camera-json, not both");
     if (!o.view.empty() && !o.camera_json) throw UsageError("--view needs --camera-json");
@@ -147,8 +162,24 @@ void print_summary(const Context& ctx, const RenderOptions& o, const Camera& cam
     }
 }
 
+// --scene S.json: every draw of the scene file in order into one framebuffer (scene.hpp render_scene).
+int run_scene(const RenderOptions& o, Context& ctx) {
+    auto ls = scene::open_scene(*o.scene);
+    if (!ls) return report(ls.error());
+    Framebuffer fb;
+    RenderStats stats;
+    scene::SceneAttributes attrs;
+    Status st = scene::render_scene(*ls, fb, ctx.threads, o.reference, o.attributes ? &attrs : nullptr, &stats);
+    if (!st) return report(st.error());
+    st = write_outputs(o, fb, attrs.attrs);
+    if (!st) return report(st.error());
+    print_summary(ctx, o, ls->camera, stats, fb);
+    return kExitOk;
+}
+
 int run(Args& args, Context& ctx) {
     const RenderOptions o = read_options(args);
+    if (o.scene) return run_scene(o, ctx);
     RenderParams rp = render_params(o);
     const Rgba8 bg = o.background ? parse_rgba("--background", *o.background, true) : Rgba8{0, 0, 0, 0};
     const CameraOptions co = camera_options(o);
@@ -185,7 +216,8 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear]\n"
                      "       [--wrap repeat|clamp|mirror] [--cull none|back|front] [--shade unlit|color|flat|lambert]\n"
                      "       [--light x,y,z] [--color R,G,B] [--wireframe] [--background R,G,B[,A]] [--lequal]\n"
-                     "       [--depth D.pfm] [--attributes A.bin] [--reference] [--threads N] -o OUT.png\n\n"
+                     "       [--depth D.pfm] [--attributes A.bin] [--reference] [--threads N] -o OUT.png\n"
+                     "       facetex render --scene S.json [--depth D.pfm] [--attributes A.bin] [--reference] -o OUT.png\n\n"
                      "Rasterizes MESH.obj by the rules of SPEC.md section 5 (8 sub-pixel bits, top-left fill rule,\n"
                      "homogeneous clipping, perspective-correct attributes, 8-bit bilinear weights) into an RGBA8\n"
                      "PNG whose alpha is coverage. The bytes are identical for any --threads and for --reference\n"
@@ -196,6 +228,8 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "  --camera-json  camera file (one camera, or a \"views\" array as in captures/*/cameras.json;\n"
                      "                 --view NAME picks one, default the first); its width/height are the image\n"
                      "                 size unless --size is given\n"
+                     "  --scene        a scene file (SPEC.md section 7.6): meshes, textures, camera, size and every\n"
+                     "                 option above in one JSON document, several draws with model matrices\n"
                      "  --size         image size (default 512x512)\n"
                      "  --shade        unlit: texture colour (default; --color without a texture); color: vertex\n"
                      "                 colours; flat: --color everywhere; lambert: (texture or --color) times\n"

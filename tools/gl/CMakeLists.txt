@@ -7,13 +7,13 @@ target_include_directories(facetex_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE
 
 add_executable(facetex_gl_cli gl_main.cpp)
 set_target_properties(facetex_gl_cli PROPERTIES OUTPUT_NAME facetex-gl RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(facetex_gl_cli PRIVATE facetex_gl facetex_flags)
+target_link_libraries(facetex_gl_cli PRIVATE facetex_gl facetex_scene facetex_flags)
 # The scene words (src/cli/scene_words.hpp, header-only) are the CLI's; facetex-gl takes the same options.
 target_include_directories(facetex_gl_cli PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
 
 add_executable(facetex_oracle oracle_main.cpp)
 set_target_properties(facetex_oracle PROPERTIES OUTPUT_NAME facetex-oracle RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(facetex_oracle PRIVATE facetex facetex_flags)
+target_link_libraries(facetex_oracle PRIVATE facetex_scene facetex facetex_flags)
 
 # CTest: the whole suite on Mesa llvmpipe (software, surfaceless EGL), label `oracle`. The table is written to
 # the build folder and compared with reference/gl-llvmpipe.tsv under --require-match: another llvmpipe or Mesa

@@ -1,0 +1,223 @@
+// The oracle's scene suite (suite.hpp), moved from tools/gl/oracle_main.cpp so `facetex scenes export`
+// writes the same scenes the harness runs.
+#include "suite.hpp"
+
+#include "facetex/camera.hpp"
+#include "facetex/detmath.hpp"
+#include "facetex/image.hpp"
+#include "facetex/io.hpp"
+#include "facetex/obj.hpp"
+#include "facetex/shapes.hpp"
+
+#include <sys/stat.h>
+
+#include <cstdint>
+
+namespace facetex::scene {
+namespace {
+
+// Deterministic jitter in [−1, 1) (a 32-bit LCG; no <random>, whose distributions are not portable).
+struct Lcg {
+    std::uint32_t s;
+    float next() {
+        s = s * 1664525u + 1013904223u;
+        return static_cast<float>(static_cast<double>(s >> 8) / 8388608.0 - 1.0);
+    }
+};
+
+
+Mesh grid_mesh(int nx, int ny, float jitter, std::uint32_t seed) {
+    Mesh m;
+    Lcg r{seed};
+    for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i <= nx; ++i) {
+            const bool border = i == 0 || j == 0 || i == nx || j == ny;
+            const float jx = border ? 0.0f : jitter * r.next(), jy = border ? 0.0f : jitter * r.next();
+            const float x = -1.0f + 2.0f * (float(i) + jx) / float(nx), y = -1.0f + 2.0f * (float(j) + jy) / float(ny);
+            m.positions.emplace_back(x, y, 0.15f * r.next());
+            m.texcoords.emplace_back((x + 1.0f) * 0.5f, (y + 1.0f) * 0.5f, 0.0f);
+        }
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const Index a = Index(j * (nx + 1) + i), b = a + 1, c = a + Index(nx + 1) + 1, d = a + Index(nx + 1);
+            const bool flip = ((i + j) & 1) != 0;  // alternate diagonals
+            const Index t0[3] = {a, b, flip ? d : c}, t1[3] = {flip ? b : a, c, d};
+            for (const Index* t : {t0, t1}) {
+                Triangle tri;
+                for (int k = 0; k < 3; ++k) tri.p[k] = tri.t[k] = t[k];
+                m.triangles.push_back(tri);
+            }
+        }
+    return m;
+}
+
+void set_quad_uv(Mesh& q, float u0, float v0, float u1, float v1) {
+    q.texcoords = {{u0, v0, 0.0f}, {u1, v0, 0.0f}, {u1, v1, 0.0f}, {u0, v1, 0.0f}};
+}
+
+
+}  // namespace
+
+Status write_suite(const std::string& dir, std::vector<SuiteScene>& suite, const std::string& data) {
+    Status st;
+    auto file = [&](const std::string& n) { return dir + "/" + n; };
+    // Textures (odd sizes).
+    if (!(st = save_png(file("grad37x29.png"), make_gradient_texture(37, 29).view()))) return st;
+    if (!(st = save_png(file("grad64x48.png"), make_gradient_texture(64, 48).view()))) return st;
+    if (!(st = save_png(file("checker64.png"), make_checkerboard(64, 64, 4, {230, 40, 30, 255}, {20, 60, 220, 255}).view()))) return st;
+    if (!(st = save_png(file("checker509x383.png"), make_checkerboard(509, 383, 1, {255, 255, 255, 255}, {0, 0, 0, 255}).view()))) return st;
+    {
+        Image t(5, 3, 4);  // strong contrasts for magnification
+        const std::uint8_t px[15][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}, {0, 255, 255},
+                                        {255, 0, 255}, {255, 255, 255}, {0, 0, 0}, {128, 64, 32}, {32, 64, 128},
+                                        {10, 200, 90}, {250, 130, 7}, {77, 77, 77}, {190, 20, 160}, {5, 250, 250}};
+        for (int i = 0; i < 15; ++i) {
+            for (int c = 0; c < 3; ++c) t.data[std::size_t(i) * 4 + std::size_t(c)] = px[i][c];
+            t.data[std::size_t(i) * 4 + 3] = 255;
+        }
+        if (!(st = save_png(file("rgb5x3.png"), t.view()))) return st;
+    }
+    {
+        Image t(13, 11, 4);
+        Lcg r{7};
+        for (auto& b : t.data) b = static_cast<std::uint8_t>((r.next() + 1.0f) * 127.9f);
+        for (std::size_t i = 3; i < t.data.size(); i += 4) t.data[i] = 255;
+        if (!(st = save_png(file("noise13x11.png"), t.view()))) return st;
+    }
+    // Meshes.
+    if (!(st = write_obj(file("grid.obj"), grid_mesh(9, 7, 0.35f, 11)))) return st;
+    {
+        // Slivers: a fan around the centre whose angular steps shrink geometrically (down to ~0.01°), plus
+        // needles one sub-pixel wide; vertex colours.
+        Mesh m;
+        m.positions.emplace_back(0.0f, 0.0f, 0.0f);
+        m.colors.emplace_back(1.0f, 1.0f, 1.0f);
+        double ang = 0.0, step = 40.0;
+        const int n = 48;
+        for (int i = 0; i <= n; ++i) {
+            m.positions.emplace_back(static_cast<float>(0.95 * det_cos_deg(ang)), static_cast<float>(0.95 * det_sin_deg(ang)), 0.0f);
+            m.colors.emplace_back(float(i % 3 == 0), float(i % 3 == 1), float(i % 3 == 2) * 0.5f + 0.25f);
+            ang += step;
+            step *= 0.82;
+        }
+        for (int i = 1; i <= n; ++i) {
+            Triangle t;
+            t.p[0] = 0;
+            t.p[1] = Index(i);
+            t.p[2] = Index(i + 1);
+            m.triangles.push_back(t);
+        }
+        for (int k = 0; k < 6; ++k) {  // needles
+            const Index b = Index(m.positions.size());
+            const float y = -0.9f + 0.07f * float(k), w = 0.0005f * float(k + 1);
+            m.positions.emplace_back(-0.95f, y, 0.0f);
+            m.positions.emplace_back(0.95f, y + w, 0.0f);
+            m.positions.emplace_back(0.95f, y + 2.0f * w + 0.004f, 0.0f);
+            for (int c = 0; c < 3; ++c) m.colors.emplace_back(0.9f, 0.5f, float(c) * 0.4f);
+            Triangle t;
+            t.p[0] = b;
+            t.p[1] = b + 1;
+            t.p[2] = b + 2;
+            m.triangles.push_back(t);
+        }
+        if (!(st = write_obj(file("slivers.obj"), m))) return st;
+    }
+    {
+        // Ground plane 20 × 20 around and behind the camera: many triangles cross the near plane.
+        Mesh g = grid_mesh(8, 8, 0.0f, 3);
+        for (auto& p : g.positions) p = glm::vec3(p.x * 10.0f, 0.0f, -p.y * 10.0f);
+        for (auto& t : g.texcoords) t = glm::vec3(t.x * 8.0f, t.y * 8.0f, 0.0f);
+        if (!(st = write_obj(file("ground.obj"), g))) return st;
+        if (!(st = save_camera(file("near.json"), make_camera({0.3, 0.6, 2.0}, {0.0, 0.0, -6.0}, {0.0, 1.0, 0.0},
+                                                              70.0, 0.25, 40.0, 160, 120))))
+            return st;
+    }
+    {
+        // Guard band: triangles reaching ~200 view widths outside the frustum on every side.
+        Mesh m;
+        m.positions = {{-400.0f, -3.0f, 0.0f}, {400.0f, -2.0f, 0.0f}, {0.2f, 500.0f, 0.0f},
+                       {-0.5f, -0.5f, 0.1f}, {300.0f, 0.4f, 0.1f}, {-0.3f, -350.0f, 0.1f}};
+        m.texcoords = {{0.0f, 0.0f, 0.0f}, {40.0f, 0.0f, 0.0f}, {20.0f, 50.0f, 0.0f},
+                       {0.4f, 0.4f, 0.0f}, {30.0f, 0.5f, 0.0f}, {0.45f, -35.0f, 0.0f}};
+        for (Index b : {Index(0), Index(3)}) {
+            Triangle t;
+            for (int k = 0; k < 3; ++k) t.p[k] = t.t[k] = b + Index(k);
+            m.triangles.push_back(t);
+        }
+        if (!(st = write_obj(file("guard.obj"), m))) return st;
+        if (!(st = save_camera(file("front.json"), make_camera({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0},
+                                                               40.0, 0.5, 20.0, 117, 91))))
+            return st;
+    }
+    {
+        Mesh q = make_quad({-1.0f, -1.0f, 0.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 2.0f, 0.0f});
+        if (!(st = write_obj(file("quad.obj"), q))) return st;
+        set_quad_uv(q, -1.25f, -0.6f, 2.75f, 1.9f);
+        if (!(st = write_obj(file("quad_wrap.obj"), q))) return st;
+    }
+    {
+        Mesh s = make_uv_sphere(48, 32, 1.0f);
+        if (!(st = write_obj(file("sphere.obj"), s))) return st;
+        // Two interpenetrating tilted quads (depth test along the intersection line), vertex colours.
+        Mesh a = make_quad({-1.0f, -0.8f, -0.5f}, {2.0f, 0.0f, 1.0f}, {0.0f, 1.6f, 0.0f});
+        Mesh b = make_quad({-1.0f, -0.7f, 0.45f}, {2.0f, 0.0f, -0.9f}, {0.0f, 1.5f, 0.1f});
+        a.colors = {{1, 0, 0}, {1, 1, 0}, {1, 0.5f, 0}, {0.5f, 0, 0}};
+        b.colors = {{0, 0, 1}, {0, 1, 1}, {0, 0.5f, 1}, {0, 0, 0.5f}};
+        append_mesh(a, b);
+        if (!(st = write_obj(file("crossing.obj"), a))) return st;
+    }
+
+    auto add = [&](SuiteScene s) { suite.push_back(std::move(s)); };
+    add({"grid_shared_edges", {file("grid.obj"), "--texture", file("grad37x29.png"), "--camera", "yaw=23,pitch=-17",
+                               "--size", "131x97"}});
+    add({"slivers", {file("slivers.obj"), "--shade", "color", "--camera", "yaw=0,pitch=0", "--size", "123x89"}});
+    add({"near_plane", {file("ground.obj"), "--texture", file("checker64.png"), "--filter", "nearest",
+                        "--camera-json", file("near.json")}});
+    add({"near_plane_bilinear", {file("ground.obj"), "--texture", file("checker64.png"), "--camera-json",
+                                 file("near.json"), "--size", "97x131"}});
+    add({"guard_band", {file("guard.obj"), "--texture", file("grad64x48.png"), "--camera-json", file("front.json")}});
+    add({"magnify", {file("quad.obj"), "--texture", file("rgb5x3.png"), "--wrap", "clamp", "--camera",
+                     "yaw=0,pitch=0,fov=40", "--size", "141x117"}});
+    add({"magnify_nearest", {file("quad.obj"), "--texture", file("rgb5x3.png"), "--filter", "nearest", "--camera",
+                             "yaw=9,pitch=4,fov=40", "--size", "141x117"}});
+    add({"minify", {file("quad.obj"), "--texture", file("checker509x383.png"), "--camera", "yaw=31,pitch=12",
+                     "--size", "67x53"}});
+    for (const char* w : {"repeat", "clamp", "mirror"})
+        for (const char* f : {"nearest", "bilinear"})
+            add({std::string("wrap_") + w + "_" + f, {file("quad_wrap.obj"), "--texture", file("noise13x11.png"),
+                                                       "--wrap", w, "--filter", f, "--camera", "yaw=-13,pitch=7",
+                                                       "--size", "109x83"}});
+    add({"sphere_cull_back", {file("sphere.obj"), "--texture", file("grad64x48.png"), "--cull", "back", "--camera",
+                              "yaw=30,pitch=20", "--size", "151x113"}});
+    add({"sphere_cull_front_lequal", {file("sphere.obj"), "--texture", file("grad64x48.png"), "--cull", "front",
+                                      "--lequal", "--camera", "yaw=-50,pitch=-35", "--size", "113x151"}});
+    add({"depth_crossing", {file("crossing.obj"), "--shade", "color", "--background", "10,20,30,0", "--camera",
+                            "yaw=20,pitch=10", "--size", "127x101"}});
+    add({"flat_color", {file("grid.obj"), "--shade", "flat", "--color", "90,180,45", "--camera", "yaw=-40,pitch=30",
+                        "--size", "64x64"}});
+    SuiteScene wire{"wireframe", {file("sphere.obj"), "--texture", file("grad64x48.png"), "--wireframe", "--camera",
+                             "yaw=10,pitch=15", "--size", "160x120"}};
+    wire.native = false;  // the native pipeline has no wireframe overlay
+    add(wire);
+    SuiteScene lam{"sphere_lambert", {file("sphere.obj"), "--texture", file("grad64x48.png"), "--shade", "lambert",
+                                 "--light", "1,1,2", "--camera", "yaw=30,pitch=20", "--size", "151x113"}};
+    add(lam);
+    add({"lambert_face_normals", {file("grid.obj"), "--shade", "lambert", "--color", "250,120,40", "--light",
+                                  "-0.3,0.5,1", "--cull", "back", "--camera", "yaw=-25,pitch=35", "--size", "89x71"}});
+    if (!data.empty()) {
+        struct stat sb;
+        const std::string cow = data + "/meshes/spot/spot.obj";
+        if (stat(cow.c_str(), &sb) == 0)
+            add({"spot_cow", {cow, "--texture", data + "/meshes/spot/spot_texture_1024.png", "--cull", "back",
+                              "--camera", "yaw=150,pitch=15", "--size", "256x256"}});
+        const std::string lps = data + "/meshes/lee_perry_smith/LeePerrySmith.obj";
+        const std::string cams = data + "/captures/lps_lit/truth/truth_cameras.json";
+        if (stat(lps.c_str(), &sb) == 0 && stat(cams.c_str(), &sb) == 0)
+            add({"lps_head", {lps, "--texture", data + "/meshes/lee_perry_smith/Map-COL.jpg", "--camera-json", cams,
+                              "--view", "30", "--size", "384x384"}});
+    }
+    return Status::success();
+}
+
+
+}  // namespace facetex::scene

@@ -1,0 +1,95 @@
+// The native verdict (SPEC.md §7.4): is a port's image one the oracle's rules allow, given the oracle's own
+// image and its per-pixel attributes? Coverage identical, and every covered pixel within ±1 of the oracle's
+// own texture lookups (or interpolated colour, or Lambert factor) over the coordinate neighbourhood a stated
+// precision allows — in the manner of dEQP's texture-lookup verifier (tcuTexLookupVerifier: a result is
+// valid when some lookup at a coordinate within the stated LookupPrecision explains it).
+//
+// Used by `facetex verify` (any renderer's PNG against a scene file) and `facetex-oracle` (facetex-gl's native
+// mode against `facetex render`).
+#pragma once
+
+#include "facetex/common.hpp"
+#include "facetex/image.hpp"
+#include "facetex/mesh.hpp"
+#include "facetex/raster.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace facetex::verify {
+
+// The stated precision (§7.4): position 2^-9 px × the oracle's derivatives, 2^-20 relative (coordBits), one
+// step of the 8 fractional texel bits (uvwBits).
+constexpr double kPosEps = 1.0 / 512.0;
+constexpr int kCoordBits = 20;
+constexpr int kUvwSteps = 1;
+extern const char* const kNativeTolerance;
+
+// How the oracle shades the pixels of one draw (one raster call), from its RenderParams (§5.7).
+struct Shading {
+    enum Kind { flat, texture, color, lambert_texture, lambert_flat } kind = flat;
+    const Texture* tex = nullptr;  // not owned; set for texture and lambert_texture
+    Sampler sampler;
+    float base[3] = {200.0f, 200.0f, 200.0f};  // the flat colour
+    float lx = 0.0f, ly = 0.0f, lz = 1.0f;     // the light, normalised as the draw does
+    float ambient = 0.3f, diffuse = 0.7f;
+    bool wireframe = false;                    // no native tolerance: verify refuses such scenes
+};
+// Contract: rp.texture (when set) outlives the Shading.
+Shading shading_for(const RenderParams& rp, const Mesh& mesh);
+
+// Whether the port's pixel `got` (RGB) lies within ±1 of the oracle's interval at position precision `eps`.
+// `a`: the oracle's AttributeExport pixel (15 channels); `want`: the oracle's colour. *delta: the
+// neighbourhood's half-width (texels for textured shading, 8-bit units for vertex colour, 0 for flat).
+// lo/hi (optional): the interval before the ±1.
+bool within_interval(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
+                     bool lookups, double* delta, int* lo_out = nullptr, int* hi_out = nullptr);
+// The smallest position precision that would admit the pixel: 0 when the constant terms suffice, bisected
+// (20 steps) in (0, 1/16], +inf beyond.
+double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got);
+
+// One pixel that fails the verdict (image coordinates, row 0 = top).
+struct FailingPixel {
+    int x = 0, y = 0;
+    bool coverage = false;  // covered in one image only; else outside the interval
+    std::uint8_t oracle[4] = {0, 0, 0, 0}, got[4] = {0, 0, 0, 0};
+    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the interval before ±1 (interval failures)
+};
+
+struct Report {
+    int width = 0, height = 0;
+    std::uint64_t covered = 0, coverage_mismatch = 0, covered_over_1 = 0, outside_interval = 0;
+    int max_diff_covered = 0;
+    double delta_max = 0.0, delta_over_1 = -1.0, eps_needed_px = 0.0;  // -1: no pixel beyond ±1
+    const char* delta_unit = "";  // "tx" (texels), "u8" (8-bit units) or "" (no neighbourhood)
+    bool has_depth = false;
+    double depth_max_diff = 0.0;  // over pixels covered by both, when depth planes were given
+    std::uint64_t failing = 0;    // coverage_mismatch + outside_interval
+    int bbox[4] = {0, 0, -1, -1}; // x0, y0, x1, y1 (inclusive) of the failing pixels; x1 < x0 when none
+    std::vector<FailingPixel> first;  // the first `max_listed` failing pixels in row order
+    Image heat;                       // RGBA8 heat map (SPEC.md §7.7), when asked
+    bool pass() const { return failing == 0; }
+};
+
+struct Inputs {
+    const Image* oracle = nullptr;                 // RGBA8, alpha ≠ 0 = covered
+    const Image* port = nullptr;                   // RGBA8 of the same size
+    const AttributeExport* attrs = nullptr;        // the oracle's (render_reference), same size
+    const std::vector<std::uint32_t>* part = nullptr;  // per pixel, index into shadings (nullptr: all 0)
+    const std::vector<Shading>* shadings = nullptr;
+    const std::vector<float>* oracle_depth = nullptr;  // optional, row 0 = top
+    const std::vector<float>* port_depth = nullptr;
+    bool exact = false;          // only coverage, differences and depth (the harness's exact rows)
+    bool heat = false;           // fill Report::heat
+    std::size_t max_listed = 20;
+};
+
+// Contract: the images are RGBA8 of the same size, attrs (unless exact) and part of that size.
+Report verify_native(const Inputs& in);
+
+// A depth PFM as encode_depth_pfm writes it ("Pf", W H, a negative scale = little-endian, rows bottom to
+// top) as depth with row 0 = top. Errors name the file: not a PFM, another size, big-endian, short.
+Result<std::vector<float>> read_depth_pfm(const std::string& path, int width, int height);
+
+}  // namespace facetex::verify
