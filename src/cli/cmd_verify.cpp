@@ -53,6 +53,8 @@ int run(Args& args, Context& ctx) {
     if (!ls) return report(ls.error());
     if (ls->spec.params.wireframe)
         return report(Error(scene_path, "verify: a wireframe overlay has no native tolerance (SPEC.md 7.4)"));
+    if (ls->spec.background.a != 0)
+        return report(Error(scene_path, "verify: the background's alpha must be 0 (coverage is read from alpha, SPEC.md 7.7)"));
     auto port = load_image(image_path);
     if (!port) return report(port.error());
     const int W = ls->camera.width, H = ls->camera.height;

@@ -3,6 +3,7 @@
 // Exit 0 on success, 1 on a data or GL error (message "FILE:LINE:COL: error: ..." or "gl: ..."), 2 on a usage
 // error, 3 when no EGL display / GL 4.5 context can be created (so harnesses can skip).
 #include "gl_renderer.hpp"
+#include "scene.hpp"        // src/cli/scene: scene files (--scene), shared with `facetex render`
 #include "scene_words.hpp"  // src/cli: the scene words shared with `facetex render`
 
 #include "facetex/camera.hpp"
@@ -28,6 +29,7 @@ constexpr const char* kUsage =
     "       [--wrap repeat|clamp|mirror] [--cull none|back|front] [--shade unlit|color|flat|lambert]\n"
     "       [--light x,y,z] [--color R,G,B] [--wireframe] [--background R,G,B[,A]] [--lequal]\n"
     "       [--mode native|exact] [--depth D.pfm] [--info] -o OUT.png\n"
+    "       facetex-gl --scene S.json [--mode native|exact] [--depth D.pfm] [--info] -o OUT.png\n"
     "       facetex-gl --self-test\n\n"
     "Renders MESH.obj like `facetex render` (same options, same camera, same output layout: RGBA8 PNG,\n"
     "row 0 = top, alpha = coverage; --depth writes binary32 window depth as PFM) through OpenGL 4.5 on a\n"
@@ -35,6 +37,8 @@ constexpr const char* kUsage =
     "  --mode native  the ordinary GL pipeline and hardware texture filtering (default)\n"
     "  --mode exact   shaders that reproduce SPEC.md section 5 bit for bit (SPEC.md section 7);\n"
     "                 (every --shade mode and --wireframe)\n"
+    "  --scene        a scene file (SPEC.md section 7.6) instead of MESH.obj and the scene options; several\n"
+    "                 draws are rendered one by one and composited in order with the scene's depth test\n"
     "  --info         print GL_RENDERER and GL_VERSION to stdout\n"
     "  --self-test    check the exact shaders' int64->float, 1/x, a/b and sqrt (round to nearest even) against\n"
     "                 the CPU on ~200,000 inputs in a compute shader; exit 1 on any wrong bit\n"
@@ -85,12 +89,74 @@ int fail(const Error& e) {
     return 1;
 }
 
+Status write_depth(const std::string& path, int w, int h, const std::vector<float>& depth) {
+    Framebuffer fb(w, h);
+    fb.depth = depth;
+    const auto pfm = encode_depth_pfm(fb);
+    return write_file_atomic(path, pfm.data(), pfm.size());
+}
+
+// --scene S.json (SPEC.md §7.6). One part (one raster call): rendered as without --scene. Several: each part
+// is rendered alone into a cleared target (background 0,0,0,0, depth 1) and composited in order with the
+// scene's depth test against the depth kept so far (alpha ≠ 0 = the part wrote the pixel). Without blending
+// and with depth writes on this equals drawing the parts one after another into one target: at each pixel,
+// LESS keeps the first fragment reaching the minimum depth, LEQUAL the last, ALWAYS the last written, and a
+// part's own winner among its fragments is the same whether its first test is against 1 or the kept depth.
+int run_scene(std::map<std::string, std::string>& opt, bool info) {
+    for (const auto& [k, v] : opt)
+        if (k != "--scene" && k != "--mode" && k != "--depth" && k != "-o" && k != "--threads")
+            throw UsageError(k + " cannot be given with --scene (the scene file holds it)");
+    if (!opt.count("-o")) throw UsageError("missing -o OUT.png");
+    const std::string mode_s = opt.count("--mode") ? opt["--mode"] : "native";
+    if (mode_s != "native" && mode_s != "exact") throw UsageError("option --mode: expected native or exact");
+    const gl::Mode mode = mode_s == "exact" ? gl::Mode::exact : gl::Mode::native;
+    auto ctx = gl::Context::create();
+    if (!ctx) {
+        std::fprintf(stderr, "facetex-gl: %s\n", ctx.error().to_string().c_str());
+        return ctx.error().file == "egl" ? 3 : 1;
+    }
+    if (info) std::printf("GL_RENDERER=%s\nGL_VERSION=%s\n", (*ctx)->renderer().c_str(), (*ctx)->version().c_str());
+    auto ls = scene::open_scene(opt["--scene"]);
+    if (!ls) return fail(ls.error());
+    const int W = ls->camera.width, H = ls->camera.height;
+    const Rgba8 bg = ls->spec.background;
+    gl::GlImage img;
+    if (ls->parts.size() == 1) {
+        Status st = gl::render(**ctx, ls->parts[0].mesh, ls->part_params(0, 0), W, H, bg, mode, img);
+        if (!st) return fail(Error(ls->spec.draws[0].mesh, st.error().file + ": " + st.error().message));
+    } else {
+        img.color = Image(W, H, 4);
+        for (std::size_t i = 0; i < img.color.data.size(); i += 4) {
+            img.color.data[i] = bg.r, img.color.data[i + 1] = bg.g, img.color.data[i + 2] = bg.b, img.color.data[i + 3] = bg.a;
+        }
+        img.depth.assign(std::size_t(W) * std::size_t(H), 1.0f);
+        const DepthFunc f = ls->spec.params.depth_func;
+        for (std::size_t k = 0; k < ls->parts.size(); ++k) {
+            gl::GlImage part;
+            Status st = gl::render(**ctx, ls->parts[k].mesh, ls->part_params(k, 0), W, H, Rgba8{0, 0, 0, 0}, mode, part);
+            if (!st) return fail(Error(ls->spec.draws[ls->parts[k].draw].mesh, st.error().file + ": " + st.error().message));
+            for (std::size_t i = 0; i < img.depth.size(); ++i) {
+                if (part.color.data[i * 4 + 3] == 0) continue;
+                const float z = part.depth[i], zb = img.depth[i];
+                const bool pass = f == DepthFunc::always || (f == DepthFunc::lequal ? z <= zb : z < zb);
+                if (!pass) continue;
+                for (int c = 0; c < 4; ++c) img.color.data[i * 4 + std::size_t(c)] = part.color.data[i * 4 + std::size_t(c)];
+                img.depth[i] = z;
+            }
+        }
+    }
+    Status st = save_png(opt["-o"], img.color.view());
+    if (!st) return fail(st.error());
+    if (opt.count("--depth") && !(st = write_depth(opt["--depth"], W, H, img.depth))) return fail(st.error());
+    return 0;
+}
+
 int run(int argc, char** argv) {
     std::map<std::string, std::string> opt;
     std::vector<std::string> flags, pos;
     const std::vector<std::string> valued = {"--texture", "--camera", "--camera-json", "--view", "--size", "--filter",
                                              "--wrap", "--cull", "--shade", "--light", "--color", "--background",
-                                             "--mode", "--depth", "-o", "--threads"};
+                                             "--mode", "--depth", "-o", "--threads", "--scene"};
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "-h" || a == "--help") {
@@ -127,6 +193,12 @@ int run(int argc, char** argv) {
         if (!rep) return fail(rep.error());
         std::printf("%s | %s | %s\n", rep->c_str(), (*c)->renderer().c_str(), (*c)->version().c_str());
         return 0;
+    }
+    if (opt.count("--scene")) {
+        if (!pos.empty()) throw UsageError("give either MESH.obj or --scene S.json, not both");
+        for (const auto& f : flags)
+            if (f != "--info") throw UsageError(f + " cannot be given with --scene (the scene file holds it)");
+        return run_scene(opt, has("--info"));
     }
     if (pos.size() != 1) throw UsageError("expected exactly one MESH.obj");
     if (!opt.count("-o")) throw UsageError("missing -o OUT.png");

@@ -340,7 +340,7 @@ Result<LoadedScene> load_scene_resources(SceneSpec spec) {
         ls.camera = *c;
     }
     ls.spec = std::move(spec);
-    return ls;
+    return Result<LoadedScene>(std::move(ls));
 }
 
 Result<LoadedScene> open_scene(const std::string& path) {

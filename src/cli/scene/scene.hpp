@@ -60,6 +60,13 @@ struct Part {
 };
 
 struct LoadedScene {
+    // Move-only: Part::texture points into `textures`, which a move keeps in place and a copy would not.
+    LoadedScene() = default;
+    LoadedScene(LoadedScene&&) = default;
+    LoadedScene& operator=(LoadedScene&&) = default;
+    LoadedScene(const LoadedScene&) = delete;
+    LoadedScene& operator=(const LoadedScene&) = delete;
+
     SceneSpec spec;
     Camera camera;  // view, proj, width, height
     std::vector<Part> parts;

@@ -204,6 +204,53 @@ Status write_suite(const std::string& dir, std::vector<SuiteScene>& suite, const
     add(lam);
     add({"lambert_face_normals", {file("grid.obj"), "--shade", "lambert", "--color", "250,120,40", "--light",
                                   "-0.3,0.5,1", "--cull", "back", "--camera", "yaw=-25,pitch=35", "--size", "89x71"}});
+    // Scene files (SPEC.md §7.6): several draws with model matrices, per-material textures.
+    {
+        // A 9×7 grid in three materials: the left third samples grad37x29 (map_Kd), the middle noise13x11, the
+        // right third has a material without a map (the flat colour).
+        Mesh g = grid_mesh(9, 7, 0.2f, 5);
+        for (const char* n : {"left", "middle", "plain"}) {
+            Material m;
+            m.name = n;
+            g.materials.push_back(m);
+        }
+        g.materials[0].maps.emplace_back("map_Kd", "grad37x29.png");
+        g.materials[1].maps.emplace_back("map_Kd", "-clamp on noise13x11.png");
+        for (Triangle& t : g.triangles) {
+            const float cx = (g.positions[t.p[0]].x + g.positions[t.p[1]].x + g.positions[t.p[2]].x) / 3.0f;
+            t.material = cx < -0.33f ? 0 : (cx < 0.33f ? 1 : 2);
+        }
+        ObjWriteOptions wo;
+        wo.mtl_name = "materials.mtl";
+        if (!(st = write_obj(file("materials.obj"), g, wo))) return st;
+    }
+    const std::string scene_files[][2] = {
+        {"draws_models",
+         "{\n  \"draws\": [\n"
+         "    {\"mesh\": \"sphere.obj\", \"texture\": \"grad64x48.png\",\n"
+         "     \"model\": [0.6, 0, 0, 0, 0, 0.6, 0, 0, 0, 0, 0.6, 0, -0.5, 0.1, 0, 1]},\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgb5x3.png\",\n"
+         "     \"model\": [0.8, 0.3, 0, 0, -0.3, 0.8, 0, 0, 0, 0, 1, 0, 0.4, -0.2, -0.3, 1]},\n"
+         "    {\"mesh\": \"crossing.obj\"}\n  ],\n"
+         "  \"orbit\": {\"yaw\": 20, \"pitch\": 10, \"fov\": 40},\n  \"size\": [123, 97],\n"
+         "  \"wrap\": \"clamp\",\n  \"depth_test\": \"lequal\",\n  \"background\": [10, 20, 30, 0]\n}\n"},
+        {"draws_materials",
+         "{\n  \"draws\": [\n"
+         "    {\"mesh\": \"materials.obj\", \"model\": [1, 0, 0, 0, 0, 0.8, -0.3, 0, 0, 0.3, 0.8, 0, 0, 0, 0, 1]},\n"
+         "    {\"mesh\": \"materials.obj\", \"model\": [-0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0.3, 0.2, 0.4, 1]}\n"
+         "  ],\n  \"orbit\": {\"yaw\": -15, \"pitch\": 12},\n  \"size\": [111, 87],\n  \"filter\": \"nearest\",\n"
+         "  \"color\": [90, 180, 45]\n}\n"},
+        {"draws_lambert_model",
+         "{\n  \"mesh\": \"sphere.obj\",\n  \"texture\": \"grad64x48.png\",\n"
+         "  \"model\": [1.2, 0.3, 0, 0, -0.2, 0.7, 0.1, 0, 0, 0, 0.9, 0, 0.1, 0, 0, 1],\n"
+         "  \"orbit\": {\"yaw\": 35, \"pitch\": -20},\n  \"size\": [97, 89],\n  \"shade\": \"lambert\",\n"
+         "  \"cull\": \"back\",\n  \"light\": [1, 0.5, 2]\n}\n"},
+    };
+    for (const auto& sf : scene_files) {
+        const std::string path = file(sf[0] + ".json");
+        if (!(st = write_file_atomic(path, sf[1]))) return st;
+        add({sf[0], {"--scene", path}});
+    }
     if (!data.empty()) {
         struct stat sb;
         const std::string cow = data + "/meshes/spot/spot.obj";

@@ -222,7 +222,10 @@ Report verify_native(const Inputs& in) {
             if (h) h[0] = h[1] = h[2] = 64;  // dark grey: within ±1 of the oracle
             if (in.exact) continue;
             const float* at = &in.attrs->values[i * AttributeExport::kChannels];
-            const Shading& s = (*in.shadings)[in.part ? (*in.part)[i] : 0];
+            // A pixel no part wrote (only reachable with a background alpha ≠ 0): the oracle's value ± 1.
+            static const Shading kBackground;
+            const std::uint32_t k = in.part ? (*in.part)[i] : 0;
+            const Shading& s = k < in.shadings->size() ? (*in.shadings)[k] : kBackground;
             double d = 0.0;
             int lo[3], hi[3];
             // Within ±1 of the oracle's own value: its lookup is one of the interval's (dEQP's fast path).
