@@ -8,9 +8,14 @@
 
 #include "test_support.hpp"
 
+#include "scene.hpp"  // src/cli/scene (facetex_scene)
+
+#include "facetex/camera.hpp"
 #include "facetex/image.hpp"
+#include "facetex/json.hpp"
 #include "facetex/io.hpp"
 #include "facetex/obj.hpp"
+#include "facetex/raster.hpp"
 #include "facetex/shapes.hpp"
 
 #include <sys/wait.h>
@@ -302,4 +307,68 @@ TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a fail
                                "--require-match"});
     CHECK(r.code == 1);
     CHECK(r.out.find("facetex-oracle: FAIL (--require-match: nothing compared): the GL variant cannot run here") == 0);
+}
+
+// Issue 18 item 6 on a real pipeline: facetex-gl's native mode (llvmpipe's own vertex stage, clipping,
+// interpolation and texture units) renders scene files with a typical port mistake each, and `facetex verify`
+// against the correct scene must fail on every one, while the correct scene and the same scene drawn in GPU
+// order (model matrix folded into the view, mesh untransformed) pass. tests/test_scene.cpp injects the same
+// mistakes through the CPU renderer, so the check also runs without EGL.
+// LEAD: LOD bias +1, a missing sRGB decode and blending in the wrong order join with rfeat's features.
+TEST_CASE("facetex verify: facetex-gl native with each port mistake fails and without passes", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    Mesh q = make_quad({-1.0f, -1.0f, 0.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 2.0f, 0.0f});
+    q.texcoords = {{-1.25f, -0.6f, 0.0f}, {2.75f, -0.6f, 0.0f}, {2.75f, 1.9f, 0.0f}, {-1.25f, 1.9f, 0.0f}};
+    REQUIRE(write_obj(dir.path() + "/tile.obj", q));
+    for (auto& t : q.texcoords) t.y = 1.0f - t.y;
+    REQUIRE(write_obj(dir.path() + "/tile_vflip.obj", q));
+    Image t(13, 11, 4);
+    std::uint32_t s = 7;
+    for (auto& b : t.data) b = static_cast<std::uint8_t>((s = s * 1664525u + 1013904223u) >> 24);
+    for (std::size_t i = 3; i < t.data.size(); i += 4) t.data[i] = 255;
+    REQUIRE(save_png(dir.path() + "/noise.png", t.view()));
+    const std::string model = "[0.9, 0.25, 0, 0, -0.25, 0.9, 0, 0, 0, 0, 1, 0, 0.15, -0.1, 0, 1]";
+    auto scene_text = [&](const std::string& mesh, const std::string& extra) {
+        return "{\"mesh\": \"" + mesh + "\", \"texture\": \"noise.png\", " + extra + "\"size\": [73, 55]}";
+    };
+    const std::string good = dir.path() + "/good.json";
+    test::write_text(good, scene_text("tile.obj", "\"model\": " + model + ", \"orbit\": {\"yaw\": -13, \"pitch\": 7, \"dist\": 3.5}, "));
+    auto ls = scene::open_scene(good);
+    REQUIRE(ls);
+    // Cameras for the GPU-order render, the half-pixel offset and the transposed model (the mesh untransformed).
+    auto camera_scene = [&](const std::string& name, const glm::mat4& view, const glm::mat4& proj) {
+        Camera c = ls->camera;
+        c.has_pose = false;
+        c.view = view;
+        c.proj = proj;
+        test::write_text(dir.path() + "/" + name, scene_text("tile.obj", "\"camera\": " + camera_to_json(c) + ", "));
+    };
+    const glm::mat4 M = ls->spec.draws[0].model;
+    camera_scene("gpu_order.json", mat_mul(ls->camera.view, M), ls->camera.proj);
+    camera_scene("transposed.json", mat_mul(ls->camera.view, glm::transpose(M)), ls->camera.proj);
+    glm::mat4 half = ls->camera.proj;
+    for (int c = 0; c < 4; ++c) half[c][0] += half[c][3] / 73.0f;  // half a pixel to the right
+    camera_scene("half_pixel.json", mat_mul(ls->camera.view, M), half);
+    test::write_text(dir.path() + "/vflip.json", scene_text("tile_vflip.obj", "\"model\": " + model +
+                                                            ", \"orbit\": {\"yaw\": -13, \"pitch\": 7, \"dist\": 3.5}, "));
+    test::write_text(dir.path() + "/clamp.json", scene_text("tile.obj", "\"model\": " + model +
+                                                            ", \"orbit\": {\"yaw\": -13, \"pitch\": 7, \"dist\": 3.5}, \"wrap\": \"clamp\", "));
+    struct Case {
+        const char* scene;
+        bool pass;
+    };
+    for (const Case& c : {Case{"good.json", true}, Case{"gpu_order.json", true}, Case{"vflip.json", false},
+                          Case{"half_pixel.json", false}, Case{"clamp.json", false}, Case{"transposed.json", false}}) {
+        const std::string png = dir.path() + "/" + c.scene + ".png";
+        const Run g = run("facetex-gl", {"--scene", dir.path() + "/" + c.scene, "--mode", "native", "-o", png});
+        INFO(c.scene << ": " << g.out);
+        REQUIRE(g.code == 0);
+        const auto v = test::run_cli({"verify", good, png, "--json"});
+        INFO(v.out << v.err);
+        CHECK(v.exit_code == (c.pass ? 0 : 1));
+        auto j = parse_json(v.out);
+        REQUIRE(j);
+        CHECK((j->find("failing")->as_number() == 0) == c.pass);
+    }
 }
