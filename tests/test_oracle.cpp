@@ -93,6 +93,15 @@ TEST_CASE("facetex-gl: usage errors exit 2 with the reason", "[oracle]") {
     Run r = run("facetex-gl", {"mesh.obj"});
     CHECK(r.code == 2);
     CHECK(r.out.find("facetex-gl: missing -o OUT.png") == 0);
+    r = run("facetex-gl", {"--scene", "s.json", "--wrap", "clamp", "-o", "x.png"});
+    CHECK(r.code == 2);
+    CHECK(r.out.find("facetex-gl: --wrap cannot be given with --scene (the scene file holds it)") == 0);
+    r = run("facetex-gl", {"mesh.obj", "--scene", "s.json", "-o", "x.png"});
+    CHECK(r.code == 2);
+    CHECK(r.out.find("facetex-gl: give either MESH.obj or --scene S.json, not both") == 0);
+    r = run("facetex-gl", {"--scene", "s.json", "--lequal", "-o", "x.png"});
+    CHECK(r.code == 2);
+    CHECK(r.out.find("facetex-gl: --lequal cannot be given with --scene (the scene file holds it)") == 0);
     r = run("facetex-gl", {"mesh.obj", "--mode", "fast", "-o", "x.png"});
     CHECK(r.code == 2);
     CHECK(r.out.find("facetex-gl: option --mode: expected native or exact") == 0);
