@@ -28,8 +28,10 @@ add_executable(fuzz_json fuzz_json.cpp
   ${CMAKE_SOURCE_DIR}/src/base/path.cpp ${CMAKE_SOURCE_DIR}/src/base/detmath.cpp
   ${CMAKE_SOURCE_DIR}/src/camera/camera.cpp ${CMAKE_SOURCE_DIR}/src/camera/pinhole.cpp
   ${CMAKE_SOURCE_DIR}/src/camera/linalg.cpp ${CMAKE_SOURCE_DIR}/src/camera/landmark_fit.cpp
-  ${CMAKE_SOURCE_DIR}/src/camera/mesh_landmarks.cpp ${CMAKE_SOURCE_DIR}/src/camera/pins.cpp)
-target_include_directories(fuzz_json PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/camera)
+  ${CMAKE_SOURCE_DIR}/src/camera/mesh_landmarks.cpp ${CMAKE_SOURCE_DIR}/src/camera/pins.cpp
+  ${CMAKE_SOURCE_DIR}/src/cli/scene/scene_file.cpp)
+target_include_directories(fuzz_json PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src/camera
+  ${CMAKE_SOURCE_DIR}/src/cli ${CMAKE_SOURCE_DIR}/src/cli/scene)
 target_include_directories(fuzz_json SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
 target_compile_definitions(fuzz_json PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 target_compile_options(fuzz_json PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all

@@ -1,11 +1,13 @@
 // libFuzzer target for the JSON reader and the readers built on it: camera files (parse_cameras), pin files
 // (landmark_file_from_json, with resolve_pins and the landmark fit on what they give) and landmark maps
-// (mesh_landmarks_from_json). For every input:
+// (mesh_landmarks_from_json), scene files (parse_scene, src/cli/scene/scene_file.cpp). For every input:
 //  * each reader gives a value or an error (a message with a position), never a crash, UB or a leak;
 //  * JSON: dump -> parse -> dump is the same text (compact and indented);
 //  * where a writer exists, parse -> write -> parse gives the same value, bit for bit: cameras (camera_to_json),
-//    pin files (landmark_file_to_json), maps (mesh_landmarks_to_json).
+//    pin files (landmark_file_to_json), maps (mesh_landmarks_to_json), scene files (scene_to_json).
 // Any disagreement aborts (a finding), like a sanitizer report.
+#include "scene.hpp"  // src/cli/scene
+
 #include "facetex/camera.hpp"
 #include "facetex/json.hpp"
 #include "facetex/landmarks.hpp"
@@ -143,6 +145,34 @@ void check_map(const Json& j) {
 }
 }  // namespace
 
+// A scene file read, written back (scene_to_json, the paths as read) and read again is the same scene.
+void check_scene(const Json& j) {
+    auto s = scene::parse_scene(j, "<memory>");
+    if (!s) return check_error("scene", s.error());
+    std::vector<std::string> meshes, textures;
+    for (const scene::DrawSpec& d : s->draws) {
+        meshes.push_back(d.mesh);
+        textures.push_back(d.texture ? *d.texture : std::string());
+    }
+    const std::string text = scene::scene_to_json(*s, meshes, textures);
+    auto doc = parse_json(text, "rt.json");
+    if (!doc) finding("scene round trip", doc.error().to_string() + " in " + text);
+    auto b = scene::parse_scene(*doc, "<memory>");
+    if (!b) finding("scene round trip", b.error().to_string() + " in " + text);
+    const scene::SceneSpec& a = *s;
+    bool same = a.draws.size() == b->draws.size() && a.orbit.yaw == b->orbit.yaw && a.orbit.pitch == b->orbit.pitch &&
+                a.orbit.dist == b->orbit.dist && a.orbit.fov == b->orbit.fov && a.size == b->size &&
+                a.words.filter == b->words.filter && a.words.wrap == b->words.wrap && a.words.cull == b->words.cull &&
+                a.words.shade == b->words.shade && same_bits(a.params.light_dir, b->params.light_dir) &&
+                same_bits(a.params.flat_color, b->params.flat_color) && same_bits(a.background, b->background) &&
+                a.params.depth_func == b->params.depth_func && a.params.wireframe == b->params.wireframe &&
+                bool(a.camera) == bool(b->camera) && (!a.camera || same_camera(*a.camera, *b->camera));
+    for (std::size_t d = 0; same && d < a.draws.size(); ++d)
+        same = a.draws[d].mesh == b->draws[d].mesh && a.draws[d].texture == b->draws[d].texture &&
+               a.draws[d].has_model == b->draws[d].has_model && same_bits(a.draws[d].model, b->draws[d].model);
+    if (!same) finding("scene round trip", text);
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string_view text(reinterpret_cast<const char*>(data), size);
     auto j = parse_json(text, "fuzz.json");
@@ -154,5 +184,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check_cameras(*j);
     check_pins(*j);
     check_map(*j);
+    check_scene(*j);
     return 0;
 }
