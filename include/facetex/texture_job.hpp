@@ -70,6 +70,13 @@ enum class FigureMode {
 const char* to_string(FigureMode m);
 std::optional<FigureMode> parse_figure_mode(const std::string& word);
 
+// --deform: how a template that is another person than the photos' is brought onto them (SPEC.md §6.16).
+enum class DeformMode {
+    none,  // "none": the rigid camera fit only
+    mesh,  // "mesh": the template's shape fitted to the pins and mattes
+    warp,  // "warp": per photo a thin-plate-spline warp through the pin residuals (facetex/warp.hpp)
+};
+
 // What finish_bake needs, as the job prepared it (the parametrized mesh, the views after segmentation, the
 // job's bake options and the sampled cache). Valid only during TextureJob::on_prepared.
 struct PreparedBake {
@@ -88,6 +95,7 @@ struct TextureJob {
     AlignMode align = AlignMode::none;      // none (cameras_path), landmarks (landmarks_path), silhouette
     FocalMode focal = FocalMode::shared;    // --align landmarks: --focal shared|per-view
     CameraChecks camera_checks = CameraChecks::error;  // after every camera fit; --force: warn
+    std::optional<DeformMode> deform;       // --deform; unset: mesh with pins (--align landmarks), else none
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg
     std::string landmarks_path;             // {"views": {"left": [{"vertex": ID, "x": X, "y": Y}, ...], ...}}

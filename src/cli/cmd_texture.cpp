@@ -167,6 +167,7 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const std::string uv = args.option_or("--uv", "mesh");
     const std::string align = args.option_or("--align", "none");
     const std::string focal = args.option_or("--focal", "shared");
+    const auto deform = args.option("--deform");
     // --no-figures: the older spelling of --figures none.
     const bool no_figures = args.flag("--no-figures");
     const std::string figures = args.option_or("--figures", no_figures ? "none" : "all");
@@ -190,6 +191,12 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const auto fo = parse_focal_mode(focal);
     if (!fo) throw UsageError("--focal: expected shared or per-view, got '" + focal + "'");
     job.focal = *fo;
+    if (deform) {
+        if (*deform == "none") job.deform = DeformMode::none;
+        else if (*deform == "warp") job.deform = DeformMode::warp;
+        else if (*deform == "mesh") throw UsageError("--deform mesh: not built in this branch");
+        else throw UsageError("--deform: expected mesh, warp or none, got '" + *deform + "'");
+    }
     const auto pm = parse_progress_mode(progress);
     if (!pm) throw UsageError("--progress: expected " + std::string(kProgressModeWords) + ", got '" + progress + "'");
     a.progress = *pm;
@@ -341,6 +348,9 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "                          warning each (stderr, report.json alignment.checks.warnings)\n"
                      "  --focal shared|per-view --align landmarks: one focal length for all photos, bounded to a\n"
                      "                          field of view of 10..90 deg (default), or each photo its own\n"
+                     "  --deform mesh|warp|none a template of another person: warp = each photo warped by a\n"
+                     "                          thin-plate spline through the pin residuals (SPEC.md 6.16);\n"
+                     "                          none = the rigid camera fit only\n"
                      "  --method pinhole|thesis pinhole cameras (default) or the thesis' split + projection (3.5)\n"
                      "  --config P.json         thesis parameters (SPEC.md §3.1: degreeL, degreeR, xprp, yprp, zprp,\n"
                      "                          zvp, face_min, face_max, views {left|front|right: scale, offset});\n"

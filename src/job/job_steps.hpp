@@ -5,6 +5,7 @@
 //   set_cameras (given / landmarks / silhouette start), align_silhouettes          job_cameras.cpp
 //   load_truth_inputs, evaluate_against_truth       job_truth.cpp
 //   segment_views                                   job_segment.cpp
+//   warp_views (--deform warp)                      job_warp.cpp
 //   parametrize (uv atlas, the thesis' parts)       job_parametrize.cpp
 //   bake_views (prepare_bake, on_prepared, finish_bake), write_outputs            job_outputs.cpp
 //   write_figures                                   job_figures.cpp
@@ -121,6 +122,14 @@ struct Segmentation {
 // Sets views[v].matte (given or keyed) and, with despill, views[v].photo = the cut-out's RGB.
 // progress: one unit per view of the current stage ("segment").
 Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>& views, Progress* progress);
+
+// ---- --deform warp (job_warp.cpp) ----
+
+// Replaces each view's photo and matte by its warp (facetex/warp.hpp warp_photo, SPEC.md §6.16): control points
+// the view's pins (resolved as the camera fit resolves them) at their template points' projection through the
+// view's camera, pulled to their photo pixels, and the matte's contour anchors. Returns report.json "warp".
+// Errors: no pins (--align landmarks), a singular spline (the view named). One task per view (run_tasks).
+Result<Json> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views);
 
 // ---- 4. parametrization (job_parametrize.cpp) ----
 

@@ -53,6 +53,16 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
         timings.stop("align_s");
     }
 
+    // ---- --deform warp: the photos and mattes warped onto the template's projection ----
+    Json warp_json;
+    if (job.deform == DeformMode::warp) {
+        timings.start();
+        auto w = warp_views(job, *mesh, *views);
+        if (!w) return w.error();
+        warp_json = std::move(*w);
+        timings.stop("warp_s");
+    }
+
     // ---- 2. parametrization: the mesh's UVs, a cylindrical unwrap or charts; cameras or the thesis' ----
     timings.start();
     auto param = parametrize(job, *mesh, *views);
@@ -84,6 +94,7 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
 
     // ---- report, then OUTDIR replaced by the staging directory ----
     Json rep = make_report(job, *mesh, *views, *cameras, *seg, *param, *bake, *truth_json, *out, *figures);
+    if (job.deform == DeformMode::warp) rep.set("warp", warp_json);
     finish_report(rep, timings, t_start);
     if (Status s = write_file_atomic(stage.path("report.json"), rep.dump() + "\n"); !s) return s.error();
     if (Status s = stage.commit(); !s) return s.error();

@@ -1,0 +1,108 @@
+// --deform warp (job_steps.hpp, SPEC.md §6.16): after the cameras and the mattes, each view's photo and matte
+// are replaced by their warp (facetex/warp.hpp) that brings the photo's pins onto the template's projection of
+// their points; the bake then samples the warped photos through the rigid cameras.
+#include "job_steps.hpp"
+
+#include "facetex/landmarks.hpp"
+#include "facetex/project.hpp"
+#include "facetex/warp.hpp"
+
+#include <glm/mat4x4.hpp>
+
+namespace facetex::job_steps {
+
+namespace {
+
+// The pixel of world point p through the camera's GL matrices widened to binary64 (SPEC.md §6.4's rule: sums
+// left to right, px = ((x/w + 1)·0.5)·W, py = ((1 − y/w)·0.5)·H); false when w ≤ 0.
+bool project_gl(const Camera& c, const glm::dvec3& p, glm::dvec2& px) {
+    const glm::dmat4 V(c.view), P(c.proj);
+    glm::dvec4 e, q;
+    for (int r = 0; r < 4; ++r) e[r] = (((V[0][r] * p.x) + (V[1][r] * p.y)) + (V[2][r] * p.z)) + V[3][r];
+    for (int r = 0; r < 4; ++r) q[r] = (((P[0][r] * e.x) + (P[1][r] * e.y)) + (P[2][r] * e.z)) + (P[3][r] * e.w);
+    if (!(q.w > 0.0)) return false;
+    px = glm::dvec2((((q.x / q.w) + 1.0) * 0.5) * c.width, ((1.0 - (q.y / q.w)) * 0.5) * c.height);
+    return true;
+}
+
+}  // namespace
+
+Result<Json> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views) {
+    if (job.align != AlignMode::landmarks || job.landmarks_path.empty())
+        return Error("--deform warp needs pins: --align landmarks --landmarks L.json");
+    // The pins as the camera fit resolved them (the same file, map and rules: job_cameras.cpp).
+    auto doc = load_json(job.landmarks_path);
+    if (!doc) return doc.error();
+    auto pf = landmark_file_from_json(*doc, job.landmarks_path);
+    if (!pf) return pf.error();
+    std::optional<MeshLandmarkMap> map;
+    if (pins_need_map(*pf) && !job.mesh_landmarks_path.empty()) {
+        auto m = load_mesh_landmarks(job.mesh_landmarks_path);
+        if (!m) return m.error();
+        map = std::move(*m);
+    }
+    const WarpParams params;
+    const std::size_t NV = views.size();
+    std::vector<std::vector<glm::dvec2>> tpl(NV), photo(NV);
+    for (std::size_t v = 0; v < NV; ++v) {
+        const LandmarkView* found = nullptr;
+        for (const auto& l : pf->views)
+            if (l.name == views[v].name) found = &l;
+        if (!found) return Error(job.landmarks_path, "no landmarks for view \"" + views[v].name + "\"");
+        auto rv = resolve_pins(*pf, *found, mesh, map ? &*map : nullptr, job.landmarks_path, job.mesh_landmarks_path,
+                               views[v].photo.width, views[v].photo.height);
+        if (!rv) return rv.error();
+        for (const ResolvedPin& p : rv->pins) {
+            glm::dvec2 q;
+            if (!project_gl(views[v].camera, p.world, q)) continue;  // behind the fitted camera: no control point
+            tpl[v].push_back(q);
+            photo[v].push_back(p.pixel);
+        }
+    }
+    std::vector<PhotoWarpResult> res(NV);
+    std::vector<std::function<Status()>> tasks;
+    for (std::size_t v = 0; v < NV; ++v)
+        tasks.push_back([&, v]() -> Status {
+            // matched: the template's silhouette in this view (its coverage through the camera, §5).
+            Image sil;
+            const bool matched = params.contour == ContourRule::matched && !warp_is_identity(tpl[v], photo[v], params);
+            if (matched) {
+                const Texture white{1, 1, {0xffffffffu}};
+                auto fb = render_textured(mesh, white, views[v].camera, 1);
+                if (!fb) return fb.error();
+                sil = Image(fb->width(), fb->height(), 1);
+                for (std::size_t i = 0; i < sil.data.size(); ++i)
+                    sil.data[i] = fb->triangle_id[i] != kNoIndex ? 255 : 0;
+            }
+            auto r = warp_photo(views[v].photo, views[v].matte, matched ? &sil : nullptr,
+                                tpl[v], photo[v], params);
+            if (!r) return Error("--deform warp: view \"" + views[v].name + "\": " + r.error().message);
+            res[v] = *r;
+            return Status::success();
+        });
+    if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
+
+    Json out = Json::object();
+    out.set("mode", Json::string("warp"));
+    out.set("lambda", num(params.lambda));
+    out.set("grid_cells", num(params.grid_cells));
+    out.set("contour_lines", num(params.contour_lines));
+    Json vj = Json::array();
+    for (std::size_t v = 0; v < NV; ++v) {
+        Json j = Json::object();
+        j.set("view", Json::string(views[v].name));
+        j.set("warped", Json::boolean(res[v].warped));
+        j.set("pins", num(res[v].pins));
+        j.set("anchors", num(res[v].anchors));
+        j.set("control_points", num(res[v].pins + res[v].anchors));
+        j.set("pin_rms_before_px", num(res[v].rms_before_px));
+        j.set("pin_rms_after_px", num(res[v].rms_after_px));
+        j.set("grid_cell_px", num(res[v].grid_cell_px));
+        j.set("max_displacement_px", num(res[v].max_displacement_px));
+        vj.push(j);
+    }
+    out.set("views", vj);
+    return out;
+}
+
+}  // namespace facetex::job_steps
