@@ -15,6 +15,7 @@
 
 #include <glm/vec2.hpp>
 
+#include <cstdint>
 #include <vector>
 
 namespace facetex {
@@ -109,6 +110,10 @@ glm::dvec2 grid_displacement(const DisplacementGrid& g, const glm::dvec2& x);
 // out(i, j) = img sampled at s = p + grid_displacement(p), p = (i + 0.5, j + 0.5): S = rne(clamp(s.x·256,
 // ±2^30)) − 128 (likewise T), then SPEC.md §5.8's bilinear on every channel, wrap clamp. Same size and channels.
 Image warp_image(const Image& img, const DisplacementGrid& g);
+// warp_image in two parts: the fixed-point sample positions (S, T) of every output pixel of a W×H image, row-major,
+// interleaved; and the bilinear resampling of an image (W×H, any channel count) at them.
+std::vector<std::int32_t> warp_coords(const DisplacementGrid& g, int width, int height);
+Image resample(const Image& img, const std::vector<std::int32_t>& st);
 
 // ---- one photo ----
 
@@ -118,6 +123,7 @@ struct PhotoWarpResult {
     double rms_before_px = 0.0;      // sqrt(mean |photo_i − template_i|²)
     double rms_after_px = 0.0;       // sqrt(mean |template_i + grid_displacement(template_i) − photo_i|²)
     int grid_cell_px = 0;            // the grid's cell (0 without a warp)
+    DisplacementGrid grid;           // the displacement applied (empty without a warp)
     double max_displacement_px = 0.0;  // the largest |d| over the nodes on the matte (0 without a warp):
                                        // nodes whose pixel (position clamped to the image) has matte ≥ 128
 };

@@ -217,31 +217,67 @@ glm::dvec2 grid_displacement(const DisplacementGrid& g, const glm::dvec2& x) {
     return out;
 }
 
-Image warp_image(const Image& img, const DisplacementGrid& g) {
-    const int W = img.width, H = img.height, ch = img.channels;
-    Image out(W, H, ch);
-    const auto px = [&](int x, int y, int c) -> std::uint32_t {
-        return img.data[(std::size_t(y) * std::size_t(W) + std::size_t(x)) * std::size_t(ch) + std::size_t(c)];
-    };
-    for (int j = 0; j < H; ++j)
+std::vector<std::int32_t> warp_coords(const DisplacementGrid& g, int W, int H) {
+    std::vector<std::int32_t> st(std::size_t(W) * std::size_t(H) * 2);
+    // grid_displacement's arithmetic with its per-column and per-row parts hoisted (the same operations on the
+    // same operands: the same results).
+    const double C = g.cell;
+    std::vector<int> gxs(static_cast<std::size_t>(W));
+    std::vector<double> txs(static_cast<std::size_t>(W));
+    for (int i = 0; i < W; ++i) {
+        const double x = i + 0.5;
+        gxs[std::size_t(i)] = clampi(static_cast<int>(std::floor(x / C)), 0, g.nx - 2);
+        txs[std::size_t(i)] = (x - (C * gxs[std::size_t(i)])) / C;
+    }
+    for (int j = 0; j < H; ++j) {
+        const double y = j + 0.5;
+        const int gy = clampi(static_cast<int>(std::floor(y / C)), 0, g.ny - 2);
+        const double ty = (y - (C * gy)) / C;
+        std::int32_t* o = &st[std::size_t(j) * std::size_t(W) * 2];
         for (int i = 0; i < W; ++i) {
-            const glm::dvec2 p(i + 0.5, j + 0.5);
-            const glm::dvec2 d = grid_displacement(g, p);
-            const std::int32_t S = round_clamped((p.x + d.x) * 256.0) - 128;
-            const std::int32_t T = round_clamped((p.y + d.y) * 256.0) - 128;
-            const std::int32_t x0 = floor256(S), y0 = floor256(T);
-            const std::uint32_t fx = static_cast<std::uint32_t>(S - x0 * 256), fy = static_cast<std::uint32_t>(T - y0 * 256);
-            const int xa = clampi(x0, 0, W - 1), xb = clampi(x0 + 1, 0, W - 1);
-            const int ya = clampi(y0, 0, H - 1), yb = clampi(y0 + 1, 0, H - 1);
-            std::uint8_t* o = &out.data[(std::size_t(j) * std::size_t(W) + std::size_t(i)) * std::size_t(ch)];
-            for (int c = 0; c < ch; ++c) {
-                const std::uint32_t top = (px(xa, ya, c) * (256u - fx) + px(xb, ya, c) * fx + 128u) >> 8;
-                const std::uint32_t bot = (px(xa, yb, c) * (256u - fx) + px(xb, yb, c) * fx + 128u) >> 8;
-                o[c] = static_cast<std::uint8_t>((top * (256u - fy) + bot * fy + 128u) >> 8);
+            const int gx = gxs[std::size_t(i)];
+            const double tx = txs[std::size_t(i)];
+            const std::size_t i00 = std::size_t(gy) * std::size_t(g.nx) + std::size_t(gx);
+            const glm::dvec2 d00 = g.d[i00], d10 = g.d[i00 + 1], d01 = g.d[i00 + std::size_t(g.nx)],
+                             d11 = g.d[i00 + std::size_t(g.nx) + 1];
+            const double p[2] = {i + 0.5, y};
+            for (int c = 0; c < 2; ++c) {
+                const double top = (d00[c] * (1.0 - tx)) + (d10[c] * tx);
+                const double bottom = (d01[c] * (1.0 - tx)) + (d11[c] * tx);
+                const double d = (top * (1.0 - ty)) + (bottom * ty);
+                o[2 * i + c] = round_clamped((p[c] + d) * 256.0) - 128;
             }
         }
+    }
+    return st;
+}
+
+Image resample(const Image& img, const std::vector<std::int32_t>& st) {
+    const int W = img.width, H = img.height, ch = img.channels;
+    assert(st.size() == std::size_t(W) * std::size_t(H) * 2);
+    Image out(W, H, ch);
+    const std::uint8_t* src = img.data.data();
+    for (std::size_t k = 0; k < std::size_t(W) * std::size_t(H); ++k) {
+        const std::int32_t S = st[2 * k], T = st[2 * k + 1];
+        const std::int32_t x0 = floor256(S), y0 = floor256(T);
+        const std::uint32_t fx = static_cast<std::uint32_t>(S - x0 * 256), fy = static_cast<std::uint32_t>(T - y0 * 256);
+        const std::size_t xa = std::size_t(clampi(x0, 0, W - 1)), xb = std::size_t(clampi(x0 + 1, 0, W - 1));
+        const std::size_t ya = std::size_t(clampi(y0, 0, H - 1)), yb = std::size_t(clampi(y0 + 1, 0, H - 1));
+        const std::uint8_t* r0 = src + ya * std::size_t(W) * std::size_t(ch);
+        const std::uint8_t* r1 = src + yb * std::size_t(W) * std::size_t(ch);
+        std::uint8_t* o = &out.data[k * std::size_t(ch)];
+        for (int c = 0; c < ch; ++c) {
+            const std::uint32_t c00 = r0[xa * std::size_t(ch) + std::size_t(c)], c10 = r0[xb * std::size_t(ch) + std::size_t(c)];
+            const std::uint32_t c01 = r1[xa * std::size_t(ch) + std::size_t(c)], c11 = r1[xb * std::size_t(ch) + std::size_t(c)];
+            const std::uint32_t top = (c00 * (256u - fx) + c10 * fx + 128u) >> 8;
+            const std::uint32_t bot = (c01 * (256u - fx) + c11 * fx + 128u) >> 8;
+            o[c] = static_cast<std::uint8_t>((top * (256u - fy) + bot * fy + 128u) >> 8);
+        }
+    }
     return out;
 }
+
+Image warp_image(const Image& img, const DisplacementGrid& g) { return resample(img, warp_coords(g, img.width, img.height)); }
 
 bool warp_is_identity(const std::vector<glm::dvec2>& template_px, const std::vector<glm::dvec2>& photo_px,
                       const WarpParams& p) {
@@ -313,8 +349,10 @@ Result<PhotoWarpResult> warp_photo(Image& photo, Image& matte, const Image* silh
         ss += (ex * ex) + (ey * ey);
     }
     r.rms_after_px = std::sqrt(ss / double(q.size()));
-    photo = warp_image(photo, g);
-    matte = warp_image(matte, g);
+    const std::vector<std::int32_t> st = warp_coords(g, W, H);  // once for both images
+    photo = resample(photo, st);
+    matte = resample(matte, st);
+    r.grid = g;
     r.warped = true;
     return r;
 }

@@ -9,6 +9,8 @@
 
 #include <glm/mat4x4.hpp>
 
+#include <cmath>
+
 namespace facetex::job_steps {
 
 namespace {
@@ -27,7 +29,7 @@ bool project_gl(const Camera& c, const glm::dvec3& p, glm::dvec2& px) {
 
 }  // namespace
 
-Result<Json> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views) {
+Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views) {
     if (job.align != AlignMode::landmarks || job.landmarks_path.empty())
         return Error("--deform warp needs pins: --align landmarks --landmarks L.json");
     // The pins as the camera fit resolved them (the same file, map and rules: job_cameras.cpp).
@@ -59,7 +61,10 @@ Result<Json> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<Bak
             photo[v].push_back(p.pixel);
         }
     }
-    std::vector<PhotoWarpResult> res(NV);
+    JobWarp jw;
+    for (const BakeView& bv : views) jw.before.push_back(bv.photo);
+    std::vector<PhotoWarpResult>& res = jw.views;
+    res.resize(NV);
     std::vector<std::function<Status()>> tasks;
     for (std::size_t v = 0; v < NV; ++v)
         tasks.push_back([&, v]() -> Status {
@@ -102,7 +107,70 @@ Result<Json> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<Bak
         vj.push(j);
     }
     out.set("views", vj);
-    return out;
+    jw.json = std::move(out);
+    jw.template_px = std::move(tpl);
+    jw.photo_px = std::move(photo);
+    return jw;
+}
+
+namespace {
+
+void put(Image& img, int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+    std::uint8_t* p = &img.data[(std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 3];
+    p[0] = r;
+    p[1] = g;
+    p[2] = b;
+}
+
+// A straight line from a to b, one dot per step of at most 1/2 px (positions floored).
+void line(Image& img, glm::dvec2 a, glm::dvec2 b, std::uint8_t r, std::uint8_t g, std::uint8_t bl) {
+    const double len = std::sqrt(((b.x - a.x) * (b.x - a.x)) + ((b.y - a.y) * (b.y - a.y)));
+    const int n = static_cast<int>(len * 2.0) + 1;
+    for (int i = 0; i <= n; ++i) {
+        const double t = double(i) / double(n);
+        put(img, static_cast<int>(std::floor(a.x + (b.x - a.x) * t)), static_cast<int>(std::floor(a.y + (b.y - a.y) * t)),
+            r, g, bl);
+    }
+}
+
+}  // namespace
+
+Status write_warp_figures(const OutputDir& stage, const std::vector<BakeView>& views, JobWarp& warp) {
+    Json names = Json::array();
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        Image img = warp.before[v];
+        if (img.channels != 3) continue;
+        const PhotoWarpResult& r = warp.views[v];
+        const int W = img.width, H = img.height;
+        // The template frame's grid lines x = 32k and y = 32k, each point x drawn where the photo is read: x + d(x).
+        if (r.warped)
+            for (int k = 0; k * 32 <= W || k * 32 <= H; ++k)
+                for (int t = 0; t < 2 * (W > H ? W : H); ++t) {
+                    const double s = t * 0.5;
+                    for (int axis = 0; axis < 2; ++axis) {
+                        const glm::dvec2 x = axis == 0 ? glm::dvec2(32.0 * k, s) : glm::dvec2(s, 32.0 * k);
+                        if (x.x > W || x.y > H) continue;
+                        const glm::dvec2 d = grid_displacement(r.grid, x);
+                        put(img, static_cast<int>(std::floor(x.x + d.x)), static_cast<int>(std::floor(x.y + d.y)), 255,
+                            220, 0);
+                    }
+                }
+        for (std::size_t i = 0; i < warp.template_px[v].size(); ++i) {
+            const glm::dvec2 q = warp.template_px[v][i], p = warp.photo_px[v][i];
+            line(img, q, p, 255, 255, 255);
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    put(img, static_cast<int>(std::floor(q.x)) + dx, static_cast<int>(std::floor(q.y)) + dy, 0, 200, 0);
+                    put(img, static_cast<int>(std::floor(p.x)) + dx, static_cast<int>(std::floor(p.y)) + dy, 230, 0, 0);
+                }
+        }
+        const std::string name = "warp_" + views[v].name + ".png";
+        if (Status s = save_png(stage.path("figures/" + name), img.view()); !s) return s;
+        names.push(Json::string("figures/" + name));
+    }
+    warp.json.set("figures", names);
+    return Status::success();
 }
 
 }  // namespace facetex::job_steps

@@ -54,12 +54,12 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     }
 
     // ---- --deform warp: the photos and mattes warped onto the template's projection ----
-    Json warp_json;
+    JobWarp warp;
     if (job.deform == DeformMode::warp) {
         timings.start();
         auto w = warp_views(job, *mesh, *views);
         if (!w) return w.error();
-        warp_json = std::move(*w);
+        warp = std::move(*w);
         timings.stop("warp_s");
     }
 
@@ -90,11 +90,13 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     timings.start();
     auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out, progress);
     if (!figures) return figures.error();
+    if (job.deform == DeformMode::warp && job.figures == FigureMode::all)
+        if (Status s = write_warp_figures(stage, *views, warp); !s) return s.error();
     timings.stop("figures_s");
 
     // ---- report, then OUTDIR replaced by the staging directory ----
     Json rep = make_report(job, *mesh, *views, *cameras, *seg, *param, *bake, *truth_json, *out, *figures);
-    if (job.deform == DeformMode::warp) rep.set("warp", warp_json);
+    if (job.deform == DeformMode::warp) rep.set("warp", warp.json);
     finish_report(rep, timings, t_start);
     if (Status s = write_file_atomic(stage.path("report.json"), rep.dump() + "\n"); !s) return s.error();
     if (Status s = stage.commit(); !s) return s.error();
