@@ -252,28 +252,39 @@ std::vector<std::int32_t> warp_coords(const DisplacementGrid& g, int W, int H) {
     return st;
 }
 
-Image resample(const Image& img, const std::vector<std::int32_t>& st) {
-    const int W = img.width, H = img.height, ch = img.channels;
-    assert(st.size() == std::size_t(W) * std::size_t(H) * 2);
-    Image out(W, H, ch);
+namespace {
+
+// resample for CH channels (CH = 0: img.channels at run time): the same arithmetic, the channel loop unrolled.
+template <int CH>
+void resample_rows(const Image& img, const std::vector<std::int32_t>& st, Image& out) {
+    const int W = img.width, H = img.height;
+    const std::size_t ch = CH > 0 ? std::size_t(CH) : std::size_t(img.channels);
     const std::uint8_t* src = img.data.data();
     for (std::size_t k = 0; k < std::size_t(W) * std::size_t(H); ++k) {
         const std::int32_t S = st[2 * k], T = st[2 * k + 1];
         const std::int32_t x0 = floor256(S), y0 = floor256(T);
         const std::uint32_t fx = static_cast<std::uint32_t>(S - x0 * 256), fy = static_cast<std::uint32_t>(T - y0 * 256);
-        const std::size_t xa = std::size_t(clampi(x0, 0, W - 1)), xb = std::size_t(clampi(x0 + 1, 0, W - 1));
+        const std::size_t xa = std::size_t(clampi(x0, 0, W - 1)) * ch, xb = std::size_t(clampi(x0 + 1, 0, W - 1)) * ch;
         const std::size_t ya = std::size_t(clampi(y0, 0, H - 1)), yb = std::size_t(clampi(y0 + 1, 0, H - 1));
-        const std::uint8_t* r0 = src + ya * std::size_t(W) * std::size_t(ch);
-        const std::uint8_t* r1 = src + yb * std::size_t(W) * std::size_t(ch);
-        std::uint8_t* o = &out.data[k * std::size_t(ch)];
-        for (int c = 0; c < ch; ++c) {
-            const std::uint32_t c00 = r0[xa * std::size_t(ch) + std::size_t(c)], c10 = r0[xb * std::size_t(ch) + std::size_t(c)];
-            const std::uint32_t c01 = r1[xa * std::size_t(ch) + std::size_t(c)], c11 = r1[xb * std::size_t(ch) + std::size_t(c)];
-            const std::uint32_t top = (c00 * (256u - fx) + c10 * fx + 128u) >> 8;
-            const std::uint32_t bot = (c01 * (256u - fx) + c11 * fx + 128u) >> 8;
+        const std::uint8_t* r0 = src + ya * std::size_t(W) * ch;
+        const std::uint8_t* r1 = src + yb * std::size_t(W) * ch;
+        std::uint8_t* o = &out.data[k * ch];
+        for (std::size_t c = 0; c < ch; ++c) {
+            const std::uint32_t top = (std::uint32_t(r0[xa + c]) * (256u - fx) + std::uint32_t(r0[xb + c]) * fx + 128u) >> 8;
+            const std::uint32_t bot = (std::uint32_t(r1[xa + c]) * (256u - fx) + std::uint32_t(r1[xb + c]) * fx + 128u) >> 8;
             o[c] = static_cast<std::uint8_t>((top * (256u - fy) + bot * fy + 128u) >> 8);
         }
     }
+}
+
+}  // namespace
+
+Image resample(const Image& img, const std::vector<std::int32_t>& st) {
+    assert(st.size() == std::size_t(img.width) * std::size_t(img.height) * 2);
+    Image out(img.width, img.height, img.channels);
+    if (img.channels == 3) resample_rows<3>(img, st, out);
+    else if (img.channels == 1) resample_rows<1>(img, st, out);
+    else resample_rows<0>(img, st, out);
     return out;
 }
 
