@@ -158,6 +158,65 @@ TEST_CASE("facetex-gl --mode exact: same PNG and depth bytes as facetex render",
     }
 }
 
+TEST_CASE("facetex-gl --mode exact: mipmaps - sRGB - blending give facetex render's bytes", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    const std::string d = dir.path();
+    // A receding floor (minified far away: every mip level used), and two overlapping quads of one mesh for
+    // blending in triangle order; a 37x23 texture with alpha.
+    Mesh floor = make_quad({-20, 0, 10}, {40, 0, 0}, {0, 0, -200});
+    for (glm::vec3& t : floor.texcoords) {
+        t.x *= 10.0f;
+        t.y *= 50.0f;
+    }
+    REQUIRE(write_obj(d + "/floor.obj", floor).ok());
+    Mesh quads = make_quad({-1.0f, -0.8f, 0.0f}, {1.5f, 0.1f, 0.0f}, {0.0f, 1.3f, 0.0f});
+    append_mesh(quads, make_quad({-0.4f, -0.3f, 0.2f}, {1.4f, 0.0f, 0.1f}, {0.2f, 1.2f, 0.0f}));
+    REQUIRE(write_obj(d + "/quads.obj", quads).ok());
+    Image tex(37, 23, 4);
+    for (int j = 0; j < 23; ++j)
+        for (int i = 0; i < 37; ++i) {
+            std::uint8_t* p = &tex.data[(std::size_t(j) * 37 + std::size_t(i)) * 4];
+            p[0] = std::uint8_t((i * 7 + j * 3) % 256);
+            p[1] = std::uint8_t((i * i + 5 * j) % 256);
+            p[2] = std::uint8_t((255 - i * 6) & 255);
+            p[3] = std::uint8_t(90 + ((i + j) % 3) * 70);
+        }
+    REQUIRE(save_png(d + "/t.png", tex.view()).ok());
+    const std::string cam = "--camera-json";
+    REQUIRE(write_file_atomic(d + "/cam.json",
+                              std::string("{\"width\": 53, \"height\": 37, \"eye\": [0.3, 1, 2], \"target\": [0, 0.1, -3], "
+                                          "\"fovy_deg\": 50, \"near\": 0.5, \"far\": 250}")).ok());
+    const std::vector<std::vector<std::string>> cases = {
+        {"floor.obj", "--filter", "trilinear", cam, d + "/cam.json"},
+        {"floor.obj", "--filter", "nearest-mipmap-nearest", "--wrap", "mirror", cam, d + "/cam.json"},
+        {"floor.obj", "--filter", "linear-mipmap-nearest", "--lod-bias", "-0.75", cam, d + "/cam.json"},
+        {"floor.obj", "--filter", "nearest-mipmap-linear", "--min-lod", "0.5", "--max-lod", "3.25", cam, d + "/cam.json"},
+        {"floor.obj", "--filter", "trilinear", "--srgb", "both", "--shade", "lambert", "--light", "0.3,1,0.2", cam,
+         d + "/cam.json"},
+        {"floor.obj", "--srgb", "texture", cam, d + "/cam.json"},
+        {"quads.obj", "--blend", "alpha", "--background", "30,40,50,255", "--size", "41x29", "--camera", "yaw=10,pitch=5"},
+        {"quads.obj", "--blend", "alpha", "--srgb", "target", "--shade", "flat", "--color", "250,10,100,120", "--lequal",
+         "--size", "41x29", "--camera", "yaw=-20,pitch=5"},
+    };
+    for (const auto& c : cases) {
+        std::vector<std::string> a = {d + "/" + c[0], "--texture", d + "/t.png"};
+        a.insert(a.end(), c.begin() + 1, c.end());
+        std::vector<std::string> cpu = a, gl = a;
+        cpu.insert(cpu.begin(), "render");
+        cpu.insert(cpu.end(), {"-o", d + "/cpu.png", "--depth", d + "/cpu.pfm"});
+        gl.insert(gl.end(), {"--mode", "exact", "-o", d + "/gl.png", "--depth", d + "/gl.pfm"});
+        const Run rc = run("facetex", cpu);
+        INFO(rc.out);
+        REQUIRE(rc.code == 0);
+        const Run rg = run("facetex-gl", gl);
+        INFO(rg.out);
+        REQUIRE(rg.code == 0);
+        CHECK(slurp(d + "/cpu.png") == slurp(d + "/gl.png"));
+        CHECK(slurp(d + "/cpu.pfm") == slurp(d + "/gl.pfm"));
+    }
+}
+
 TEST_CASE("facetex-gl --self-test: the exact shaders' int64->float / 1/x / a/b / sqrt are correctly rounded", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;

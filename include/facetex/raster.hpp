@@ -93,11 +93,45 @@ Texture make_texture(ConstImageView img);
 
 enum class Filter { nearest, bilinear };
 enum class Wrap { repeat, clamp, mirror };
+// Mipmapping (SPEC.md §5.11): none = level 0 only (GL_NEAREST / GL_LINEAR); nearest = the one level the LOD
+// rounds to (GL_*_MIPMAP_NEAREST); linear = the two levels around it, lerped with the LOD's 8-bit fraction
+// (GL_*_MIPMAP_LINEAR). `filter` is the filter within a level and the magnification filter, so
+// {bilinear, linear} = trilinear (GL_LINEAR_MIPMAP_LINEAR), {nearest, nearest} = GL_NEAREST_MIPMAP_NEAREST.
+enum class MipFilter { none, nearest, linear };
 
 struct Sampler {
     Filter filter = Filter::bilinear;
     Wrap wrap = Wrap::repeat;
+    MipFilter mip = MipFilter::none;
+    // GL_TEXTURE_LOD_BIAS, GL_TEXTURE_MIN_LOD, GL_TEXTURE_MAX_LOD; each rounded once to 1/256 of a level
+    // (SPEC.md §5.11). Contract-checked by render(): |lod_bias| ≤ 16, min_lod ≤ max_lod, all finite.
+    float lod_bias = 0.0f;
+    float min_lod = -1000.0f;
+    float max_lod = 1000.0f;
 };
+
+// The oracle's own mip chain (SPEC.md §5.11): levels 1..q of `base` (level 0 is base itself),
+// q = floor(log2(max(W, H))); level d+1 is max(1, W_d >> 1) × max(1, H_d >> 1), texel (i, j) the 2×2 box of
+// level d's texels (min(2i + a, W_d − 1), min(2j + b, H_d − 1)), a, b ∈ {0, 1}, per channel (sum + 2) >> 2
+// (an odd level's last column / row is not read unless the level is 1 wide / high). Every channel alike,
+// sRGB textures included (the stored bytes are averaged). Ports upload these levels (glGenerateMipmap is
+// implementation-defined). Contract: base is 1..65536 per side.
+std::vector<Texture> make_mip_chain(const Texture& base);
+
+// sRGB (SPEC.md §5.12). decode: the 8-bit sRGB value c to 16-bit linear, round(65535·L(c/255)) with L the
+// sRGB EOTF (c/255 ≤ 0.04045: /12.92, else ((s + 0.055)/1.055)^2.4), as a 256-entry table.
+// encode: 16-bit linear x to the 8-bit sRGB value nearest to 255·L⁻¹(x/65535) = the number of c in 1..255
+// with x ≥ threshold[c], threshold[c] = ceil(65535·L((c − 0.5)/255)) (threshold[0] = 0, unused).
+// log2 table (SPEC.md §5.11): t[i] = ceil(2^23 · 2^(i/128)), i = 0..127 (t[0] = 2^23).
+// No entry of any table is within 10^-4 of a rounding tie (checked at 60 digits when they were made).
+const std::uint32_t* srgb_decode16_table();      // 256 entries, 0..65535
+const std::uint32_t* srgb_encode16_thresholds();  // 256 entries
+const std::uint32_t* lod_log2_thresholds();       // 128 entries
+std::uint32_t srgb_decode16(std::uint32_t c8);    // table lookup; contract c8 ≤ 255
+std::uint32_t srgb_encode16(std::uint32_t x16);   // binary search of the thresholds; contract x16 ≤ 65535
+// floor(128·log2(x)) for a positive finite binary32 x (= floor(256·log2 ρ) for x = ρ²), exact: x = M·2^(e−23)
+// with M the 24-bit significand (subnormals normalised), result 128·e + #{i ∈ 1..127 : M ≥ t[i]}.
+std::int32_t lod_log2_fixed(float x);
 
 // Samples at OBJ texture coordinates (u to the right, v = 0 at the BOTTOM row): SPEC.md §5.8. Returns the
 // packed RGBA8 texel value (alpha filtered like the colour channels). This is the renderer's own sampler, so
@@ -145,6 +179,7 @@ struct Framebuffer {
 
 enum class Cull { none, back, front };            // front = counter-clockwise in window coordinates (GL)
 enum class DepthFunc { less, lequal, always };
+enum class Blend { none, alpha };                 // alpha = glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)
 enum class Shade {
     unlit,    // texture colour (flat_color when there is no texture or the mesh has no texcoords)
     color,    // interpolated vertex colour (Mesh::colors; white when absent)
@@ -180,6 +215,16 @@ struct RenderParams {
     // followed by the draw; the fast path clears each tile in the thread that draws it.
     bool clear = false;
     Rgba8 clear_color{0, 0, 0, 0};
+    // GPU features ports differ in (SPEC.md §5.11–5.13; all off by default, and off they change no byte):
+    // sampler.mip above; the texture's mip levels 1..q as make_mip_chain(*texture) gives them (null: the draw
+    // makes them; when given they must have those sizes); the texture stored as sRGB (SRGB8_ALPHA8: RGB
+    // decoded to 16-bit linear before filtering); the colour target stored as sRGB (GL_FRAMEBUFFER_SRGB:
+    // written through the encode rule, read back through decode for blending); alpha blending
+    // (glBlendFunc(SRC_ALPHA, ONE_MINUS_SRC_ALPHA) on every channel, alpha included).
+    const std::vector<Texture>* mip_levels = nullptr;  // not owned
+    bool srgb_texture = false;
+    bool srgb_target = false;
+    Blend blend = Blend::none;
 };
 
 // Counters of one draw (identical for both implementations).

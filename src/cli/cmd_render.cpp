@@ -39,7 +39,7 @@ Rgba8 parse_rgba(const std::string& opt, const std::string& s, bool alpha_defaul
 // option nobody asked for), in the order of the usage errors they can raise.
 struct RenderOptions {
     std::optional<std::string> texture, camera, camera_json, size, light, background, color, depth, attributes, out;
-    std::string view, filter, wrap, cull, shade, mesh;
+    std::string view, filter, wrap, cull, shade, srgb, blend, lod_bias, min_lod, max_lod, mesh;
     bool wireframe = false, lequal = false, reference = false;
 };
 
@@ -54,6 +54,11 @@ RenderOptions read_options(Args& args) {
     o.wrap = args.option_or("--wrap", "repeat");
     o.cull = args.option_or("--cull", "none");
     o.shade = args.option_or("--shade", "unlit");
+    o.srgb = args.option_or("--srgb", "none");
+    o.blend = args.option_or("--blend", "none");
+    o.lod_bias = args.option_or("--lod-bias", "0");
+    o.min_lod = args.option_or("--min-lod", "-1000");
+    o.max_lod = args.option_or("--max-lod", "1000");
     o.light = args.option("--light");
     o.wireframe = args.flag("--wireframe");
     o.background = args.option("--background");
@@ -74,7 +79,7 @@ RenderOptions read_options(Args& args) {
 // The camera, the texture and the thread count are set by the caller.
 RenderParams render_params(const RenderOptions& o) {
     RenderParams rp;
-    if (Status w = apply_scene_words(SceneWords{o.filter, o.wrap, o.cull, o.shade}, rp); !w)
+    if (Status w = apply_scene_words(SceneWords{o.filter, o.wrap, o.cull, o.shade, o.srgb, o.blend, o.lod_bias, o.min_lod, o.max_lod}, rp); !w)
         throw UsageError("option " + w.error().file + ": " + w.error().message);
     if (o.light) {
         auto v = parse_double_list(*o.light);
@@ -182,7 +187,8 @@ int run(Args& args, Context& ctx) {
 
 RegisterCommand reg({"render", "render a mesh with the bit-exact reference rasterizer",
                      "usage: facetex render MESH.obj [--texture T.png] [--camera yaw=DEG,pitch=DEG,dist=D,fov=DEG]\n"
-                     "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear]\n"
+                     "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear|trilinear|...]\n"
+                     "       [--srgb none|texture|target|both] [--blend none|alpha] [--lod-bias B] [--min-lod L] [--max-lod L]\n"
                      "       [--wrap repeat|clamp|mirror] [--cull none|back|front] [--shade unlit|color|flat|lambert]\n"
                      "       [--light x,y,z] [--color R,G,B] [--wireframe] [--background R,G,B[,A]] [--lequal]\n"
                      "       [--depth D.pfm] [--attributes A.bin] [--reference] [--threads N] -o OUT.png\n\n"
@@ -201,6 +207,14 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "                 colours; flat: --color everywhere; lambert: (texture or --color) times\n"
                      "                 (0.3 + 0.7*max(n.l, 0)) with --light the world direction toward the light\n"
                      "                 (default 0,0,1)\n"
+                     "  --filter       nearest, bilinear (default), trilinear (= linear-mipmap-linear),\n"
+                     "                 nearest-mipmap-nearest, linear-mipmap-nearest, nearest-mipmap-linear: the\n"
+                     "                 oracle's own 2x2-box mip chain and the LOD of the exact derivatives (SPEC 5.11)\n"
+                     "  --lod-bias     added to the LOD (levels, -16..16); --min-lod / --max-lod clamp it\n"
+                     "  --srgb         texture: decode the texture as sRGB before filtering; target: encode the\n"
+                     "                 output as sRGB; both (SPEC 5.12)\n"
+                     "  --blend        alpha: source*alpha + destination*(1-alpha) over the background, the\n"
+                     "                 alpha of the texture or of --color R,G,B,A (SPEC 5.13)\n"
                      "  --color        flat colour (default 200,200,200)\n"
                      "  --wireframe    overlay mesh edges (1 px, black) on the visible surface\n"
                      "  --background   clear colour (default 0,0,0,0: transparent black)\n"

@@ -29,6 +29,11 @@ namespace facetex::raster_detail {
 void rect_general(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1, std::uint8_t* color,
                   float* depth, std::uint32_t* ids);
 
+// Every shade mode with the GPU features of SPEC.md §5.11–5.13 (mipmaps, sRGB, blending), pixel by pixel:
+// draws with ds.extended take only this kernel (raster_extended.cpp), never the SIMD ones.
+void rect_extended(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1, std::uint8_t* color,
+                   float* depth, std::uint32_t* ids);
+
 void rect_unlit_scalar(const DrawState& ds, const FragConsts& fc, int x0, int y0, int x1, int y1,
                        std::uint8_t* color, float* depth, std::uint32_t* ids);
 
@@ -79,7 +84,8 @@ inline void raster_in_rect(const DrawState& ds, const Prim& p, const float* attr
     if (x0 > x1 || y0 > y1) return;
     FragConsts fc;
     make_frag_consts(ds, p, attrs, fc);
-    if (ds.shade == Shade::unlit && ds.texture && !ds.wireframe) raster_unlit_rect(ds, p, fc, x0, y0, x1, y1, color, depth, ids);
+    if (ds.extended) rect_extended(ds, fc, x0, y0, x1, y1, color, depth, ids);
+    else if (ds.shade == Shade::unlit && ds.texture && !ds.wireframe) raster_unlit_rect(ds, p, fc, x0, y0, x1, y1, color, depth, ids);
     else rect_general(ds, fc, x0, y0, x1, y1, color, depth, ids);
 }
 

@@ -63,13 +63,41 @@ struct RefConstants {
     int fb_w, fb_h;
     const Texture* texture;          // the texture sampled for the base colour, or null: the flat colour
     float light[3];                  // normalised direction toward the light, or (0, 0, 0)
+    // §5.11–5.13
+    std::vector<Texture> own_levels;     // this path's own mip chain when the caller gave none
+    std::vector<const Texture*> levels;  // levels 0..q when mipmapping, else empty
+    std::int64_t bias, min_lod, max_lod; // 1/256 level
+    bool p16;                            // working precision 16-bit linear (an sRGB texture or target)
 };
+
+// §5.11: level d + 1 of level d, a 2×2 box of texels (min(2i + a, W − 1), min(2j + b, H − 1)), per channel
+// (sum + 2) / 4 rounded down; sizes max(1, W / 2) × max(1, H / 2).
+Texture ref_mip_level(const Texture& t) {
+    Texture d;
+    d.width = t.width == 1 ? 1 : t.width / 2;
+    d.height = t.height == 1 ? 1 : t.height / 2;
+    for (int j = 0; j < d.height; ++j)
+        for (int i = 0; i < d.width; ++i) {
+            std::uint32_t packed = 0;
+            for (int ch = 0; ch < 4; ++ch) {
+                std::uint32_t sum = 0;
+                for (int b = 0; b < 2; ++b)
+                    for (int a = 0; a < 2; ++a) {
+                        const int x = 2 * i + a < t.width - 1 ? 2 * i + a : t.width - 1;
+                        const int y = 2 * j + b < t.height - 1 ? 2 * j + b : t.height - 1;
+                        sum += (t.texels[std::size_t(y) * std::size_t(t.width) + std::size_t(x)] >> (8 * ch)) & 255u;
+                    }
+                packed |= ((sum + 2) / 4) << (8 * ch);
+            }
+            d.texels.push_back(packed);
+        }
+    return d;
+}
 
 // Contract: validate_draw succeeded. mvp = proj·view with the sum order of §5.1; viewport defaults to the
 // whole framebuffer; the texture is sampled only for unlit and lambert shading of a mesh with texcoords;
 // the light is divided by its length once (zero when that length is 0 or not finite).
-RefConstants ref_constants(const Mesh& mesh, const RenderParams& p, const Framebuffer& fb) {
-    RefConstants k{};
+void ref_constants(const Mesh& mesh, const RenderParams& p, const Framebuffer& fb, RefConstants& k) {
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)
             k.mvp[c][r] = (((p.proj[0][r] * p.view[c][0]) + (p.proj[1][r] * p.view[c][1])) +
@@ -100,7 +128,19 @@ RefConstants ref_constants(const Mesh& mesh, const RenderParams& p, const Frameb
     k.light[0] = usable ? l.x / len : 0.0f;
     k.light[1] = usable ? l.y / len : 0.0f;
     k.light[2] = usable ? l.z / len : 0.0f;
-    return k;
+    k.bias = std::int64_t(std::nearbyint(p.sampler.lod_bias * 256.0f));
+    k.min_lod = std::int64_t(std::nearbyint(p.sampler.min_lod * 256.0f));
+    k.max_lod = std::int64_t(std::nearbyint(p.sampler.max_lod * 256.0f));
+    k.p16 = (p.srgb_texture && k.texture != nullptr) || p.srgb_target;
+    if (k.texture != nullptr && p.sampler.mip != MipFilter::none) {
+        if (p.mip_levels == nullptr) {
+            for (const Texture* t = k.texture; t->width > 1 || t->height > 1; t = &k.own_levels.back())
+                k.own_levels.push_back(ref_mip_level(*t));
+        }
+        const std::vector<Texture>& lv = p.mip_levels != nullptr ? *p.mip_levels : k.own_levels;
+        k.levels.push_back(k.texture);
+        for (const Texture& t : lv) k.levels.push_back(&t);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -391,35 +431,109 @@ std::int64_t ref_texel_fixed(float c, int size, Filter f) {
     return static_cast<std::int64_t>(r) - 128;
 }
 
-// Channel ch (0 R, 1 G, 2 B) of the texel in column i, row j counted from the bottom (row H − 1 − j of the
-// array, whose row 0 is the top).
+// Channel ch (0 R, 1 G, 2 B, 3 A) of the texel in column i, row j counted from the bottom (row H − 1 − j of
+// the array, whose row 0 is the top).
 int ref_texel(const Texture& tex, int i, int j, int ch) {
     const std::size_t row = std::size_t(tex.height - 1 - j);
     return int((tex.texels[row * std::size_t(tex.width) + std::size_t(i)] >> (8 * ch)) & 255u);
 }
 
-// R, G, B of the texture at OBJ coordinates (u, v) (§5.8; alpha is not needed: the rasterizer writes 255).
-void ref_sample(const Texture& tex, const Sampler& smp, float u, float v, int rgb[3]) {
+// §5.12: the working value of a stored texel channel: 8-bit as stored; in 16-bit precision the sRGB decode
+// table for R, G, B of an sRGB texture, else the byte times 257.
+int ref_texel_value(const Texture& tex, int i, int j, int ch, bool p16, bool srgb) {
+    const int c = ref_texel(tex, i, j, ch);
+    if (!p16) return c;
+    if (srgb && ch < 3) return int(srgb_decode16_table()[c]);
+    return c * 257;
+}
+
+// R, G, B, A of one texture level at OBJ coordinates (u, v) (§5.8), in the working precision.
+void ref_sample(const Texture& tex, const Sampler& smp, float u, float v, bool p16, bool srgb, int out[4]) {
     const std::int64_t S = ref_texel_fixed(u, tex.width, smp.filter);
     const std::int64_t T = ref_texel_fixed(v, tex.height, smp.filter);
     if (smp.filter == Filter::nearest) {
         const int i = ref_wrap(ref_floor_div(S + 128, 256), tex.width, smp.wrap);
         const int j = ref_wrap(ref_floor_div(T + 128, 256), tex.height, smp.wrap);
-        for (int ch = 0; ch < 3; ++ch) rgb[ch] = ref_texel(tex, i, j, ch);
+        for (int ch = 0; ch < 4; ++ch) out[ch] = ref_texel_value(tex, i, j, ch, p16, srgb);
         return;
     }
     const std::int64_t x0 = ref_floor_div(S, 256), y0 = ref_floor_div(T, 256);
     const int fx = int(S - 256 * x0), fy = int(T - 256 * y0);  // 0..255
     const int i0 = ref_wrap(x0, tex.width, smp.wrap), i1 = ref_wrap(x0 + 1, tex.width, smp.wrap);
     const int j0 = ref_wrap(y0, tex.height, smp.wrap), j1 = ref_wrap(y0 + 1, tex.height, smp.wrap);
-    for (int ch = 0; ch < 3; ++ch) {
-        const int c00 = ref_texel(tex, i0, j0, ch), c10 = ref_texel(tex, i1, j0, ch);
-        const int c01 = ref_texel(tex, i0, j1, ch), c11 = ref_texel(tex, i1, j1, ch);
+    for (int ch = 0; ch < 4; ++ch) {
+        const int c00 = ref_texel_value(tex, i0, j0, ch, p16, srgb), c10 = ref_texel_value(tex, i1, j0, ch, p16, srgb);
+        const int c01 = ref_texel_value(tex, i0, j1, ch, p16, srgb), c11 = ref_texel_value(tex, i1, j1, ch, p16, srgb);
         // 8-bit weights, rounded after each direction (llvmpipe's 8-bit path): x first, then y.
         const int top = (c00 * (256 - fx) + c10 * fx + 128) >> 8;
         const int bottom = (c01 * (256 - fx) + c11 * fx + 128) >> 8;
-        rgb[ch] = (top * (256 - fy) + bottom * fy + 128) >> 8;
+        out[ch] = (top * (256 - fy) + bottom * fy + 128) >> 8;
     }
+}
+
+// §5.11: floor(128·log2 x) of a binary32 x > 0 written from the definition: x = M·2^(e − 23) with
+// 2^23 ≤ M < 2^24 (frexp gives x = m·2^E, m in [0.5, 1): e = E − 1, M = m·2^24 exactly), then the number of
+// thresholds t[1..127] at or below M. 0 or NaN → −32768, +inf → 16384.
+std::int64_t ref_log2_128(float x) {
+    if (std::isnan(x) || x <= 0.0f) return -32768;
+    if (std::isinf(x)) return 16384;
+    int E = 0;
+    const double m = std::frexp(double(x), &E);
+    const std::int64_t M = std::int64_t(std::ldexp(m, 24));
+    std::int64_t k = 0;
+    for (int i = 1; i < 128; ++i)
+        if (M >= std::int64_t(lod_log2_thresholds()[i])) k = i;
+    return 128 * std::int64_t(E - 1) + k;
+}
+
+// §5.11: the texture colour at (u, v) of the triangle's fragment with level-of-detail selection. l: the
+// perspective weights' reciprocal sum r = 1 / ((w0 + w1) + w2) of the fragment.
+void ref_sample_lod(const RefConstants& k, const RenderParams& p, const RefTriangle& t, float r, float u, float v,
+                    int out[4]) {
+    const bool srgb = p.srgb_texture;
+    if (k.levels.empty()) {
+        ref_sample(*k.texture, p.sampler, u, v, k.p16, srgb, out);
+        return;
+    }
+    // Exact derivatives of u, v per window pixel: ∂W_k/∂x = (float(−dy_k)·256)·q_k, ∂W_k/∂y =
+    // (float(dx_k)·256)·q_k, ∂u/∂x = (((∂W_0·(u_0 − u)) + (∂W_1·(u_1 − u))) + (∂W_2·(u_2 − u)))·r.
+    float gx[3], gy[3];
+    for (int e = 0; e < 3; ++e) {
+        gx[e] = (float(-t.edge[e].dy) * 256.0f) * t.v[e].q;
+        gy[e] = (float(t.edge[e].dx) * 256.0f) * t.v[e].q;
+    }
+    auto deriv = [&](const float g[3], int j, float a) {
+        return (((g[0] * (t.v[0].a[j] - a)) + (g[1] * (t.v[1].a[j] - a))) + (g[2] * (t.v[2].a[j] - a))) * r;
+    };
+    const float W = float(k.texture->width), H = float(k.texture->height);
+    const float sx = deriv(gx, 0, u) * W, tx = deriv(gx, 1, v) * H;
+    const float sy = deriv(gy, 0, u) * W, ty = deriv(gy, 1, v) * H;
+    const float rho_x2 = (sx * sx) + (tx * tx), rho_y2 = (sy * sy) + (ty * ty);
+    const float rho2 = rho_x2 > rho_y2 ? rho_x2 : rho_y2;
+    std::int64_t lam = ref_log2_128(rho2) + k.bias;
+    lam = lam < k.min_lod ? k.min_lod : lam;
+    lam = lam > k.max_lod ? k.max_lod : lam;
+    const std::int64_t q = std::int64_t(k.levels.size()) - 1;
+    if (lam <= 0) {  // magnified: level 0
+        ref_sample(*k.levels[0], p.sampler, u, v, k.p16, srgb, out);
+        return;
+    }
+    if (p.sampler.mip == MipFilter::nearest) {  // GL: d = ceil(λ + 1/2) − 1 for λ > 1/2, else 0
+        std::int64_t d = ref_ceil_div(lam + 128, 256) - 1;
+        d = d > q ? q : d;
+        ref_sample(*k.levels[std::size_t(d)], p.sampler, u, v, k.p16, srgb, out);
+        return;
+    }
+    const std::int64_t d1 = ref_floor_div(lam, 256);
+    if (d1 >= q) {
+        ref_sample(*k.levels[std::size_t(q)], p.sampler, u, v, k.p16, srgb, out);
+        return;
+    }
+    const int f = int(lam - 256 * d1);
+    int a[4], b[4];
+    ref_sample(*k.levels[std::size_t(d1)], p.sampler, u, v, k.p16, srgb, a);
+    ref_sample(*k.levels[std::size_t(d1 + 1)], p.sampler, u, v, k.p16, srgb, b);
+    for (int ch = 0; ch < 4; ++ch) out[ch] = (a[ch] * (256 - f) + b[ch] * f + 128) >> 8;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -452,26 +566,41 @@ bool ref_depth_passes(DepthFunc f, float z, float stored) {
 
 // Perspective-correct attributes: w_k = float(e_k)·q_k, r = 1 / ((w0 + w1) + w2), l_k = w_k·r,
 // a = ((l0·a_0) + (l1·a_1)) + (l2·a_2).
-void ref_interpolate(const RefTriangle& t, const std::int64_t e[3], float out[kRefAttrs]) {
+void ref_interpolate(const RefTriangle& t, const std::int64_t e[3], float out[kRefAttrs], float* r_out) {
     float w[3];
     for (int k = 0; k < 3; ++k) w[k] = float(e[k]) * t.v[k].q;
     const float r = 1.0f / ((w[0] + w[1]) + w[2]);
+    *r_out = r;
     float l[3];
     for (int k = 0; k < 3; ++k) l[k] = w[k] * r;
     for (int j = 0; j < kRefAttrs; ++j) out[j] = ((l[0] * t.v[0].a[j]) + (l[1] * t.v[1].a[j])) + (l[2] * t.v[2].a[j]);
 }
 
-// The colour of a fragment (R, G, B; alpha is always 255) by shading mode, before the wireframe overlay.
-void ref_shade(const RefConstants& k, const RenderParams& p, const float a[kRefAttrs], int rgb[3]) {
-    const int flat[3] = {p.flat_color.r, p.flat_color.g, p.flat_color.b};
+// 0 if NaN or x + 0.5 < 0, 65535 if x + 0.5 ≥ 65535, else trunc(x + 0.5) (binary32 add): §5.12's sat16r.
+int ref_sat16r(float x) {
+    const float y = x + 0.5f;
+    if (std::isnan(y) || y < 0.0f) return 0;
+    if (y >= 65535.0f) return 65535;
+    return int(y);
+}
+
+// The colour of a fragment (R, G, B, A in the working precision: 0..255, or 0..65535 linear when k.p16) by
+// shading mode, before the wireframe overlay. Alpha: the texture's, the flat colour's, or opaque for vertex
+// colours (used only by blending, §5.13).
+void ref_shade(const RefConstants& k, const RenderParams& p, const RefTriangle& t, const float a[kRefAttrs], float r,
+               int rgba[4]) {
+    const int up = k.p16 ? 257 : 1;
+    const int flat[4] = {p.flat_color.r * up, p.flat_color.g * up, p.flat_color.b * up, p.flat_color.a * up};
     if (p.shade == Shade::color) {
-        for (int ch = 0; ch < 3; ++ch) rgb[ch] = ref_sat8r(a[2 + ch] * 255.0f);
+        for (int ch = 0; ch < 3; ++ch) rgba[ch] = k.p16 ? ref_sat16r(a[2 + ch] * 65535.0f) : ref_sat8r(a[2 + ch] * 255.0f);
+        rgba[3] = 255 * up;
         return;
     }
-    int base[3] = {flat[0], flat[1], flat[2]};
-    if (p.shade != Shade::flat && k.texture != nullptr) ref_sample(*k.texture, p.sampler, a[0], a[1], base);
+    int base[4] = {flat[0], flat[1], flat[2], flat[3]};
+    if (p.shade != Shade::flat && k.texture != nullptr) ref_sample_lod(k, p, t, r, a[0], a[1], base);
+    rgba[3] = base[3];
     if (p.shade != Shade::lambert) {
-        for (int ch = 0; ch < 3; ++ch) rgb[ch] = base[ch];
+        for (int ch = 0; ch < 3; ++ch) rgba[ch] = base[ch];
         return;
     }
     const float nx = a[2], ny = a[3], nz = a[4];
@@ -481,7 +610,21 @@ void ref_shade(const RefConstants& k, const RenderParams& p, const float a[kRefA
         const float nl = (((nx * k.light[0]) + (ny * k.light[1])) + (nz * k.light[2])) / std::sqrt(n2);
         factor = p.ambient + (p.diffuse * (nl > 0.0f ? nl : 0.0f));  // max(nl, 0), NaN → 0
     }
-    for (int ch = 0; ch < 3; ++ch) rgb[ch] = ref_sat8r(float(base[ch]) * factor);
+    for (int ch = 0; ch < 3; ++ch)
+        rgba[ch] = k.p16 ? ref_sat16r(float(base[ch]) * factor) : ref_sat8r(float(base[ch]) * factor);
+}
+
+// §5.12: the byte stored for working value x of channel ch: itself in 8-bit precision; in 16-bit the sRGB
+// encoding (the largest c with threshold[c] ≤ x) for R, G, B of an sRGB target, else round(x / 257).
+int ref_store(const RenderParams& p, bool p16, int ch, int x) {
+    if (!p16) return x;
+    if (p.srgb_target && ch < 3) {
+        int c = 0;
+        for (int i = 1; i < 256; ++i)
+            if (std::uint32_t(x) >= srgb_encode16_thresholds()[i]) c = i;
+        return c;
+    }
+    return (x + 128) / 257;
 }
 
 // The attribute export of a fragment that passes the depth test (AttributeExport, §5.9): the five binary32
@@ -524,20 +667,35 @@ void ref_fragment(const RefConstants& k, const RenderParams& p, const RefTriangl
     const float z = ref_depth(t, e);
     if (!ref_depth_passes(p.depth_func, z, fb.depth[idx])) return;
     float a[kRefAttrs];
-    ref_interpolate(t, e, a);
+    float r = 0.0f;
+    ref_interpolate(t, e, a, &r);
     if (export_values) ref_export(t, e, a, export_values + idx * AttributeExport::kChannels);
-    int rgb[3];
-    ref_shade(k, p, a, rgb);
+    int rgba[4];
+    ref_shade(k, p, t, a, r, rgba);
+    const int up = k.p16 ? 257 : 1, M = 255 * up;
     if (p.wireframe)
         for (int ek = 0; ek < 3; ++ek)
             if (e[ek] < t.edge[ek].wire_thr) {
-                rgb[0] = p.wire_color.r;
-                rgb[1] = p.wire_color.g;
-                rgb[2] = p.wire_color.b;
+                rgba[0] = p.wire_color.r * up;
+                rgba[1] = p.wire_color.g * up;
+                rgba[2] = p.wire_color.b * up;
+                rgba[3] = p.wire_color.a * up;
             }
     std::uint8_t* c = fb.color.data.data() + idx * 4;
-    for (int ch = 0; ch < 3; ++ch) c[ch] = static_cast<std::uint8_t>(rgb[ch]);
-    c[3] = 255;
+    if (p.blend == Blend::alpha) {
+        // §5.13: source·α + destination·(1 − α), α the source alpha, on every channel, rounded to nearest
+        // (M is odd: never a tie); the destination read back in the working precision.
+        const std::int64_t al = rgba[3];
+        for (int ch = 0; ch < 4; ++ch) {
+            std::int64_t d = c[ch];
+            if (k.p16) d = (p.srgb_target && ch < 3) ? std::int64_t(srgb_decode16_table()[c[ch]]) : d * 257;
+            const std::int64_t num = std::int64_t(rgba[ch]) * al + d * (M - al);
+            rgba[ch] = int(ref_floor_div(2 * num + M, 2 * std::int64_t(M)));  // floor(num / M + 1/2)
+        }
+    } else {
+        rgba[3] = M;  // alpha = coverage
+    }
+    for (int ch = 0; ch < 4; ++ch) c[ch] = static_cast<std::uint8_t>(ref_store(p, k.p16, ch, rgba[ch]));
     if (p.depth_write) fb.depth[idx] = z;
     fb.triangle_id[idx] = t.tri;
 }
@@ -564,7 +722,8 @@ Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffe
                         AttributeExport* attrs) {
     Status st = raster_detail::validate_draw(mesh, params, fb);
     if (!st) return st;
-    const RefConstants k = ref_constants(mesh, params, fb);
+    RefConstants k{};
+    ref_constants(mesh, params, fb, k);
     if (params.clear) {
         for (std::size_t i = 0; i < fb.depth.size(); ++i) {
             fb.color.data[4 * i + 0] = params.clear_color.r;

@@ -47,6 +47,25 @@ Status prepare_draw(const Mesh& mesh, const RenderParams& p, const Framebuffer& 
     ds.wire_half = static_cast<double>(p.wire_width) * 0.5;
     ds.fb_w = W;
     ds.fb_h = H;
+    // SPEC.md §5.11–5.13.
+    ds.flat_alpha = p.flat_color.a;
+    ds.wire_alpha = p.wire_color.a;
+    ds.srgb_texture = p.srgb_texture && ds.texture;
+    ds.srgb_target = p.srgb_target;
+    ds.blend = p.blend;
+    ds.mip = ds.texture ? p.sampler.mip : MipFilter::none;
+    ds.lod_bias_f = static_cast<std::int32_t>(std::nearbyint(p.sampler.lod_bias * 256.0f));
+    ds.min_lod_f = static_cast<std::int32_t>(std::nearbyint(p.sampler.min_lod * 256.0f));
+    ds.max_lod_f = static_cast<std::int32_t>(std::nearbyint(p.sampler.max_lod * 256.0f));
+    ds.levels.clear();
+    ds.own_levels.clear();
+    if (ds.mip != MipFilter::none) {
+        if (!p.mip_levels) ds.own_levels = make_mip_chain(*ds.texture);
+        const std::vector<Texture>& lv = p.mip_levels ? *p.mip_levels : ds.own_levels;
+        ds.levels.push_back(ds.texture);
+        for (const Texture& t : lv) ds.levels.push_back(&t);
+    }
+    ds.extended = ds.mip != MipFilter::none || ds.srgb_texture || ds.srgb_target || ds.blend != Blend::none;
     return Status::success();
 }
 

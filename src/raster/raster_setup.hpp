@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 namespace facetex::raster_detail {
 
@@ -88,6 +89,16 @@ struct DrawState {
     // modes never read a2..a4, which corner_attrs sets to 0 for them and make_frag_consts restores as 0.
     int prim_attrs;
     int simd_level = 0;      // fast path only: 0 scalar, 1 SSE2, 2 AVX2 kernels (same bytes; FACETEX_SIMD caps it)
+    // The GPU features of SPEC.md §5.11–5.13. `extended` = any of them affects this draw; such draws take the
+    // scalar kernel rect_extended (raster_extended.cpp), never the SIMD ones.
+    bool extended = false;
+    MipFilter mip = MipFilter::none;         // none unless a texture is sampled
+    std::vector<Texture> own_levels;         // make_mip_chain(*texture) when the caller gave no levels
+    std::vector<const Texture*> levels;      // mip levels 0..q (level 0 = texture); empty without mipmapping
+    std::int32_t lod_bias_f = 0, min_lod_f = 0, max_lod_f = 0;  // 1/256 level, rne
+    bool srgb_texture = false, srgb_target = false;
+    Blend blend = Blend::none;
+    std::uint32_t flat_alpha = 255, wire_alpha = 255;  // alpha of the flat and wire colours (blending only)
 };
 
 // Stores packed R | G<<8 | B<<16 | A<<24 as the bytes R, G, B, A (one 32-bit store on little-endian hosts).
@@ -350,6 +361,9 @@ struct FragConsts {
     float a[3][kAttrs];
     std::int64_t wire_thr[3];  // wire when e_k < thr_k on a real edge (thr = 0 when not real or no wireframe)
     std::uint32_t tri;
+    // ∂W_k/∂x = (float(−dy_k)·256)·q_k and ∂W_k/∂y = (float(dx_k)·256)·q_k (SPEC.md §5.11), for the LOD;
+    // set only when ds.mip != none.
+    float gx[3], gy[3];
 };
 
 // The fragment constants of prim p (SPEC.md §5.5–5.7) whose corner attributes setup_prim wrote to attrs
@@ -381,6 +395,11 @@ inline void make_frag_consts(const DrawState& ds, const Prim& p, const float* at
         }
     }
     fc.tri = p.tri;
+    if (ds.mip != MipFilter::none)
+        for (int k = 0; k < 3; ++k) {
+            fc.gx[k] = (static_cast<float>(-fc.edge[k].dy) * 256.0f) * fc.q[k];
+            fc.gy[k] = (static_cast<float>(fc.edge[k].dx) * 256.0f) * fc.q[k];
+        }
 }
 
 // E_k at pixel-centre (px, py) (window pixels), exact.

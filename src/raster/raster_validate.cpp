@@ -54,6 +54,28 @@ Status validate_draw(const Mesh& mesh, const RenderParams& p, const Framebuffer&
                       p.texture->height > 65536 ||
                       p.texture->texels.size() != std::size_t(p.texture->width) * std::size_t(p.texture->height)))
         return Error("texture", "must be 1..65536 texels per side with width*height texels");
+    const Sampler& s = p.sampler;
+    if (!(s.lod_bias >= -16.0f && s.lod_bias <= 16.0f))
+        return Error("sampler", "lod_bias must be in [-16, 16] levels");
+    if (!(s.min_lod >= -1000.0f && s.min_lod <= 1000.0f && s.max_lod >= -1000.0f && s.max_lod <= 1000.0f &&
+          s.min_lod <= s.max_lod))
+        return Error("sampler", "min_lod and max_lod must be in [-1000, 1000] with min_lod <= max_lod");
+    if (p.texture && p.mip_levels && s.mip != MipFilter::none) {
+        // The levels must have make_mip_chain's sizes (their texels are the caller's: ports may upload them).
+        int w = p.texture->width, h = p.texture->height;
+        std::size_t d = 0;
+        for (; w > 1 || h > 1; ++d) {
+            w = w > 1 ? w >> 1 : 1;
+            h = h > 1 ? h >> 1 : 1;
+            if (d >= p.mip_levels->size() || (*p.mip_levels)[d].width != w || (*p.mip_levels)[d].height != h ||
+                (*p.mip_levels)[d].texels.size() != std::size_t(w) * std::size_t(h))
+                return Error("mip_levels", "level " + std::to_string(d + 1) + " must be " + std::to_string(w) + "x" +
+                                               std::to_string(h) + " texels (make_mip_chain's sizes)");
+        }
+        if (p.mip_levels->size() != d)
+            return Error("mip_levels", "must hold " + std::to_string(d) + " levels (1.." + std::to_string(d) + "), got " +
+                                           std::to_string(p.mip_levels->size()));
+    }
     return Status::success();
 }
 

@@ -24,7 +24,8 @@ using namespace facetex;
 
 constexpr const char* kUsage =
     "usage: facetex-gl MESH.obj [--texture T.png] [--camera yaw=DEG,pitch=DEG,dist=D,fov=DEG]\n"
-    "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear]\n"
+    "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear|trilinear|...]\n"
+    "       [--srgb none|texture|target|both] [--blend none|alpha] [--lod-bias B] [--min-lod L] [--max-lod L]\n"
     "       [--wrap repeat|clamp|mirror] [--cull none|back|front] [--shade unlit|color|flat|lambert]\n"
     "       [--light x,y,z] [--color R,G,B] [--wireframe] [--background R,G,B[,A]] [--lequal]\n"
     "       [--mode native|exact] [--depth D.pfm] [--info] -o OUT.png\n"
@@ -90,7 +91,8 @@ int run(int argc, char** argv) {
     std::vector<std::string> flags, pos;
     const std::vector<std::string> valued = {"--texture", "--camera", "--camera-json", "--view", "--size", "--filter",
                                              "--wrap", "--cull", "--shade", "--light", "--color", "--background",
-                                             "--mode", "--depth", "-o", "--threads"};
+                                             "--mode", "--depth", "-o", "--threads", "--srgb", "--blend",
+                                             "--lod-bias", "--min-lod", "--max-lod"};
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "-h" || a == "--help") {
@@ -137,7 +139,9 @@ int run(int argc, char** argv) {
     RenderParams rp;
     const std::string filter = get("--filter", "bilinear"), wrap = get("--wrap", "repeat"), cull = get("--cull", "none"),
                       shade = get("--shade", "unlit");
-    if (Status w = cli::apply_scene_words(cli::SceneWords{filter, wrap, cull, shade}, rp); !w)
+    const cli::SceneWords words{filter, wrap, cull, shade, get("--srgb", "none"), get("--blend", "none"),
+                                get("--lod-bias", "0"), get("--min-lod", "-1000"), get("--max-lod", "1000")};
+    if (Status w = cli::apply_scene_words(words, rp); !w)
         throw UsageError("option " + w.error().file + ": " + w.error().message);
     if (opt.count("--light")) {
         const auto v = to_list("--light", opt["--light"]);

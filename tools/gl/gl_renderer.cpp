@@ -96,9 +96,12 @@ struct GpuPrim {
     float zc[4];
     float q[4];
     float a[16];
+    float gx[4];
+    float gy[4];
 };
-static_assert(sizeof(GpuPrim) == 208, "GpuPrim must match the std430 layout of the shader's Prim");
-static_assert(offsetof(GpuPrim, zc) == 112 && offsetof(GpuPrim, a) == 144, "std430 offsets");
+static_assert(sizeof(GpuPrim) == 240, "GpuPrim must match the std430 layout of the shader's Prim");
+static_assert(offsetof(GpuPrim, zc) == 112 && offsetof(GpuPrim, a) == 144 && offsetof(GpuPrim, gx) == 208,
+              "std430 offsets");
 
 void fill_gpu_prim(const Prim& p, const FragConsts& fc, GpuPrim& g) {
     std::memset(&g, 0, sizeof g);
@@ -114,6 +117,8 @@ void fill_gpu_prim(const Prim& p, const FragConsts& fc, GpuPrim& g) {
         g.zc[k] = fc.zc[k];
         g.q[k] = fc.q[k];
         for (int j = 0; j < kAttrs; ++j) g.a[k * kAttrs + j] = fc.a[k][j];
+        g.gx[k] = fc.gx[k];
+        g.gy[k] = fc.gy[k];
     }
     g.bias_tri[3] = static_cast<std::int32_t>(fc.tri);
     g.bbox[0] = p.bx0;
@@ -129,7 +134,7 @@ std::vector<GpuPrim> setup_on_cpu(const Mesh& mesh, const DrawState& ds) {
     std::vector<GpuPrim> out;
     out.reserve(mesh.triangles.size());
     auto emit = [&](const Prim& p, const float* attrs) {
-        FragConsts fc;
+        FragConsts fc{};  // gx, gy stay 0 unless mipmapping (make_frag_consts sets them only then)
         make_frag_consts(ds, p, attrs, fc);
         out.emplace_back();
         fill_gpu_prim(p, fc, out.back());
@@ -157,23 +162,34 @@ std::vector<GpuPrim> setup_on_cpu(const Mesh& mesh, const DrawState& ds) {
 
 struct Target {
     GLuint fbo = 0, color = 0, depth = 0;
+    GLuint color_tex = 0;  // exact mode: the RGBA8UI colour attachment is a texture (blending reads it)
     int w = 0, h = 0;
     ~Target() {
         if (fbo) glDeleteFramebuffers(1, &fbo);
         if (color) glDeleteRenderbuffers(1, &color);
+        if (color_tex) glDeleteTextures(1, &color_tex);
         if (depth) glDeleteRenderbuffers(1, &depth);
     }
 };
 
-Status make_target(Target& t, int w, int h, bool integer) {
+Status make_target(Target& t, int w, int h, bool integer, bool srgb = false) {
     t.w = w;
     t.h = h;
     glGenFramebuffers(1, &t.fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
-    glGenRenderbuffers(1, &t.color);
-    glBindRenderbuffer(GL_RENDERBUFFER, t.color);
-    glRenderbufferStorage(GL_RENDERBUFFER, integer ? GL_RGBA8UI : GL_RGBA8, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color);
+    if (integer) {
+        glGenTextures(1, &t.color_tex);
+        glBindTexture(GL_TEXTURE_2D, t.color_tex);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8UI, w, h);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color_tex, 0);
+    } else {
+        glGenRenderbuffers(1, &t.color);
+        glBindRenderbuffer(GL_RENDERBUFFER, t.color);
+        glRenderbufferStorage(GL_RENDERBUFFER, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, w, h);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color);
+    }
     glGenRenderbuffers(1, &t.depth);
     glBindRenderbuffer(GL_RENDERBUFFER, t.depth);
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
@@ -190,30 +206,50 @@ struct Tex {
     }
 };
 
-// exact: RGBA8UI with texel row 0 = top image row (the shader flips). native: RGBA8 uploaded bottom row first
-// so that GL's t = OBJ v, with the sampler state of the port.
-void upload_texture(Tex& t, const Texture& tex, bool integer, const Sampler& s) {
+// exact: RGBA8UI with texel row 0 = top image row (the shader flips), levels fetched with texelFetch. native:
+// RGBA8 (SRGB8_ALPHA8 for an sRGB texture) uploaded bottom row first so that GL's t = OBJ v, with the sampler
+// state of the port. Mip levels 1..q (the oracle's chain, SPEC.md §5.11) follow level 0 in both modes.
+void upload_texture(Tex& t, const DrawState& ds, bool integer) {
+    const Texture& tex = *ds.texture;
+    const Sampler& s = ds.sampler;
+    const GLsizei nlev = ds.levels.empty() ? 1 : static_cast<GLsizei>(ds.levels.size());
     glGenTextures(1, &t.id);
     glBindTexture(GL_TEXTURE_2D, t.id);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexStorage2D(GL_TEXTURE_2D, 1, integer ? GL_RGBA8UI : GL_RGBA8, tex.width, tex.height);
-    std::vector<std::uint8_t> rows(std::size_t(tex.width) * std::size_t(tex.height) * 4);
-    for (int j = 0; j < tex.height; ++j) {
-        const int src = integer ? j : tex.height - 1 - j;
-        for (int i = 0; i < tex.width; ++i) {
-            const std::uint32_t c = tex.texels[std::size_t(src) * std::size_t(tex.width) + std::size_t(i)];
-            std::uint8_t* o = &rows[(std::size_t(j) * std::size_t(tex.width) + std::size_t(i)) * 4];
-            o[0] = static_cast<std::uint8_t>(c);
-            o[1] = static_cast<std::uint8_t>(c >> 8);
-            o[2] = static_cast<std::uint8_t>(c >> 16);
-            o[3] = static_cast<std::uint8_t>(c >> 24);
+    glTexStorage2D(GL_TEXTURE_2D, nlev, integer ? GL_RGBA8UI : (ds.srgb_texture ? GL_SRGB8_ALPHA8 : GL_RGBA8), tex.width,
+                   tex.height);
+    for (GLsizei d = 0; d < nlev; ++d) {
+        const Texture& lv = d == 0 ? tex : *ds.levels[std::size_t(d)];
+        std::vector<std::uint8_t> rows(std::size_t(lv.width) * std::size_t(lv.height) * 4);
+        for (int j = 0; j < lv.height; ++j) {
+            const int src = integer ? j : lv.height - 1 - j;
+            for (int i = 0; i < lv.width; ++i) {
+                const std::uint32_t c = lv.texels[std::size_t(src) * std::size_t(lv.width) + std::size_t(i)];
+                std::uint8_t* o = &rows[(std::size_t(j) * std::size_t(lv.width) + std::size_t(i)) * 4];
+                o[0] = static_cast<std::uint8_t>(c);
+                o[1] = static_cast<std::uint8_t>(c >> 8);
+                o[2] = static_cast<std::uint8_t>(c >> 16);
+                o[3] = static_cast<std::uint8_t>(c >> 24);
+            }
         }
+        glTexSubImage2D(GL_TEXTURE_2D, d, 0, 0, lv.width, lv.height, integer ? GL_RGBA_INTEGER : GL_RGBA,
+                        GL_UNSIGNED_BYTE, rows.data());
     }
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, tex.width, tex.height, integer ? GL_RGBA_INTEGER : GL_RGBA,
-                    GL_UNSIGNED_BYTE, rows.data());
-    const GLint f = (integer || s.filter == Filter::nearest) ? GL_NEAREST : GL_LINEAR;
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, f);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, f);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, nlev - 1);
+    if (integer) {
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, nlev > 1 ? GL_NEAREST_MIPMAP_NEAREST : GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    } else {
+        const bool lin = s.filter == Filter::bilinear;
+        GLint minf = lin ? GL_LINEAR : GL_NEAREST;
+        if (ds.mip == MipFilter::nearest) minf = lin ? GL_LINEAR_MIPMAP_NEAREST : GL_NEAREST_MIPMAP_NEAREST;
+        if (ds.mip == MipFilter::linear) minf = lin ? GL_LINEAR_MIPMAP_LINEAR : GL_NEAREST_MIPMAP_LINEAR;
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, minf);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, lin ? GL_LINEAR : GL_NEAREST);
+        glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, s.lod_bias);
+        glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MIN_LOD, s.min_lod);
+        glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_LOD, s.max_lod);
+    }
     const GLint w = s.wrap == Wrap::repeat ? GL_REPEAT : (s.wrap == Wrap::clamp ? GL_CLAMP_TO_EDGE : GL_MIRRORED_REPEAT);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, w);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, w);
@@ -242,7 +278,12 @@ void set_common_state(const RenderParams& p, const DrawState& ds, bool native_cu
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(ds.depth_func == DepthFunc::less ? GL_LESS : (ds.depth_func == DepthFunc::lequal ? GL_LEQUAL : GL_ALWAYS));
     glDepthMask(ds.depth_write ? GL_TRUE : GL_FALSE);
-    glDisable(GL_BLEND);
+    if (native_cull && ds.blend == Blend::alpha) {  // native: fixed-function blending; exact: in the shader
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    } else {
+        glDisable(GL_BLEND);
+    }
     glDisable(GL_DITHER);
     glDisable(GL_MULTISAMPLE);
     if (native_cull && p.cull != Cull::none) {
@@ -301,7 +342,8 @@ void set_native_uniforms(GLuint prog, const RenderParams& p, const DrawState& ds
     }
     glUniform1i(glGetUniformLocation(prog, "uShade"), shade);
     glUniform4f(glGetUniformLocation(prog, "uFlat"), float(p.flat_color.r) / 255.0f, float(p.flat_color.g) / 255.0f,
-                float(p.flat_color.b) / 255.0f, 1.0f);
+                float(p.flat_color.b) / 255.0f, float(p.flat_color.a) / 255.0f);
+    glUniform1i(glGetUniformLocation(prog, "uBlend"), ds.blend == Blend::alpha ? 1 : 0);
     glUniform3f(glGetUniformLocation(prog, "uLight"), ds.lx, ds.ly, ds.lz);
     glUniform1f(glGetUniformLocation(prog, "uAmbient"), ds.ambient);
     glUniform1f(glGetUniformLocation(prog, "uDiffuse"), ds.diffuse);
@@ -383,96 +425,167 @@ Result<std::unique_ptr<Context>> Context::create() {
 std::string Context::renderer() const { return reinterpret_cast<const char*>(glGetString(GL_RENDERER)); }
 std::string Context::version() const { return reinterpret_cast<const char*>(glGetString(GL_VERSION)); }
 
-Status render(Context& ctx, const Mesh& mesh, const RenderParams& params, int width, int height, Rgba8 background,
-              Mode mode, GlImage& out) {
+namespace {
+
+// The exact-mode tables buffer (binding 1): sRGB decode, encode thresholds, log2 thresholds (raster.hpp).
+GLuint upload_tables() {
+    std::vector<std::uint32_t> t;
+    t.insert(t.end(), srgb_decode16_table(), srgb_decode16_table() + 256);
+    t.insert(t.end(), srgb_encode16_thresholds(), srgb_encode16_thresholds() + 256);
+    t.insert(t.end(), lod_log2_thresholds(), lod_log2_thresholds() + 128);
+    GLuint b = 0;
+    glGenBuffers(1, &b);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, b);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(t.size() * 4), t.data(), GL_STATIC_DRAW);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, b);
+    return b;
+}
+
+// One draw of the exact mode into the bound target.
+void draw_exact(Context::Impl& I, const Mesh& mesh, const DrawState& ds, const Target& tgt) {
+    // Primitives cover only pixels of the scissor (their boxes are clipped to it): no GL scissor needed.
+    const std::vector<GpuPrim> prims = setup_on_cpu(mesh, ds);
+    if (prims.empty()) return;
+    GLuint ssbo = 0;
+    glGenBuffers(1, &ssbo);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(prims.size() * sizeof(GpuPrim)), prims.data(),
+                 GL_STATIC_DRAW);
+    const GLuint p = I.exact_prog;
+    glUseProgram(p);
+    glUniform2f(glGetUniformLocation(p, "uScale"), 2.0f / float(tgt.w), 2.0f / float(tgt.h));
+    int shade = 0;
+    switch (ds.shade) {
+        case Shade::unlit: shade = ds.texture ? 0 : 2; break;
+        case Shade::color: shade = 1; break;
+        case Shade::flat: shade = 2; break;
+        case Shade::lambert: shade = ds.texture ? 3 : 4; break;
+    }
+    glUniform3f(glGetUniformLocation(p, "uLight"), ds.lx, ds.ly, ds.lz);
+    glUniform1f(glGetUniformLocation(p, "uAmbient"), ds.ambient);
+    glUniform1f(glGetUniformLocation(p, "uDiffuse"), ds.diffuse);
+    glUniform1i(glGetUniformLocation(p, "uShade"), shade);
+    glUniform4ui(glGetUniformLocation(p, "uFlat"), ds.flat & 255u, (ds.flat >> 8) & 255u, (ds.flat >> 16) & 255u,
+                 ds.flat_alpha);
+    glUniform1i(glGetUniformLocation(p, "uFilter"), ds.sampler.filter == Filter::nearest ? 0 : 1);
+    glUniform1i(glGetUniformLocation(p, "uWrap"),
+                ds.sampler.wrap == Wrap::repeat ? 0 : (ds.sampler.wrap == Wrap::clamp ? 1 : 2));
+    glUniform2i(glGetUniformLocation(p, "uTexSize"), ds.texture ? ds.texture->width : 1,
+                ds.texture ? ds.texture->height : 1);
+    glUniform1i(glGetUniformLocation(p, "uTex"), 0);
+    glUniform1i(glGetUniformLocation(p, "uDst"), 1);
+    glUniform1i(glGetUniformLocation(p, "uWire"), ds.wireframe ? 1 : 0);
+    glUniform4ui(glGetUniformLocation(p, "uWireColor"), ds.wire & 255u, (ds.wire >> 8) & 255u, (ds.wire >> 16) & 255u,
+                 ds.wire_alpha);
+    glUniform1i(glGetUniformLocation(p, "uMip"), ds.mip == MipFilter::none ? 0 : (ds.mip == MipFilter::nearest ? 1 : 2));
+    glUniform1i(glGetUniformLocation(p, "uLevels"), ds.levels.empty() ? 0 : int(ds.levels.size()) - 1);
+    glUniform3i(glGetUniformLocation(p, "uLod"), ds.lod_bias_f, ds.min_lod_f, ds.max_lod_f);
+    glUniform1i(glGetUniformLocation(p, "uSrgbTex"), ds.srgb_texture ? 1 : 0);
+    glUniform1i(glGetUniformLocation(p, "uSrgbTarget"), ds.srgb_target ? 1 : 0);
+    glUniform1i(glGetUniformLocation(p, "uBlend"), ds.blend == Blend::alpha ? 1 : 0);
+    const bool blend = ds.blend == Blend::alpha;
+    if (blend) {
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_2D, tgt.color_tex);
+        glActiveTexture(GL_TEXTURE0);
+    }
+    // Draws of at most 65,536 primitives, each binding its range of the buffer: a shader storage block may be
+    // limited to 128 MiB (GL_MAX_SHADER_STORAGE_BLOCK_SIZE; the GL minimum is 16 MiB, 65,536 × 240 B = 15 MiB),
+    // and 65,536 · 240 is a multiple of every offset alignment up to 4096. Successive draws keep primitive
+    // order, so the result is the same as one draw. Blending reads the target in the shader: one draw per
+    // primitive with glTextureBarrier before each (GL 4.5 §9.3: a texel written by an earlier draw may then
+    // be read, and within one primitive every pixel is read and written once).
+    constexpr std::size_t kChunk = 65536;
+    for (std::size_t first = 0; first < prims.size(); first += kChunk) {
+        const std::size_t count = std::min(kChunk, prims.size() - first);
+        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, ssbo, static_cast<GLintptr>(first * sizeof(GpuPrim)),
+                          static_cast<GLsizeiptr>(count * sizeof(GpuPrim)));
+        if (!blend) {
+            glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(count * 3));
+            continue;
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            glTextureBarrier();
+            glDrawArrays(GL_TRIANGLES, static_cast<GLint>(k * 3), 3);
+        }
+    }
+    if (blend) {
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_2D, 0);
+        glActiveTexture(GL_TEXTURE0);
+    }
+    glDeleteBuffers(1, &ssbo);
+}
+
+}  // namespace
+
+Status render(Context& ctx, const std::vector<Draw>& draws, int width, int height, Rgba8 background, Mode mode,
+              GlImage& out) {
     if (width < 1 || height < 1 || width > raster_limits::kMaxTarget || height > raster_limits::kMaxTarget)
         return Error("framebuffer", "must be 1.." + std::to_string(raster_limits::kMaxTarget) + " pixels per side");
-    DrawState ds;
-    {
-        const Framebuffer probe(width, height);  // prepare_draw validates against the target's size
-        Status st = prepare_draw(mesh, params, probe, ds);
-        if (!st) return st;
-    }
     const bool exact = mode == Mode::exact;
-    if (!exact && ds.wireframe) return Error("gl", "--mode native does not implement --wireframe");
+    std::vector<DrawState> states(draws.size());
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+        const Framebuffer probe(width, height);  // prepare_draw validates against the target's size
+        Status st = prepare_draw(*draws[i].mesh, draws[i].params, probe, states[i]);
+        if (!st) return st;
+        if (!exact && states[i].wireframe) return Error("gl", "--mode native does not implement --wireframe");
+        if (states[i].srgb_target != states[0].srgb_target)
+            return Error("gl", "every draw into one target must agree on srgb_target (it is the target's format)");
+    }
+    const bool srgb_target = !states.empty() && states[0].srgb_target;
     Context::Impl& I = *ctx.impl;
     glBindVertexArray(I.vao);
     Target tgt;
-    Status st = make_target(tgt, width, height, exact);
+    Status st = make_target(tgt, width, height, exact, srgb_target);
     if (!st) return st;
     glDisable(GL_SCISSOR_TEST);
     glViewport(0, 0, width, height);
     glDepthMask(GL_TRUE);
     const GLuint bg[4] = {background.r, background.g, background.b, background.a};
-    const GLfloat bgf[4] = {float(background.r) / 255.0f, float(background.g) / 255.0f, float(background.b) / 255.0f,
-                            float(background.a) / 255.0f};
+    // Native on an sRGB target: the clear value is linear and GL encodes it; decode the background first.
+    auto lin = [&](std::uint8_t c) {
+        return srgb_target ? float(srgb_decode16(c)) / 65535.0f : float(c) / 255.0f;
+    };
+    const GLfloat bgf[4] = {lin(background.r), lin(background.g), lin(background.b), float(background.a) / 255.0f};
+    if (!exact && srgb_target) glEnable(GL_FRAMEBUFFER_SRGB);
+    else glDisable(GL_FRAMEBUFFER_SRGB);
     if (exact) glClearBufferuiv(GL_COLOR, 0, bg);
     else glClearBufferfv(GL_COLOR, 0, bgf);
     const GLfloat one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
-    Tex tex;
-    if (ds.texture) {
-        glActiveTexture(GL_TEXTURE0);
-        upload_texture(tex, *ds.texture, exact, ds.sampler);
-    }
-    set_common_state(params, ds, !exact);
-    if (exact) {
-        // Primitives cover only pixels of the scissor (their boxes are clipped to it): no GL scissor needed.
-        const std::vector<GpuPrim> prims = setup_on_cpu(mesh, ds);
-        if (!prims.empty()) {
-            GLuint ssbo = 0;
-            glGenBuffers(1, &ssbo);
-            glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
-            glBufferData(GL_SHADER_STORAGE_BUFFER, static_cast<GLsizeiptr>(prims.size() * sizeof(GpuPrim)),
-                         prims.data(), GL_STATIC_DRAW);
-            const GLuint p = I.exact_prog;
-            glUseProgram(p);
-            glUniform2f(glGetUniformLocation(p, "uScale"), 2.0f / float(width), 2.0f / float(height));
-            int shade = 0;
-            switch (ds.shade) {
-                case Shade::unlit: shade = ds.texture ? 0 : 2; break;
-                case Shade::color: shade = 1; break;
-                case Shade::flat: shade = 2; break;
-                case Shade::lambert: shade = ds.texture ? 3 : 4; break;
-            }
-            glUniform3f(glGetUniformLocation(p, "uLight"), ds.lx, ds.ly, ds.lz);
-            glUniform1f(glGetUniformLocation(p, "uAmbient"), ds.ambient);
-            glUniform1f(glGetUniformLocation(p, "uDiffuse"), ds.diffuse);
-            glUniform1i(glGetUniformLocation(p, "uShade"), shade);
-            glUniform4ui(glGetUniformLocation(p, "uFlat"), ds.flat & 255u, (ds.flat >> 8) & 255u, (ds.flat >> 16) & 255u, 255u);
-            glUniform1i(glGetUniformLocation(p, "uFilter"), ds.sampler.filter == Filter::nearest ? 0 : 1);
-            glUniform1i(glGetUniformLocation(p, "uWrap"),
-                        ds.sampler.wrap == Wrap::repeat ? 0 : (ds.sampler.wrap == Wrap::clamp ? 1 : 2));
-            glUniform2i(glGetUniformLocation(p, "uTexSize"), ds.texture ? ds.texture->width : 1,
-                        ds.texture ? ds.texture->height : 1);
-            glUniform1i(glGetUniformLocation(p, "uTex"), 0);
-            glUniform1i(glGetUniformLocation(p, "uWire"), ds.wireframe ? 1 : 0);
-            glUniform4ui(glGetUniformLocation(p, "uWireColor"), ds.wire & 255u, (ds.wire >> 8) & 255u,
-                         (ds.wire >> 16) & 255u, 255u);
-            // Draws of at most 65,536 primitives, each binding its range of the buffer: a shader storage block
-            // may be limited to 128 MiB (GL_MAX_SHADER_STORAGE_BLOCK_SIZE; the GL minimum is 16 MiB, 65,536 ×
-            // 208 B = 13 MiB), and 65,536 · 208 is a multiple of every offset alignment up to 4096. Successive
-            // draws keep primitive order, so the result is the same as one draw.
-            constexpr std::size_t kChunk = 65536;
-            for (std::size_t first = 0; first < prims.size(); first += kChunk) {
-                const std::size_t count = std::min(kChunk, prims.size() - first);
-                glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, ssbo, static_cast<GLintptr>(first * sizeof(GpuPrim)),
-                                  static_cast<GLsizeiptr>(count * sizeof(GpuPrim)));
-                glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(count * 3));
-            }
-            glDeleteBuffers(1, &ssbo);
+    GLuint tables = exact ? upload_tables() : 0;
+    for (std::size_t i = 0; i < draws.size(); ++i) {
+        const DrawState& ds = states[i];
+        const RenderParams& params = draws[i].params;
+        Tex tex;
+        if (ds.texture) {
+            glActiveTexture(GL_TEXTURE0);
+            upload_texture(tex, ds, exact);
         }
-    } else {
-        set_viewport(params, width, height);
-        NativeMesh nm;
-        upload_native(nm, mesh, ds);
-        set_native_uniforms(I.native_prog, params, ds);
-        glDrawArrays(GL_TRIANGLES, 0, nm.count);
+        set_common_state(params, ds, !exact);
+        if (exact) {
+            draw_exact(I, *draws[i].mesh, ds, tgt);
+        } else {
+            set_viewport(params, width, height);
+            NativeMesh nm;
+            upload_native(nm, *draws[i].mesh, ds);
+            set_native_uniforms(I.native_prog, params, ds);
+            glDrawArrays(GL_TRIANGLES, 0, nm.count);
+            glDisable(GL_SCISSOR_TEST);
+        }
     }
+    glDisable(GL_FRAMEBUFFER_SRGB);
     read_back(tgt, exact, out);
+    if (tables) glDeleteBuffers(1, &tables);
     const GLenum err = glGetError();
     if (err != GL_NO_ERROR) return Error("gl", "GL error " + std::to_string(err) + " during the draw");
     return Status::success();
+}
+
+Status render(Context& ctx, const Mesh& mesh, const RenderParams& params, int width, int height, Rgba8 background,
+              Mode mode, GlImage& out) {
+    return render(ctx, std::vector<Draw>{Draw{&mesh, params}}, width, height, background, mode, out);
 }
 
 Result<std::vector<double>> time_native(Context& ctx, const Mesh& mesh, const RenderParams& params, int width,
@@ -489,7 +602,7 @@ Result<std::vector<double>> time_native(Context& ctx, const Mesh& mesh, const Re
     Tex tex;
     if (ds.texture) {
         glActiveTexture(GL_TEXTURE0);
-        upload_texture(tex, *ds.texture, false, ds.sampler);
+        upload_texture(tex, ds, false);
     }
     NativeMesh nm;
     upload_native(nm, mesh, ds);

@@ -58,6 +58,19 @@ struct GlImage {
     std::vector<float> depth;  // row 0 = top
 };
 
+// One draw of a scene: a mesh and its render state (its own texture, mip levels, model in params.view).
+struct Draw {
+    const Mesh* mesh = nullptr;  // not owned
+    RenderParams params;
+};
+
+// Renders the draws in order into one cleared framebuffer of width × height (colour = background, depth = 1),
+// as facetex::render() called once per draw on Framebuffer(width, height, background) (params.clear =
+// false). Every draw must agree on params.srgb_target (the target's format). Blending (SPEC.md §5.13) in exact
+// mode reads the target in the shader, one GL draw per primitive with glTextureBarrier between them.
+Status render(Context& ctx, const std::vector<Draw>& draws, int width, int height, Rgba8 background, Mode mode,
+              GlImage& out);
+
 // Renders `mesh` with `params` into a cleared framebuffer of width × height (colour = background, depth = 1),
 // as facetex::render() would into Framebuffer(width, height, background) with params.clear = false.
 // Unsupported in native mode: wireframe. Errors for those and for everything render() rejects.

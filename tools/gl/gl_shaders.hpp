@@ -23,6 +23,8 @@ namespace facetex::gl::shaders {
     "  vec4 zc;         // z_k / float(A)\n"                                                                 \
     "  vec4 q;          // 1 / w_k\n"                                                                        \
     "  float a[16];     // a[k*5 + j], attribute j of vertex k\n"                                            \
+    "  vec4 gx;         // dW_k/dx = (float(-dy_k)*256)*q_k (LOD, SPEC.md 5.11)\n"                          \
+    "  vec4 gy;         // dW_k/dy = (float(dx_k)*256)*q_k\n"                                               \
     "};\n"                                                                                                   \
     "layout(std430, binding = 0) readonly buffer Prims { Prim prims[]; };\n"
 
@@ -171,6 +173,13 @@ uniform ivec2 uTexSize;
 uniform usampler2D uTex; // RGBA8UI, texel row 0 = top image row
 uniform bool uWire;
 uniform uvec4 uWireColor;
+// SPEC.md 5.11-5.13
+uniform int uMip;        // 0 none, 1 nearest, 2 linear
+uniform int uLevels;     // q = the last mip level
+uniform ivec3 uLod;      // bias, min, max in 1/256 level
+uniform bool uSrgbTex, uSrgbTarget, uBlend;
+uniform usampler2D uDst; // the colour target itself (blending; one draw per primitive, glTextureBarrier between)
+layout(std430, binding = 1) readonly buffer Tables { uint tdec[256]; uint tenc[256]; uint tlog[128]; };
 
 )GLSL";
 
@@ -184,24 +193,83 @@ int wrap_coord(int i, int n) {
   int m = posmod(i, 2 * n);
   return m < n ? m : 2 * n - 1 - m;
 }
-uvec4 fetch(int i, int j) { return texelFetch(uTex, ivec2(i, uTexSize.y - 1 - j), 0); }  // j counted from the bottom
+// The texel (i, j) of level d (j counted from the bottom) in the working precision: 8-bit, or 16-bit with
+// RGB decoded from sRGB (uSrgbTex) or ·257 (a linear texture on a 16-bit draw).
+bool gP16, gPromote;
+uvec4 fetch(int i, int j, int d, ivec2 sz) {
+  uvec4 c = texelFetch(uTex, ivec2(i, sz.y - 1 - j), d);
+  if (uSrgbTex) return uvec4(tdec[c.r], tdec[c.g], tdec[c.b], c.a * 257u);
+  return gPromote ? c * 257u : c;
+}
 uvec4 lerp8(uvec4 a, uvec4 b, uint w) { return (a * (256u - w) + b * w + 128u) >> 8u; }
 float clamp30(float x) { return x < -1073741824.0 ? -1073741824.0 : (x > 1073741824.0 ? 1073741824.0 : x); }
 int texel_fixed(float scaled) {
   float c = clamp30(scaled);
   return (uFilter == 0 ? int(floor(c)) : int(roundEven(c))) - 128;
 }
-uvec4 sample_uv(float u, float v) {
-  precise float su = u * float(uTexSize.x * 256);
-  precise float sv = v * float(uTexSize.y * 256);
+uvec4 sample_level(float u, float v, int d) {
+  // Level d is max(1, W >> d) × max(1, H >> d) (SPEC.md 5.11). Not textureSize(uTex, d): llvmpipe answers a
+  // size query for the first lane's level only, and d varies between the pixels of one invocation group.
+  ivec2 sz = max(uTexSize >> d, ivec2(1));
+  precise float su = u * float(sz.x * 256);
+  precise float sv = v * float(sz.y * 256);
   int S = texel_fixed(su);
   int T = texel_fixed(sv);
-  if (uFilter == 0) return fetch(wrap_coord((S + 128) >> 8, uTexSize.x), wrap_coord((T + 128) >> 8, uTexSize.y));
+  if (uFilter == 0) return fetch(wrap_coord((S + 128) >> 8, sz.x), wrap_coord((T + 128) >> 8, sz.y), d, sz);
   int x0 = S >> 8, y0 = T >> 8;  // arithmetic shift = floor division by 256
   uint fx = uint(S & 255), fy = uint(T & 255);
-  int i0 = wrap_coord(x0, uTexSize.x), i1 = wrap_coord(x0 + 1, uTexSize.x);
-  int j0 = wrap_coord(y0, uTexSize.y), j1 = wrap_coord(y0 + 1, uTexSize.y);
-  return lerp8(lerp8(fetch(i0, j0), fetch(i1, j0), fx), lerp8(fetch(i0, j1), fetch(i1, j1), fx), fy);
+  int i0 = wrap_coord(x0, sz.x), i1 = wrap_coord(x0 + 1, sz.x);
+  int j0 = wrap_coord(y0, sz.y), j1 = wrap_coord(y0 + 1, sz.y);
+  return lerp8(lerp8(fetch(i0, j0, d, sz), fetch(i1, j0, d, sz), fx), lerp8(fetch(i0, j1, d, sz), fetch(i1, j1, d, sz), fx), fy);
+}
+// floor(128*log2(x)) (SPEC.md 5.11): exponent and the count of table thresholds below the significand.
+int log2_128(float x) {
+  if (!(x > 0.0)) return -32768;
+  uint b = floatBitsToUint(x);
+  int E = int((b >> 23) & 255u);
+  if (E == 255) return 16384;
+  uint M = b & 0x7FFFFFu;
+  int e;
+  if (E == 0) { int p = findMSB(M); M <<= uint(23 - p); e = -126 - (23 - p); }
+  else { M |= 0x800000u; e = E - 127; }
+  int k = 0;
+  for (int i = 1; i < 128; ++i) if (M >= tlog[i]) k = i;
+  return 128 * e + k;
+}
+uvec4 sample_uv(float u, float v, float r) {
+  if (uMip == 0) return sample_level(u, v, 0);
+  vec4 gx = prims[vPrim].gx, gy = prims[vPrim].gy;
+  float u0 = prims[vPrim].a[0], u1 = prims[vPrim].a[5], u2 = prims[vPrim].a[10];
+  float v0 = prims[vPrim].a[1], v1 = prims[vPrim].a[6], v2 = prims[vPrim].a[11];
+  precise float dux = (((gx.x * (u0 - u)) + (gx.y * (u1 - u))) + (gx.z * (u2 - u))) * r;
+  precise float dvx = (((gx.x * (v0 - v)) + (gx.y * (v1 - v))) + (gx.z * (v2 - v))) * r;
+  precise float duy = (((gy.x * (u0 - u)) + (gy.y * (u1 - u))) + (gy.z * (u2 - u))) * r;
+  precise float dvy = (((gy.x * (v0 - v)) + (gy.y * (v1 - v))) + (gy.z * (v2 - v))) * r;
+  precise float sx = dux * float(uTexSize.x), tx = dvx * float(uTexSize.y);
+  precise float sy = duy * float(uTexSize.x), ty = dvy * float(uTexSize.y);
+  precise float rx = (sx * sx) + (tx * tx), ry = (sy * sy) + (ty * ty);
+  float rho2 = rx > ry ? rx : ry;
+  int lam = log2_128(rho2) + uLod.x;
+  lam = lam < uLod.y ? uLod.y : (lam > uLod.z ? uLod.z : lam);
+  if (lam <= 0) return sample_level(u, v, 0);
+  if (uMip == 1) return sample_level(u, v, min((lam + 127) >> 8, uLevels));
+  int d1 = lam >> 8;
+  if (d1 >= uLevels) return sample_level(u, v, uLevels);
+  return lerp8(sample_level(u, v, d1), sample_level(u, v, d1 + 1), uint(lam & 255));
+}
+uint sat_round(float x, float m) {
+  precise float y = x + 0.5;
+  if (!(y >= 0.0)) return 0u;
+  if (y >= m) return uint(m);
+  return uint(y);
+}
+uint encode_srgb(uint x) {
+  uint lo = 0u, hi = 255u;
+  while (lo < hi) {
+    uint mid = (lo + hi + 1u) / 2u;
+    if (x >= tenc[mid]) lo = mid; else hi = mid - 1u;
+  }
+  return lo;
 }
 uint sat8_round(float x) {
   precise float y = x + 0.5;
@@ -234,9 +302,13 @@ void main() {
   vec4 zc = prims[vPrim].zc;
   precise float z = ((f0 * zc.x) + (f1 * zc.y)) + (f2 * zc.z);
   z = z < 0.0 ? 0.0 : (z > 1.0 ? 1.0 : z);
-  uvec3 rgb;
+  gP16 = uSrgbTex || uSrgbTarget;
+  gPromote = gP16 && !uSrgbTex;
+  uint up = gP16 ? 257u : 1u, M = gP16 ? 65535u : 255u;
+  float Mf = gP16 ? 65535.0 : 255.0;
+  uvec4 c;
   if (uShade == 2) {
-    rgb = uFlat.rgb;
+    c = uFlat * up;
   } else {
     vec4 q = prims[vPrim].q;
     precise float w0 = f0 * q.x, w1 = f1 * q.y, w2 = f2 * q.z;
@@ -245,11 +317,11 @@ void main() {
     precise float at[5];
     for (int j = 0; j < 5; ++j)
       at[j] = ((l0 * prims[vPrim].a[j]) + (l1 * prims[vPrim].a[5 + j])) + (l2 * prims[vPrim].a[10 + j]);
-    precise float c0 = at[2] * 255.0, c1 = at[3] * 255.0, c2 = at[4] * 255.0;
+    precise float c0 = at[2] * Mf, c1 = at[3] * Mf, c2 = at[4] * Mf;
     if (uShade == 1) {
-      rgb = uvec3(sat8_round(c0), sat8_round(c1), sat8_round(c2));
+      c = uvec4(sat_round(c0, Mf), sat_round(c1, Mf), sat_round(c2, Mf), M);
     } else {
-      rgb = uShade == 4 ? uFlat.rgb : sample_uv(at[0], at[1]).rgb;
+      c = uShade == 4 ? uFlat * up : sample_uv(at[0], at[1], r);
       if (uShade >= 3) {
         precise float len2 = ((at[2] * at[2]) + (at[3] * at[3])) + (at[4] * at[4]);
         precise float factor = uAmbient;
@@ -259,18 +331,32 @@ void main() {
           precise float dn = uDiffuse * (nl > 0.0 ? nl : 0.0);
           factor = uAmbient + dn;
         }
-        precise float r0 = float(rgb.r) * factor, r1 = float(rgb.g) * factor, r2 = float(rgb.b) * factor;
-        rgb = uvec3(sat8_round(r0), sat8_round(r1), sat8_round(r2));
+        precise float r0 = float(c.r) * factor, r1 = float(c.g) * factor, r2 = float(c.b) * factor;
+        c.rgb = uvec3(sat_round(r0, Mf), sat_round(r1, Mf), sat_round(r2, Mf));
       }
     }
   }
   if (uWire) {
     for (int k = 0; k < 3; ++k) {
       ivec2 t = prims[vPrim].wire[k];
-      if (lt64(ehi[k], elo[k], t.x, uint(t.y))) rgb = uWireColor.rgb;
+      if (lt64(ehi[k], elo[k], t.x, uint(t.y))) c = uWireColor * up;
     }
   }
-  oColor = uvec4(rgb, 255u);
+  if (uBlend) {
+    // SPEC.md 5.13: (s*a + d*(M - a) + (M - 1)/2) / M per channel, d the target's value in the working precision.
+    uvec4 dst = texelFetch(uDst, pix, 0);
+    uvec4 d = uSrgbTarget ? uvec4(tdec[dst.r], tdec[dst.g], tdec[dst.b], dst.a * 257u) : dst * up;
+    uint a = c.a;
+    c = (c * a + d * (M - a) + (M - 1u) / 2u) / M;
+  } else {
+    c.a = M;
+  }
+  if (gP16) {
+    uvec4 o = (c + 128u) / 257u;
+    if (uSrgbTarget) o.rgb = uvec3(encode_srgb(c.r), encode_srgb(c.g), encode_srgb(c.b));
+    c = o;
+  }
+  oColor = c;
   gl_FragDepth = z;
 }
 )GLSL";
@@ -323,18 +409,20 @@ uniform vec4 uFlat;
 uniform sampler2D uTex;  // uploaded bottom row first, so t = OBJ v
 uniform vec3 uLight;
 uniform float uAmbient, uDiffuse;
+uniform bool uBlend;
 void main() {
   vec3 c;
-  if (uShade == 0 || uShade == 3) c = texture(uTex, vUV).rgb;
+  float alpha = 1.0;
+  if (uShade == 0 || uShade == 3) { vec4 t = texture(uTex, vUV); c = t.rgb; alpha = t.a; }
   else if (uShade == 1) c = vAttr;
-  else c = uFlat.rgb;
+  else { c = uFlat.rgb; alpha = uFlat.a; }
   if (uShade >= 3) {
     float len2 = dot(vAttr, vAttr);
     float f = uAmbient;
     if (len2 > 0.0) f = uAmbient + uDiffuse * max(dot(vAttr, uLight) / sqrt(len2), 0.0);
     c *= f;
   }
-  oColor = vec4(c, 1.0);
+  oColor = vec4(c, uBlend ? alpha : 1.0);
 }
 )GLSL";
 
