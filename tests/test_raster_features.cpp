@@ -6,6 +6,7 @@
 #include "facetex/raster.hpp"
 #include "facetex/shapes.hpp"
 
+#include "../src/cli/scene_words.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>
@@ -304,4 +305,63 @@ TEST_CASE("blending: two overlapping draws in both orders - stated rounding - fa
                                 "as raster/floor_mip_trilinear with the 37x23 test texture (raster/mip_chain_37x23), "
                                 "45x31, lambert light (0.3,1,0.2), --srgb both --blend alpha, background "
                                 "200,10,20,77") == "");
+}
+
+TEST_CASE("scene words: filter - srgb - blend - LOD words and their errors", "[raster][cli]") {
+    auto apply = [](cli::SceneWords w, RenderParams& rp) { return cli::apply_scene_words(w, rp); };
+    RenderParams rp;
+    cli::SceneWords w;
+    w.filter = "trilinear";
+    w.srgb = "both";
+    w.blend = "alpha";
+    w.lod_bias = "-0.75";
+    w.min_lod = "0.5";
+    w.max_lod = "3.25";
+    REQUIRE(apply(w, rp).ok());
+    CHECK(rp.sampler.filter == Filter::bilinear);
+    CHECK(rp.sampler.mip == MipFilter::linear);
+    CHECK(rp.srgb_texture);
+    CHECK(rp.srgb_target);
+    CHECK(rp.blend == Blend::alpha);
+    CHECK(rp.sampler.lod_bias == -0.75f);
+    CHECK(rp.sampler.min_lod == 0.5f);
+    CHECK(rp.sampler.max_lod == 3.25f);
+    const struct {
+        const char* word;
+        Filter f;
+        MipFilter m;
+    } filters[] = {{"nearest", Filter::nearest, MipFilter::none},
+                   {"bilinear", Filter::bilinear, MipFilter::none},
+                   {"nearest-mipmap-nearest", Filter::nearest, MipFilter::nearest},
+                   {"linear-mipmap-nearest", Filter::bilinear, MipFilter::nearest},
+                   {"nearest-mipmap-linear", Filter::nearest, MipFilter::linear},
+                   {"linear-mipmap-linear", Filter::bilinear, MipFilter::linear}};
+    for (const auto& f : filters) {
+        cli::SceneWords v;
+        v.filter = f.word;
+        REQUIRE(apply(v, rp).ok());
+        CHECK(rp.sampler.filter == f.f);
+        CHECK(rp.sampler.mip == f.m);
+        CHECK_FALSE(rp.srgb_texture);
+        CHECK(rp.blend == Blend::none);
+    }
+    cli::SceneWords bad;
+    bad.srgb = "linear";
+    CHECK(apply(bad, rp).error().file == "--srgb");
+    CHECK(apply(bad, rp).error().message == "expected none, texture, target or both");
+    bad = cli::SceneWords{};
+    bad.blend = "add";
+    CHECK(apply(bad, rp).error().file == "--blend");
+    for (const char* b : {"17", "x", "", "1e", "nan"}) {
+        bad = cli::SceneWords{};
+        bad.lod_bias = b;
+        CHECK(apply(bad, rp).error().message == "expected a number of levels in [-16, 16]");
+    }
+    bad = cli::SceneWords{};
+    bad.min_lod = "2";
+    bad.max_lod = "1";
+    CHECK(apply(bad, rp).error().file == "--max-lod");
+    bad = cli::SceneWords{};
+    bad.filter = "anisotropic";
+    CHECK(apply(bad, rp).error().file == "--filter");
 }
