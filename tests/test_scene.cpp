@@ -153,7 +153,8 @@ TEST_CASE("scene file: the filter word comes from the scene words table", "[scen
 TEST_CASE("scene file: unknown members and bad values are errors at their line and column", "[scene]") {
     CHECK(scene_error("{\"mesh\": \"m.obj\",\n \"textur\": \"t.png\"}") ==
           "s.json:2:12: error: scene: unknown member \"textur\" (expected mesh, texture, model, draws, camera, view, "
-          "orbit, size, filter, wrap, cull, shade, light, color, background, depth_test, wireframe)");
+          "orbit, size, filter, wrap, cull, shade, srgb, blend, lod_bias, min_lod, max_lod, light, color, background, "
+          "depth_test, wireframe)");
     CHECK(scene_error("{\"texture\": \"t.png\"}") == "s.json:1:1: error: scene: give \"mesh\" or \"draws\"");
     CHECK(scene_error("{\"mesh\": 3}") == "s.json:1:10: error: scene: \"mesh\" must be a non-empty string");
     CHECK(scene_error("{\"mesh\": \"m.obj\", \"draws\": [{\"mesh\": \"m.obj\"}]}") ==

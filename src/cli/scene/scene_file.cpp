@@ -5,6 +5,7 @@
 
 #include "facetex/path.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -15,8 +16,8 @@ namespace {
 Error at(const std::string& file, const Json& v, std::string msg) { return Error(file, v.line, v.column, "scene: " + std::move(msg)); }
 
 constexpr const char* kTopMembers =
-    "mesh, texture, model, draws, camera, view, orbit, size, filter, wrap, cull, shade, light, color, "
-    "background, depth_test, wireframe";
+    "mesh, texture, model, draws, camera, view, orbit, size, filter, wrap, cull, shade, srgb, blend, lod_bias, "
+    "min_lod, max_lod, light, color, background, depth_test, wireframe";
 
 // A JSON number that is an integer in [lo, hi].
 bool int_in(const Json& v, double lo, double hi) {
@@ -112,8 +113,8 @@ Result<SceneSpec> parse_scene(const Json& doc, const std::string& file) {
     const std::string dir = file == "<memory>" ? std::string() : dir_name(file);
     if (!doc.is_object()) return at(file, doc, "expected a JSON object");
     static const char* const known[] = {"mesh", "texture", "model", "draws", "camera", "view", "orbit", "size",
-                                        "filter", "wrap", "cull", "shade", "light", "color", "background",
-                                        "depth_test", "wireframe"};
+                                        "filter", "wrap", "cull", "shade", "srgb", "blend", "lod_bias", "min_lod",
+                                        "max_lod", "light", "color", "background", "depth_test", "wireframe"};
     for (const auto& [k, v] : doc.members()) {
         bool ok = false;
         for (const char* n : known) ok = ok || k == n;
@@ -181,15 +182,27 @@ Result<SceneSpec> parse_scene(const Json& doc, const std::string& file) {
         std::string* word;
     };
     const WordMember words[] = {{"filter", &s.words.filter}, {"wrap", &s.words.wrap}, {"cull", &s.words.cull},
-                                {"shade", &s.words.shade}};
+                                {"shade", &s.words.shade}, {"srgb", &s.words.srgb}, {"blend", &s.words.blend}};
     for (const WordMember& w : words)
         if (const Json* v = doc.find(w.name)) {
             if (!v->is_string()) return at(file, *v, std::string("\"") + w.name + "\" must be a string");
             *w.word = v->as_string();
         }
+    // The LOD numbers (levels) are JSON numbers; the word table parses their shortest round-trip decimal text.
+    const WordMember numbers[] = {{"lod_bias", &s.words.lod_bias}, {"min_lod", &s.words.min_lod},
+                                  {"max_lod", &s.words.max_lod}};
+    for (const WordMember& w : numbers)
+        if (const Json* v = doc.find(w.name)) {
+            if (!v->is_number()) return at(file, *v, std::string("\"") + w.name + "\" must be a number");
+            *w.word = json_number(v->as_number());
+        }
     if (Status st = cli::apply_scene_words(s.words, s.params); !st) {
-        const std::string member = st.error().file.substr(2);  // "--filter" -> "filter"
-        return at(file, *doc.find(member), "\"" + member + "\": " + st.error().message);
+        std::string member = st.error().file.substr(2);  // "--lod-bias" -> "lod_bias"
+        std::replace(member.begin(), member.end(), '-', '_');
+        const Json* at_member = doc.find(member);
+        if (!at_member) at_member = doc.find("min_lod");  // "--max-lod: must not be below --min-lod", max_lod absent
+        if (!at_member) return Error(file, "\"" + member + "\": " + st.error().message);
+        return at(file, *at_member, "\"" + member + "\": " + st.error().message);
     }
     if (const Json* l = doc.find("light")) {
         if (!l->is_array() || l->size() != 3 || !(*l)[0].is_number() || !(*l)[1].is_number() || !(*l)[2].is_number())
@@ -291,6 +304,11 @@ Result<SceneSpec> scene_from_args(const std::vector<std::string>& args) {
         else if (a == "--wrap") s.words.wrap = v;
         else if (a == "--cull") s.words.cull = v;
         else if (a == "--shade") s.words.shade = v;
+        else if (a == "--srgb") s.words.srgb = v;
+        else if (a == "--blend") s.words.blend = v;
+        else if (a == "--lod-bias") s.words.lod_bias = v;
+        else if (a == "--min-lod") s.words.min_lod = v;
+        else if (a == "--max-lod") s.words.max_lod = v;
         else if (a == "--camera") {
             auto o = parse_orbit_spec(v);
             if (!o) return Error(a, o.error().message);
@@ -360,6 +378,13 @@ std::string scene_to_json(const SceneSpec& s, const std::vector<std::string>& me
     if (s.size) j += "  \"size\": [" + std::to_string(s.size->first) + ", " + std::to_string(s.size->second) + "],\n";
     j += "  \"filter\": " + json_quote(s.words.filter) + ",\n  \"wrap\": " + json_quote(s.words.wrap) +
          ",\n  \"cull\": " + json_quote(s.words.cull) + ",\n  \"shade\": " + json_quote(s.words.shade) + ",\n";
+    // The features of SPEC §5.11-5.13 only when not at their defaults (older scene files keep their bytes).
+    const cli::SceneWords defaults;
+    if (s.words.srgb != defaults.srgb) j += "  \"srgb\": " + json_quote(s.words.srgb) + ",\n";
+    if (s.words.blend != defaults.blend) j += "  \"blend\": " + json_quote(s.words.blend) + ",\n";
+    if (s.words.lod_bias != defaults.lod_bias) j += "  \"lod_bias\": " + json_number(s.params.sampler.lod_bias) + ",\n";
+    if (s.words.min_lod != defaults.min_lod) j += "  \"min_lod\": " + json_number(s.params.sampler.min_lod) + ",\n";
+    if (s.words.max_lod != defaults.max_lod) j += "  \"max_lod\": " + json_number(s.params.sampler.max_lod) + ",\n";
     const glm::vec3 l = s.params.light_dir;
     j += "  \"light\": [" + fnum(l.x) + ", " + fnum(l.y) + ", " + fnum(l.z) + "],\n";
     const Rgba8 c = s.params.flat_color, b = s.background;
