@@ -71,7 +71,7 @@ find_package(Threads REQUIRED)
 # ---------------------------------------------------------------------------------------------------
 # Library: one folder per stage, src/<stage>/*.cpp (README "Reading the code"); src/cli/ is the CLI.
 # ---------------------------------------------------------------------------------------------------
-set(FACETEX_STAGES base obj segment camera blend raster texture job synth viewer)
+set(FACETEX_STAGES base obj segment camera fit blend raster texture job synth viewer)
 set(FACETEX_LIB_SOURCES "")
 foreach(stage ${FACETEX_STAGES})
   file(GLOB _stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.cpp)

@@ -36,6 +36,16 @@ enum class FocalMode {
 const char* to_string(FocalMode m);
 std::optional<FocalMode> parse_focal_mode(const std::string& word);
 
+// --deform: how the template is brought onto the person in the photos (SPEC.md §6.15). The default (TextureJob
+// deform unset) is mesh when there are pins (--align landmarks), else none.
+enum class DeformMode {
+    none,  // "none": the template as it is, the rigid camera fit only
+    mesh,  // "mesh": the template's vertices fitted to the pins (src/fit/, SPEC.md §6.15); bake on the fitted shape
+    warp,  // "warp": each photo warped onto the template's projection (the thesis' 2D thin-plate spline)
+};
+const char* to_string(DeformMode m);
+std::optional<DeformMode> parse_deform_mode(const std::string& word);
+
 // What a fitted camera outside the plausible limits (SPEC.md §3.7) does to the job.
 enum class CameraChecks {
     error,  // "error": the job fails, naming the view and the figure, nothing written (the default)
@@ -87,6 +97,7 @@ struct TextureJob {
     std::string cameras_path;               // camera JSON (facetex format or captures' cameras.json)
     AlignMode align = AlignMode::none;      // none (cameras_path), landmarks (landmarks_path), silhouette
     FocalMode focal = FocalMode::shared;    // --align landmarks: --focal shared|per-view
+    std::optional<DeformMode> deform;       // --deform; unset: mesh with --align landmarks, else none
     CameraChecks camera_checks = CameraChecks::error;  // after every camera fit; --force: warn
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg

@@ -167,6 +167,7 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const std::string uv = args.option_or("--uv", "mesh");
     const std::string align = args.option_or("--align", "none");
     const std::string focal = args.option_or("--focal", "shared");
+    const std::optional<std::string> deform = args.option("--deform");
     // --no-figures: the older spelling of --figures none.
     const bool no_figures = args.flag("--no-figures");
     const std::string figures = args.option_or("--figures", no_figures ? "none" : "all");
@@ -190,6 +191,11 @@ TextureArgs parse_texture_args(Args& args, Context& ctx) {
     const auto fo = parse_focal_mode(focal);
     if (!fo) throw UsageError("--focal: expected shared or per-view, got '" + focal + "'");
     job.focal = *fo;
+    if (deform) {
+        const auto dm = parse_deform_mode(*deform);
+        if (!dm) throw UsageError("--deform: expected mesh, warp or none, got '" + *deform + "'");
+        job.deform = *dm;
+    }
     const auto pm = parse_progress_mode(progress);
     if (!pm) throw UsageError("--progress: expected " + std::string(kProgressModeWords) + ", got '" + progress + "'");
     a.progress = *pm;
@@ -341,6 +347,10 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "                          warning each (stderr, report.json alignment.checks.warnings)\n"
                      "  --focal shared|per-view --align landmarks: one focal length for all photos, bounded to a\n"
                      "                          field of view of 10..90 deg (default), or each photo its own\n"
+                     "  --deform mesh|warp|none how the template meets the person in the photos: mesh fits its\n"
+                     "                          vertices to the pins (default with --align landmarks; model.obj\n"
+                     "                          keeps the template's shape, fitted.obj is the fitted one), warp\n"
+                     "                          warps each photo onto the template, none: the rigid fit only\n"
                      "  --method pinhole|thesis pinhole cameras (default) or the thesis' split + projection (3.5)\n"
                      "  --config P.json         thesis parameters (SPEC.md §3.1: degreeL, degreeR, xprp, yprp, zprp,\n"
                      "                          zvp, face_min, face_max, views {left|front|right: scale, offset});\n"

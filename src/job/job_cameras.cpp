@@ -4,6 +4,7 @@
 #include "job_steps.hpp"
 
 #include "facetex/detmath.hpp"
+#include "facetex/fit.hpp"
 #include "facetex/landmarks.hpp"
 #include "facetex/progress.hpp"
 #include "facetex/project.hpp"
@@ -34,6 +35,8 @@ struct LandmarkCameras {
     Json focal;                          // report.json "alignment" "focal"
     std::vector<CameraFigures> figures;  // per view, for the plausibility checks
     bool named_pins = false;             // the pins used the landmark map (--mesh-landmarks)
+    std::vector<PinholeCamera> pinhole;  // the fitted pinhole cameras, in view order (the template fit's start)
+    std::vector<std::vector<FitPin>> fit_pins;  // per view: its pins as template points (the template fit's)
 };
 // The template's landmark map for named pins (--mesh-landmarks; checked against the mesh), or nullopt when the
 // pin file names no points. Named pins without a map, and a map that nothing uses, are errors.
@@ -136,6 +139,28 @@ Result<LandmarkCameras> fit_landmark_cameras(const TextureJob& job, const Mesh& 
             rms.push_back(fit->rms_px);
             dlt.push_back(fit->dlt_rms_px);
         }
+    }
+    out.pinhole = cams;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        std::vector<FitPin> fp;
+        for (const ResolvedPin& p : resolved[v].pins) {
+            FitPin q;
+            q.pixel = p.pixel;
+            const MeshPoint* mpt = p.vertex == kNoIndex && mp ? find_mesh_point(*mp, p.label) : nullptr;
+            if (p.vertex != kNoIndex) {
+                q.vertex = {p.vertex, p.vertex, p.vertex};
+            } else if (mpt && mpt->vertex != kNoIndex) {
+                q.vertex = {mpt->vertex, mpt->vertex, mpt->vertex};
+            } else if (mpt) {
+                const Triangle& t = mesh.triangles[mpt->triangle];
+                q.vertex = {t.p[0], t.p[1], t.p[2]};
+                q.bary = mpt->bary;
+            } else {
+                continue;  // resolve_pins resolved every pin: not reached
+            }
+            fp.push_back(q);
+        }
+        out.fit_pins.push_back(std::move(fp));
     }
     out.views = Json::array();
     for (std::size_t v = 0; v < views.size(); ++v) {
@@ -286,6 +311,8 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
         if (Status s = check_fitted_cameras(job, views[0].photo.width, views[0].photo.height, lm->figures, out.alignment); !s)
             return s.error();
         out.map_for_pins = lm->named_pins;
+        out.pinhole = std::move(lm->pinhole);
+        out.fit_pins = std::move(lm->fit_pins);
     } else if (job.align == AlignMode::silhouette) {
         fitted = silhouette_placeholders(views);
     }

@@ -163,18 +163,125 @@ void blending_figures(FigurePlan& plan, const JobBake& bake) {
 }
 
 // 5.4: the textured model from the front camera and from a novel view (yaw 30, pitch 10).
+// `novel`: the mesh of the novel view (model.obj: the template with --deform mesh).
 void model_figures(FigurePlan& plan, const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
-                   const Outputs& out) {
+                   const Outputs& out, const Mesh& novel) {
     // The same render as renders/view_NAME.png of the middle view (write_outputs): its bytes copied.
     plan.add(Figure{"5.4_textured_model.png", [&] { return front_render(mesh, views, out.texture, false); }, nullptr,
                     "renders/view_" + views[views.size() / 2].name + ".png", false},
              "5.4 textured model");
-    plan.add("5.4_novel_view.png", "5.4 novel view (yaw 30, pitch 10)", [&]() -> Result<Image> {
+    plan.add("5.4_novel_view.png", std::string("5.4 novel view (yaw 30, pitch 10)") + (&novel != &mesh ? ", template" : ""), [&]() -> Result<Image> {
         const Camera c = orbit_camera(out.bmin, out.bmax, 30.0, 10.0, 0.0, 30.0, job.render_size, job.render_size);
-        auto fb = render_textured(mesh, out.texture, c, 1);
+        auto fb = render_textured(novel, out.texture, c, 1);
         if (!fb) return fb.error();
         return std::move(fb->color);
     });
+}
+
+// ---- --deform mesh: the template fit's figures (SPEC.md §6.15) ----
+
+// A line from (x0, y0) to (x1, y1) (pixel coordinates, continuous) into an RGB image: max(|dx|, |dy|) + 1 dots
+// at x0 + i·dx/n, y0 + i·dy/n (binary64), each the pixel floor() falls in, clipped.
+void draw_line(Image& img, double x0, double y0, double x1, double y1, const std::uint8_t rgb[3]) {
+    const double dx = x1 - x0, dy = y1 - y0;
+    const double n = std::ceil(std::max(std::fabs(dx), std::fabs(dy)));
+    const int steps = n > 4096.0 ? 4096 : static_cast<int>(n);
+    for (int i = 0; i <= steps; ++i) {
+        const double t = steps ? static_cast<double>(i) / static_cast<double>(steps) : 0.0;
+        const double x = std::floor(x0 + (t * dx)), y = std::floor(y0 + (t * dy));
+        if (!(x >= 0.0 && y >= 0.0 && x < img.width && y < img.height)) continue;
+        std::uint8_t* p = &img.data[((static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width)) +
+                                     static_cast<std::size_t>(x)) * 3];
+        for (int c = 0; c < 3; ++c) p[c] = rgb[c];
+    }
+}
+
+// A pin's template point under `positions`: Σ_m bary[m]·p[vertex[m]] (binary64, m in order).
+glm::dvec3 pin_point(const std::vector<glm::vec3>& positions, const FitPin& pin) {
+    glm::dvec3 x(0.0);
+    for (int m = 0; m < 3; ++m) {
+        const glm::vec3& p = positions[pin.vertex[static_cast<std::size_t>(m)]];
+        const double w = pin.bary[static_cast<std::size_t>(m)];
+        x = glm::dvec3(x.x + (w * static_cast<double>(p.x)), x.y + (w * static_cast<double>(p.y)),
+                       x.z + (w * static_cast<double>(p.z)));
+    }
+    return x;
+}
+
+// fit_VIEW_pins.png: the photo with each pin's pixel (white cross), and its template point projected before the
+// fit (the rigid cameras, the template; red) and after (the refined cameras, the fitted shape; green), each
+// with its residual drawn as an arrow from the pixel, magnified kArrowScale times.
+constexpr double kArrowScale = 8.0;
+Image pins_figure(const BakeView& view, const Image& original, const JobFit& fit, const Mesh& template_mesh,
+                  const Mesh& fitted, std::size_t v) {
+    Image img = loaded_photo(view, original);
+    const std::uint8_t white[3] = {255, 255, 255}, red[3] = {255, 40, 40}, green[3] = {40, 255, 40};
+    for (const FitPin& pin : fit.pins[v]) {
+        glm::dvec2 before(0.0), after(0.0);
+        const bool b = pinhole_project(fit.start[v], pin_point(template_mesh.positions, pin), &before);
+        const bool a = pinhole_project(fit.fit.cameras[v], pin_point(fitted.positions, pin), &after);
+        const double x = pin.pixel.x, y = pin.pixel.y;
+        if (b) draw_line(img, x, y, x + (kArrowScale * (before.x - x)), y + (kArrowScale * (before.y - y)), red);
+        if (a) draw_line(img, x, y, x + (kArrowScale * (after.x - x)), y + (kArrowScale * (after.y - y)), green);
+        draw_line(img, x - 2.0, y, x + 2.0, y, white);
+        draw_line(img, x, y - 2.0, x, y + 2.0, white);
+    }
+    return img;
+}
+
+// A grey Lambert render of `mesh` (its own area-weighted vertex normals, texture.hpp vertex_normals) from `cam`.
+Result<Image> shape_render(const Mesh& mesh, const Camera& cam) {
+    Mesh m = mesh;
+    const std::vector<glm::dvec3> n = vertex_normals(mesh);
+    m.normals.clear();
+    for (const glm::dvec3& d : n)
+        m.normals.push_back(glm::vec3(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)));
+    for (Triangle& t : m.triangles)
+        for (int k = 0; k < 3; ++k) t.n[k] = t.p[k];
+    m.texcoords.clear();
+    for (Triangle& t : m.triangles)
+        for (int k = 0; k < 3; ++k) t.t[k] = kNoIndex;
+    Framebuffer fb(cam.width, cam.height, Rgba8{0, 0, 0, 255});
+    RenderParams rp;
+    rp.view = cam.view;
+    rp.proj = cam.proj;
+    rp.shade = Shade::lambert;
+    rp.flat_color = Rgba8{200, 200, 200, 255};
+    rp.light_dir = glm::vec3(0.3f, 0.4f, 1.0f);
+    rp.threads = 1;
+    if (Status st = render(m, rp, fb); !st) return st.error();
+    return rgba_to_rgb(fb.color);
+}
+
+// fit_shape.png: the template (left) and the fitted shape (right), the same orbit camera (yaw 30, pitch 10)
+// around the template's box.
+Result<Image> shape_figure(const TextureJob& job, const Mesh& template_mesh, const Mesh& fitted, const Outputs& out) {
+    const int S = job.render_size;
+    const Camera c = orbit_camera(out.bmin, out.bmax, 30.0, 10.0, 0.0, 30.0, S, S);
+    auto a = shape_render(template_mesh, c);
+    if (!a) return a.error();
+    auto b = shape_render(fitted, c);
+    if (!b) return b.error();
+    Image img(2 * S, S, 3);
+    for (int y = 0; y < S; ++y)
+        for (int x = 0; x < S; ++x)
+            for (int k = 0; k < 3; ++k) {
+                const std::size_t i = ((static_cast<std::size_t>(y) * S) + static_cast<std::size_t>(x)) * 3 + k;
+                img.data[((static_cast<std::size_t>(y) * 2 * S) + static_cast<std::size_t>(x)) * 3 + k] = a->data[i];
+                img.data[((static_cast<std::size_t>(y) * 2 * S) + S + static_cast<std::size_t>(x)) * 3 + k] = b->data[i];
+            }
+    return img;
+}
+
+void deform_figures(FigurePlan& plan, const TextureJob& job, const std::vector<BakeView>& views,
+                    const Segmentation& seg, const JobFit& fit, const Mesh& template_mesh, const Mesh& fitted,
+                    const Outputs& out) {
+    for (std::size_t v = 0; v < views.size(); ++v)
+        plan.add("fit_" + views[v].name + "_pins.png",
+                 "fit " + views[v].name + " pins: before red, after green (x8)",
+                 [&, v]() -> Result<Image> { return pins_figure(views[v], seg.originals[v], fit, template_mesh, fitted, v); });
+    plan.add("fit_shape.png", "fit: template | fitted shape",
+             [&]() -> Result<Image> { return shape_figure(job, template_mesh, fitted, out); });
 }
 
 // Figure i as a task: its image made, its thumbnail kept for the sheet and (FigureMode::all) its file written
@@ -229,14 +336,15 @@ Result<Json> save_figures(const TextureJob& job, const OutputDir& stage, FigureP
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
                            const Parametrization& param, const JobBake& bake, const Outputs& out,
-                           Progress* progress) {
+                           Progress* progress, const JobFit* fit, const Mesh* template_mesh) {
     if (job.figures == FigureMode::none) return Json::array();
     FigurePlan plan;
     photo_figures(plan, views, seg);
     mesh_figures(plan, mesh, views, seg, bake, param);
     source_figures(plan, mesh, views, bake.result);
     blending_figures(plan, bake);
-    model_figures(plan, job, mesh, views, out);
+    model_figures(plan, job, mesh, views, out, template_mesh ? *template_mesh : mesh);
+    if (fit && template_mesh) deform_figures(plan, job, views, seg, *fit, *template_mesh, mesh, out);
     return save_figures(job, stage, plan, progress);
 }
 

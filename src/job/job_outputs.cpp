@@ -43,7 +43,8 @@ Status set_face_core(const TextureJob& job, const Mesh& mesh, BakeOptions& bo) {
 }
 
 // model.obj + model.mtl: the mesh (with the atlas it was baked into) with one material mapping texture.png.
-Status write_model(const OutputDir& stage, const Mesh& mesh) {
+// fitted.obj (--deform mesh): the same with the fitted positions, sharing model.mtl (only the OBJ is written).
+Status write_model(const OutputDir& stage, const Mesh& mesh, bool fitted = false) {
     Mesh out_mesh = mesh;
     Material mat;
     mat.name = "facetex";
@@ -55,20 +56,22 @@ Status write_model(const OutputDir& stage, const Mesh& mesh) {
     for (Triangle& t : out_mesh.triangles) t.material = 0;
     ObjWriteOptions wo;
     wo.mtl_name = "model.mtl";
+    if (fitted) return write_file_atomic(stage.path("fitted.obj"), encode_obj(out_mesh, wo.mtl_name));
     return write_obj(stage.path("model.obj"), out_mesh, wo);
 }
 
-// A file of renders/: its name and the camera it is seen from.
+// A file of renders/: its name, the camera it is seen from and (--deform mesh) whether it shows the fitted shape.
 struct Shot {
     std::string name;
     Camera camera;
+    bool fitted = false;
 };
 
 // renders/: each input camera's view, then the turntable of job.turntable orbit cameras around the box.
 std::vector<Shot> render_shots(const TextureJob& job, const std::vector<BakeView>& views, glm::vec3 bmin,
                                glm::vec3 bmax) {
     std::vector<Shot> shots;
-    for (const BakeView& view : views) shots.push_back(Shot{"renders/view_" + view.name + ".png", view.camera});
+    for (const BakeView& view : views) shots.push_back(Shot{"renders/view_" + view.name + ".png", view.camera, true});
     for (int i = 0; i < job.turntable; ++i) {
         const double yaw = -180.0 + (360.0 * i) / job.turntable;
         char name[64];
@@ -113,7 +116,8 @@ Result<JobBake> bake_views(const TextureJob& job, const Mesh& mesh, const std::v
 }
 
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
-                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress) {
+                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress,
+                              const Mesh* fitted) {
     Status st = stage.stage();
     for (const char* sub : {"renders", "figures"})
         if (st) st = make_directories(stage.path(sub));
@@ -146,7 +150,16 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
         if (t) progress_advance(progress);
         return t;
     });
-    for (const Shot& shot : shots) tasks.push_back([&] { return save_render(stage, shot, mesh, out.texture, progress); });
+    if (fitted)
+        tasks.push_back([&] {
+            Status t = write_model(stage, *fitted, true);
+            if (t) progress_advance(progress);
+            return t;
+        });
+    for (const Shot& shot : shots)
+        tasks.push_back([&] {
+            return save_render(stage, shot, fitted && shot.fitted ? *fitted : mesh, out.texture, progress);
+        });
     if (progress) progress->begin("renders", static_cast<std::int64_t>(tasks.size()));
     if (Status s = run_tasks(tasks, job.threads); !s) return s.error();
 

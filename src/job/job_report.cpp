@@ -138,7 +138,8 @@ Json seams_json(const std::vector<BakeView>& views, const BakeOptions& bo, const
 
 Json make_report(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
                  const JobCameras& cameras, const Segmentation& seg, const Parametrization& param,
-                 const JobBake& bake, const Json& truth, const Outputs& out, const Json& figures) {
+                 const JobBake& bake, const Json& truth, const Outputs& out, const Json& figures,
+                 const Json& deform) {
     const BakeOptions& bo = bake.options;
     const BakeReport& R = bake.result.report;
     Json rep = Json::object();
@@ -149,6 +150,7 @@ Json make_report(const TextureJob& job, const Mesh& mesh, const std::vector<Bake
     rep.set("segmentation", seg.json);
     rep.set("parametrization", param.json);
     rep.set("alignment", cameras.alignment);
+    if (!deform.is_null()) rep.set("deform", deform);
     rep.set("bake", bake_json(bo, R));
     rep.set("views", views_json(views, cameras.file_gain, bo, R));
     rep.set("coverage", coverage_json(R));

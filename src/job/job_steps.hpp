@@ -15,6 +15,7 @@
 #pragma once
 
 #include "facetex/camera.hpp"
+#include "facetex/fit.hpp"
 #include "facetex/io.hpp"
 #include "facetex/json.hpp"
 #include "facetex/raster.hpp"
@@ -87,6 +88,9 @@ struct JobCameras {
     Json alignment;                 // report.json "alignment": "mode" (+ landmarks: "views"; a map: "mesh_landmarks")
     bool map_for_pins = false;      // --align landmarks resolved named pins through --mesh-landmarks
     std::vector<double> file_gain;  // per view: the exposure ("gain") the cameras file states, 0 = none
+    // --align landmarks: the fitted pinhole cameras and each view's pins as template points (for job_fit.cpp).
+    std::vector<PinholeCamera> pinhole;
+    std::vector<std::vector<FitPin>> fit_pins;
 };
 // Sets views[v].camera: from job.cameras_path (matched by name, else by order), fitted to the landmarks,
 // or (silhouette) a placeholder of the photo's size until align_silhouettes. Every camera is checked
@@ -97,6 +101,26 @@ Result<JobCameras> set_cameras(const TextureJob& job, const Mesh& mesh, std::vec
 // progress: begins "align" (job_progress.hpp align_progress_units).
 Status align_silhouettes(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views, Json& alignment,
                          Progress* progress);
+
+// ---- template fit (job_fit.cpp) ----
+
+// --deform as the job runs it: job.deform, or (unset) mesh with --align landmarks, else none.
+DeformMode deform_mode(const TextureJob& job);
+
+struct JobFit {
+    DeformMode mode = DeformMode::none;
+    Json json;                                // report.json "deform" (null with none)
+    Mesh fitted;                              // mesh: the template with the fitted positions (same UVs, triangles)
+    TemplateFit fit;                          // mesh: the fit's figures
+    std::vector<PinholeCamera> start;         // mesh: the rigid fit's cameras, per view
+    std::vector<std::vector<FitPin>> pins;    // mesh: per view, the pins fitted
+};
+// --deform mesh: the template fitted to the pins (fit_template, SPEC.md §6.15) and views[v].camera set to the
+// refined cameras (camera_from_pinhole around the fitted shape's bounding sphere). none: nothing (mode none).
+// Errors: mesh or warp without pins ("--deform mesh needs pins: --align landmarks --landmarks L.json");
+// warp until job_warp.cpp is merged.
+Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
+                                 const JobCameras& cameras);
 
 // ---- truth (job_truth.cpp) ----
 
@@ -153,8 +177,12 @@ struct Outputs {
 };
 // Stages OUTDIR and writes texture.png, model.obj + model.mtl, model.glb and renders/ (each camera, the turntable),
 // each file a task of its own (run_tasks). progress: begins the "renders" stage, one unit per task.
+// With `fitted` (--deform mesh): fitted.obj too (the fitted positions, mesh's UVs and triangles, the same
+// material), and each camera's render is of the fitted shape (what the photo saw); model.obj, model.glb and
+// the turntable are `mesh`, the template.
 Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mesh& mesh,
-                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress);
+                              const std::vector<BakeView>& views, const BakeResult& baked, Progress* progress,
+                              const Mesh* fitted = nullptr);
 
 // ---- 6. truth evaluation (job_truth.cpp) ----
 
@@ -163,23 +191,30 @@ Result<Outputs> write_outputs(const TextureJob& job, OutputDir& stage, const Mes
 Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& truth, const Mesh& mesh,
                                     const Mesh& source_mesh, const Texture& texture,
                                     const std::vector<BakeView>& views, const BakeOptions& options,
-                                    Progress* progress);  // "truth" units (job_progress.hpp)
+                                    Progress* progress,  // "truth" units (job_progress.hpp)
+                                    // --deform mesh: the baked (fitted) shape, with the atlas and with its own
+                                    // UVs; the upper bound's ideal photos are of it, baked on it (null: mesh)
+                                    const Mesh* shape = nullptr, const Mesh* shape_source = nullptr);
 
 // ---- 7. figures (job_figures.cpp) ----
 
 // figures/*.png (FigureMode::all) and figures/sheet.png (all, sheet; nothing with none), as parallel tasks
-// (run_tasks); report.json "figures".
+// (run_tasks); report.json "figures". `mesh` is the baked shape (the fitted one with --deform mesh); with
+// fit.mode == mesh the template fit's figures too (pins before/after, fitted shape beside the template, the
+// texture on `template_mesh` from a novel view).
 Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const Mesh& mesh,
                            const std::vector<BakeView>& views, const Segmentation& seg,
                            const Parametrization& param, const JobBake& bake, const Outputs& out,
-                           Progress* progress);  // begins "figures": one unit per figure task and the sheet
+                           Progress* progress,  // begins "figures": one unit per figure task and the sheet
+                           const JobFit* fit = nullptr, const Mesh* template_mesh = nullptr);
 
 // ---- 8. report (job_report.cpp) ----
 
 // report.json up to "figures", members in their fixed order.
 Json make_report(const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
                  const JobCameras& cameras, const Segmentation& seg, const Parametrization& param,
-                 const JobBake& bake, const Json& truth, const Outputs& out, const Json& figures);
+                 const JobBake& bake, const Json& truth, const Outputs& out, const Json& figures,
+                 const Json& deform = Json::null());  // "deform" after "alignment" when not null
 // Adds "timings" (with total_s since t_start) and "peak_rss_bytes".
 void finish_report(Json& report, Timings& timings, Clock::time_point t_start);
 

@@ -89,7 +89,8 @@ Result<std::vector<BakeView>> ideal_photos(const Mesh& source_mesh, const Textur
 // bound; their members appended to truth_json.
 Status evaluate_ground_truth_texture(const TruthInputs& truth, const Mesh& mesh, const Mesh& source_mesh,
                                      const std::vector<BakeView>& views, const BakeOptions& options, int threads,
-                                     Json& truth_json, Progress* progress) {
+                                     Json& truth_json, Progress* progress, const Mesh& shape,
+                                     const Mesh& shape_source) {
     ErrorStats gt;
     auto gv = evaluate_truth(source_mesh, truth.texture, truth.views, threads, gt, "ground-truth texture");
     if (!gv) return gv.error();
@@ -99,12 +100,13 @@ Status evaluate_ground_truth_texture(const TruthInputs& truth, const Mesh& mesh,
     // Upper bound: ideal photos baked with the same options through the same atlas. The gap between it and
     // the result is the error of segmentation, gains, noise and blending; what remains in it is the loss of
     // resampling through the photos' resolution.
-    auto ideal = ideal_photos(source_mesh, truth.texture, views, threads);
+    // --deform mesh: the ideal photos are of the fitted shape (what the cameras see), baked on it.
+    auto ideal = ideal_photos(shape_source, truth.texture, views, threads);
     if (!ideal) return ideal.error();
     BakeOptions ib = options;
     ib.gains = GainMode::none;
     ib.manual_gains.clear();
-    auto ub_tex = bake_texture(mesh, *ideal, ib);
+    auto ub_tex = bake_texture(shape, *ideal, ib);
     if (!ub_tex) return ub_tex.error();
     progress_advance(progress);
     const Texture ubt = make_texture(ub_tex->texture.view());
@@ -137,7 +139,7 @@ Result<TruthInputs> load_truth_inputs(const TextureJob& job) {
 Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& truth, const Mesh& mesh,
                                     const Mesh& source_mesh, const Texture& texture,
                                     const std::vector<BakeView>& views, const BakeOptions& options,
-                                    Progress* progress) {
+                                    Progress* progress, const Mesh* shape, const Mesh* shape_source) {
     if (truth.views.empty()) return Json::null();
     Json truth_json = Json::object();
     ErrorStats pooled;
@@ -149,7 +151,8 @@ Result<Json> evaluate_against_truth(const TextureJob& job, const TruthInputs& tr
     progress_advance(progress);
     if (!truth.texture.texels.empty()) {
         Status s = evaluate_ground_truth_texture(truth, mesh, source_mesh, views, options, job.threads, truth_json,
-                                                 progress);
+                                                 progress, shape ? *shape : mesh,
+                                                 shape_source ? *shape_source : source_mesh);
         if (!s) return s.error();
     }
     return truth_json;

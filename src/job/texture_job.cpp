@@ -53,37 +53,61 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
         timings.stop("align_s");
     }
 
+    // ---- 1b. (--deform mesh) the template fitted to the pins, the cameras refined with it ----
+    timings.start();
+    auto fit = fit_template_step(job, *mesh, *views, *cameras);
+    if (!fit) return fit.error();
+    const bool fitted = fit->mode == DeformMode::mesh;
+    if (fitted) timings.stop("fit_s");
+    // The bake's shape: the fitted template, else the template itself.
+    Mesh& shape = fitted ? fit->fitted : *mesh;
+
     // ---- 2. parametrization: the mesh's UVs, a cylindrical unwrap or charts; cameras or the thesis' ----
     timings.start();
-    auto param = parametrize(job, *mesh, *views);
+    auto param = parametrize(job, shape, *views);
     if (!param) return param.error();
     timings.stop("parametrize_s");
+    // --deform mesh: the template carries the atlas the fitted shape was baked into (same triangles).
+    if (fitted) {
+        std::vector<glm::vec3> own = mesh->positions;
+        *mesh = shape;
+        mesh->positions = std::move(own);
+    }
 
     // ---- 3-8. bake ----
     timings.start();
-    auto bake = bake_views(job, *mesh, *views, param->thesis, progress);
+    auto bake = bake_views(job, shape, *views, param->thesis, progress);
     if (!bake) return bake.error();
     if (bake->stopped) return Json::null();
     timings.stop("bake_s");
 
     // ---- outputs into the staging directory, truth evaluation, figures ----
     timings.start();
-    auto out = write_outputs(job, stage, *mesh, *views, bake->result, progress);
+    auto out = write_outputs(job, stage, *mesh, *views, bake->result, progress, fitted ? &shape : nullptr);
     if (!out) return out.error();
     timings.stop("renders_s");
     timings.start();
     if (progress && progress->planned("truth")) progress->begin("truth", truth_progress_units(*truth));
-    auto truth_json = evaluate_against_truth(job, *truth, *mesh, param->source_mesh, out->texture, *views,
-                                             bake->options, progress);
+    // --deform mesh: the truth (the template's renders) is compared with the template; the fitted shape
+    // with its own UVs is param's source mesh, the template's is the same with the template's positions.
+    Mesh template_source;
+    if (fitted) {
+        template_source = param->source_mesh;
+        template_source.positions = mesh->positions;
+    }
+    auto truth_json = evaluate_against_truth(job, *truth, *mesh, fitted ? template_source : param->source_mesh,
+                                             out->texture, *views, bake->options, progress,
+                                             fitted ? &shape : nullptr, fitted ? &param->source_mesh : nullptr);
     if (!truth_json) return truth_json.error();
     timings.stop("truth_s");
     timings.start();
-    auto figures = write_figures(job, stage, *mesh, *views, *seg, *param, *bake, *out, progress);
+    auto figures = write_figures(job, stage, shape, *views, *seg, *param, *bake, *out, progress,
+                                 fitted ? &*fit : nullptr, fitted ? &*mesh : nullptr);
     if (!figures) return figures.error();
     timings.stop("figures_s");
 
     // ---- report, then OUTDIR replaced by the staging directory ----
-    Json rep = make_report(job, *mesh, *views, *cameras, *seg, *param, *bake, *truth_json, *out, *figures);
+    Json rep = make_report(job, *mesh, *views, *cameras, *seg, *param, *bake, *truth_json, *out, *figures, fit->json);
     finish_report(rep, timings, t_start);
     if (Status s = write_file_atomic(stage.path("report.json"), rep.dump() + "\n"); !s) return s.error();
     if (Status s = stage.commit(); !s) return s.error();

@@ -22,6 +22,8 @@ using ModeWord = std::pair<E, const char*>;
 
 constexpr ModeWord<AlignMode> kAlignWords[] = {
     {AlignMode::none, "none"}, {AlignMode::landmarks, "landmarks"}, {AlignMode::silhouette, "silhouette"}};
+constexpr ModeWord<DeformMode> kDeformWords[] = {
+    {DeformMode::none, "none"}, {DeformMode::mesh, "mesh"}, {DeformMode::warp, "warp"}};
 constexpr ModeWord<FocalMode> kFocalWords[] = {{FocalMode::shared, "shared"}, {FocalMode::per_view, "per-view"}};
 constexpr ModeWord<CameraChecks> kCameraCheckWords[] = {{CameraChecks::error, "error"}, {CameraChecks::warn, "warn"}};
 constexpr ModeWord<ProjectionMethod> kMethodWords[] = {
@@ -55,6 +57,8 @@ std::optional<E> value_of(const ModeWord<E> (&table)[N], const std::string& word
 
 const char* to_string(AlignMode m) { return word_of(kAlignWords, m); }
 std::optional<AlignMode> parse_align_mode(const std::string& word) { return value_of(kAlignWords, word); }
+const char* to_string(DeformMode m) { return word_of(kDeformWords, m); }
+std::optional<DeformMode> parse_deform_mode(const std::string& word) { return value_of(kDeformWords, word); }
 const char* to_string(FocalMode m) { return word_of(kFocalWords, m); }
 std::optional<FocalMode> parse_focal_mode(const std::string& word) { return value_of(kFocalWords, word); }
 const char* to_string(CameraChecks m) { return word_of(kCameraCheckWords, m); }
@@ -100,6 +104,7 @@ Json texture_job_to_json(const TextureJob& job) {
     j.set("cameras", Json::string(absolute(job.cameras_path)));
     j.set("align", Json::string(to_string(job.align)));
     j.set("focal", Json::string(to_string(job.focal)));
+    if (job.deform) j.set("deform", Json::string(to_string(*job.deform)));  // absent: the default
     j.set("camera_checks", Json::string(to_string(job.camera_checks)));
     j.set("fovy_deg", Json::number(job.fovy_deg));
     j.set("search_fov", Json::boolean(job.search_fov));
@@ -293,6 +298,10 @@ Result<TextureJob> texture_job_from_json(const Json& doc, const std::string& fil
         else if (k == "cameras") r.str(v, k, job.cameras_path);
         else if (k == "align") r.mode(v, k, parse_align_mode, "\"none\", \"landmarks\" or \"silhouette\"", job.align);
         else if (k == "focal") r.mode(v, k, parse_focal_mode, "\"shared\" or \"per-view\"", job.focal);
+        else if (k == "deform") {
+            DeformMode d = DeformMode::none;
+            if (r.mode(v, k, parse_deform_mode, "\"mesh\", \"warp\" or \"none\"", d)) job.deform = d;
+        }
         else if (k == "camera_checks") r.mode(v, k, parse_camera_checks, "\"error\" or \"warn\"", job.camera_checks);
         else if (k == "fovy_deg") {
             // The CLI's --fovy range: the silhouette fit divides by tan(fovy/2).
