@@ -173,6 +173,12 @@ TEST_CASE("texture --align landmarks: the LPS map's pins on lps_flat give one fo
         const Json* al = rep.find("alignment");
         CHECK(al->find("checks")->find("warnings")->size() == 0);
         CHECK(al->find("checks")->find("on_failure")->as_string() == "error");
+        // The same person (pins from the true mesh): --deform mesh (the default with pins) leaves the mesh and
+        // the cameras as they are (every view's pin RMS <= 0.001 px, SPEC.md 6.15): the bytes of --deform none.
+        const Json* deform = rep.find("deform");
+        REQUIRE(deform);
+        CHECK(deform->find("mode")->as_string() == "mesh");
+        CHECK(deform->find("skipped")->as_bool());
         const bool shared = std::string(focal) == "shared";
         const double want_yaw[3] = {-45.0, 0.0, 45.0};
         std::size_t v = 0;

@@ -53,7 +53,8 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
         timings.stop("align_s");
     }
 
-    // ---- 1b. (--deform mesh) the template fitted to the pins, the cameras refined with it ----
+    // ---- 1b. (--deform mesh) the template fitted to the pins, the cameras refined with it; --deform warp:
+    // job_warp.cpp (fit_template_step's warp branch: the photos warped onto the template's projection) ----
     timings.start();
     auto fit = fit_template_step(job, *mesh, *views, *cameras);
     if (!fit) return fit.error();
