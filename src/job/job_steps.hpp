@@ -5,6 +5,7 @@
 //   set_cameras (given / landmarks / silhouette start), align_silhouettes          job_cameras.cpp
 //   load_truth_inputs, evaluate_against_truth       job_truth.cpp
 //   segment_views                                   job_segment.cpp
+//   fit_template_step (--deform mesh)               job_fit.cpp
 //   parametrize (uv atlas, the thesis' parts)       job_parametrize.cpp
 //   bake_views (prepare_bake, on_prepared, finish_bake), write_outputs            job_outputs.cpp
 //   write_figures                                   job_figures.cpp
