@@ -47,14 +47,10 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
     JobFit out;
     out.mode = deform_mode(job);
     out.json = Json::null();
-    if (out.mode == DeformMode::none) return out;
+    // --deform warp: job_warp.cpp (texture_job.cpp runs it); nothing to fit here.
+    if (out.mode != DeformMode::mesh) return out;
     if (job.align != AlignMode::landmarks || cameras.pinhole.size() != views.size())
-        return Error(std::string("--deform ") + to_string(out.mode) +
-                     " needs pins: --align landmarks --landmarks L.json");
-    if (out.mode == DeformMode::warp) {
-        // --deform warp: job_warp.cpp
-        return Error("--deform warp: not built in this branch");
-    }
+        return Error("--deform mesh needs pins: --align landmarks --landmarks L.json");
 
     std::vector<FitView> fv(views.size());
     for (std::size_t v = 0; v < views.size(); ++v) {

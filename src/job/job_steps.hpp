@@ -117,9 +117,9 @@ struct JobFit {
     std::vector<std::vector<FitPin>> pins;    // mesh: per view, the pins fitted
 };
 // --deform mesh: the template fitted to the pins (fit_template, SPEC.md §6.15) and views[v].camera set to the
-// refined cameras (camera_from_pinhole around the fitted shape's bounding sphere). none: nothing (mode none).
-// Errors: mesh or warp without pins ("--deform mesh needs pins: --align landmarks --landmarks L.json");
-// warp until job_warp.cpp is merged.
+// refined cameras (camera_from_pinhole around the fitted shape's bounding sphere). none, warp: nothing (the
+// mode returned; warp is job_warp.cpp's). Error: mesh without pins ("--deform mesh needs pins: --align
+// landmarks --landmarks L.json").
 Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
                                  const JobCameras& cameras);
 

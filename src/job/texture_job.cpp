@@ -53,11 +53,12 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
         timings.stop("align_s");
     }
 
-    // ---- 1b. (--deform mesh) the template fitted to the pins, the cameras refined with it; --deform warp:
-    // job_warp.cpp (fit_template_step's warp branch: the photos warped onto the template's projection) ----
+    // ---- 1b. (--deform mesh) the template fitted to the pins, the cameras refined with it ----
     timings.start();
     auto fit = fit_template_step(job, *mesh, *views, *cameras);
     if (!fit) return fit.error();
+    // --deform warp: job_warp.cpp (main's warp_views block goes here when the branches merge).
+    if (fit->mode == DeformMode::warp) return Error("--deform warp: not built in this branch");
     const bool fitted = fit->mode == DeformMode::mesh;
     if (fitted) timings.stop("fit_s");
     // The bake's shape: the fitted template, else the template itself.
