@@ -137,17 +137,43 @@ std::vector<std::string> emulated_argv(const std::string& exe, const std::vector
     return a;
 }
 
-// In a forked child: stdin from /dev/null, SIGALRM after timeout_seconds, then exe (behind the emulator)
-// with args; never returns (exit 127 when the exec fails).
-[[noreturn]] void exec_child(const std::string& exe, const std::vector<std::string>& args, int timeout_seconds) {
+// A child's command line and environment, built in the parent before fork(): the test process has threads (the
+// library's pool), and after fork() in a threaded process the child may only make async-signal-safe calls until
+// it execs — an allocation there can deadlock on a lock another thread held (seen under qemu-i386: the child
+// spun forever before its exec).
+struct ChildCommand {
+    std::vector<std::string> args, env;  // argv (behind the emulator) and NAME=VALUE entries
+    std::vector<char*> argv, envp;       // null-terminated pointer arrays into args and env
+};
+extern "C" char** environ;
+// exe with args, and this process's environment with the entries NAME=VALUE set (NAME= with an empty value unsets).
+ChildCommand child_command(const std::string& exe, const std::vector<std::string>& args,
+                           const std::vector<std::string>& env_changes) {
+    ChildCommand c;
+    c.args = emulated_argv(exe, args);
+    for (char** e = environ; e && *e; ++e) {
+        const std::string entry = *e;
+        const std::string name = entry.substr(0, entry.find('='));
+        bool changed = false;
+        for (const std::string& ch : env_changes) changed = changed || ch.substr(0, ch.find('=')) == name;
+        if (!changed) c.env.push_back(entry);
+    }
+    for (const std::string& ch : env_changes)
+        if (ch.find('=') != std::string::npos && ch.find('=') + 1 < ch.size()) c.env.push_back(ch);
+    for (auto& a : c.args) c.argv.push_back(a.data());
+    c.argv.push_back(nullptr);
+    for (auto& e : c.env) c.envp.push_back(e.data());
+    c.envp.push_back(nullptr);
+    return c;
+}
+
+// In a forked child: stdin from /dev/null, SIGALRM after timeout_seconds, then the command; async-signal-safe
+// calls only (see ChildCommand); never returns (exit 127 when the exec fails).
+[[noreturn]] void exec_child(const ChildCommand& c, int timeout_seconds) {
     const int devnull = ::open("/dev/null", O_RDONLY);
     ::dup2(devnull, 0);
-    std::vector<std::string> a = emulated_argv(exe, args);
-    std::vector<char*> argv;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
     ::alarm(static_cast<unsigned>(timeout_seconds));
-    ::execvp(argv[0], argv.data());
+    ::execvpe(c.argv[0], c.argv.data(), c.envp.data());
     ::_exit(127);
 }
 
@@ -172,17 +198,12 @@ CliResult run_process(const std::string& exe, const std::vector<std::string>& ar
     int err_fd = ::mkstemp(err_tmpl);
     if (out_fd < 0 || err_fd < 0)
         throw std::runtime_error(std::string("run_cli: cannot create a capture file in /tmp: ") + std::strerror(errno));
+    const ChildCommand cmd = child_command(exe, args, env);
     pid_t pid = ::fork();
     if (pid == 0) {
         ::dup2(out_fd, 1);
         ::dup2(err_fd, 2);
-        for (const std::string& e : env) {
-            const std::size_t eq = e.find('=');
-            const std::string name = e.substr(0, eq), value = eq == std::string::npos ? "" : e.substr(eq + 1);
-            if (value.empty()) ::unsetenv(name.c_str());
-            else ::setenv(name.c_str(), value.c_str(), 1);
-        }
-        exec_child(exe, args, timeout_seconds);
+        exec_child(cmd, timeout_seconds);
     }
     r.exit_code = wait_exit_code(pid);
     ::close(out_fd);
@@ -208,6 +229,7 @@ CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_
     char out_tmpl[] = "/tmp/facetex-cli-out-XXXXXX";
     const int out_fd = ::mkstemp(out_tmpl);
     if (out_fd < 0) throw std::runtime_error(std::string("run_cli_on_terminal: no capture file: ") + std::strerror(errno));
+    const ChildCommand cmd = child_command(FACETEX_CLI_PATH, args, {});
     const pid_t pid = ::fork();
     if (pid == 0) {
         // A session of its own whose controlling terminal is the pseudo-terminal: stderr only.
@@ -218,7 +240,7 @@ CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_
         ::close(slave);
         ::close(master);
         ::dup2(out_fd, 1);
-        exec_child(FACETEX_CLI_PATH, args, timeout_seconds);
+        exec_child(cmd, timeout_seconds);
     }
     // Read until the last holder of the slave side (the child) is gone: read() then fails with EIO.
     char buf[4096];
