@@ -32,11 +32,14 @@ ObjResult ok(const std::string& text, bool strict = false) {
     auto r = parse_obj_reference(text, "t.obj", opts(strict));
     INFO(text);
     if (!r) FAIL(r.error().to_string());
-    // Every chunking must give the same mesh and warnings.
-    for (std::size_t chunk : {std::size_t(1), std::size_t(5), std::size_t(17)}) {
+    // Every chunking must give the same mesh and warnings, on two threads (prescan and pass 2) and on one
+    // (the one-pass path).
+    for (std::size_t chunk : {std::size_t(1), std::size_t(5), std::size_t(17), std::size_t(8) << 20})
+      for (int threads : {2, 1}) {
         ObjOptions o = opts(strict);
         o.chunk_bytes = chunk;
-        o.threads = 2;
+        o.threads = threads;
+        INFO("chunk " << chunk << ", threads " << threads);
         auto r2 = parse_obj(text, "t.obj", o);
         REQUIRE(r2.ok());
         CHECK(mesh_difference(r->mesh, r2->mesh) == "");
@@ -51,10 +54,12 @@ std::string err(const std::string& text, bool strict = false) {
     auto r = parse_obj_reference(text, "t.obj", opts(strict));
     INFO(text);
     REQUIRE_FALSE(r.ok());
-    for (std::size_t chunk : {std::size_t(1), std::size_t(7)}) {
+    for (std::size_t chunk : {std::size_t(1), std::size_t(7), std::size_t(8) << 20})
+      for (int threads : {2, 1}) {
         ObjOptions o = opts(strict);
         o.chunk_bytes = chunk;
-        o.threads = 2;
+        o.threads = threads;
+        INFO("chunk " << chunk << ", threads " << threads);
         auto r2 = parse_obj(text, "t.obj", o);
         REQUIRE_FALSE(r2.ok());
         CHECK(r2.error().to_string() == r.error().to_string());

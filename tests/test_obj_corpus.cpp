@@ -168,10 +168,13 @@ TEST_CASE("obj corpus: chunked parallel parse == serial parse on every file - ro
     for (const auto& f : corpus_obj_files(dir)) {
         INFO(f);
         auto a = load_obj_file_reference(dir + "/" + f, serial_options());
-        for (std::size_t chunk : {std::size_t(1), std::size_t(3), std::size_t(64), std::size_t(1000)}) {
+        // Three threads: prescan and pass 2; one thread: the one-pass path (an 8 MiB chunk is the default).
+        for (std::size_t chunk : {std::size_t(1), std::size_t(3), std::size_t(64), std::size_t(1000), std::size_t(8) << 20})
+          for (int threads : {3, 1}) {
             ObjOptions o;
             o.chunk_bytes = chunk;
-            o.threads = 3;
+            o.threads = threads;
+            INFO("chunk " << chunk << ", threads " << threads);
             auto b = load_obj_file(dir + "/" + f, o);
             REQUIRE(a.ok() == b.ok());
             if (!a) {
@@ -215,6 +218,21 @@ TEST_CASE("obj corpus: every prefix of a few files parses or errors cleanly", "[
             // A copy of exactly n bytes, so reading past the end is an ASan finding.
             std::vector<char> buf(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(n));
             auto r = parse_obj_reference(std::string_view(buf.data(), buf.size()), f, o);
+            // The one-pass path (one thread) on the same exact-size buffer, in one chunk and in 7-byte ones:
+            // the same mesh and warnings, or the same error.
+            for (std::size_t chunk : {std::size_t(8) << 20, std::size_t(7)}) {
+                ObjOptions o1 = o;
+                o1.chunk_bytes = chunk;
+                auto r1 = parse_obj(std::string_view(buf.data(), buf.size()), f, o1);
+                INFO(f << " prefix " << n << " chunk " << chunk);
+                REQUIRE(r1.ok() == r.ok());
+                if (r) {
+                    REQUIRE(mesh_difference(r->mesh, r1->mesh) == "");
+                    REQUIRE(r1->warning_count == r->warning_count);
+                } else {
+                    REQUIRE(r1.error().to_string() == r.error().to_string());
+                }
+            }
             if (r) {
                 ++ok;
                 for (const auto& t : r->mesh.triangles)
@@ -270,7 +288,7 @@ TEST_CASE("obj: a large generated mesh parses identically serial and chunked on 
     CHECK(ref->mesh.triangles.size() == std::size_t(2 * W * H));
     CHECK(ref->mesh.groups.size() == std::size_t(H));
     for (int threads : {1, 2, 4})
-        for (std::size_t chunk : {std::size_t(4096), std::size_t(65536), std::size_t(1 << 20)}) {
+        for (std::size_t chunk : {std::size_t(4096), std::size_t(65536), std::size_t(1 << 20), std::size_t(8) << 20}) {
             o.threads = threads;
             o.chunk_bytes = chunk;
             auto r = parse_obj(s, "gen.obj", o);

@@ -14,10 +14,12 @@
 #include "obj_internal.hpp"
 
 #include "facetex/io.hpp"
+#include "facetex/parallel.hpp"
 #include "facetex/path.hpp"
 
 #include <cassert>
 #include <cerrno>
+#include <optional>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -35,6 +37,70 @@ std::string ObjWarning::to_string() const {
 
 namespace obj_detail {
 
+namespace {
+
+// After pass 2 (or the one pass): merging in chunk order, the materials, pass 3.
+Result<ObjResult> finish(std::vector<ChunkResult>& chunks, const Counts& totals, const std::string& name,
+                         const ObjOptions& opt, int threads, ObjResult& res) {
+    NameMerge names = merge_names(chunks, res);
+    collect_warnings(chunks, name, opt, res);
+    if (Status st = check_is_obj(chunks, name); !st) return st.error();
+    if (Status st = resolve_materials(chunks, name, opt, names, res); !st) return st.error();
+    fix_up_chunks(chunks, names.maps, res.mesh, threads);
+    merge_vertex_attributes(chunks, totals, name, opt, res);
+    res.polygons = static_cast<std::uint64_t>(totals.faces);
+    res.line_elements = static_cast<std::uint64_t>(totals.lelems);
+    res.point_elements = static_cast<std::uint64_t>(totals.pelems);
+    return std::move(res);
+}
+
+// The one-pass path (one thread): no prescan. The chunks are parsed in file order, each with the counts of
+// those before it as its base (known by then), into arrays reserved from estimate_counts; every index is
+// bounded only by kMaxCount while parsing and checked against the final counts after it (the per-chunk
+// maxima). Everything else is pass 2's code, so a text that passes gives what the two-pass path gives. On
+// an error in any chunk, an index past the final counts or a count over kMaxCount, nullopt: the caller
+// runs the two-pass path, which reports the first error with its line and column exactly as it always does
+// (a parse error after an out-of-range index, for example, must not be the one reported).
+std::optional<Result<ObjResult>> parse_one_pass(const TextSource& src, const std::string& name,
+                                                const ObjOptions& opt, std::size_t start,
+                                                std::vector<ChunkResult>& chunks) {
+    Counts estimate;
+    if (!estimate_counts(src, start, estimate)) return Result<ObjResult>(Error(name, std::string("read failed: ") + std::strerror(errno)));
+    ObjResult res;
+    reserve_mesh(res.mesh, estimate);
+    ChunkRunner runner(src, chunks, 1, name);
+    Counts base;
+    bool failed = false;
+    if (Status st = runner.each([&](ChunkResult& ch) {
+            if (failed) return;
+            ch.base = base;
+            parse_chunk_appending(ch, res.mesh, opt);
+            failed = ch.failed;
+            base.add(ch.count);
+        });
+        !st)
+        return Result<ObjResult>(st.error());
+    if (failed) return std::nullopt;
+    auto counted = sum_counts(chunks, name);  // the same bases; the kMaxCount limits
+    if (!counted) return std::nullopt;
+    const Counts totals = *counted;
+    for (const ChunkResult& ch : chunks)
+        if (ch.max_index[0] > std::uint64_t(totals.v) || ch.max_index[1] > std::uint64_t(totals.vt) ||
+            ch.max_index[2] > std::uint64_t(totals.vn))
+            return std::nullopt;
+    // The arrays ran ahead of the writes (parse_chunk_appending): trimmed to the counts (no element moves).
+    Mesh& m = res.mesh;
+    m.positions.resize(static_cast<std::size_t>(totals.v));
+    m.texcoords.resize(static_cast<std::size_t>(totals.vt));
+    m.normals.resize(static_cast<std::size_t>(totals.vn));
+    m.triangles.resize(static_cast<std::size_t>(totals.tris));
+    m.lines.resize(static_cast<std::size_t>(totals.segs));
+    m.points.resize(static_cast<std::size_t>(totals.points));
+    return finish(chunks, totals, name, opt, 1, res);
+}
+
+}  // namespace
+
 Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, const ObjOptions& opt,
                                const ChunkPlan& plan) {
     auto start = check_text_header(src, name);
@@ -42,6 +108,15 @@ Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, c
     auto cut = cut_chunks(src, *start, plan.chunk_bytes, name);
     if (!cut) return cut.error();
     std::vector<ChunkResult>& chunks = *cut;
+    if (plan.one_pass) {
+        if (auto r = parse_one_pass(src, name, opt, *start, chunks)) return std::move(*r);
+        for (ChunkResult& ch : chunks) {  // the two-pass path starts from fresh chunks
+            ChunkResult fresh;
+            fresh.off = ch.off;
+            fresh.off_end = ch.off_end;
+            ch = std::move(fresh);
+        }
+    }
     ChunkRunner runner(src, chunks, plan.threads, name);
 
     // Pass 1: counts, bases, totals.
@@ -56,17 +131,7 @@ Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, c
     if (Status st = runner.each([&](ChunkResult& ch) { parse_chunk(ch, totals, sinks, opt); }); !st) return st.error();
     if (Status st = first_chunk_error(chunks, name); !st) return st.error();
 
-    // Merging in chunk order, the materials, pass 3.
-    NameMerge names = merge_names(chunks, res);
-    collect_warnings(chunks, name, opt, res);
-    if (Status st = check_is_obj(chunks, name); !st) return st.error();
-    if (Status st = resolve_materials(chunks, name, opt, names, res); !st) return st.error();
-    fix_up_chunks(chunks, names.maps, res.mesh, plan.threads);
-    merge_vertex_attributes(chunks, totals, name, opt, res);
-    res.polygons = static_cast<std::uint64_t>(totals.faces);
-    res.line_elements = static_cast<std::uint64_t>(totals.lelems);
-    res.point_elements = static_cast<std::uint64_t>(totals.pelems);
-    return res;
+    return finish(chunks, totals, name, opt, plan.threads, res);
 }
 
 Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, const ChunkPlan& plan) {
@@ -104,7 +169,10 @@ namespace {
 Result<ChunkPlan> chunked_plan(const std::string& name, const ObjOptions& options) {
     if (options.chunk_bytes == 0)
         return Error(name, "ObjOptions::chunk_bytes must be > 0 (the one-chunk path is parse_obj_reference)");
-    return ChunkPlan{options.chunk_bytes, options.threads};
+    ChunkPlan plan{options.chunk_bytes, options.threads};
+    // One thread: the one-pass path (pass 1's counts only serve to split the work between threads).
+    plan.one_pass = (options.threads > 0 ? options.threads : default_threads()) == 1;
+    return plan;
 }
 
 }  // namespace

@@ -135,6 +135,41 @@ Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads) {
                  m.triangles.data(), m.lines.data(),     m.points.data()};
 }
 
+namespace {
+
+// Reserves est + est / 4 + 1024 elements; large arrays on 4 KiB pages (as reserve_exact) with the pages of
+// the first `est` elements added to `ranges` (faulted in by populate: the ones the parse is expected to write).
+template <class T>
+void reserve_estimate(std::vector<T>& v, std::int64_t est,
+                      std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
+    const std::size_t e = static_cast<std::size_t>(std::min<std::int64_t>(std::max<std::int64_t>(est, 0), kMaxCount));
+    const std::size_t count = e + e / 4 + 1024;
+    v.reserve(count);
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes >= (std::size_t(4) << 20)) {
+        const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+        const auto base = reinterpret_cast<std::uintptr_t>(v.data());
+        const std::uintptr_t lo = (base + page - 1) & ~(page - 1);
+        const std::uintptr_t hi = (base + bytes) & ~(page - 1);
+        const std::uintptr_t used = (base + e * sizeof(T)) & ~(page - 1);
+        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
+        if (used > lo) ranges.emplace_back(lo, used);
+    }
+}
+
+}  // namespace
+
+void reserve_mesh(Mesh& m, const Counts& estimate) {
+    std::vector<std::pair<std::uintptr_t, std::uintptr_t>> ranges;
+    reserve_estimate(m.positions, estimate.v, ranges);
+    reserve_estimate(m.texcoords, estimate.vt, ranges);
+    reserve_estimate(m.normals, estimate.vn, ranges);
+    reserve_estimate(m.triangles, estimate.tris, ranges);
+    reserve_estimate(m.lines, estimate.segs, ranges);
+    reserve_estimate(m.points, estimate.points, ranges);
+    populate(ranges, 1);
+}
+
 Status first_chunk_error(const std::vector<ChunkResult>& chunks, const std::string& name) {
     for (auto& ch : chunks)
         if (ch.failed) return Error(name, ch.error.line, ch.error.column, ch.error.message);

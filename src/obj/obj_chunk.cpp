@@ -37,10 +37,26 @@ std::int32_t intern(std::vector<std::string>& names, std::unordered_map<std::str
     return id;
 }
 
+template <bool kOnePass>
 class ChunkParser {
 public:
-    ChunkParser(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt)
-        : r_(r), totals_(totals), out_(sinks), opt_(opt) {}
+    // kOnePass false: pass 2 into the arrays at their final size (sinks). kOnePass true: into mesh's arrays,
+    // whose sizes are kept ahead of what is written (room()), indices bounded by `totals` (kMaxCount each)
+    // and their maxima noted in r.max_index.
+    ChunkParser(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt, Mesh* mesh = nullptr)
+        : r_(r), totals_(totals), out_(sinks), opt_(opt), mesh_(mesh) {
+        if constexpr (kOnePass) {
+            out_ = Sinks{mesh->positions.data(), mesh->texcoords.data(), mesh->normals.data(),
+                         mesh->triangles.data(), mesh->lines.data(), mesh->points.data()};
+            size_ = Counts{};
+            size_.v = static_cast<std::int64_t>(mesh->positions.size());
+            size_.vt = static_cast<std::int64_t>(mesh->texcoords.size());
+            size_.vn = static_cast<std::int64_t>(mesh->normals.size());
+            size_.tris = static_cast<std::int64_t>(mesh->triangles.size());
+            size_.segs = static_cast<std::int64_t>(mesh->lines.size());
+            size_.points = static_cast<std::int64_t>(mesh->points.size());
+        }
+    }
 
     // Statement by statement to the chunk's end; the first error stops the chunk (r_.failed, r_.error), and
     // counts that differ from the prescan's are an internal error.
@@ -127,6 +143,20 @@ private:
     const Counts& totals_;
     Sinks out_;
     const ObjOptions& opt_;
+    Mesh* mesh_;  // kOnePass: the arrays written
+    Counts size_;  // kOnePass: their sizes (v, vt, vn, tris, segs, points)
+
+    // kOnePass: makes array v (size `size`, written through `out`) hold at least `need` elements: resized
+    // to max(need, size + about 256 KiB of elements), so the default values resize writes are overwritten
+    // soon after, while still in cache; out follows when the array moved (its capacity, reserved from the
+    // estimate, fell short). The caller trims the arrays to the final counts after the last chunk.
+    template <class T>
+    [[gnu::noinline]] static void grow(std::vector<T>& v, T*& out, std::int64_t& size, std::int64_t need) {
+        const std::int64_t step = std::max<std::int64_t>(std::int64_t(256 << 10) / std::int64_t(sizeof(T)), 1);
+        size = std::max(need, size + step);
+        v.resize(static_cast<std::size_t>(size));
+        out = v.data();
+    }
     Cursor c_{};
     std::int32_t mtl_ = kInherit, grp_ = kInherit, obj_ = kInherit;
     std::uint32_t s_ = kInheritS;
@@ -138,7 +168,8 @@ private:
     std::unordered_map<std::string, std::int32_t> obj_ids_, grp_ids_, mtl_ids_;
 };
 
-void ChunkParser::run() {
+template <bool kOnePass>
+void ChunkParser<kOnePass>::run() {
     Cursor& c = c_;
     c = Cursor{r_.begin, r_.end, r_.begin, r_.base.lines + 1};
     terminated_ = r_.end > r_.begin && is_term(r_.end[-1]);
@@ -160,13 +191,17 @@ void ChunkParser::run() {
         r_.prefix_segs = r_.done.segs;
         r_.prefix_points = r_.done.points;
     }
-    if (!counts_agree()) {
+    if (kOnePass) {
+        r_.count = r_.done;
+        r_.count.lines = c.line - r_.base.lines - 1;
+    } else if (!counts_agree()) {
         fail(c.line, 0, "internal error: prescan and parse disagree (please report this file)");
         r_.failed = true;
     }
 }
 
-inline bool ChunkParser::statement() {
+template <bool kOnePass>
+inline bool ChunkParser<kOnePass>::statement() {
     Cursor& c = c_;
     const char* ks = c.p;
     // The keywords of nearly every line, told by their first two or three bytes (a separator after them ends
@@ -203,30 +238,35 @@ inline bool ChunkParser::statement() {
     return unknown(ks, ke);
 }
 
-bool ChunkParser::counts_agree() const {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::counts_agree() const {
     return !(r_.done.tris != r_.count.tris || r_.done.v != r_.count.v || r_.done.vt != r_.count.vt ||
              r_.done.vn != r_.count.vn || r_.done.segs != r_.count.segs || r_.done.points != r_.count.points ||
              c_.line != r_.base.lines + r_.count.lines + 1);
 }
 
-bool ChunkParser::fail(std::int64_t line, std::int64_t col, std::string msg) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::fail(std::int64_t line, std::int64_t col, std::string msg) {
     r_.error = ParseError{line, col, std::move(msg)};
     return false;
 }
 
-bool ChunkParser::fail(const ParseError& e) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::fail(const ParseError& e) {
     r_.error = e;
     return false;
 }
 
-void ChunkParser::warn(std::int64_t line, std::int64_t col, std::string msg) {
+template <bool kOnePass>
+void ChunkParser<kOnePass>::warn(std::int64_t line, std::int64_t col, std::string msg) {
     ++r_.warning_count;
     if (r_.warnings.size() < opt_.max_warnings) r_.warnings.push_back(ObjWarning{"", line, col, std::move(msg)});
 }
 
 // Something real exporters emit but the specification does not allow: a warning, or an Error in strict.
 // `consequence` is appended to the warning ("skipped"); strict mode appends "(strict mode)" instead.
-bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg, const char* consequence) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::tolerate(std::int64_t line, std::int64_t col, std::string msg, const char* consequence) {
     if (opt_.strict) return fail(line, col, std::move(msg) + " (strict mode)");
     warn(line, col, std::move(msg) + consequence);
     return true;
@@ -235,8 +275,9 @@ bool ChunkParser::tolerate(std::int64_t line, std::int64_t col, std::string msg,
 // The common case of numbers(): separators and numbers that fast_float answers, up to a terminator on the
 // same line. Returns the count with c_.p at the terminator, or -1 (nothing changed) for anything else
 // (continuations, comments, '+', inf/nan, more than `max` numbers, ...), which numbers() then reads.
+template <bool kOnePass>
 template <bool kTerminated>
-inline int ChunkParser::fast_numbers(float* vals, int max) {
+inline int ChunkParser<kOnePass>::fast_numbers(float* vals, int max) {
     const char* q = c_.p;
     const char* e = c_.end;
     int n = 0;
@@ -257,7 +298,8 @@ inline int ChunkParser::fast_numbers(float* vals, int max) {
 }
 
 // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
-int ChunkParser::numbers(float* vals, int max, const char* kw) {
+template <bool kOnePass>
+int ChunkParser<kOnePass>::numbers(float* vals, int max, const char* kw) {
     if (const int fast = terminated_ ? fast_numbers<true>(vals, max) : fast_numbers<false>(vals, max); fast >= 0)
         return fast;
     int n = 0;
@@ -282,7 +324,8 @@ int ChunkParser::numbers(float* vals, int max, const char* kw) {
     }
 }
 
-bool ChunkParser::vertex() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::vertex() {
     float v[7];
     const std::int64_t line = c_.line;
     const int n = numbers(v, 7, "v");
@@ -290,16 +333,22 @@ bool ChunkParser::vertex() {
     if (n != 3 && n != 4 && n != 6 && n != 7)
         return fail(line, col_of(c_, c_.p), "expected 3 (x y z), 4 (x y z w), 6 (x y z r g b) or 7 (x y z w r g b) numbers after 'v', found " + std::to_string(n));
     const std::int64_t i = r_.done.v++;
+    if (kOnePass && r_.base.v + i >= size_.v) grow(mesh_->positions, out_.pos, size_.v, r_.base.v + i + 1);
     out_.pos[r_.base.v + i] = glm::vec3(v[0], v[1], v[2]);
     const bool has_w = n == 4 || n == 7;
     const bool has_c = n >= 6;
     if (has_w) {
-        if (r_.w.empty()) r_.w.assign(static_cast<std::size_t>(r_.count.v), 1.0f);
+        // (One pass: the chunk's vertex count is not known yet; the vector grows, and the entries past its
+        // end are the default 1 that merge_vertex_attributes gives them.)
+        if (kOnePass && r_.w.size() <= static_cast<std::size_t>(i)) r_.w.resize(static_cast<std::size_t>(i) + 1, 1.0f);
+        if (!kOnePass && r_.w.empty()) r_.w.assign(static_cast<std::size_t>(r_.count.v), 1.0f);
         r_.w[static_cast<std::size_t>(i)] = v[3];
         ++r_.weighted;
     }
     if (has_c) {
-        if (r_.colors.empty()) r_.colors.assign(static_cast<std::size_t>(r_.count.v), glm::vec3(1.0f));
+        if (kOnePass && r_.colors.size() <= static_cast<std::size_t>(i))
+            r_.colors.resize(static_cast<std::size_t>(i) + 1, glm::vec3(1.0f));
+        if (!kOnePass && r_.colors.empty()) r_.colors.assign(static_cast<std::size_t>(r_.count.v), glm::vec3(1.0f));
         const int o = has_w ? 4 : 3;
         r_.colors[static_cast<std::size_t>(i)] = glm::vec3(v[o], v[o + 1], v[o + 2]);
         ++r_.colored;
@@ -309,25 +358,31 @@ bool ChunkParser::vertex() {
     return true;
 }
 
-bool ChunkParser::texcoord() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::texcoord() {
     float v[3] = {0.0f, 0.0f, 0.0f};
     const std::int64_t line = c_.line;
     const int n = numbers(v, 3, "vt");
     if (n < 0) return false;
     if (n < 1) return fail(line, col_of(c_, c_.p), "expected 1 to 3 numbers (u [v [w]]) after 'vt', found 0");
-    out_.tex[r_.base.vt + r_.done.vt++] = glm::vec3(v[0], n > 1 ? v[1] : 0.0f, n > 2 ? v[2] : 0.0f);
+    const std::int64_t at = r_.base.vt + r_.done.vt++;
+    if (kOnePass && at >= size_.vt) grow(mesh_->texcoords, out_.tex, size_.vt, at + 1);
+    out_.tex[at] = glm::vec3(v[0], n > 1 ? v[1] : 0.0f, n > 2 ? v[2] : 0.0f);
     ++r_.recognized;
     end_stmt(c_);
     return true;
 }
 
-bool ChunkParser::normal() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::normal() {
     float v[3];
     const std::int64_t line = c_.line;
     const int n = numbers(v, 3, "vn");
     if (n < 0) return false;
     if (n != 3) return fail(line, col_of(c_, c_.p), "expected 3 numbers (x y z) after 'vn', found " + std::to_string(n));
-    out_.nrm[r_.base.vn + r_.done.vn++] = glm::vec3(v[0], v[1], v[2]);
+    const std::int64_t at = r_.base.vn + r_.done.vn++;
+    if (kOnePass && at >= size_.vn) grow(mesh_->normals, out_.nrm, size_.vn, at + 1);
+    out_.nrm[at] = glm::vec3(v[0], v[1], v[2]);
     ++r_.recognized;
     end_stmt(c_);
     return true;
@@ -335,13 +390,16 @@ bool ChunkParser::normal() {
 
 // kind: 0 position, 1 texcoord, 2 normal.
 // One index at c.p. Fast path: scan_index (obj_internal.hpp).
-bool ChunkParser::index(int kind, Index& out) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::index(int kind, Index& out) {
     const std::int64_t total = kind == 0 ? totals_.v : kind == 1 ? totals_.vt : totals_.vn;
-    if (scan_index(c_.p, c_.end, static_cast<std::uint64_t>(total), out)) return true;
-    return index_general(kind, out);
+    if (!scan_index(c_.p, c_.end, static_cast<std::uint64_t>(total), out) && !index_general(kind, out)) return false;
+    if (kOnePass) r_.max_index[kind] = std::max(r_.max_index[kind], std::uint64_t(out) + 1);
+    return true;
 }
 
-bool ChunkParser::index_general(int kind, Index& out) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::index_general(int kind, Index& out) {
     static const char* const names[] = {"position", "texcoord", "normal"};
     static const char* const plural[] = {"positions", "texcoords", "normals"};
     const std::int64_t so_far = kind == 0 ? r_.base.v + r_.done.v : kind == 1 ? r_.base.vt + r_.done.vt : r_.base.vn + r_.done.vn;
@@ -389,21 +447,25 @@ bool ChunkParser::index_general(int kind, Index& out) {
 }
 
 // At a separator, terminator, continuation or the end (where a corner must stop)?
-bool ChunkParser::at_corner_end() const {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::at_corner_end() const {
     return c_.p >= c_.end || is_sep(*c_.p) || is_term(*c_.p) || at_continuation(c_.p, c_.end);
 }
 
 // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
 // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+template <bool kOnePass>
 template <bool kTerminated>
-inline bool ChunkParser::fast_corners() {
+inline bool ChunkParser<kOnePass>::fast_corners() {
     corners_.clear();
     const char* q = c_.p;
     const char* const e = c_.end;
     const auto tv = static_cast<std::uint64_t>(totals_.v), tt = static_cast<std::uint64_t>(totals_.vt),
                tn = static_cast<std::uint64_t>(totals_.vn);
     int first_form = -1;
+    // kOnePass: the largest 1-based index of each kind read here, 0 for none (at most kMaxCount: no wrap).
+    Index mp = 0, mt = 0, mn = 0;
     for (;;) {
         while ((kTerminated || q < e) && is_sep(*q)) ++q;
         if (!kTerminated && q >= e) return false;
@@ -411,15 +473,18 @@ inline bool ChunkParser::fast_corners() {
         Corner k{0, kNoIndex, kNoIndex};
         int form = 0;
         if (!scan_index<kTerminated>(q, e, tv, k.p)) return false;
+        if (kOnePass) mp = std::max(mp, k.p + 1);
         if ((kTerminated || q < e) && *q == '/') {
             ++q;
             if ((kTerminated || q < e) && *q != '/') {
                 if (!scan_index<kTerminated>(q, e, tt, k.t)) return false;
+                if (kOnePass) mt = std::max(mt, k.t + 1);
                 form = 1;
             }
             if ((kTerminated || q < e) && *q == '/') {
                 ++q;
                 if (!scan_index<kTerminated>(q, e, tn, k.n)) return false;
+                if (kOnePass) mn = std::max(mn, k.n + 1);
                 form |= 2;
             }
         }
@@ -430,13 +495,19 @@ inline bool ChunkParser::fast_corners() {
         }
         corners_.push_back(k);
     }
+    if (kOnePass) {
+        r_.max_index[0] = std::max<std::uint64_t>(r_.max_index[0], mp);
+        r_.max_index[1] = std::max<std::uint64_t>(r_.max_index[1], mt);
+        r_.max_index[2] = std::max<std::uint64_t>(r_.max_index[2], mn);
+    }
     c_.p = q;
     return true;
 }
 
 // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
 // say which fields the keyword takes.
-bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::corners(const char* kw, bool allow_t, bool allow_n) {
     corners_.clear();
     int first_form = -1;
     bool mixed_warned = false;
@@ -458,7 +529,8 @@ bool ChunkParser::corners(const char* kw, bool allow_t, bool allow_n) {
     }
 }
 
-bool ChunkParser::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, int& form) {
     const char* cs = c_.p;
     if (!index(0, k.p)) return false;
     if (c_.p < c_.end && *c_.p == '/' && (allow_t || allow_n)) {
@@ -495,13 +567,15 @@ bool ChunkParser::corner(const char* kw, bool allow_t, bool allow_n, Corner& k, 
     return true;
 }
 
-void ChunkParser::stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const {
+template <bool kOnePass>
+void ChunkParser<kOnePass>::stamp(std::int32_t& m, std::int32_t& g, std::int32_t& o) const {
     m = stateful_ ? mtl_ : -1;
     g = stateful_ ? grp_ : -1;
     o = stateful_ ? obj_ : -1;
 }
 
-void ChunkParser::state_statement() {
+template <bool kOnePass>
+void ChunkParser<kOnePass>::state_statement() {
     if (stateful_) return;
     stateful_ = true;
     r_.prefix_tris = r_.done.tris;
@@ -509,7 +583,8 @@ void ChunkParser::state_statement() {
     r_.prefix_points = r_.done.points;
 }
 
-bool ChunkParser::face(const char* ks) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::face(const char* ks) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
     if (!(terminated_ ? fast_corners<true>() : fast_corners<false>()) && !corners("f", true, true)) return false;
     ++r_.recognized;
@@ -521,9 +596,11 @@ bool ChunkParser::face(const char* ks) {
         end_stmt(c_);
         return true;
     }
-    if (r_.done.tris + std::int64_t(n - 2) > r_.count.tris)
+    if (!kOnePass && r_.done.tris + std::int64_t(n - 2) > r_.count.tris)
         return fail(line, col, "internal error: prescan and parse disagree (please report this file)");
     const std::uint32_t poly = static_cast<std::uint32_t>(r_.base.faces + r_.done.faces++);
+    if (kOnePass && r_.base.tris + r_.done.tris + std::int64_t(n - 2) > size_.tris)
+        grow(mesh_->triangles, out_.tris, size_.tris, r_.base.tris + r_.done.tris + std::int64_t(n - 2));
     Triangle* t = out_.tris + r_.base.tris + r_.done.tris;
     auto put = [&](int a, int b, int cc) {
         const Corner* k[3] = {&corners_[static_cast<std::size_t>(a)], &corners_[static_cast<std::size_t>(b)],
@@ -550,7 +627,8 @@ bool ChunkParser::face(const char* ks) {
     return true;
 }
 
-bool ChunkParser::line(const char* ks) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::line(const char* ks) {
     const std::int64_t lno = c_.line, col = col_of(c_, ks);
     if (!corners("l", true, false)) return false;
     ++r_.recognized;
@@ -560,9 +638,11 @@ bool ChunkParser::line(const char* ks) {
         end_stmt(c_);
         return true;
     }
-    if (r_.done.segs + std::int64_t(n - 1) > r_.count.segs)
+    if (!kOnePass && r_.done.segs + std::int64_t(n - 1) > r_.count.segs)
         return fail(lno, col, "internal error: prescan and parse disagree (please report this file)");
     const std::uint32_t el = static_cast<std::uint32_t>(r_.base.lelems + r_.done.lelems++);
+    if (kOnePass && r_.base.segs + r_.done.segs + std::int64_t(n - 1) > size_.segs)
+        grow(mesh_->lines, out_.segs, size_.segs, r_.base.segs + r_.done.segs + std::int64_t(n - 1));
     LineSegment* s = out_.segs + r_.base.segs + r_.done.segs;
     for (std::size_t i = 0; i + 1 < n; ++i, ++s) {
         s->p[0] = corners_[i].p;
@@ -577,7 +657,8 @@ bool ChunkParser::line(const char* ks) {
     return true;
 }
 
-bool ChunkParser::point(const char* ks) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::point(const char* ks) {
     const std::int64_t lno = c_.line, col = col_of(c_, ks);
     if (!corners("p", false, false)) return false;
     ++r_.recognized;
@@ -587,9 +668,11 @@ bool ChunkParser::point(const char* ks) {
         end_stmt(c_);
         return true;
     }
-    if (r_.done.points + std::int64_t(n) > r_.count.points)
+    if (!kOnePass && r_.done.points + std::int64_t(n) > r_.count.points)
         return fail(lno, col, "internal error: prescan and parse disagree (please report this file)");
     const std::uint32_t el = static_cast<std::uint32_t>(r_.base.pelems + r_.done.pelems++);
+    if (kOnePass && r_.base.points + r_.done.points + std::int64_t(n) > size_.points)
+        grow(mesh_->points, out_.pts, size_.points, r_.base.points + r_.done.points + std::int64_t(n));
     Point* q = out_.pts + r_.base.points + r_.done.points;
     for (std::size_t i = 0; i < n; ++i, ++q) {
         q->p = corners_[i].p;
@@ -601,7 +684,8 @@ bool ChunkParser::point(const char* ks) {
     return true;
 }
 
-bool ChunkParser::name_statement(std::int64_t& line, std::int64_t& col) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::name_statement(std::int64_t& line, std::int64_t& col) {
     skip_seps(c_);
     line = c_.line;
     col = col_of(c_, c_.p);
@@ -611,7 +695,8 @@ bool ChunkParser::name_statement(std::int64_t& line, std::int64_t& col) {
     return true;
 }
 
-bool ChunkParser::object() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::object() {
     state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
@@ -626,7 +711,8 @@ bool ChunkParser::object() {
     return true;
 }
 
-bool ChunkParser::group() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::group() {
     state_statement();
     ParseError e;
     if (!read_names(c_, names_, e)) return fail(e);
@@ -646,7 +732,8 @@ bool ChunkParser::group() {
     return true;
 }
 
-bool ChunkParser::smoothing() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::smoothing() {
     state_statement();
     skip_seps(c_);
     const std::int64_t line = c_.line, col = col_of(c_, c_.p);
@@ -682,7 +769,8 @@ bool ChunkParser::smoothing() {
     return true;
 }
 
-bool ChunkParser::usemtl() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::usemtl() {
     state_statement();
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
@@ -695,7 +783,8 @@ bool ChunkParser::usemtl() {
     return true;
 }
 
-bool ChunkParser::mtllib() {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::mtllib() {
     std::int64_t line = 0, col = 0;
     if (!name_statement(line, col)) return false;
     if (name_.empty()) {
@@ -707,7 +796,8 @@ bool ChunkParser::mtllib() {
     return true;
 }
 
-bool ChunkParser::unknown(const char* ks, const char* ke) {
+template <bool kOnePass>
+bool ChunkParser<kOnePass>::unknown(const char* ks, const char* ke) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
     for (const char* q = ks; q < ke; ++q)
         if (is_control(static_cast<unsigned char>(*q)))
@@ -732,7 +822,13 @@ bool ChunkParser::unknown(const char* ks, const char* ke) {
 }  // namespace
 
 void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt) {
-    ChunkParser(r, totals, sinks, opt).run();
+    ChunkParser<false>(r, totals, sinks, opt).run();
+}
+
+void parse_chunk_appending(ChunkResult& r, Mesh& m, const ObjOptions& opt) {
+    Counts bound;
+    bound.v = bound.vt = bound.vn = kMaxCount;
+    ChunkParser<true>(r, bound, Sinks{}, opt, &m).run();
 }
 
 }  // namespace facetex::obj_detail

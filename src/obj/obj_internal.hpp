@@ -416,12 +416,23 @@ struct ChunkResult {
     std::int64_t recognized = 0, unknown = 0;
     std::int64_t first_unknown_line = 0;
     std::string first_unknown;
+    // One pass only: the largest 1-based position, texcoord and normal index read (0 for none), which the
+    // caller checks against the final counts.
+    std::uint64_t max_index[3] = {0, 0, 0};
 };
 
 // Pass 2 on one chunk: parses r.begin..r.end (statements of the global lines after r.base.lines) into the
 // arrays of `sinks` at the offsets r.base, indices validated against `totals`. Sets r.failed and r.error on the
 // first error; fills r's name tables, crossing state, warnings, colours and w.
 void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt);
+
+// Pass 2 without pass 1 (the one-pass path: one thread, chunks in file order, obj.cpp): as parse_chunk, with
+// r.base set by the caller from the chunks before it, but every element appended to m's arrays (reserved
+// from an estimate; they grow where it fell short) and every index bounded only by kMaxCount, its largest
+// value per kind in r.max_index for the caller to check against the final counts (an index past them is
+// not an error here: the two-pass path reports it, with its line and column). r.count is set to what the
+// chunk holds (r.done, its lines).
+void parse_chunk_appending(ChunkResult& r, Mesh& m, const ObjOptions& opt);
 
 // ---------------------------------------------------------------------------------------------------
 // The text source and the chunks (obj_source.cpp).
@@ -486,6 +497,9 @@ struct ChunkPlan {
     std::size_t chunk_bytes = kWholeText;
     int threads = 1;
     bool map_file = true;  // false: file chunks always read with pread (the tests reach that fallback so)
+    // One pass instead of the prescan and pass 2 (obj.cpp, parse_one_pass): for one thread, where pass 1's
+    // counts buy no parallelism. The result is the same; on any error the two-pass path gives it.
+    bool one_pass = false;
 };
 
 // Where the statements start: the header checks (UTF-16 byte order marks, binary bytes in the first 4 KiB)
@@ -494,6 +508,12 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
 
 // The chunks [off, off_end) of the text from `start`: each nominal end start + chunk_bytes moved forward to
 // the next statement boundary (SPEC 1.1).
+// Estimated element counts of the text from `start` for the one-pass path's reservations: the prescan of
+// the whole text when it is at most 1 MiB, else of 32 windows of 32 KiB spread evenly over it (each from the
+// byte after its first LF to its last LF), scaled by the text's size over the bytes counted. Only an
+// estimate: nothing but the arrays' capacity depends on it. False with errno set on a read error.
+bool estimate_counts(const TextSource& src, std::size_t start, Counts& out);
+
 Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t start, std::size_t chunk_bytes,
                                             const std::string& name);
 
@@ -530,6 +550,11 @@ Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& n
 // Sizes every array of m to its final count, allocated once (large ones on 4 KiB pages, faulted in on
 // `threads` threads), and returns the write pointers of pass 2.
 Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
+
+// The one-pass path's arrays: each of m's (empty) arrays reserved for its estimated count plus a quarter
+// and 1024 elements (address space only: pages never written are not resident), large ones on 4 KiB pages
+// as in allocate_mesh, and the pages of the estimated count itself faulted in beforehand.
+void reserve_mesh(Mesh& m, const Counts& estimate);
 
 // After pass 2: the first failed chunk's error (file order), or success.
 Status first_chunk_error(const std::vector<ChunkResult>& chunks, const std::string& name);

@@ -97,6 +97,55 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
     return static_cast<std::size_t>(begin - data);
 }
 
+bool estimate_counts(const TextSource& src, std::size_t start, Counts& out) {
+    constexpr std::size_t kWindow = std::size_t(32) << 10, kWindows = 32;
+    const std::size_t bytes = src.size - start;
+    out = Counts{};
+    if (bytes == 0) return true;
+    std::vector<char> buf;
+    auto text = [&](std::size_t off, std::size_t n) -> const char* {
+        if (src.data) return src.data + off;
+        buf.resize(n);
+        return read_at(src.fd, buf.data(), n, off) ? buf.data() : nullptr;
+    };
+    if (bytes <= kWindow * kWindows) {
+        const char* t = text(start, bytes);
+        if (!t) return false;
+        out = prescan(t, t + bytes);
+        return true;
+    }
+    Counts sum;
+    std::size_t sampled = 0;
+    for (std::size_t k = 0; k < kWindows; ++k) {
+        const std::size_t off = start + (bytes - kWindow) / (kWindows - 1) * k;
+        const char* t = text(off, kWindow);
+        if (!t) return false;
+        const char* b = k == 0 ? t : static_cast<const char*>(std::memchr(t, '\n', kWindow));
+        const char* e = t + kWindow;
+        while (e > t && e[-1] != '\n') --e;
+        if (!b || e <= b + 1) continue;  // no whole line in the window
+        if (k != 0) ++b;
+        const Counts c = prescan(b, e);
+        sum.add(c);
+        sampled += static_cast<std::size_t>(e - b);
+    }
+    if (sampled == 0) return true;
+    // n * bytes / sampled as q * n + r * n / sampled (bytes = q * sampled + r): n and r are below
+    // sampled <= 1 MiB, so nothing overflows 64 bits.
+    const std::uint64_t q = bytes / sampled, r = bytes % sampled;
+    auto est = [&](std::int64_t n) {
+        const auto u = static_cast<std::uint64_t>(n);
+        return static_cast<std::int64_t>(q * u + r * u / sampled);
+    };
+    out.v = est(sum.v);
+    out.vt = est(sum.vt);
+    out.vn = est(sum.vn);
+    out.tris = est(sum.tris);
+    out.segs = est(sum.segs);
+    out.points = est(sum.points);
+    return true;
+}
+
 Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t start, std::size_t chunk_bytes,
                                             const std::string& name) {
     std::vector<ChunkResult> chunks;
