@@ -197,6 +197,25 @@ TEST_CASE("obj: every bad index is an error with its line and column in both mod
     CHECK(err("v 0 0 0\nf -1 -2 -1\n") == "t.obj:2:6: error: relative position index -2 refers before the first position (1 defined so far)");
 }
 
+TEST_CASE("obj: one pass (one thread) checks forward references after the last chunk like the two-pass path", "[obj]") {
+    // The one-pass path accepts an index past the count so far (a forward reference) and checks it against the
+    // final count at the end; past it, or any error at all, the two-pass path reports the file's first error.
+    // err() and ok() compare every chunking on one and two threads with the reference.
+    const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    CHECK(ok("f 4 2 3\n" + tri + "v 1 1 0\n").mesh.triangles[0].p[0] == 3);
+    CHECK(ok("vt 0 0\nf 1/2 2/1 3/1\n" + tri + "vt 1 1\n").mesh.triangles[0].t[0] == 1);
+    CHECK(err("f 4 2 3\n" + tri) == "t.obj:1:3: error: position index 4 is out of range: the file defines 3 positions");
+    CHECK(err("f 1//2 2//1 3//1\n" + tri + "vn 0 0 1\n") ==
+          "t.obj:1:6: error: normal index 2 is out of range: the file defines 1 normals");
+    // A forward reference out of range before a malformed statement: the index is the first error.
+    CHECK(err("f 1 2 5\n" + tri + "v 1 1 0\nf 1 2 x\n") ==
+          "t.obj:1:7: error: position index 5 is out of range: the file defines 4 positions");
+    // The normal index 'l' ignores is still checked; a face skipped for its 2 corners has its indices checked.
+    CHECK(err(tri + "l 1//3 2\n") == "t.obj:4:6: error: normal index 3 is out of range: the file defines 0 normals");
+    CHECK(err(tri + "f 1 7\n") == "t.obj:4:5: error: position index 7 is out of range: the file defines 3 positions");
+    CHECK(err(tri + "p 9\n") == "t.obj:4:3: error: position index 9 is out of range: the file defines 3 positions");
+}
+
 TEST_CASE("obj: faces with fewer than 3 corners", "[obj]") {
     auto r = ok(std::string(kQuad) + "f\nf 1 2\nf 1 2 3\n");
     CHECK(r.mesh.triangles.size() == 1);

@@ -105,11 +105,14 @@ private:
     };
 
     // The common case of 'f' (face() tries it before corners()): corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
-    // in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+    // in-range indices, separators, a terminator on the same line. Fills fast_ and leaves c_.p at the
     // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
+    // Returns the number of corners, in fast_[], or -1; at most kFastCorners (more take the general path).
     template <bool kTerminated>
     // Inlined into face(), its only caller (one call less per 'f' line).
-    [[gnu::always_inline]] inline bool fast_corners();
+    [[gnu::always_inline]] inline int fast_corners();
+    static constexpr int kFastCorners = 32;
+    Corner fast_[kFastCorners];
 
     // The corners of an f/l/p statement into corners_ (the general path, warnings included). Forms: bit 1 =
     // has vt, bit 2 = has vn; allow_t/allow_n say which fields the keyword takes.
@@ -453,55 +456,52 @@ bool ChunkParser<kOnePass>::at_corner_end() const {
 }
 
 // The common case of corners() for 'f': corners of one form (v, v/vt, v//vn or v/vt/vn) with positive
-// in-range indices, separators, a terminator on the same line. Fills corners_ and leaves c_.p at the
+// in-range indices, separators, a terminator on the same line. Fills fast_ and leaves c_.p at the
 // terminator; false (c_ unchanged) for anything else, which the general loop then reads, warnings included.
 template <bool kOnePass>
 template <bool kTerminated>
-inline bool ChunkParser<kOnePass>::fast_corners() {
-    corners_.clear();
+inline int ChunkParser<kOnePass>::fast_corners() {
+    int nc = 0;
     const char* q = c_.p;
     const char* const e = c_.end;
-    const auto tv = static_cast<std::uint64_t>(totals_.v), tt = static_cast<std::uint64_t>(totals_.vt),
-               tn = static_cast<std::uint64_t>(totals_.vn);
+    // The bounds: the final counts, or in one pass the counts so far (every one of those indices is valid
+    // whatever follows; a forward reference takes the general path, which notes the index for the check
+    // after the last chunk).
+    const auto tv = static_cast<std::uint64_t>(kOnePass ? r_.base.v + r_.done.v : totals_.v),
+               tt = static_cast<std::uint64_t>(kOnePass ? r_.base.vt + r_.done.vt : totals_.vt),
+               tn = static_cast<std::uint64_t>(kOnePass ? r_.base.vn + r_.done.vn : totals_.vn);
     int first_form = -1;
-    // kOnePass: the largest 1-based index of each kind read here, 0 for none (at most kMaxCount: no wrap).
-    Index mp = 0, mt = 0, mn = 0;
     for (;;) {
         while ((kTerminated || q < e) && is_sep(*q)) ++q;
-        if (!kTerminated && q >= e) return false;
+        if (!kTerminated && q >= e) return -1;
         if (is_term(*q)) break;
-        Corner k{0, kNoIndex, kNoIndex};
+        if (nc == kFastCorners) return -1;
+        Corner& k = fast_[nc];
+        k.t = kNoIndex;
+        k.n = kNoIndex;
         int form = 0;
-        if (!scan_index<kTerminated>(q, e, tv, k.p)) return false;
-        if (kOnePass) mp = std::max(mp, k.p + 1);
+        if (!scan_index<kTerminated>(q, e, tv, k.p)) return -1;
         if ((kTerminated || q < e) && *q == '/') {
             ++q;
             if ((kTerminated || q < e) && *q != '/') {
-                if (!scan_index<kTerminated>(q, e, tt, k.t)) return false;
-                if (kOnePass) mt = std::max(mt, k.t + 1);
+                if (!scan_index<kTerminated>(q, e, tt, k.t)) return -1;
                 form = 1;
             }
             if ((kTerminated || q < e) && *q == '/') {
                 ++q;
-                if (!scan_index<kTerminated>(q, e, tn, k.n)) return false;
-                if (kOnePass) mn = std::max(mn, k.n + 1);
+                if (!scan_index<kTerminated>(q, e, tn, k.n)) return -1;
                 form |= 2;
             }
         }
-        if ((!kTerminated && q >= e) || !(is_sep(*q) || is_term(*q))) return false;
+        if ((!kTerminated && q >= e) || !(is_sep(*q) || is_term(*q))) return -1;
         if (form != first_form) {
-            if (first_form >= 0) return false;
+            if (first_form >= 0) return -1;
             first_form = form;
         }
-        corners_.push_back(k);
-    }
-    if (kOnePass) {
-        r_.max_index[0] = std::max<std::uint64_t>(r_.max_index[0], mp);
-        r_.max_index[1] = std::max<std::uint64_t>(r_.max_index[1], mt);
-        r_.max_index[2] = std::max<std::uint64_t>(r_.max_index[2], mn);
+        ++nc;
     }
     c_.p = q;
-    return true;
+    return nc;
 }
 
 // The corners of an f/l/p statement into corners_. Forms: bit 1 = has vt, bit 2 = has vn; allow_t/allow_n
@@ -586,9 +586,11 @@ void ChunkParser<kOnePass>::state_statement() {
 template <bool kOnePass>
 bool ChunkParser<kOnePass>::face(const char* ks) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
-    if (!(terminated_ ? fast_corners<true>() : fast_corners<false>()) && !corners("f", true, true)) return false;
+    const int nf = terminated_ ? fast_corners<true>() : fast_corners<false>();
+    if (nf < 0 && !corners("f", true, true)) return false;
+    const Corner* const cs = nf >= 0 ? fast_ : corners_.data();
     ++r_.recognized;
-    const std::size_t n = corners_.size();
+    const std::size_t n = nf >= 0 ? static_cast<std::size_t>(nf) : corners_.size();
     if (n < 3) {
         if (!tolerate(line, col, "face with " + std::to_string(n) + " corner" + (n == 1 ? "" : "s") +
                                      " (at least 3 needed)", " skipped"))
@@ -603,8 +605,7 @@ bool ChunkParser<kOnePass>::face(const char* ks) {
         grow(mesh_->triangles, out_.tris, size_.tris, r_.base.tris + r_.done.tris + std::int64_t(n - 2));
     Triangle* t = out_.tris + r_.base.tris + r_.done.tris;
     auto put = [&](int a, int b, int cc) {
-        const Corner* k[3] = {&corners_[static_cast<std::size_t>(a)], &corners_[static_cast<std::size_t>(b)],
-                              &corners_[static_cast<std::size_t>(cc)]};
+        const Corner* k[3] = {cs + a, cs + b, cs + cc};
         for (int j = 0; j < 3; ++j) {
             t->p[j] = k[j]->p;
             t->t[j] = k[j]->t;

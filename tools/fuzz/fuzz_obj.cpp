@@ -1,5 +1,6 @@
 // libFuzzer target for the OBJ reader and writer. For every input:
-//  * the single-chunk reference parse and a 7-byte-chunk parse must agree exactly (mesh, warnings or error);
+//  * the single-chunk reference parse, 7-byte-chunk parses on two threads (prescan and pass 2) and on one (the
+//    one-pass path), and the one-pass path in one chunk must agree exactly (mesh, warnings or error);
 //  * a returned mesh has every index in range;
 //  * when the parse gave no warning, write -> parse gives the same mesh.
 // Any disagreement aborts (a finding), like a sanitizer report.
@@ -41,20 +42,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     o.threads = 1;
     o.max_warnings = 8;
     auto a = parse_obj_reference(text, "fuzz.obj", o);
+    auto whole = parse_obj(text, "fuzz.obj", o);  // one thread, one chunk: the one-pass path
     o.chunk_bytes = 7;
-    auto b = parse_obj(text, "fuzz.obj", o);
+    auto one = parse_obj(text, "fuzz.obj", o);  // the one-pass path in 7-byte chunks
+    o.threads = 2;
+    auto two = parse_obj(text, "fuzz.obj", o);  // prescan and pass 2 in 7-byte chunks
+    o.threads = 1;
     // The prescan and the parse disagreeing is always a bug (the prescan's 64-byte fast path never runs on the
     // 7-byte chunks, so this compares it with the general path).
-    for (const auto* r : {&a, &b})
+    for (const auto* r : {&a, &whole, &one, &two})
         if (!r->ok() && r->error().message.find("internal error") != std::string::npos) finding("internal", r->error().to_string());
-    if (a.ok() != b.ok()) finding("chunked", "one parse failed, the other did not");
-    if (!a) {
-        if (a.error().to_string() != b.error().to_string()) finding("chunked error", a.error().to_string() + " vs " + b.error().to_string());
-        return 0;
+    for (const auto* b : {&whole, &one, &two}) {
+        if (a.ok() != b->ok()) finding("chunked", "one parse failed, the other did not");
+        if (!a) {
+            if (a.error().to_string() != b->error().to_string())
+                finding("chunked error", a.error().to_string() + " vs " + b->error().to_string());
+            continue;
+        }
+        const std::string d = mesh_difference(a->mesh, (*b)->mesh);
+        if (!d.empty()) finding("chunked mesh", d);
+        if (a->warning_count != (*b)->warning_count) finding("chunked", "warning counts differ");
+        for (std::size_t i = 0; i < a->warnings.size() && i < (*b)->warnings.size(); ++i)
+            if (a->warnings[i].to_string() != (*b)->warnings[i].to_string()) finding("chunked", "warnings differ");
     }
-    const std::string d = mesh_difference(a->mesh, b->mesh);
-    if (!d.empty()) finding("chunked mesh", d);
-    if (a->warning_count != b->warning_count) finding("chunked", "warning counts differ");
+    if (!a) return 0;
     check_indices(a->mesh);
     if (a->warning_count == 0) {
         auto c = parse_obj_reference(encode_obj(a->mesh, ""), "rt.obj", o);
