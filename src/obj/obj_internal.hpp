@@ -221,23 +221,24 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
 // kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
 // loops need no bounds test (one compare and branch less per digit).
 // The value of the leading decimal digits of the 8 bytes at q, eight at a time (SWAR, little-endian loads):
-// their count in n (0 to 8) and, when 1 <= n <= 7, their value. A byte is a digit when its high nibble is 3 and
-// adding 6 keeps it so ('0'..'9' = 0x30..0x39); carries of those tests and of the subtraction of '0' run only
-// towards later bytes, so the bytes before the first non-digit are judged and converted exactly. The digits
-// are shifted to the top (zeros in front, as leading zeros) and summed pairwise: 10 a + b per byte pair,
-// 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
+// their count in n (0 to 8) and, when 1 <= n <= 7, their value. d = x - '0' per byte; a byte is a digit when
+// its d is at most 9, i.e. when neither d nor d + 0x76 has its high bit set (d <= 9 gives d + 0x76 <= 0x7F;
+// 10 <= d <= 0x7F gives 0x80..0xF5; d >= 0x80 has it). Borrows of the subtraction and carries of the addition
+// leave a byte only towards later bytes, and only from a non-digit, so the bytes up to the first non-digit
+// are judged and converted exactly. The digits are shifted to the top (zeros in front, as leading zeros) and
+// summed pairwise: 10 a + b per byte pair, 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
 [[gnu::always_inline]] inline std::uint64_t swar_digits(const char* q, int& n) {
     std::uint64_t x;
     std::memcpy(&x, q, sizeof x);
-    constexpr std::uint64_t kHi = 0xF0F0F0F0F0F0F0F0ull, k30 = 0x3030303030303030ull;
-    const std::uint64_t bad = ((x & kHi) ^ k30) | (((x + 0x0606060606060606ull) & kHi) ^ k30);
+    std::uint64_t d = x - 0x3030303030303030ull;
+    const std::uint64_t bad = (d | (d + 0x7676767676767676ull)) & 0x8080808080808080ull;
     if (bad == 0) {
         n = 8;
         return 0;
     }
     n = __builtin_ctzll(bad) >> 3;
     if (n == 0) return 0;
-    std::uint64_t d = (x - k30) << (64 - 8 * n);
+    d <<= 64 - 8 * n;
     d = (d * 2561) >> 8;
     d = ((d & 0x00FF00FF00FF00FFull) * 6553601) >> 16;
     return ((d & 0x0000FFFF0000FFFFull) * 42949672960001ull) >> 32;
