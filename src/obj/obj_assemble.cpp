@@ -137,13 +137,13 @@ Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads) {
 
 namespace {
 
-// Reserves est + est / 4 + 1024 elements; large arrays on 4 KiB pages (as reserve_exact) with the pages of
+// Reserves est + est / 4 + 64 elements; large arrays on 4 KiB pages (as reserve_exact) with the pages of
 // the first `est` elements added to `ranges` (faulted in by populate: the ones the parse is expected to write).
 template <class T>
 void reserve_estimate(std::vector<T>& v, std::int64_t est,
                       std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t e = static_cast<std::size_t>(std::min<std::int64_t>(std::max<std::int64_t>(est, 0), kMaxCount));
-    const std::size_t count = e + e / 4 + 1024;
+    const std::size_t count = e + e / 4 + 64;
     v.reserve(count);
     const std::size_t bytes = count * sizeof(T);
     if (bytes >= (std::size_t(4) << 20)) {

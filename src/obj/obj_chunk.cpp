@@ -88,9 +88,9 @@ private:
     // Numbers after a keyword: at most `max` of them into vals; returns the count or -1 on error.
     int numbers(float* vals, int max, const char* kw);
 
-    bool vertex();
-    bool texcoord();
-    bool normal();
+    [[gnu::always_inline]] inline bool vertex();
+    [[gnu::always_inline]] inline bool texcoord();
+    [[gnu::always_inline]] inline bool normal();
 
     // kind: 0 position, 1 texcoord, 2 normal.
     // One index at c.p. Fast path: scan_index (obj_internal.hpp).
@@ -127,7 +127,7 @@ private:
     // Called by every o/g/s/usemtl statement before it changes the state: ends the chunk's stateless prefix.
     void state_statement();
 
-    bool face(const char* ks);
+    [[gnu::always_inline]] inline bool face(const char* ks);
 
     bool line(const char* ks);
     bool point(const char* ks);
@@ -328,7 +328,7 @@ int ChunkParser<kOnePass>::numbers(float* vals, int max, const char* kw) {
 }
 
 template <bool kOnePass>
-bool ChunkParser<kOnePass>::vertex() {
+inline bool ChunkParser<kOnePass>::vertex() {
     float v[7];
     const std::int64_t line = c_.line;
     const int n = numbers(v, 7, "v");
@@ -362,7 +362,7 @@ bool ChunkParser<kOnePass>::vertex() {
 }
 
 template <bool kOnePass>
-bool ChunkParser<kOnePass>::texcoord() {
+inline bool ChunkParser<kOnePass>::texcoord() {
     float v[3] = {0.0f, 0.0f, 0.0f};
     const std::int64_t line = c_.line;
     const int n = numbers(v, 3, "vt");
@@ -377,7 +377,7 @@ bool ChunkParser<kOnePass>::texcoord() {
 }
 
 template <bool kOnePass>
-bool ChunkParser<kOnePass>::normal() {
+inline bool ChunkParser<kOnePass>::normal() {
     float v[3];
     const std::int64_t line = c_.line;
     const int n = numbers(v, 3, "vn");
@@ -584,7 +584,7 @@ void ChunkParser<kOnePass>::state_statement() {
 }
 
 template <bool kOnePass>
-bool ChunkParser<kOnePass>::face(const char* ks) {
+inline bool ChunkParser<kOnePass>::face(const char* ks) {
     const std::int64_t line = c_.line, col = col_of(c_, ks);
     const int nf = terminated_ ? fast_corners<true>() : fast_corners<false>();
     if (nf < 0 && !corners("f", true, true)) return false;

@@ -168,7 +168,7 @@ inline void skip_seps(Cursor& c) {
 inline bool at_stmt_end(const Cursor& c) { return c.p >= c.end || is_term(*c.p) || *c.p == '#'; }
 
 // Skips a comment (if any) and one terminator.
-inline void end_stmt(Cursor& c) {
+[[gnu::always_inline]] inline void end_stmt(Cursor& c) {
     while (c.p < c.end && !is_term(*c.p)) ++c.p;
     if (c.p < c.end) {
         c.p = skip_term(c.p, c.end);
@@ -553,7 +553,7 @@ Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& n
 Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
 
 // The one-pass path's arrays: each of m's (empty) arrays reserved for its estimated count plus a quarter
-// and 1024 elements (address space only: pages never written are not resident), large ones on 4 KiB pages
+// and 64 elements (address space only: pages never written are not resident), large ones on 4 KiB pages
 // as in allocate_mesh, and the pages of the estimated count itself faulted in beforehand.
 void reserve_mesh(Mesh& m, const Counts& estimate);
 
