@@ -510,8 +510,9 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
 // The chunks [off, off_end) of the text from `start`: each nominal end start + chunk_bytes moved forward to
 // the next statement boundary (SPEC 1.1).
 // Estimated element counts of the text from `start` for the one-pass path's reservations: the prescan of
-// the whole text when it is at most 1 MiB, else of 32 windows of 32 KiB spread evenly over it (each from the
-// byte after its first LF to its last LF), scaled by the text's size over the bytes counted. Only an
+// the whole text when it fits in the windows, else of 32 windows of 4 to 32 KiB (about 1/64 of the text in
+// all) spread evenly over it (each from the byte after its first LF to its last LF), scaled by the text's
+// size over the bytes counted. Only an
 // estimate: nothing but the arrays' capacity depends on it. False with errno set on a read error.
 bool estimate_counts(const TextSource& src, std::size_t start, Counts& out);
 

@@ -98,8 +98,11 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
 }
 
 bool estimate_counts(const TextSource& src, std::size_t start, Counts& out) {
-    constexpr std::size_t kWindow = std::size_t(32) << 10, kWindows = 32;
+    constexpr std::size_t kWindows = 32;
     const std::size_t bytes = src.size - start;
+    // About 1/64 of the text in all (under 2 % of the time of a prescan of the whole text), windows of 4 to
+    // 32 KiB.
+    const std::size_t kWindow = std::clamp<std::size_t>(bytes / (64 * kWindows), std::size_t(4) << 10, std::size_t(32) << 10);
     out = Counts{};
     if (bytes == 0) return true;
     std::vector<char> buf;
