@@ -20,9 +20,11 @@
 //    chunk size; `threads`/`chunk_bytes` only change speed.
 //
 // Memory: the file is mapped (mmap, MAP_POPULATE) chunk by chunk, chunks split at statement boundaries, each
-// unmapped when a pass is done with it (pread into a reused buffer where mapping fails); a first pass counts
-// every kind of element so each array is allocated once at its final size (no growth, no per-line
-// allocation). Peak memory is therefore about the size of the Mesh plus the chunks in flight.
+// unmapped when a pass is done with it (pread into a reused buffer where mapping fails); on several threads a
+// first pass counts every kind of element so each array is allocated once at its final size (no growth, no
+// per-line allocation); on one thread there is one pass, into arrays reserved from a sampled estimate (a
+// quarter more; untouched capacity is address space, not memory), grown only where the estimate fell short.
+// Peak memory is therefore about the size of the Mesh plus the chunks in flight.
 #pragma once
 
 #include "facetex/common.hpp"

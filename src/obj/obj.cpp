@@ -8,7 +8,9 @@
 // chunks (usemtl/g/o/s) is recorded as "inherit" and fixed up in chunk order by pass 3. Names are resolved to
 // global ids by first appearance in chunk order, which equals first appearance in the file. Hence the result
 // is identical for any chunking and thread count; parse_obj_reference (obj_ref.cpp, one chunk, one thread)
-// is the plain reference path. obj_internal.hpp lists the file of each step.
+// is the plain reference path. On one thread parse_obj/load_obj_file take the one-pass path instead
+// (parse_one_pass: no prescan, the same pass-2 code; any error falls back to the passes above).
+// obj_internal.hpp lists the file of each step.
 #include "facetex/obj.hpp"
 
 #include "obj_internal.hpp"

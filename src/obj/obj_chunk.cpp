@@ -2,6 +2,9 @@
 // size. Indices are validated as they are read (the totals are known from pass 1); state set by an earlier
 // chunk (usemtl/g/o/s) is recorded as "inherit" and names as chunk-local ids, both fixed up in pass 3.
 // Polygons are stored as provisional fans and triangulated in pass 3, when every position is known.
+// ChunkParser<true> is the one-pass variant (parse_chunk_appending, SPEC 1.5): the same statements into arrays
+// whose sizes it keeps ahead of the writes, indices bounded by the counts so far on the fast path and by
+// kMaxCount on the general one (its maxima are checked by the caller after the last chunk).
 #include "obj_internal.hpp"
 
 #include <charconv>

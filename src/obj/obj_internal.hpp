@@ -6,7 +6,8 @@
 //   obj_scan_avx2.cpp  and by this file for AVX2 (chosen at run time)
 //   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
 //   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
-//   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
+//   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays; or, in one pass,
+//                      into arrays it grows, indices checked after the last chunk)
 //   obj_source.cpp     where the text comes from (memory or mapped chunks) and the file-side boundary search
 //   obj_assemble.cpp   allocation, merging chunks (names, crossing state), pass 3 (state fix-up, triangulation),
 //                      per-vertex attributes
