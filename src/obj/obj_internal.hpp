@@ -6,7 +6,8 @@
 //   obj_scan_avx2.cpp  and by this file for AVX2 (chosen at run time)
 //   obj_lex.cpp        cursor helpers shared with the MTL reader (names, rest of line, quoting)
 //   obj_float.cpp      correctly rounded numbers (fast path here, from_chars fallback there)
-//   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays)
+//   obj_chunk.cpp      pass 2: the chunk parser (statements into the preallocated arrays; or, in one pass,
+//                      into arrays it grows, indices checked after the last chunk)
 //   obj_source.cpp     where the text comes from (memory or mapped chunks) and the file-side boundary search
 //   obj_assemble.cpp   allocation, merging chunks (names, crossing state), pass 3 (state fix-up, triangulation),
 //                      per-vertex attributes
@@ -168,7 +169,7 @@ inline void skip_seps(Cursor& c) {
 inline bool at_stmt_end(const Cursor& c) { return c.p >= c.end || is_term(*c.p) || *c.p == '#'; }
 
 // Skips a comment (if any) and one terminator.
-inline void end_stmt(Cursor& c) {
+[[gnu::always_inline]] inline void end_stmt(Cursor& c) {
     while (c.p < c.end && !is_term(*c.p)) ++c.p;
     if (c.p < c.end) {
         c.p = skip_term(c.p, c.end);
@@ -221,23 +222,24 @@ inline constexpr double kPow10d[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
 // kTerminated: the caller knows that end[-1] is a terminator, which stops every digit run before end, so the
 // loops need no bounds test (one compare and branch less per digit).
 // The value of the leading decimal digits of the 8 bytes at q, eight at a time (SWAR, little-endian loads):
-// their count in n (0 to 8) and, when 1 <= n <= 7, their value. A byte is a digit when its high nibble is 3 and
-// adding 6 keeps it so ('0'..'9' = 0x30..0x39); carries of those tests and of the subtraction of '0' run only
-// towards later bytes, so the bytes before the first non-digit are judged and converted exactly. The digits
-// are shifted to the top (zeros in front, as leading zeros) and summed pairwise: 10 a + b per byte pair,
-// 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
+// their count in n (0 to 8) and, when 1 <= n <= 7, their value. d = x - '0' per byte; a byte is a digit when
+// its d is at most 9, i.e. when neither d nor d + 0x76 has its high bit set (d <= 9 gives d + 0x76 <= 0x7F;
+// 10 <= d <= 0x7F gives 0x80..0xF5; d >= 0x80 has it). Borrows of the subtraction and carries of the addition
+// leave a byte only towards later bytes, and only from a non-digit, so the bytes up to the first non-digit
+// are judged and converted exactly. The digits are shifted to the top (zeros in front, as leading zeros) and
+// summed pairwise: 10 a + b per byte pair, 100 a + b per 16-bit pair, 10^4 a + b for the two 32-bit halves.
 [[gnu::always_inline]] inline std::uint64_t swar_digits(const char* q, int& n) {
     std::uint64_t x;
     std::memcpy(&x, q, sizeof x);
-    constexpr std::uint64_t kHi = 0xF0F0F0F0F0F0F0F0ull, k30 = 0x3030303030303030ull;
-    const std::uint64_t bad = ((x & kHi) ^ k30) | (((x + 0x0606060606060606ull) & kHi) ^ k30);
+    std::uint64_t d = x - 0x3030303030303030ull;
+    const std::uint64_t bad = (d | (d + 0x7676767676767676ull)) & 0x8080808080808080ull;
     if (bad == 0) {
         n = 8;
         return 0;
     }
     n = __builtin_ctzll(bad) >> 3;
     if (n == 0) return 0;
-    std::uint64_t d = (x - k30) << (64 - 8 * n);
+    d <<= 64 - 8 * n;
     d = (d * 2561) >> 8;
     d = ((d & 0x00FF00FF00FF00FFull) * 6553601) >> 16;
     return ((d & 0x0000FFFF0000FFFFull) * 42949672960001ull) >> 32;
@@ -416,12 +418,23 @@ struct ChunkResult {
     std::int64_t recognized = 0, unknown = 0;
     std::int64_t first_unknown_line = 0;
     std::string first_unknown;
+    // One pass only: the largest 1-based position, texcoord and normal index read (0 for none), which the
+    // caller checks against the final counts.
+    std::uint64_t max_index[3] = {0, 0, 0};
 };
 
 // Pass 2 on one chunk: parses r.begin..r.end (statements of the global lines after r.base.lines) into the
 // arrays of `sinks` at the offsets r.base, indices validated against `totals`. Sets r.failed and r.error on the
 // first error; fills r's name tables, crossing state, warnings, colours and w.
 void parse_chunk(ChunkResult& r, const Counts& totals, const Sinks& sinks, const ObjOptions& opt);
+
+// Pass 2 without pass 1 (the one-pass path: one thread, chunks in file order, obj.cpp): as parse_chunk, with
+// r.base set by the caller from the chunks before it, but every element appended to m's arrays (reserved
+// from an estimate; they grow where it fell short) and every index bounded only by kMaxCount, its largest
+// value per kind in r.max_index for the caller to check against the final counts (an index past them is
+// not an error here: the two-pass path reports it, with its line and column). r.count is set to what the
+// chunk holds (r.done, its lines).
+void parse_chunk_appending(ChunkResult& r, Mesh& m, const ObjOptions& opt);
 
 // ---------------------------------------------------------------------------------------------------
 // The text source and the chunks (obj_source.cpp).
@@ -486,6 +499,9 @@ struct ChunkPlan {
     std::size_t chunk_bytes = kWholeText;
     int threads = 1;
     bool map_file = true;  // false: file chunks always read with pread (the tests reach that fallback so)
+    // One pass instead of the prescan and pass 2 (obj.cpp, parse_one_pass): for one thread, where pass 1's
+    // counts buy no parallelism. The result is the same; on any error the two-pass path gives it.
+    bool one_pass = false;
 };
 
 // Where the statements start: the header checks (UTF-16 byte order marks, binary bytes in the first 4 KiB)
@@ -494,6 +510,13 @@ Result<std::size_t> check_text_header(const TextSource& src, const std::string& 
 
 // The chunks [off, off_end) of the text from `start`: each nominal end start + chunk_bytes moved forward to
 // the next statement boundary (SPEC 1.1).
+// Estimated element counts of the text from `start` for the one-pass path's reservations: the prescan of
+// the whole text when it fits in the windows, else of 32 windows of 4 to 32 KiB (about 1/64 of the text in
+// all) spread evenly over it (each from the byte after its first LF to its last LF), scaled by the text's
+// size over the bytes counted. Only an
+// estimate: nothing but the arrays' capacity depends on it. False with errno set on a read error.
+bool estimate_counts(const TextSource& src, std::size_t start, Counts& out);
+
 Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t start, std::size_t chunk_bytes,
                                             const std::string& name);
 
@@ -530,6 +553,11 @@ Result<Counts> sum_counts(std::vector<ChunkResult>& chunks, const std::string& n
 // Sizes every array of m to its final count, allocated once (large ones on 4 KiB pages, faulted in on
 // `threads` threads), and returns the write pointers of pass 2.
 Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads);
+
+// The one-pass path's arrays: each of m's (empty) arrays reserved for its estimated count plus a quarter
+// and 64 elements (address space only: pages never written are not resident), large ones on 4 KiB pages
+// as in allocate_mesh, and the pages of the estimated count itself faulted in beforehand.
+void reserve_mesh(Mesh& m, const Counts& estimate);
 
 // After pass 2: the first failed chunk's error (file order), or success.
 Status first_chunk_error(const std::vector<ChunkResult>& chunks, const std::string& name);
