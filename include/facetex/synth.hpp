@@ -84,6 +84,13 @@ struct SynthOptions {
     std::vector<double> truth_yaws{-60.0, -30.0, -15.0, 0.0, 15.0, 30.0, 60.0};
     int threads = 0;
     std::optional<TemplateOptions> template_deform;  // also write the template (below)
+    // --light (SPEC.md §6.11): each photo lit by its own directional light, Lambert with an ambient term (the
+    // rasterizer's Shade::lambert, §5.7: texture × (ambient + diffuse·max(n·l, 0))), before the exposure gain.
+    // View v's light, in its camera's frame (x right, y up, z toward the camera), is light_dirs[v mod count];
+    // the truth stays unlit.
+    bool light = false;
+    double ambient = 0.3, diffuse = 0.7;
+    std::vector<glm::dvec3> light_dirs{{-0.45, 0.50, 0.74}, {0.30, 0.35, 0.89}, {0.55, 0.15, 0.82}};
 };
 
 // Writes into `dir` (created; files replaced atomically one by one): NAME.png per photo, matte/NAME.png (true

@@ -106,6 +106,10 @@ enum class ViewAssign {
 
 enum class GainMode { none, automatic };
 
+// De-lighting (SPEC.md §6.17): none = the samples as the photos give them; automatic = per view a smooth
+// shading in the surface normal estimated jointly from all views and divided out of that view's samples.
+enum class DelightMode { none, automatic };
+
 // best_view: how the per-triangle choice is regularised (SPEC.md §6.7).
 enum class SeamRule {
     mrf,       // seam-aware labelling (Lempitsky & Ivanov 2007): alpha-expansion over an integer MRF
@@ -165,6 +169,7 @@ struct BakeOptions {
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
     const ThesisBake* thesis = nullptr;      // set: the thesis' method instead of pinhole cameras
+    DelightMode delight = DelightMode::automatic;  // sampling option: prepare_bake de-lights the samples
     Progress* progress = nullptr;            // optional, never changes a byte: the stages of
                                              // bake_progress_stages (prepare_bake and finish_bake in turn)
 };
@@ -175,6 +180,23 @@ struct SeamReport {
     std::uint64_t edges = 0;        // adjacent texel pairs across the seam
     double delta_e_before = 0.0;    // mean CIE76 ΔE across it in the hard cut of raw samples
     double delta_e_after = 0.0;     // ... in the final texture (gains + blending)
+};
+
+// What de-lighting did (SPEC.md §6.17). s_v(n) = Σ_k coefficients[v][k]·m_k(n), m_k the basis monomials.
+struct DelightReport {
+    bool applied = false;                          // the samples were divided by the shadings
+    std::string skipped;                           // automatic but not applied: why ("" otherwise)
+    int degree = 0;                                // polynomial degree D of the basis ((D + 1)² functions)
+    std::string basis;                             // the basis in words
+    std::vector<std::vector<double>> coefficients; // per view, after the scale fix (max over seen normals = 1)
+    std::vector<double> shading_min, shading_max;  // per view over the texels it has a sample for
+    std::uint64_t fit_texels = 0;                  // texels of the fit grid with a usable sample
+    std::uint64_t samples = 0;                     // samples divided
+    std::uint64_t floored = 0;                     // ... whose shading was raised to the floor
+    std::uint64_t clamped = 0;                     // ... with a channel above 255 after the division
+    double clamped_fraction = 0.0;                 // clamped / samples
+    double ratio_cost_constant = 0.0;              // the ratio equations' cost with constant shadings
+    double ratio_cost_lit = 0.0;                   // ... with the lights found (applied when < 0.5 × constant)
 };
 
 struct BakeReport {
@@ -206,6 +228,7 @@ struct BakeReport {
     std::uint64_t face_core_triangles = 0;   // ... core triangles some view sees (MRF nodes)
     std::uint64_t face_core_owned = 0;       // ... of those, the ones the owner sees: fixed to it
     int blend_levels = 0;
+    DelightReport delight;
 };
 
 struct BakeResult {
@@ -214,12 +237,17 @@ struct BakeResult {
     Image seen_mask;     // 1 channel: 255 where at least one view contributes
     Image source_map;    // RGB: per texel, the colour of the view with the largest weight (figure)
     Image weight_map;    // 1 channel: the largest weight, 0..255 (figure)
+    // De-lighting applied (report.delight.applied), else empty: per view its shading s_v at every atlas texel
+    // with a triangle (⌊255·s + 0.5⌋ clamped, 255 elsewhere), and the samples' weighted mean shading per
+    // texel (255 where no view has a sample): texture × shading / 255 is the atlas with the light left in.
+    std::vector<Image> view_shading;
+    Image shading;
     BakeReport report;
 };
 
 // Two phases, so gains and blending can be changed without sampling the photos again (the viewer's
 // illumination buttons, figure 5.3): prepare_bake() rasterizes the atlas and samples every view (sampling
-// options: texture_size, grazing_cos, cos_power, feather_px, matte_min, depth_tolerance, thesis);
+// options: texture_size, grazing_cos, cos_power, feather_px, matte_min, depth_tolerance, thesis, delight);
 // finish_bake() solves and applies gains, assigns views, blends and fills (the other options). The cache
 // refers to `mesh`, which must outlive it. bake_texture() = finish_bake(prepare_bake()).
 struct BakeCache;

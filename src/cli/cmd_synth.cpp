@@ -34,6 +34,7 @@ int run(Args& args, Context& ctx) {
         o.gains = *v;
     }
     o.size = static_cast<int>(args.option_int("--size", 16, 8192).value_or(1024));
+    o.light = args.flag("--light");
     o.seed = static_cast<std::uint32_t>(args.option_int("--seed", 0, 0xFFFFFFFFll).value_or(1));
     o.supersample = static_cast<int>(args.option_int("--supersample", 1, 4).value_or(2));
     std::optional<double> strength;
@@ -130,12 +131,15 @@ int run(Args& args, Context& ctx) {
 RegisterCommand reg({"synth", "render a synthetic three-view green-screen capture with exact cameras and truth",
                      "usage: facetex synth (--mesh M.obj --texture T.png | --procedural) -o DIR\n"
                      "                     [--yaw -45,0,45] [--gains 0.85,1,1.15] [--size 1024] [--seed S]\n"
-                     "                     [--supersample K] [--force]\n"
+                     "                     [--supersample K] [--light] [--force]\n"
                      "                     [--template-deform S [--template-landmarks MAP.json]]\n\n"
                      "Renders the textured mesh with the facetex rasterizer (K×K supersampled, default 2) onto an\n"
                      "uneven green backdrop (gradient, noise, soft shadow, green spill on edge pixels), one exposure\n"
                      "gain per view. Writes DIR/left.png, front.png, right.png, matte/ (true alpha), cameras.json,\n"
                      "and truth/ (unlit gain-1 renders from yaw -60..60 with masks and truth_cameras.json).\n"
+                     "--light lights each photo by its own directional light (Lambert, ambient 0.3, diffuse 0.7;\n"
+                     "in camera coordinates left (-0.45,0.50,0.74), front (0.30,0.35,0.89), right (0.55,0.15,0.82),\n"
+                     "like captures/lps_lit); the truth stays unlit. cameras.json states each light.\n"
                      "--procedural uses the built-in procedural head and also writes DIR/mesh.obj, texture.png.\n"
                      "--template-deform S (0..1) also writes a template: the head deformed smoothly into another\n"
                      "person of the same topology (jaw +12 %, eye distance +8 %, nose +20 %, skull +10 %, scale\n"

@@ -150,6 +150,10 @@ void parse_bake_options(Args& args, TextureArgs& a) {
     job.bake.mrf_unseen_factor = static_cast<int>(args.option_int("--seam-unseen-factor", 0, 64).value_or(job.bake.mrf_unseen_factor));
     job.bake.seam_regions = parse_seam_regions(args.option_or("--seam-regions", ""));
     a.gain = args.option_or("--gain", "auto");
+    const std::string delight = args.option_or("--delight", "auto");
+    if (delight == "auto") job.bake.delight = DelightMode::automatic;
+    else if (delight == "none") job.bake.delight = DelightMode::none;
+    else throw UsageError("--delight: expected auto or none, got '" + delight + "'");
     job.bake.blend_levels = static_cast<int>(args.option_int("--blend-levels", 1, 16).value_or(0));
     job.turntable = static_cast<int>(args.option_int("--turntable", 0, 360).value_or(8));
     job.render_size = static_cast<int>(args.option_int("--render-size", 16, 8192).value_or(512));
@@ -372,6 +376,9 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --gain-adjust left=G,... manual multipliers on top of the automatic gains\n"
                      "  --gains-file gains.json  the same from {\"gains\": {\"left\": G, \"front\": G, \"right\": G}}\n"
                      "                          (+ optional \"automatic\": false = --gain none; facetex view's 's')\n"
+                     "  --delight auto|none     divide each photo's lighting out before fusing (default auto:\n"
+                     "                          per view a shading polynomial in the surface normal, fitted\n"
+                     "                          jointly over the views, SPEC.md 6.17); none = the photos as lit\n"
                      "  --blend-levels N        multi-band levels (default from the atlas size; 1 = plain mean)\n"
                      "  --feather PX            weight ramp from matte/occlusion edges (default 8)\n"
                      "  --truth DIR             evaluate against DIR/truth_cameras.json renders (PSNR in report)\n"

@@ -57,6 +57,37 @@ Json bake_json(const BakeOptions& bo, const BakeReport& R) {
     return bj;
 }
 
+// "delight" (SPEC.md §6.17): the mode, whether it was applied (or why not), the shading model, per view its
+// coefficients and shading range, and the counts of floored and clamped samples.
+Json delight_json(const std::vector<BakeView>& views, const BakeOptions& bo, const BakeReport& R) {
+    const DelightReport& D = R.delight;
+    Json j = Json::object();
+    j.set("mode", Json::string(delight_mode_word(bo.delight)));
+    j.set("applied", Json::boolean(D.applied));
+    if (bo.delight == DelightMode::none) return j;
+    if (!D.skipped.empty()) j.set("skipped", Json::string(D.skipped));
+    j.set("model", Json::string("polynomial in the unit normal (world), degree " + std::to_string(D.degree)));
+    j.set("basis", Json::string(D.basis));
+    j.set("fit_texels", num(static_cast<double>(D.fit_texels)));
+    Json per = Json::array();
+    for (std::size_t v = 0; v < D.coefficients.size() && v < views.size(); ++v) {
+        Json pv = Json::object();
+        pv.set("view", Json::string(views[v].name));
+        Json c = Json::array();
+        for (double x : D.coefficients[v]) c.push(num(x));
+        pv.set("coefficients", c);
+        pv.set("shading_min", num(D.shading_min[v]));
+        pv.set("shading_max", num(D.shading_max[v]));
+        per.push(pv);
+    }
+    j.set("views", per);
+    j.set("samples", num(static_cast<double>(D.samples)));
+    j.set("floored", num(static_cast<double>(D.floored)));
+    j.set("clamped", num(static_cast<double>(D.clamped)));
+    j.set("clamped_fraction", num(D.clamped_fraction));
+    return j;
+}
+
 // "views": per view its gains, the exposure they estimate (and the one the cameras file states), its texels.
 Json views_json(const std::vector<BakeView>& views, const std::vector<double>& file_gain, const BakeOptions& bo,
                 const BakeReport& R) {
@@ -151,6 +182,7 @@ Json make_report(const TextureJob& job, const Mesh& mesh, const std::vector<Bake
     rep.set("alignment", cameras.alignment);
     rep.set("bake", bake_json(bo, R));
     rep.set("views", views_json(views, cameras.file_gain, bo, R));
+    rep.set("delight", delight_json(views, bo, R));
     rep.set("coverage", coverage_json(R));
     rep.set("seams", seams_json(views, bo, R));
     rep.set("truth", truth);

@@ -53,6 +53,7 @@ Json psnr_json(const ErrorStats& s);
 const char* assign_word(ViewAssign a);   // "weighted", "best-view"
 const char* seam_rule_word(SeamRule r);  // "mrf", "majority"
 const char* gain_mode_word(GainMode g);  // "automatic", "none"
+const char* delight_mode_word(DelightMode m);  // "automatic", "none"
 
 // Runs every task, up to `threads` at once (parallel.hpp's pool; 0 = default_threads()), in list order as
 // threads come free, and returns the first failed status in list order: every task runs, so neither the

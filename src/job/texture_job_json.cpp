@@ -33,6 +33,7 @@ constexpr ModeWord<FigureMode> kFigureWords[] = {
 // The bake's modes (texture.hpp), as the job record and report.json spell them.
 constexpr ModeWord<ViewAssign> kAssignWords[] = {{ViewAssign::weighted, "weighted"}, {ViewAssign::best_view, "best-view"}};
 constexpr ModeWord<GainMode> kGainWords[] = {{GainMode::automatic, "automatic"}, {GainMode::none, "none"}};
+constexpr ModeWord<DelightMode> kDelightWords[] = {{DelightMode::automatic, "automatic"}, {DelightMode::none, "none"}};
 constexpr ModeWord<SeamRule> kSeamWords[] = {{SeamRule::mrf, "mrf"}, {SeamRule::majority, "majority"}};
 
 // Contract: every value of E is in the table.
@@ -71,6 +72,7 @@ namespace job_steps {
 const char* assign_word(ViewAssign a) { return word_of(kAssignWords, a); }
 const char* seam_rule_word(SeamRule r) { return word_of(kSeamWords, r); }
 const char* gain_mode_word(GainMode g) { return word_of(kGainWords, g); }
+const char* delight_mode_word(DelightMode m) { return word_of(kDelightWords, m); }
 
 }  // namespace job_steps
 
@@ -153,6 +155,7 @@ Json texture_job_to_json(const TextureJob& job) {
     }
     o.set("seam_regions", regs);
     o.set("gutter_px", Json::number(b.gutter_px));
+    o.set("delight", Json::string(job_steps::delight_mode_word(b.delight)));
     j.set("bake", o);
     return j;
 }
@@ -215,6 +218,7 @@ struct Reader {
 
 std::optional<ViewAssign> parse_assign(const std::string& s) { return value_of(kAssignWords, s); }
 std::optional<GainMode> parse_gains(const std::string& s) { return value_of(kGainWords, s); }
+std::optional<DelightMode> parse_delight(const std::string& s) { return value_of(kDelightWords, s); }
 std::optional<SeamRule> parse_seam_rule(const std::string& s) { return value_of(kSeamWords, s); }
 
 // "seam_regions": [{"name": S, "lo": [x, y, z], "hi": [x, y, z], "uv": B}, ...] into b.seam_regions.
@@ -274,6 +278,7 @@ void read_bake_options(Reader& r, const Json& v, BakeOptions& b) {
         else if (bk == "mrf_unseen_factor") r.integer(bv, bk, 0, 64, b.mrf_unseen_factor);
         else if (bk == "seam_regions") read_seam_regions(r, bv, b.seam_regions);
         else if (bk == "gutter_px") r.integer(bv, bk, 0, 1000, b.gutter_px);
+        else if (bk == "delight") r.mode(bv, bk, parse_delight, "\"automatic\" or \"none\"", b.delight);
         else r.fail(bv, "unknown bake option \"" + bk + "\"");
         if (!r.ok) break;
     }

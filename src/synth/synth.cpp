@@ -182,6 +182,8 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
     if (!textured || texture.empty()) return Error("synth: the mesh needs texture coordinates and a texture");
     for (double g : o.gains)
         if (!(g > 0.0) || g > 4.0) return Error("synth: gains must be in (0, 4]");
+    if (o.light && (o.light_dirs.empty() || !(o.ambient >= 0.0 && o.ambient <= 1.0) || !(o.diffuse >= 0.0 && o.diffuse <= 1.0)))
+        return Error("synth: the light needs a direction and ambient, diffuse in [0, 1]");
     if (o.template_deform) {
         const double ts = o.template_deform->strength;
         if (!(ts >= 0.0 && ts <= 1.0)) return Error("synth: the template strength must be in [0, 1], got " + json_number(ts));
@@ -208,7 +210,30 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
         cam.name = o.names[v];
         photo_cams.push_back(cam);
         Framebuffer fb(SK, SK, Rgba8{0, 0, 0, 0});
-        Status st = draw_textured(mesh, tex, hi, fb, o.threads);
+        glm::dvec3 light_world(0.0);
+        Status st;
+        if (o.light) {
+            // The camera-frame direction into the world: l_world = Rᵀ·l_cam, R the view matrix' rotation
+            // (R_ik = view[k][i], column-major), sums in i order, binary64, then rounded to binary32.
+            const glm::dvec3& lc = o.light_dirs[v % o.light_dirs.size()];
+            const glm::dmat4 V(hi.view);
+            for (int k = 0; k < 3; ++k) light_world[k] = ((V[k][0] * lc.x) + (V[k][1] * lc.y)) + (V[k][2] * lc.z);
+            RenderParams rp;
+            rp.view = hi.view;
+            rp.proj = hi.proj;
+            rp.cull = Cull::none;
+            rp.shade = Shade::lambert;
+            rp.texture = &tex;
+            rp.sampler.filter = Filter::bilinear;
+            rp.sampler.wrap = Wrap::repeat;
+            rp.light_dir = glm::vec3(light_world);
+            rp.ambient = static_cast<float>(o.ambient);
+            rp.diffuse = static_cast<float>(o.diffuse);
+            rp.threads = o.threads;
+            st = render(mesh, rp, fb);
+        } else {
+            st = draw_textured(mesh, tex, hi, fb, o.threads);
+        }
         if (!st) return st;
         // Box-filter the K×K samples: colour = mean of covered samples, alpha = covered share.
         Image fg(S, S, 3), alpha(S, S, 1);
@@ -277,6 +302,13 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
         j.set("matte", Json::string("matte/" + file));
         j.set("yaw_deg", Json::number(o.yaws[v]));
         j.set("gain", Json::number(o.gains[v]));
+        if (o.light) {  // stated like the lps_lit captures' (the bake never reads them)
+            Json lw = Json::array();
+            for (int k = 0; k < 3; ++k) lw.push(Json::number(static_cast<double>(static_cast<float>(light_world[k]))));
+            j.set("light_dir_world", lw);
+            j.set("ambient", Json::number(o.ambient));
+            j.set("diffuse", Json::number(o.diffuse));
+        }
         views.push(j);
     }
     Json doc = Json::object();

@@ -45,6 +45,12 @@ Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>&
     TexelSamples ts = sample_texels(mesh, *atlas, vd, o, depth_tol);  // C. per texel and view (§6.4–6.5)
     vd.clear();
     BakeCachePtr cache(new BakeCache);
+    if (o.delight == DelightMode::automatic) {  // D. de-lighting (§6.17), in place on the samples
+        DelightOutput dl = delight_samples(mesh, *atlas, o.texture_size, views.size(), ts.samples, o.threads);
+        cache->delight = std::move(dl.report);
+        cache->view_shading = std::move(dl.view_shading);
+        cache->shading = std::move(dl.shading);
+    }
     cache->mesh = &mesh;
     for (const BakeView& v : views) cache->names.push_back(v.name);
     cache->prepared = o;
@@ -72,6 +78,7 @@ BakeOptions fusing_options(const BakeOptions& prepared, const BakeOptions& optio
     o.matte_min = prepared.matte_min;
     o.depth_tolerance = prepared.depth_tolerance;
     o.thesis = prepared.thesis;
+    o.delight = prepared.delight;
     // An unseen-view label takes its texels from that view's hole-filled layer; one blend level builds no
     // layers, so there a view may never take a triangle it does not see.
     if (options.blend_levels == 1) o.mrf_unseen_factor = 0;
@@ -87,6 +94,9 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     BakeResult res;
     BakeReport& rep = res.report;
     measure_coverage(cache, res);
+    rep.delight = cache.delight;
+    res.view_shading = cache.view_shading;
+    res.shading = cache.shading;
     auto gains = solve_view_gains(cache, o);  // D. §6.6
     if (!gains) return gains.error();
     rep.gains = gains->gains;

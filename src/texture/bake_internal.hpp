@@ -39,6 +39,9 @@ struct BakeCache {
     std::vector<Sample> samples;                // texels × NV
     std::vector<std::uint8_t> visible;          // texel seen by some view at a usable angle
     std::vector<std::uint8_t> near_split;       // thesis: texel near a split plane
+    DelightReport delight;                      // what de-lighting did to `samples` (§6.17)
+    std::vector<Image> view_shading;            // BakeResult's, filled by de-lighting
+    Image shading;
 };
 
 namespace bake {
@@ -92,6 +95,19 @@ struct TexelSamples {
 // §6.4–6.5: per texel and view a sample and its weight. Rows in parallel, each writing only its own texels.
 TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::vector<ViewData>& views,
                            const BakeOptions& o, double depth_tol);
+
+// delight.cpp: §6.17. Estimates per view a shading polynomial in the normal from `samples` (texels × NV, the
+// atlas' texel_tri / texel_copy / copies give each texel's normal as §6.4 interpolates it) and divides every
+// sample by its view's shading (floor, rounding, weights: SPEC.md §6.17), in place. Rows in parallel, same
+// bytes for any thread count. When the fit cannot be made (fewer than 2 views, too few usable samples,
+// singular equations) the samples are left as they are and report.skipped says why.
+struct DelightOutput {
+    DelightReport report;
+    std::vector<Image> view_shading;  // BakeResult::view_shading (empty when not applied)
+    Image shading;                    // BakeResult::shading
+};
+DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
+                              std::vector<Sample>& samples, int threads);
 
 // ---- finish_bake's steps --------------------------------------------------------------------------------
 
