@@ -182,14 +182,16 @@ struct SeamReport {
     double delta_e_after = 0.0;     // ... in the final texture (gains + blending)
 };
 
-// What de-lighting did (SPEC.md §6.17). s_v(n) = Σ_k coefficients[v][k]·m_k(n), m_k the basis monomials.
+// What de-lighting did (SPEC.md §6.17).
 struct DelightReport {
     bool applied = false;                          // the samples were divided by the shadings
     std::string skipped;                           // automatic but not applied: why ("" otherwise)
     int degree = 0;                                // polynomial degree D of the basis ((D + 1)² functions)
-    std::string basis;                             // the basis in words
-    std::vector<std::vector<double>> coefficients; // per view, after the scale fix (max over seen normals = 1)
+    std::string basis;                             // the model in words
+    std::vector<std::vector<double>> coefficients; // per view: ambient A, diffuse B, light l (x, y, z):
+                                                   // s(n) = A + B·max(n·l, 0), max over seen normals = 1
     std::vector<double> shading_min, shading_max;  // per view over the texels it has a sample for
+    std::vector<double> exposure;                  // per view: exposure × light strength / the reference's
     std::uint64_t fit_texels = 0;                  // texels of the fit grid with a usable sample
     std::uint64_t samples = 0;                     // samples divided
     std::uint64_t floored = 0;                     // ... whose shading was raised to the floor

@@ -162,6 +162,53 @@ void blending_figures(FigurePlan& plan, const JobBake& bake) {
                    bake.result.texture, "texture.png");  // the same image as texture.png
 }
 
+// De-lighting (SPEC.md §6.17), when applied: per view its shading s_v drawn from its camera (the view's shading
+// atlas on the mesh: 255 = 1) and its photo divided by it where the mesh covers the pixel (⌊(c·255 + g/2) / g⌋,
+// g = max(shading, 51), clamped); the albedo atlas (texture.png) beside the shaded one (texture × the samples'
+// mean shading / 255, rounded: the light left in).
+void delight_figures(FigurePlan& plan, const Mesh& mesh, const std::vector<BakeView>& views, const Segmentation& seg,
+                     const BakeResult& B) {
+    if (!B.report.delight.applied || B.view_shading.size() != views.size()) return;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        const std::string& n = views[v].name;
+        auto shading_render = [&mesh, &views, &B, v]() -> Result<Image> {
+            const Image& sh = B.view_shading[v];
+            Image grey(sh.width, sh.height, 3);
+            for (std::size_t i = 0; i < sh.data.size(); ++i)
+                for (std::size_t k = 0; k < 3; ++k) grey.data[i * 3 + k] = sh.data[i];
+            auto fb = render_textured(mesh, make_texture(grey.view()), views[v].camera, 1, false);
+            if (!fb) return fb.error();
+            return std::move(fb->color);
+        };
+        plan.add("delight_" + n + "_shading.png", "de-light: " + n + " shading", shading_render);
+        plan.add("delight_" + n + "_delit.png", "de-light: " + n + " photo de-lit", [&views, &seg, v, shading_render]() -> Result<Image> {
+            auto sh = shading_render();
+            if (!sh) return sh.error();
+            Image out = to_image(loaded_photo(views[v], seg.originals[v]).view());
+            for (int y = 0; y < out.height; ++y)
+                for (int x = 0; x < out.width; ++x) {
+                    const std::uint8_t* s = sh->pixel(x, y);
+                    if (s[3] == 0) continue;
+                    const int g = std::max<int>(s[0], 51);
+                    std::uint8_t* c = out.pixel(x, y);
+                    for (int k = 0; k < 3; ++k) c[k] = static_cast<std::uint8_t>(std::min(255, (c[k] * 255 + g / 2) / g));
+                }
+            return out;
+        });
+    }
+    plan.add_image("delight_albedo_atlas.png", "de-light: albedo atlas (texture.png)", B.texture, "texture.png");
+    plan.add("delight_shaded_atlas.png", "de-light: atlas with the light left in", [&B]() -> Result<Image> {
+        Image out = B.texture;
+        const int ch = out.channels;
+        for (std::size_t i = 0; i < B.shading.data.size(); ++i)
+            for (int k = 0; k < ch && k < 3; ++k) {
+                std::uint8_t& c = out.data[i * static_cast<std::size_t>(ch) + static_cast<std::size_t>(k)];
+                c = static_cast<std::uint8_t>((c * B.shading.data[i] + 127) / 255);
+            }
+        return out;
+    });
+}
+
 // 5.4: the textured model from the front camera and from a novel view (yaw 30, pitch 10).
 void model_figures(FigurePlan& plan, const TextureJob& job, const Mesh& mesh, const std::vector<BakeView>& views,
                    const Outputs& out) {
@@ -236,6 +283,7 @@ Result<Json> write_figures(const TextureJob& job, const OutputDir& stage, const 
     mesh_figures(plan, mesh, views, seg, bake, param);
     source_figures(plan, mesh, views, bake.result);
     blending_figures(plan, bake);
+    delight_figures(plan, mesh, views, seg, bake.result);
     model_figures(plan, job, mesh, views, out);
     return save_figures(job, stage, plan, progress);
 }

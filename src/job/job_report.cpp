@@ -66,8 +66,10 @@ Json delight_json(const std::vector<BakeView>& views, const BakeOptions& bo, con
     j.set("applied", Json::boolean(D.applied));
     if (bo.delight == DelightMode::none) return j;
     if (!D.skipped.empty()) j.set("skipped", Json::string(D.skipped));
-    j.set("model", Json::string("polynomial in the unit normal (world), degree " + std::to_string(D.degree)));
-    j.set("basis", Json::string(D.basis));
+    j.set("model", Json::string(D.basis));
+    j.set("ratio_cost_constant", num(D.ratio_cost_constant));
+    j.set("ratio_cost_lit", num(D.ratio_cost_lit));
+    if (!D.applied) return j;
     j.set("fit_texels", num(static_cast<double>(D.fit_texels)));
     Json per = Json::array();
     for (std::size_t v = 0; v < D.coefficients.size() && v < views.size(); ++v) {
@@ -78,6 +80,7 @@ Json delight_json(const std::vector<BakeView>& views, const BakeOptions& bo, con
         pv.set("coefficients", c);
         pv.set("shading_min", num(D.shading_min[v]));
         pv.set("shading_max", num(D.shading_max[v]));
+        pv.set("exposure", num(D.exposure[v]));
         per.push(pv);
     }
     j.set("views", per);

@@ -46,7 +46,7 @@ Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>&
     vd.clear();
     BakeCachePtr cache(new BakeCache);
     if (o.delight == DelightMode::automatic) {  // D. de-lighting (§6.17), in place on the samples
-        DelightOutput dl = delight_samples(mesh, *atlas, o.texture_size, views.size(), ts.samples, o.threads);
+        DelightOutput dl = delight_samples(mesh, *atlas, o.texture_size, views.size(), ts.samples, o.reference_view, o.threads);
         cache->delight = std::move(dl.report);
         cache->view_shading = std::move(dl.view_shading);
         cache->shading = std::move(dl.shading);

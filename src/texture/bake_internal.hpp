@@ -98,7 +98,8 @@ TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::ve
 
 // delight.cpp: §6.17. Estimates per view a shading polynomial in the normal from `samples` (texels × NV, the
 // atlas' texel_tri / texel_copy / copies give each texel's normal as §6.4 interpolates it) and divides every
-// sample by its view's shading (floor, rounding, weights: SPEC.md §6.17), in place. Rows in parallel, same
+// sample by its view's shading times its exposure relative to reference_view's (−1 or out of range: view
+// NV / 2) (floor, rounding, weights: SPEC.md §6.17), in place. Rows in parallel, same
 // bytes for any thread count. When the fit cannot be made (fewer than 2 views, too few usable samples,
 // singular equations) the samples are left as they are and report.skipped says why.
 struct DelightOutput {
@@ -107,7 +108,7 @@ struct DelightOutput {
     Image shading;                    // BakeResult::shading
 };
 DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
-                              std::vector<Sample>& samples, int threads);
+                              std::vector<Sample>& samples, int reference_view, int threads);
 
 // ---- finish_bake's steps --------------------------------------------------------------------------------
 

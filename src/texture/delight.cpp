@@ -150,13 +150,14 @@ std::uint8_t unit_to_byte(double s) {
 }  // namespace
 
 DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
-                              std::vector<Sample>& samples, int threads) {
+                              std::vector<Sample>& samples, int reference_view, int threads) {
     DelightOutput out;
     DelightReport& rep = out.report;
     const Basis basis(kDelightDegree);
     const int K = basis.K;
     rep.degree = basis.D;
-    rep.basis = "monomials x^a y^b z^c, c <= 1, a + b + c <= " + std::to_string(basis.D);
+    rep.basis = "ambient + directional Lambert per view: s(n) = A + B max(n.l, 0), coefficients [A, B, lx, ly, lz] "
+                "(world normals; start: polynomial of degree 2)";
     if (NV < 2 || NV > kMaxViews) {
         rep.skipped = "needs 2.." + std::to_string(kMaxViews) + " views";
         return out;
@@ -397,6 +398,14 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         }
         scale[v] = mx;
     }
+    // The division keeps the reference view's exposure: view v's samples are divided by s_v·e_v with
+    // e_v = scale_v / scale_ref (its exposure and light strength relative to the reference view's, as the
+    // ratios measured them), so the de-lit samples of every view are at the reference's exposure and stay
+    // inside 0..255 where its photo does; the gains (§6.6) then find ≈ 1.
+    const std::size_t ref = reference_view >= 0 && static_cast<std::size_t>(reference_view) < NV ? static_cast<std::size_t>(reference_view) : NV / 2;
+    std::vector<double> expo(NV, 1.0);
+    for (std::size_t v = 0; v < NV; ++v) expo[v] = scale[v] / scale[ref];
+    rep.exposure = expo;
     auto shade = [&](std::size_t v, const glm::dvec3& nn) { return shade_raw(v, nn) / scale[v]; };
     std::vector<std::vector<double>> coef(NV);
     for (std::size_t v = 0; v < NV; ++v) {
@@ -438,8 +447,9 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
                     ++rs.floored;
                 }
                 bool clamped = false;
+                const double div = se * expo[v];
                 for (int k = 0; k < 3; ++k) {
-                    const double q = std::floor((static_cast<double>(s[v].rgb[k]) / se) + 0.5);
+                    const double q = std::floor((static_cast<double>(s[v].rgb[k]) / div) + 0.5);
                     if (q > 255.0) clamped = true;
                     s[v].rgb[k] = static_cast<std::uint8_t>(q > 255.0 ? 255.0 : q);
                 }
