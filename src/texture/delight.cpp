@@ -142,9 +142,12 @@ bool cholesky_solve(std::vector<double>& A, std::vector<double>& b, std::size_t 
     return true;
 }
 
+// ⌊255·s + 0.5⌋ clamped to 0..255 (truncation is the floor of the non-negative values kept).
 std::uint8_t unit_to_byte(double s) {
-    const double q = std::floor((s * 255.0) + 0.5);
-    return static_cast<std::uint8_t>(q < 0.0 ? 0.0 : (q > 255.0 ? 255.0 : q));
+    const double q = (s * 255.0) + 0.5;
+    if (!(q >= 0.0)) return 0;
+    if (q >= 255.0) return 255;
+    return static_cast<std::uint8_t>(static_cast<int>(q));
 }
 
 }  // namespace
@@ -430,7 +433,10 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         }
         for (int x = 0; x < T; ++x) {
             glm::dvec3 nn;
-            if (!normal_at(x, y, nn)) continue;
+            const Sample* s0 = &samples[(static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x)) * NV];
+            bool any = false;
+            for (std::size_t v = 0; v < NV; ++v) any = any || s0[v].w != 0;
+            if (!any || !normal_at(x, y, nn)) continue;
             const std::size_t ti = static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x);
             Sample* s = &samples[ti * NV];
             double sw = 0.0, sws = 0.0;
@@ -449,13 +455,14 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
                 bool clamped = false;
                 const double div = se * expo[v];
                 for (int k = 0; k < 3; ++k) {
-                    const double q = std::floor((static_cast<double>(s[v].rgb[k]) / div) + 0.5);
-                    if (q > 255.0) clamped = true;
-                    s[v].rgb[k] = static_cast<std::uint8_t>(q > 255.0 ? 255.0 : q);
+                    // c / div + 0.5 > 0: truncation is the floor; ⌊·⌋ > 255 exactly when the value is ≥ 256.
+                    const double q = (static_cast<double>(s[v].rgb[k]) / div) + 0.5;
+                    if (q >= 256.0) clamped = true;
+                    s[v].rgb[k] = static_cast<std::uint8_t>(q >= 256.0 ? 255 : static_cast<int>(q));
                 }
                 if (clamped) ++rs.clamped;
-                const double wn = std::floor((static_cast<double>(s[v].w) * std::min(se, 1.0)) + 0.5);
-                s[v].w = static_cast<std::uint16_t>(std::max(1.0, wn));
+                const int wn = static_cast<int>((static_cast<double>(s[v].w) * std::min(se, 1.0)) + 0.5);
+                s[v].w = static_cast<std::uint16_t>(std::max(1, wn));
                 const double wd = static_cast<double>(s[v].w);
                 sw = sw + wd;
                 sws = sws + (wd * se);
