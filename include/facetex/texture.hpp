@@ -132,8 +132,18 @@ struct ThesisBake {
     double seam_band = 0.08;                        // gains use texels within this share of the x extent of a split
 };
 
+// How a texel's colour is read from a photo (SPEC.md §6.5): the renderer's bilinear sampler (the rule before
+// 2026-12-21), or a separable 4×4 Catmull-Rom / 6×6 Lanczos-3 kernel in fixed point.
+enum class PhotoKernel { bilinear, bicubic, lanczos3 };
+// Sub-pixel registration of the views to the reference view before sampling (SPEC.md §6.18).
+enum class ViewRegistration { none, automatic };
+
 struct BakeOptions {
     int texture_size = 2048;                 // square atlas, 16..8192
+    PhotoKernel kernel = PhotoKernel::bicubic;         // photo reconstruction kernel (§6.5)
+    ViewRegistration registration = ViewRegistration::automatic;  // per-view affine flow (§6.18)
+    bool footprint_weight = false;           // weight × the texel's projected area relative to the view that
+                                             // sees it largest (§6.5; measured no better on lps_flat)
     ViewAssign assign = ViewAssign::weighted;
     double grazing_cos = 0.15;               // a view is not used where cos(view angle) < this (≈ 81°)
     int cos_power = 2;                       // weight ∝ cos^p
@@ -177,7 +187,17 @@ struct SeamReport {
     double delta_e_after = 0.0;     // ... in the final texture (gains + blending)
 };
 
+// One view's registration (SPEC.md §6.18): the photo is read at p + d(p), d affine in the normalised pixel
+// coordinates x̂ = (px − W/2)/(W/2), ŷ likewise: d = (a0 + a1·x̂ + a2·ŷ, a3 + a4·x̂ + a5·ŷ).
+struct ViewRegistrationReport {
+    std::array<double, 6> flow{};
+    std::uint64_t points = 0;                  // overlap points with the reference (0: not registered)
+    int iterations = 0;
+    double rms_before = 0.0, rms_after = 0.0;  // RMS residual (0..255) over them, before and after
+};
+
 struct BakeReport {
+    std::vector<ViewRegistrationReport> registration;  // per view (empty without registration)
     // Gains applied per view and channel: texture value = photo value × gain (so a view photographed at
     // exposure e gets gain ≈ 1/e); automatic gains times the manual ones.
     std::vector<std::array<double, 4>> gains;
@@ -219,7 +239,8 @@ struct BakeResult {
 
 // Two phases, so gains and blending can be changed without sampling the photos again (the viewer's
 // illumination buttons, figure 5.3): prepare_bake() rasterizes the atlas and samples every view (sampling
-// options: texture_size, grazing_cos, cos_power, feather_px, matte_min, depth_tolerance, thesis);
+// options: texture_size, kernel, registration, footprint_weight, grazing_cos, cos_power, feather_px,
+// matte_min, depth_tolerance, thesis);
 // finish_bake() solves and applies gains, assigns views, blends and fills (the other options). The cache
 // refers to `mesh`, which must outlive it. bake_texture() = finish_bake(prepare_bake()).
 struct BakeCache;

@@ -140,6 +140,17 @@ void parse_bake_options(Args& args, TextureArgs& a) {
     if (assign == "weighted") job.bake.assign = ViewAssign::weighted;
     else if (assign == "best-view") job.bake.assign = ViewAssign::best_view;
     else throw UsageError("--assign: expected weighted or best-view, got '" + assign + "'");
+    const std::string kernel = args.option_or("--kernel", "bicubic");
+    if (kernel == "bicubic") job.bake.kernel = PhotoKernel::bicubic;
+    else if (kernel == "lanczos3") job.bake.kernel = PhotoKernel::lanczos3;
+    else if (kernel == "bilinear") job.bake.kernel = PhotoKernel::bilinear;
+    else throw UsageError("--kernel: expected bilinear, bicubic or lanczos3, got '" + kernel + "'");
+    const std::string reg = args.option_or("--register", "auto");
+    if (reg == "auto" || reg == "none") job.bake.registration = reg == "auto" ? ViewRegistration::automatic : ViewRegistration::none;
+    else throw UsageError("--register: expected auto or none, got '" + reg + "'");
+    const std::string fw = args.option_or("--footprint-weight", "off");
+    if (fw == "on" || fw == "off") job.bake.footprint_weight = fw == "on";
+    else throw UsageError("--footprint-weight: expected on or off, got '" + fw + "'");
     const std::string seam = args.option_or("--seam", "mrf");
     if (seam == "mrf") job.bake.seam_rule = SeamRule::mrf;
     else if (seam == "majority") job.bake.seam_rule = SeamRule::majority;
@@ -353,6 +364,12 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --no-despill            sample the photos as they are (default: despilled cut-outs)\n"
                      "  --texture-size N        atlas size (default 2048)\n"
                      "  --assign weighted|best-view   per-texel weights (default) or one view per triangle\n"
+                     "  --kernel bicubic|lanczos3|bilinear  photo reconstruction kernel (default bicubic:\n"
+                     "                          Catmull-Rom; bilinear = the renderer's sampler, before 2026-12-21)\n"
+                     "  --register auto|none    sub-pixel affine registration of each view to the reference\n"
+                     "                          view in their overlap before sampling (default auto)\n"
+                     "  --footprint-weight on|off  weight x the texel's projected area relative to the view\n"
+                     "                          that sees it largest (default off)\n"
                      "  --seam mrf|majority     best-view: seam-aware MRF labelling (default; avoids colour\n"
                      "                          steps and high photo gradients: eyes, brows, lips) or the older\n"
                      "                          neighbour-majority smoothing; --seam-data-weight N (8388608),\n"

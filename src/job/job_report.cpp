@@ -54,6 +54,22 @@ Json bake_json(const BakeOptions& bo, const BakeReport& R) {
     bj.set("blend_levels", num(R.blend_levels));
     bj.set("grazing_cos", num(bo.grazing_cos));
     bj.set("feather_px", num(bo.feather_px));
+    bj.set("kernel", Json::string(kernel_word(bo.kernel)));
+    bj.set("footprint_weight", Json::boolean(bo.footprint_weight));
+    bj.set("registration", Json::string(registration_word(bo.registration)));
+    Json rv = Json::array();
+    for (const ViewRegistrationReport& r : R.registration) {
+        Json f = Json::array();
+        for (double a : r.flow) f.push(num(a));
+        Json o = Json::object();
+        o.set("flow", f);
+        o.set("points", num(static_cast<double>(r.points)));
+        o.set("iterations", num(r.iterations));
+        o.set("rms_before", num(r.rms_before));
+        o.set("rms_after", num(r.rms_after));
+        rv.push(o);
+    }
+    if (!R.registration.empty()) bj.set("registration_views", rv);
     return bj;
 }
 

@@ -52,6 +52,10 @@ Json psnr_json(const ErrorStats& s);
 // The words of the bake's modes in the job record and report.json (texture_job_json.cpp).
 const char* assign_word(ViewAssign a);   // "weighted", "best-view"
 const char* seam_rule_word(SeamRule r);  // "mrf", "majority"
+const char* kernel_word(PhotoKernel k);  // "bilinear", "bicubic", "lanczos3"
+std::optional<PhotoKernel> parse_kernel(const std::string& s);
+const char* registration_word(ViewRegistration r);  // "auto", "none"
+std::optional<ViewRegistration> parse_registration(const std::string& s);
 const char* gain_mode_word(GainMode g);  // "automatic", "none"
 
 // Runs every task, up to `threads` at once (parallel.hpp's pool; 0 = default_threads()), in list order as

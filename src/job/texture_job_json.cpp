@@ -34,6 +34,10 @@ constexpr ModeWord<FigureMode> kFigureWords[] = {
 constexpr ModeWord<ViewAssign> kAssignWords[] = {{ViewAssign::weighted, "weighted"}, {ViewAssign::best_view, "best-view"}};
 constexpr ModeWord<GainMode> kGainWords[] = {{GainMode::automatic, "automatic"}, {GainMode::none, "none"}};
 constexpr ModeWord<SeamRule> kSeamWords[] = {{SeamRule::mrf, "mrf"}, {SeamRule::majority, "majority"}};
+constexpr ModeWord<PhotoKernel> kKernelWords[] = {
+    {PhotoKernel::bilinear, "bilinear"}, {PhotoKernel::bicubic, "bicubic"}, {PhotoKernel::lanczos3, "lanczos3"}};
+constexpr ModeWord<ViewRegistration> kRegisterWords[] = {{ViewRegistration::automatic, "auto"},
+                                                         {ViewRegistration::none, "none"}};
 
 // Contract: every value of E is in the table.
 template <class E, std::size_t N>
@@ -70,6 +74,10 @@ namespace job_steps {
 
 const char* assign_word(ViewAssign a) { return word_of(kAssignWords, a); }
 const char* seam_rule_word(SeamRule r) { return word_of(kSeamWords, r); }
+const char* kernel_word(PhotoKernel k) { return word_of(kKernelWords, k); }
+std::optional<PhotoKernel> parse_kernel(const std::string& s) { return value_of(kKernelWords, s); }
+const char* registration_word(ViewRegistration r) { return word_of(kRegisterWords, r); }
+std::optional<ViewRegistration> parse_registration(const std::string& s) { return value_of(kRegisterWords, s); }
 const char* gain_mode_word(GainMode g) { return word_of(kGainWords, g); }
 
 }  // namespace job_steps
@@ -119,6 +127,9 @@ Json texture_job_to_json(const TextureJob& job) {
     Json o = Json::object();
     o.set("texture_size", Json::number(b.texture_size));
     o.set("assign", Json::string(job_steps::assign_word(b.assign)));
+    o.set("kernel", Json::string(job_steps::kernel_word(b.kernel)));
+    o.set("registration", Json::string(job_steps::registration_word(b.registration)));
+    o.set("footprint_weight", Json::boolean(b.footprint_weight));
     o.set("grazing_cos", Json::number(b.grazing_cos));
     o.set("cos_power", Json::number(b.cos_power));
     o.set("feather_px", Json::number(b.feather_px));
@@ -250,6 +261,10 @@ void read_bake_options(Reader& r, const Json& v, BakeOptions& b) {
     for (const auto& [bk, bv] : v.members()) {
         if (bk == "texture_size") r.integer(bv, bk, 16, 8192, b.texture_size);
         else if (bk == "assign") r.mode(bv, bk, parse_assign, "\"weighted\" or \"best-view\"", b.assign);
+        else if (bk == "kernel")
+            r.mode(bv, bk, job_steps::parse_kernel, "\"bilinear\", \"bicubic\" or \"lanczos3\"", b.kernel);
+        else if (bk == "registration") r.mode(bv, bk, job_steps::parse_registration, "\"auto\" or \"none\"", b.registration);
+        else if (bk == "footprint_weight") r.boolean(bv, bk, b.footprint_weight);
         else if (bk == "grazing_cos") r.number(bv, bk, b.grazing_cos);
         else if (bk == "cos_power") r.integer(bv, bk, 0, 64, b.cos_power);
         else if (bk == "feather_px") r.integer(bv, bk, 0, 1000, b.feather_px);

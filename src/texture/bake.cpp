@@ -56,16 +56,21 @@ Result<BakeCachePtr> prepare_bake(const Mesh& mesh, const std::vector<BakeView>&
     cache->samples = std::move(ts.samples);
     cache->visible = std::move(ts.visible);
     cache->near_split = std::move(ts.near_split);
+    cache->flows = std::move(ts.flows);
     return cache;
 }
 
 namespace bake {
 
-// The sampling options are those prepare_bake ran with (texture.hpp: texture_size, grazing_cos, cos_power,
+// The sampling options are those prepare_bake ran with (texture.hpp: texture_size, kernel, registration,
+// footprint_weight, grazing_cos, cos_power,
 // feather_px, matte_min, depth_tolerance, thesis); every other option comes from `options`.
 BakeOptions fusing_options(const BakeOptions& prepared, const BakeOptions& options) {
     BakeOptions o = options;
     o.texture_size = prepared.texture_size;
+    o.kernel = prepared.kernel;
+    o.registration = prepared.registration;
+    o.footprint_weight = prepared.footprint_weight;
     o.grazing_cos = prepared.grazing_cos;
     o.cos_power = prepared.cos_power;
     o.feather_px = prepared.feather_px;
@@ -87,6 +92,9 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     BakeResult res;
     BakeReport& rep = res.report;
     measure_coverage(cache, res);
+    if (cache.prepared.registration == ViewRegistration::automatic && !cache.prepared.thesis)
+        for (const ViewFlow& f : cache.flows)
+            rep.registration.push_back(ViewRegistrationReport{f.a, f.points, f.iterations, f.rms_before, f.rms_after});
     auto gains = solve_view_gains(cache, o);  // D. §6.6
     if (!gains) return gains.error();
     rep.gains = gains->gains;

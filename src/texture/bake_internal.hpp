@@ -13,6 +13,7 @@
 
 #include "facetex/blend.hpp"
 #include "facetex/texture.hpp"
+#include "register.hpp"
 
 #include <array>
 #include <cstdint>
@@ -39,6 +40,7 @@ struct BakeCache {
     std::vector<Sample> samples;                // texels × NV
     std::vector<std::uint8_t> visible;          // texel seen by some view at a usable angle
     std::vector<std::uint8_t> near_split;       // thesis: texel near a split plane
+    std::vector<bake::ViewFlow> flows;          // per view its registration flow (§6.18; identity = none)
 };
 
 namespace bake {
@@ -84,10 +86,19 @@ struct ViewData {
 Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t index, const BakeOptions& o,
                               double depth_tol);
 
+// §6.5 footprint: the photo area (pixels², up to the texel's own 3D area, common to every view) of a small
+// surface patch seen at cosine `cos` from distance `dist` (|eye − P|) and depth `depth` (along the optical
+// axis) by a camera of focal lengths fx·fy = fxy (pixels²): cos·fxy·dist/depth³ (perspective: the solid
+// angle cos/dist² times the image area per solid angle fxy·dist³/depth³), or cos·fxy (orthographic).
+inline double projected_texel_area(double cos, double fxy, double dist, double depth, bool ortho) {
+    return ortho ? cos * fxy : ((cos * fxy) * dist) / ((depth * depth) * depth);
+}
+
 struct TexelSamples {
     std::vector<Sample> samples;           // texels × NV; w = 0: the view has nothing for the texel
     std::vector<std::uint8_t> visible;     // front-facing and unoccluded in at least one photo
     std::vector<std::uint8_t> near_split;  // thesis: texel near a split plane (empty otherwise)
+    std::vector<ViewFlow> flows;           // per view (§6.18; all identity without registration)
 };
 // §6.4–6.5: per texel and view a sample and its weight. Rows in parallel, each writing only its own texels.
 TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::vector<ViewData>& views,

@@ -7,6 +7,8 @@
 // distance to matte/occlusion edges, and a bilinear photo sample (the renderer's sampler). Every loop writes
 // only its own row's outputs; the result never depends on threads.
 #include "bake_internal.hpp"
+#include "photo_kernel.hpp"
+#include "register.hpp"
 
 #include "facetex/parallel.hpp"
 #include "facetex/progress.hpp"
@@ -289,16 +291,40 @@ bool texel_point(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const
     return true;
 }
 
-// The photo's bilinear sample at (px, py) with weight wq (≥ 1, capped at kWeightOne).
-Sample photo_sample(const Texture& photo, double px, double py, const Sampler& bilinear, std::uint32_t wq) {
-    const std::uint32_t rgba = sample_image(photo, static_cast<float>(px), static_cast<float>(py), bilinear);
-    Sample s;
-    s.rgb[0] = static_cast<std::uint8_t>(rgba & 255u);
-    s.rgb[1] = static_cast<std::uint8_t>((rgba >> 8) & 255u);
-    s.rgb[2] = static_cast<std::uint8_t>((rgba >> 16) & 255u);
-    s.w = static_cast<std::uint16_t>(std::min<std::uint32_t>(wq, kWeightOne));
-    return s;
-}
+// How the photos are read: the renderer's bilinear sampler or a fixed-point kernel (§6.5), each view
+// through its registration flow (§6.18).
+struct PhotoReader {
+    PhotoKernel kernel = PhotoKernel::bilinear;
+    const KernelTable* table = nullptr;  // kernel ≠ bilinear
+    Sampler bilinear;
+    explicit PhotoReader(PhotoKernel k) : kernel(k) {
+        bilinear.filter = Filter::bilinear;
+        bilinear.wrap = Wrap::clamp;
+        if (k != PhotoKernel::bilinear) table = &kernel_table(k);
+    }
+    // The photo's sample at (px, py) moved by the view's flow, with weight wq (≥ 1, capped at kWeightOne).
+    Sample read(const Texture& photo, const ViewFlow* flow, double px, double py, std::uint32_t wq) const {
+        if (flow) {
+            double dx, dy;
+            flow_at(*flow, photo.width, photo.height, px, py, dx, dy);
+            px = px + dx;
+            py = py + dy;
+        }
+        Sample s;
+        if (kernel == PhotoKernel::bilinear) {
+            const std::uint32_t rgba = sample_image(photo, static_cast<float>(px), static_cast<float>(py), bilinear);
+            s.rgb[0] = static_cast<std::uint8_t>(rgba & 255u);
+            s.rgb[1] = static_cast<std::uint8_t>((rgba >> 8) & 255u);
+            s.rgb[2] = static_cast<std::uint8_t>((rgba >> 16) & 255u);
+        } else {
+            std::int64_t q[3];
+            kernel_sum_q28(photo, *table, px, py, q);
+            for (int k = 0; k < 3; ++k) s.rgb[k] = q28_to_byte(q[k]);
+        }
+        s.w = static_cast<std::uint16_t>(std::min<std::uint32_t>(wq, kWeightOne));
+        return s;
+    }
+};
 
 // Thesis method: the texel lies within seam_band of the x extent from a split plane (gain statistics).
 bool near_split_plane(const ThesisBake& th, const glm::dvec3& P) {
@@ -307,10 +333,17 @@ bool near_split_plane(const ThesisBake& th, const glm::dvec3& P) {
     return std::fabs(P.x - th.result.face_min) < band || std::fabs(P.x - th.result.face_max) < band;
 }
 
+// Where a view sees a texel: photo position, base weight cos^p · feather (binary64, before quantising) and the
+// texel's projected area up to a factor common to every view (footprint, §6.5).
+struct ViewHit {
+    double px = 0.0, py = 0.0;
+    double w = 0.0;
+    double area = 0.0;
+};
+
 // Thesis method, one view d (of a part): P through (3.5) after the part's rotation, then the part's affine map
 // to photo pixels; no z-buffer, no view angle: weight = the feather term only. False: nothing seen.
-bool sample_thesis_view(const ThesisBake& th, const ViewData& d, const glm::dvec3& P, int cap,
-                        const Sampler& bilinear, Sample& out) {
+bool locate_thesis_view(const ThesisBake& th, const ViewData& d, const glm::dvec3& P, int cap, ViewHit& out) {
     const int W = d.fb.width(), H = d.fb.height();
     const double he = th.result.half_extent;
     glm::dvec3 n((P.x - th.result.center.x) / he, (P.y - th.result.center.y) / he, (P.z - th.result.center.z) / he);
@@ -323,16 +356,17 @@ bool sample_thesis_view(const ThesisBake& th, const ViewData& d, const glm::dvec
     if (!(px >= 0.0 && py >= 0.0 && px < W && py < H)) return false;
     const std::size_t pi = static_cast<std::size_t>(static_cast<int>(py)) * W + static_cast<std::size_t>(static_cast<int>(px));
     if (d.dist[pi] == 0) return false;
-    const double feather = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
-    const std::uint32_t wq = std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(std::floor((feather * kWeightOne) + 0.5)));
-    out = photo_sample(d.photo, px, py, bilinear, wq);
+    out.px = px;
+    out.py = py;
+    out.w = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
+    out.area = 1.0;
     return true;
 }
 
 // Pinhole camera, one view d: the view angle, the projection, visibility against d's z-buffer, a usable photo
-// pixel; weight ⌊cos^p · feather · 65535 + 0.5⌋ (at least 1). False: nothing seen.
-bool sample_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint& tp, const BakeOptions& o,
-                         double depth_tol, int cap, const Sampler& bilinear, Sample& out) {
+// pixel; base weight cos^p · feather. False: nothing seen.
+bool locate_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint& tp, const BakeOptions& o,
+                         double depth_tol, int cap, ViewHit& out) {
     const glm::dvec3& P = tp.P;
     const glm::dvec3& N = tp.N;
     const int W = d.fb.width(), H = d.fb.height();
@@ -350,11 +384,12 @@ bool sample_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint&
     const std::size_t pi = static_cast<std::size_t>(iy) * W + ix;
     const std::uint32_t seen = d.fb.triangle_id[pi];
     if (seen == kNoIndex) return false;
+    const bool ortho = d.proj[2][3] == 0.0;
     if (seen != tri) {
         // Another triangle at this pixel: visible only if it lies at the same depth (a neighbour).
         const double zb = eye_distance_of_depth(d.proj, d.fb.depth[pi]);
         // Compare along the view axis: −z_eye of P is c.w for a perspective projection.
-        const double zp = d.proj[2][3] == 0.0 ? el : c.w;
+        const double zp = ortho ? el : c.w;
         if (zp > zb + depth_tol) return false;
     }
     // Seen: unoccluded, at a usable angle (cos ≥ grazing_cos), on a photo pixel that is pure
@@ -364,10 +399,62 @@ bool sample_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint&
     const double feather = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
     double wc = 1.0;
     for (int k = 0; k < o.cos_power; ++k) wc = wc * cs;
-    const double w = (wc * feather) * static_cast<double>(kWeightOne);
-    const std::uint32_t wq = std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(std::floor(w + 0.5)));
-    out = photo_sample(d.photo, px, py, bilinear, wq);
+    out.px = px;
+    out.py = py;
+    out.w = wc * feather;
+    // Projected area of a small patch dA: dA · cos · fx · fy · |e| / z³ (perspective, z = c.w) or
+    // dA · cos · fx · fy (orthographic); dA is the texel's, common to every view, and left out.
+    const double fxy = std::fabs((d.proj[0][0] * (0.5 * W)) * (d.proj[1][1] * (0.5 * H)));
+    out.area = projected_texel_area(cs, fxy, el, c.w, ortho);
     return true;
+}
+
+// ⌊w · 65535 + 0.5⌋, at least 1.
+std::uint32_t quantise_weight(double w) {
+    return std::max<std::uint32_t>(1u, static_cast<std::uint32_t>(std::floor((w * static_cast<double>(kWeightOne)) + 0.5)));
+}
+
+// Where every view sees texel (x, y): false when the texel has no triangle or no geometry.
+bool locate_texel(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const UvAtlas& atlas,
+                  const std::vector<ViewData>& views, const BakeOptions& o, double depth_tol, int cap, int x, int y,
+                  double inv_T, TexelPoint& tp, ViewHit* hit, bool* seen) {
+    const int T = o.texture_size;
+    const std::size_t ti = static_cast<std::size_t>(y) * T + x;
+    const std::uint32_t tri = atlas.texel_tri[ti];
+    if (tri == kNoIndex) return false;
+    if (!texel_point(mesh, normals, mesh.triangles[tri], atlas.copies[atlas.texel_copy[ti]], x, y, inv_T, tp))
+        return false;
+    for (std::size_t v = 0; v < views.size(); ++v)
+        seen[v] = o.thesis ? views[v].part >= 0 && locate_thesis_view(*o.thesis, views[v], tp.P, cap, hit[v])
+                           : locate_pinhole_view(views[v], tri, tp, o, depth_tol, cap, hit[v]);
+    return true;
+}
+
+// §6.18: the registration points (every kRegStride-th texel in x and y, from kRegStride/2), their hits, and
+// the flows.
+constexpr int kRegStride = 4;
+std::vector<ViewFlow> estimate_flows(const Mesh& mesh, const std::vector<glm::dvec3>& normals,
+                                     const UvAtlas& atlas, const std::vector<ViewData>& views,
+                                     const BakeOptions& o, double depth_tol, int cap, double inv_T) {
+    const int T = o.texture_size;
+    const std::size_t NV = views.size();
+    const int G = (T - kRegStride / 2 + kRegStride - 1) / kRegStride;  // grid points per row and column
+    std::vector<RegHit> hits(static_cast<std::size_t>(G) * G * NV);
+    parallel_for(G, o.threads, [&](std::int64_t gy) {
+        ViewHit hit[kMaxBlendLayers];
+        bool seen[kMaxBlendLayers];
+        for (int gx = 0; gx < G; ++gx) {
+            TexelPoint tp;
+            const int x = (kRegStride / 2) + kRegStride * gx, y = (kRegStride / 2) + kRegStride * static_cast<int>(gy);
+            if (!locate_texel(mesh, normals, atlas, views, o, depth_tol, cap, x, y, inv_T, tp, hit, seen)) continue;
+            RegHit* h = &hits[(static_cast<std::size_t>(gy) * G + gx) * NV];
+            for (std::size_t v = 0; v < NV; ++v)
+                if (seen[v]) h[v] = RegHit{hit[v].px, hit[v].py, quantise_weight(hit[v].w)};
+        }
+    });
+    std::vector<const Texture*> photos;
+    for (const ViewData& d : views) photos.push_back(&d.photo);
+    return register_views(photos, hits, o.reference_view);
 }
 
 }  // namespace
@@ -384,25 +471,34 @@ TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::ve
     out.visible.assign(texels, 0);
     out.near_split.assign(o.thesis ? texels : 0, 0);
     const double inv_T = 1.0 / static_cast<double>(T);
-    Sampler bilinear;
-    bilinear.filter = Filter::bilinear;
-    bilinear.wrap = Wrap::clamp;
+    if (o.registration == ViewRegistration::automatic && !o.thesis)
+        out.flows = estimate_flows(mesh, normals, atlas, views, o, depth_tol, cap, inv_T);
+    else
+        out.flows.assign(NV, ViewFlow{});
+    const PhotoReader reader(o.kernel);
+    const bool footprint = o.footprint_weight && !o.thesis;
     parallel_for(T, o.threads, [&](std::int64_t row) {
         const int y = static_cast<int>(row);
+        ViewHit hit[kMaxBlendLayers];
+        bool seen[kMaxBlendLayers];
         for (int x = 0; x < T; ++x) {
             const std::size_t ti = static_cast<std::size_t>(y) * T + x;
             Sample* s = &out.samples[ti * NV];
             for (std::size_t v = 0; v < NV; ++v) s[v] = Sample{{0, 0, 0}, 0};
-            const std::uint32_t tri = atlas.texel_tri[ti];
-            if (tri == kNoIndex) continue;
             TexelPoint tp;
-            if (!texel_point(mesh, normals, mesh.triangles[tri], atlas.copies[atlas.texel_copy[ti]], x, y, inv_T, tp))
-                continue;
+            if (!locate_texel(mesh, normals, atlas, views, o, depth_tol, cap, x, y, inv_T, tp, hit, seen)) continue;
             if (o.thesis && near_split_plane(*o.thesis, tp.P)) out.near_split[ti] = 1;
+            // Footprint: each view's weight × its projected texel area over the largest among the views that
+            // see the texel (1 for the best-resolving view).
+            double amax = 0.0;
+            for (std::size_t v = 0; v < NV; ++v)
+                if (seen[v]) amax = std::max(amax, hit[v].area);
             for (std::size_t v = 0; v < NV; ++v) {
-                const bool seen = o.thesis ? views[v].part >= 0 && sample_thesis_view(*o.thesis, views[v], tp.P, cap, bilinear, s[v])
-                                           : sample_pinhole_view(views[v], tri, tp, o, depth_tol, cap, bilinear, s[v]);
-                if (seen) out.visible[ti] = 1;
+                if (!seen[v]) continue;
+                out.visible[ti] = 1;
+                const double w = footprint && amax > 0.0 ? hit[v].w * (hit[v].area / amax) : hit[v].w;
+                const ViewFlow* f = out.flows[v].identity() ? nullptr : &out.flows[v];
+                s[v] = reader.read(views[v].photo, f, hit[v].px, hit[v].py, quantise_weight(w));
             }
         }
         progress_advance(o.progress);  // an atomic add: the row's bytes and the loop's split are untouched
