@@ -246,8 +246,7 @@ TEST_CASE("texture on the independent OpenGL captures (lps_flat): PSNR and gains
     Json rep = report_of(out.file("lps"));
     const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     INFO("pooled PSNR over yaw -30..30: " << psnr << " dB");
-    // 44.346 dB with the Catmull-Rom kernel and registration (SPEC.md §6.5, §6.18); 43.947 with --kernel
-    // bilinear --register none, the rule before.
+    // 44.341 dB with the Catmull-Rom kernel (SPEC.md §6.5); 43.947 with --kernel bilinear, the rule before.
     CHECK(psnr >= 44.1);
     const double want[3] = {0.85, 1.0, 1.15};
     for (std::size_t v = 0; v < 3; ++v)

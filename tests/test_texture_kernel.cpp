@@ -4,6 +4,8 @@
 #include "../src/texture/bake_internal.hpp"
 
 #include "facetex/image.hpp"
+#include "facetex/json.hpp"
+#include "facetex/texture_job.hpp"
 #include "facetex/raster.hpp"
 
 #include <catch2/catch.hpp>
@@ -136,4 +138,29 @@ TEST_CASE("registration recovers a known sub-pixel shift on a synthetic pair of 
     // Same inputs, same bytes of the flow.
     const std::vector<ViewFlow> again = register_views({&ref, &mov}, std::vector<RegHit>(hits), 0);
     CHECK(again[1].a == register_views({&ref, &mov}, hits, 0)[1].a);
+}
+
+TEST_CASE("the kernel registration and footprint options round-trip through the job record", "[texture]") {
+    TextureJob j;
+    j.mesh_path = "/m.obj";
+    j.view_names = {"left", "front"};
+    j.photo_paths = {"/l.png", "/f.png"};
+    j.cameras_path = "/c.json";
+    CHECK(j.bake.kernel == PhotoKernel::bicubic);
+    CHECK(j.bake.registration == ViewRegistration::none);
+    CHECK_FALSE(j.bake.footprint_weight);
+    j.bake.kernel = PhotoKernel::lanczos3;
+    j.bake.registration = ViewRegistration::automatic;
+    j.bake.footprint_weight = true;
+    const std::string a = texture_job_to_json(j).dump();
+    CHECK(a.find("\"lanczos3\"") != std::string::npos);
+    auto doc = parse_json(a);
+    REQUIRE(doc);
+    auto back = texture_job_from_json(*doc, "r.json");
+    INFO((back ? std::string() : back.error().to_string()));
+    REQUIRE(back);
+    CHECK(texture_job_to_json(*back).dump() == a);
+    CHECK(back->bake.kernel == PhotoKernel::lanczos3);
+    CHECK(back->bake.registration == ViewRegistration::automatic);
+    CHECK(back->bake.footprint_weight);
 }

@@ -141,7 +141,8 @@ enum class ViewRegistration { none, automatic };
 struct BakeOptions {
     int texture_size = 2048;                 // square atlas, 16..8192
     PhotoKernel kernel = PhotoKernel::bicubic;         // photo reconstruction kernel (§6.5)
-    ViewRegistration registration = ViewRegistration::automatic;  // per-view affine flow (§6.18)
+    ViewRegistration registration = ViewRegistration::none;  // per-view affine flow (§6.18; automatic measured
+                                                             // worse with fitted cameras)
     bool footprint_weight = false;           // weight × the texel's projected area relative to the view that
                                              // sees it largest (§6.5; measured no better on lps_flat)
     ViewAssign assign = ViewAssign::weighted;

@@ -145,7 +145,7 @@ void parse_bake_options(Args& args, TextureArgs& a) {
     else if (kernel == "lanczos3") job.bake.kernel = PhotoKernel::lanczos3;
     else if (kernel == "bilinear") job.bake.kernel = PhotoKernel::bilinear;
     else throw UsageError("--kernel: expected bilinear, bicubic or lanczos3, got '" + kernel + "'");
-    const std::string reg = args.option_or("--register", "auto");
+    const std::string reg = args.option_or("--register", "none");
     if (reg == "auto" || reg == "none") job.bake.registration = reg == "auto" ? ViewRegistration::automatic : ViewRegistration::none;
     else throw UsageError("--register: expected auto or none, got '" + reg + "'");
     const std::string fw = args.option_or("--footprint-weight", "off");
@@ -367,7 +367,7 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --kernel bicubic|lanczos3|bilinear  photo reconstruction kernel (default bicubic:\n"
                      "                          Catmull-Rom; bilinear = the renderer's sampler, before 2026-12-21)\n"
                      "  --register auto|none    sub-pixel affine registration of each view to the reference\n"
-                     "                          view in their overlap before sampling (default auto)\n"
+                     "                          view in their overlap before sampling (default none)\n"
                      "  --footprint-weight on|off  weight x the texel's projected area relative to the view\n"
                      "                          that sees it largest (default off)\n"
                      "  --seam mrf|majority     best-view: seam-aware MRF labelling (default; avoids colour\n"
