@@ -56,6 +56,10 @@ Json psnr_json(const ErrorStats& s);
 // The words of the bake's modes in the job record and report.json (texture_job_json.cpp).
 const char* assign_word(ViewAssign a);   // "weighted", "best-view"
 const char* seam_rule_word(SeamRule r);  // "mrf", "majority"
+const char* kernel_word(PhotoKernel k);  // "bilinear", "bicubic", "lanczos3"
+std::optional<PhotoKernel> parse_kernel(const std::string& s);
+const char* registration_word(ViewRegistration r);  // "auto", "none"
+std::optional<ViewRegistration> parse_registration(const std::string& s);
 const char* gain_mode_word(GainMode g);  // "automatic", "none"
 const char* delight_mode_word(DelightMode m);  // "automatic", "none"
 
