@@ -79,7 +79,7 @@ Mesh receding_floor() {
 
 }  // namespace
 
-TEST_CASE("mip chain: the 2x2 box levels of a 37x23 texture byte for byte", "[raster][mip]") {
+TEST_CASE("mip chain: the 2x2 box levels of a 37x23 texture byte for byte - golden hash", "[raster][mip]") {
     const Texture t = odd_texture();
     const std::vector<Texture> lv = make_mip_chain(t);
     REQUIRE(lv.size() == 5);  // q = floor(log2 37) = 5
@@ -256,7 +256,7 @@ TEST_CASE("sRGB: decoded textures and an encoded target - fast == reference", "[
     CHECK(int(fb.color.data[mid + 3]) == 255);
 }
 
-TEST_CASE("blending: two overlapping draws in both orders - stated rounding - fast == reference", "[raster][blend]") {
+TEST_CASE("blending: two overlapping draws in both orders - stated rounding - fast == reference - golden hash", "[raster][blend]") {
     const Mesh a = test::window_mesh({{3, 2}, {40, 2}, {40, 25}, {3, 25}}, {{0, 1, 2}, {0, 2, 3}}, 64, 32, 0.5f);
     const Mesh b = test::window_mesh({{20, 9}, {59, 9}, {59, 30}, {20, 30}}, {{0, 1, 2}, {0, 2, 3}}, 64, 32, 0.25f);
     RenderParams pa, pb;

@@ -180,7 +180,7 @@ struct BakeOptions {
     int gutter_px = 8;                       // dilation of chart borders before the push-pull fill
     int threads = 0;                         // never changes a byte
     const ThesisBake* thesis = nullptr;      // set: the thesis' method instead of pinhole cameras
-    DelightMode delight = DelightMode::automatic;  // sampling option: prepare_bake de-lights the samples
+    DelightMode delight = DelightMode::none;  // sampling option: prepare_bake de-lights the samples
     Progress* progress = nullptr;            // optional, never changes a byte: the stages of
                                              // bake_progress_stages (prepare_bake and finish_bake in turn)
 };

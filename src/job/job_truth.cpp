@@ -106,6 +106,7 @@ Status evaluate_ground_truth_texture(const TruthInputs& truth, const Mesh& mesh,
     BakeOptions ib = options;
     ib.gains = GainMode::none;
     ib.manual_gains.clear();
+    ib.delight = DelightMode::none;  // rendered unlit: there is no light to remove (§6.17)
     auto ub_tex = bake_texture(shape, *ideal, ib);
     if (!ub_tex) return ub_tex.error();
     progress_advance(progress);

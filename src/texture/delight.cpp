@@ -34,6 +34,7 @@ constexpr int kDelightDegree = 2;           // stage 1's polynomial degree (9 fu
 constexpr double kDelightPrior = 0.001;     // λ: the albedo prior's weight against the ratios
 constexpr double kDelightFloor = 0.2;       // shading floor of the division
 constexpr double kDelightLitRatio = 0.5;    // lit when the model's ratio cost < this × the constant model's
+constexpr double kDelightNoise = 0.03;      // unlit when the constant model's RMS relative ratio residual < this
 constexpr int kDelightGrid = 128;           // the fit grid's step is T / kDelightGrid texels
 
 // The basis of degree D: monomials x^a·y^b·z^c with c ∈ {0, 1} and a + b + c ≤ D ((D + 1)² of them: on the
@@ -276,7 +277,7 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         double btx = 0.0;
         for (std::size_t i = 0; i < n; ++i) btx = btx + (b[i] * x[i]);
         if (!ratio_cost) return -btx;
-        double rcost = 0.0, ss = 0.0, sw = 0.0;
+        double rcost = 0.0, ss = 0.0, sw = 0.0, pw = 0.0;
         for (const FitTexel& f : fit) {
             double sv[kMaxViews];
             for (std::size_t v = 0; v < NV; ++v) {
@@ -292,14 +293,16 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
                     const double rho = 2.0 / (f.Y[v] + f.Y[w]);
                     const double r = rho * ((f.Y[w] * sv[v]) - (f.Y[v] * sv[w]));
                     rcost = rcost + (std::min(f.w[v], f.w[w]) * (r * r));
+                    pw = pw + std::min(f.w[v], f.w[w]);
                 }
                 ss = ss + (f.w[v] * (sv[v] * sv[v]));
                 sw = sw + f.w[v];
             }
         }
         // The ratio terms are homogeneous in the shadings: relative to their mean square (Σ w s² / Σ w) they
-        // compare between models.
-        if (ratio_cost) *ratio_cost = ss > 0.0 ? rcost / (ss / sw) : 0.0;
+        // compare between models; divided by the pairs' weight Σ min(w_v, w_w) (the same for every model) the
+        // cost is the mean square relative residual of the views' ratios.
+        if (ratio_cost) *ratio_cost = (ss > 0.0 && pw > 0.0) ? rcost / ((ss / sw) * pw) : 0.0;
         return -btx;
     };
 
@@ -324,6 +327,13 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
     }
     rep.ratio_cost_constant = const_ratio;
     rep.ratio_cost_lit = poly_ratio;
+    // Photos that agree within resampling noise (RMS relative residual of the ratios under constant shadings
+    // below kDelightNoise) carry no light to remove: a relative test alone would fit noise there (ideal photos
+    // rendered unlit gave a "light" that wrecked the bake).
+    if (!(const_ratio >= kDelightNoise * kDelightNoise)) {
+        rep.skipped = "no light: the views agree within noise";
+        return out;
+    }
     if (!(poly_ratio < kDelightLitRatio * const_ratio)) {
         rep.skipped = "no light: the views' ratios are explained as well without one";
         return out;
