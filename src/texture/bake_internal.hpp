@@ -103,6 +103,12 @@ struct TexelSamples {
     std::vector<std::uint8_t> near_split;  // thesis: texel near a split plane (empty otherwise)
     std::vector<ViewFlow> flows;           // per view (§6.18; all identity without registration)
 };
+// §6.4: the clamped barycentrics (b0, b1, b2) of the centre of texel (x, y) — u = (x + 0.5)/T, v = 1 − (y + 0.5)/T,
+// minus the copy's shift — in triangle t (b1 clamped to [0, 1], b2 to [0, 1 − b1], b0 = (1 − b1) − b2).
+// False when the triangle's UV area is 0.
+bool texel_barycentrics(const Mesh& mesh, const Triangle& t, const UvCopy& ut, int x, int y, double inv_T,
+                        double& b0, double& b1, double& b2);
+
 // §6.4–6.5: per texel and view a sample and its weight. Rows in parallel, each writing only its own texels.
 TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::vector<ViewData>& views,
                            const BakeOptions& o, double depth_tol);

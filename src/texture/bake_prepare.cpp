@@ -249,6 +249,24 @@ Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t 
 
 // ---- C. per texel and view: sample and weight -------------------------------------------------------------
 
+// §6.4: the clamped barycentrics (b0, b1, b2) of the centre of texel (x, y) of the UV copy ut in triangle t.
+// False when the triangle's UV area is 0. Shared by the bake's texel points and de-lighting's normals (§6.17).
+bool texel_barycentrics(const Mesh& mesh, const Triangle& t, const UvCopy& ut, int x, int y, double inv_T,
+                        double& b0, double& b1, double& b2) {
+    // Texel centre in UV: u = (x + 0.5)/T, v = 1 − (y + 0.5)/T (row 0 = top = v 1).
+    const double u = ((static_cast<double>(x) + 0.5) * inv_T) - static_cast<double>(ut.du);
+    const double vv = (1.0 - ((static_cast<double>(y) + 0.5) * inv_T)) - static_cast<double>(ut.dv);
+    const glm::dvec3 t0(mesh.texcoords[t.t[0]]), t1(mesh.texcoords[t.t[1]]), t2(mesh.texcoords[t.t[2]]);
+    const double area = ((t1.x - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (t1.y - t0.y));
+    if (area == 0.0) return false;
+    b1 = (((u - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (vv - t0.y))) / area;
+    b2 = (((t1.x - t0.x) * (vv - t0.y)) - ((u - t0.x) * (t1.y - t0.y))) / area;
+    b1 = std::min(1.0, std::max(0.0, b1));
+    b2 = std::min(1.0 - b1, std::max(0.0, b2));
+    b0 = (1.0 - b1) - b2;
+    return true;
+}
+
 namespace {
 
 // clip = proj·(view·[p 1]) in binary64, sums left to right.
@@ -270,17 +288,8 @@ struct TexelPoint {
 // normal. False when the triangle's UV area or the normal is 0.
 bool texel_point(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const Triangle& t, const UvCopy& ut,
                  int x, int y, double inv_T, TexelPoint& out) {
-    // Texel centre in UV: u = (x + 0.5)/T, v = 1 − (y + 0.5)/T (row 0 = top = v 1).
-    const double u = ((static_cast<double>(x) + 0.5) * inv_T) - static_cast<double>(ut.du);
-    const double vv = (1.0 - ((static_cast<double>(y) + 0.5) * inv_T)) - static_cast<double>(ut.dv);
-    const glm::dvec3 t0(mesh.texcoords[t.t[0]]), t1(mesh.texcoords[t.t[1]]), t2(mesh.texcoords[t.t[2]]);
-    const double area = ((t1.x - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (t1.y - t0.y));
-    if (area == 0.0) return false;
-    double b1 = (((u - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (vv - t0.y))) / area;
-    double b2 = (((t1.x - t0.x) * (vv - t0.y)) - ((u - t0.x) * (t1.y - t0.y))) / area;
-    b1 = std::min(1.0, std::max(0.0, b1));
-    b2 = std::min(1.0 - b1, std::max(0.0, b2));
-    const double b0 = (1.0 - b1) - b2;
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0;
+    if (!texel_barycentrics(mesh, t, ut, x, y, inv_T, b0, b1, b2)) return false;
     const glm::dvec3 p0(mesh.positions[t.p[0]]), p1(mesh.positions[t.p[1]]), p2(mesh.positions[t.p[2]]);
     const glm::dvec3 P = ((p0 * b0) + (p1 * b1)) + (p2 * b2);
     glm::dvec3 N = ((normals[t.p[0]] * b0) + (normals[t.p[1]] * b1)) + (normals[t.p[2]] * b2);

@@ -81,16 +81,8 @@ double dot_basis(const double* c, const double* m, int K) {
 // of the UV copy ut, normalised. False when the triangle's UV area or the normal is 0.
 bool texel_normal(const Mesh& mesh, const std::vector<glm::dvec3>& normals, const Triangle& t, const UvCopy& ut,
                   int x, int y, double inv_T, glm::dvec3& out) {
-    const double u = ((static_cast<double>(x) + 0.5) * inv_T) - static_cast<double>(ut.du);
-    const double vv = (1.0 - ((static_cast<double>(y) + 0.5) * inv_T)) - static_cast<double>(ut.dv);
-    const glm::dvec3 t0(mesh.texcoords[t.t[0]]), t1(mesh.texcoords[t.t[1]]), t2(mesh.texcoords[t.t[2]]);
-    const double area = ((t1.x - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (t1.y - t0.y));
-    if (area == 0.0) return false;
-    double b1 = (((u - t0.x) * (t2.y - t0.y)) - ((t2.x - t0.x) * (vv - t0.y))) / area;
-    double b2 = (((t1.x - t0.x) * (vv - t0.y)) - ((u - t0.x) * (t1.y - t0.y))) / area;
-    b1 = std::min(1.0, std::max(0.0, b1));
-    b2 = std::min(1.0 - b1, std::max(0.0, b2));
-    const double b0 = (1.0 - b1) - b2;
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0;
+    if (!texel_barycentrics(mesh, t, ut, x, y, inv_T, b0, b1, b2)) return false;
     const glm::dvec3 N = ((normals[t.p[0]] * b0) + (normals[t.p[1]] * b1)) + (normals[t.p[2]] * b2);
     const double nl = std::sqrt(((N.x * N.x) + (N.y * N.y)) + (N.z * N.z));
     if (nl == 0.0) return false;
