@@ -237,3 +237,12 @@ TEST_CASE("parallel_for: nested loops + loops from several threads + exceptions 
     CHECK(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 0);
 }
+
+TEST_CASE("check_reference refuses a case checked by a test whose name lacks the word", "[base]") {
+    // tools/determinism-matrix --golden-only runs ctest -R golden: a case checked elsewhere would be missing there.
+    const std::uint8_t byte = 7;
+    const std::string e = facetex::test::check_reference_bytes("base/not_a_case", 1, 1, 1, &byte, 1, "none");
+    CHECK(e == "golden case base/not_a_case is checked by the test 'check_reference refuses a case checked by a test "
+               "whose name lacks the word', whose name lacks the word golden (tools/determinism-matrix --golden-only "
+               "runs ctest -R golden)");
+}

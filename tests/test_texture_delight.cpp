@@ -154,3 +154,26 @@ TEST_CASE("delight on the lit OpenGL captures (lps_lit) with the light fields re
     // Dividing by the shading brightens the green spill of a few edge samples (measured 59 texels; 0 without).
     CHECK(rep.find("coverage")->find("green_texels")->as_number() <= 100);
 }
+
+TEST_CASE("delight auto: the upper bound's ideal photos are baked without it - the bound stays above the result",
+          "[texture]") {
+    // The upper bound (--truth-texture) bakes photos rendered unlit from the true texture; de-lighting them once
+    // "found" a light there and put the bound at 8 dB under a 30 dB result (job_truth.cpp bakes them with none).
+    test::TempDir out;
+    const std::string cap = procedural(false);
+    auto r = test::run_cli({"--quiet", "texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png", "--front",
+                            cap + "/front.png", "--right", cap + "/right.png", "--cameras", cap + "/cameras.json",
+                            "--truth", cap + "/truth", "--truth-texture", cap + "/texture.png", "--texture-size", "512",
+                            "--delight", "auto", "--no-figures", "--turntable", "0", "-o", out.file("ub")},
+                           300);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const Json rep = report_of(out.file("ub"));
+    const Json* truth = rep.find("truth");
+    REQUIRE(truth);
+    const double psnr = truth->find("pooled_psnr_db_yaw_pm30")->as_number();
+    const double bound = truth->find("upper_bound_pooled_psnr_db_yaw_pm30")->as_number();
+    INFO("pooled PSNR " << psnr << " dB, upper bound " << bound << " dB");
+    CHECK(psnr <= bound + 0.5);
+    CHECK(bound - psnr < 1.5);
+}
