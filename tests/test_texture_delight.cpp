@@ -39,12 +39,14 @@ const std::string& procedural(bool lit) {
 }
 
 // facetex texture on a capture at a 512² atlas; returns the output directory.
-std::string bake(const std::string& cap, const std::string& out, const std::string& delight) {
-    auto r = test::run_cli({"--quiet", "texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png", "--front",
-                            cap + "/front.png", "--right", cap + "/right.png", "--cameras", cap + "/cameras.json",
-                            "--truth", cap + "/truth", "--texture-size", "512", "--delight", delight, "--no-figures",
-                            "--turntable", "0", "-o", out},
-                           300);
+std::string bake(const std::string& cap, const std::string& out, const std::string& delight,
+                 const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> a = {"--quiet", "texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png",
+                                  "--front", cap + "/front.png", "--right", cap + "/right.png", "--cameras",
+                                  cap + "/cameras.json", "--truth", cap + "/truth", "--texture-size", "512",
+                                  "--delight", delight, "--no-figures", "--turntable", "0", "-o", out};
+    a.insert(a.end(), extra.begin(), extra.end());
+    auto r = test::run_cli(a, 300);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
     return out;
@@ -57,17 +59,16 @@ double psnr_of(const std::string& dir) {
 }  // namespace
 
 // Measured at 256² photos and a 512² atlas with the bicubic photo kernel (§6.5): unlit 30.38 dB, lit de-lit
-// 25.42 dB, lit --delight none 15.41 dB (bilinear: 29.81, 25.64, 15.38; at 512² / 1024²: 33.90 and 29.12). The
-// issue's 2 dB is not reached on this head (5.0 dB): the limit is set just above the measured gap, to catch
-// regressions.
-TEST_CASE("delight: synth --light of the procedural head is de-lit to within 5.5 dB of the unlit capture", "[texture]") {
+// 29.87 dB (the true lights: 30.48), lit --delight none 15.41 dB. Before the 5×5 cells and the reweighted prior
+// the de-lit capture was 25.42 dB with the lights 5-8 degrees off; the issue's bar is 2 dB.
+TEST_CASE("delight: synth --light of the procedural head is de-lit to within 2 dB of the unlit capture", "[texture]") {
     test::TempDir out;
     const double flat = psnr_of(bake(procedural(false), out.file("flat"), "auto"));
     const std::string lit_dir = bake(procedural(true), out.file("lit"), "auto");
     const double lit = psnr_of(lit_dir);
     const double lit_none = psnr_of(bake(procedural(true), out.file("lit_none"), "none"));
     INFO("unlit " << flat << " dB, lit de-lit " << lit << " dB, lit --delight none " << lit_none << " dB");
-    CHECK(lit >= flat - 5.5);
+    CHECK(lit >= flat - 2.0);
     CHECK(lit_none < flat - 8.0);
     const Json rep = report_of(lit_dir);
     const Json* d = rep.find("delight");
@@ -76,7 +77,7 @@ TEST_CASE("delight: synth --light of the procedural head is de-lit to within 5.5
     CHECK(d->find("mode")->as_string() == "automatic");
     REQUIRE(d->find("views")->size() == 3);
     // The lights synth used, in world coordinates (cameras.json states them; the bake never reads them):
-    // the fitted directions are within 10 degrees.
+    // the fitted directions are within 3 degrees (measured 1.4-2.2).
     auto cams = parse_json(test::read_text(procedural(true) + "/cameras.json"));
     REQUIRE(cams.ok());
     for (std::size_t v = 0; v < 3; ++v) {
@@ -89,7 +90,7 @@ TEST_CASE("delight: synth --light of the procedural head is de-lit to within 5.5
             l2 += t * t;
         }
         INFO("view " << v << ": cos between the fitted and the true light " << dot / std::sqrt(l2));
-        CHECK(dot / std::sqrt(l2) > std::cos(10.0 * 3.14159265358979 / 180.0));
+        CHECK(dot / std::sqrt(l2) > std::cos(3.0 * 3.14159265358979 / 180.0));
         CHECK(fv.find("shading_max")->as_number() <= 1.01);  // 1 at the brightest fit-grid normal
     }
     CHECK(d->find("clamped_fraction")->as_number() < 0.02);
@@ -111,6 +112,34 @@ TEST_CASE("delight: unlit photos and --delight none keep the bytes of the bake w
     auto bad = test::run_cli({"texture", "--delight", "sometimes"});
     CHECK(bad.exit_code == 2);
     CHECK(bad.err.find("--delight: expected auto or none, got 'sometimes'") != std::string::npos);
+}
+
+// The thesis' split (§3.5) on unlit photos: its views disagree for reasons of their own (ratio cost 0.25), and
+// before the plausibility guard (§6.17 step 5) the fit "found" lights from below with 2 % ambient that clamped
+// 90 % of the samples. Now the stage is skipped, the bytes are --delight none's, and auto is the CLI's default.
+TEST_CASE("delight auto is the default - an implausible light (the thesis split on unlit photos) is not applied",
+          "[texture]") {
+    test::TempDir out;
+    const std::vector<std::string> thesis = {"--method", "thesis"};
+    const std::string a = bake(procedural(false), out.file("auto"), "auto", thesis);
+    const std::string n = bake(procedural(false), out.file("none"), "none", thesis);
+    CHECK(test::read_text(a + "/texture.png") == test::read_text(n + "/texture.png"));
+    const Json rep = report_of(a);  // kept alive: d points into it
+    const Json* d = rep.find("delight");
+    CHECK_FALSE(d->find("applied")->as_bool());
+    INFO(d->find("skipped")->as_string());
+    CHECK(d->find("skipped")->as_string().rfind("implausible light: view 0's ambient is ", 0) == 0);
+    // No --delight at all: the default is auto.
+    const std::string cap = procedural(true);
+    auto r = test::run_cli({"--quiet", "texture", "--mesh", cap + "/mesh.obj", "--left", cap + "/left.png", "--front",
+                            cap + "/front.png", "--right", cap + "/right.png", "--cameras", cap + "/cameras.json",
+                            "--texture-size", "512", "--no-figures", "--turntable", "0", "-o", out.file("default")},
+                           300);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const Json def = report_of(out.file("default"));
+    CHECK(def.find("delight")->find("mode")->as_string() == "automatic");
+    CHECK(def.find("delight")->find("applied")->as_bool());
 }
 
 TEST_CASE("delight: golden de-lit atlas of the lit procedural capture", "[texture]") {

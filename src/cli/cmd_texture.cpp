@@ -161,7 +161,7 @@ void parse_bake_options(Args& args, TextureArgs& a) {
     job.bake.mrf_unseen_factor = static_cast<int>(args.option_int("--seam-unseen-factor", 0, 64).value_or(job.bake.mrf_unseen_factor));
     job.bake.seam_regions = parse_seam_regions(args.option_or("--seam-regions", ""));
     a.gain = args.option_or("--gain", "auto");
-    const std::string delight = args.option_or("--delight", "none");
+    const std::string delight = args.option_or("--delight", "auto");
     if (delight == "auto") job.bake.delight = DelightMode::automatic;
     else if (delight == "none") job.bake.delight = DelightMode::none;
     else throw UsageError("--delight: expected auto or none, got '" + delight + "'");
@@ -403,9 +403,10 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "  --gain-adjust left=G,... manual multipliers on top of the automatic gains\n"
                      "  --gains-file gains.json  the same from {\"gains\": {\"left\": G, \"front\": G, \"right\": G}}\n"
                      "                          (+ optional \"automatic\": false = --gain none; facetex view's 's')\n"
-                     "  --delight auto|none     auto: divide each photo's lighting out before fusing (per view\n"
-                     "                          an ambient + directional shading fitted from the views' ratios,\n"
-                     "                          SPEC.md 6.17); none (default): the photos as lit\n"
+                     "  --delight auto|none     auto (default): divide each photo's lighting out before fusing\n"
+                     "                          (per view an ambient + directional shading fitted from the\n"
+                     "                          views' ratios, SPEC.md 6.17; skipped, bytes unchanged, when the\n"
+                     "                          photos carry no light); none: the photos as lit\n"
                      "  --blend-levels N        multi-band levels (default from the atlas size; 1 = plain mean)\n"
                      "  --feather PX            weight ramp from matte/occlusion edges (default 8)\n"
                      "  --truth DIR             evaluate against DIR/truth_cameras.json renders (PSNR in report)\n"

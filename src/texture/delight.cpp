@@ -1,17 +1,18 @@
-// De-lighting (SPEC.md §6.17, bake_internal.hpp delight_samples): per view a smooth shading s_v(n), a
-// polynomial in the surface normal n, estimated jointly from all views' samples, then every view's samples
-// divided by it before gains and fusion.
+// De-lighting (SPEC.md §6.17, bake_internal.hpp delight_samples): per view a shading s_v(n) — an ambient term and
+// one directional light — estimated jointly from all views' samples, then every view's samples divided by it
+// before gains and fusion.
 //
-// Model: the sample of texel t in view v is Y_tv ≈ a_t · s_v(n_t) (a_t: the texel's albedo times nothing
-// view-dependent; the photo's exposure and the light's strength are in s_v). Two kinds of equations, linear in
-// the shading coefficients c_v (s_v(n) = Σ_k c_vk m_k(n), m_k the monomials of §6.17):
+// Model: the sample of texel t in view v is Y_tv ≈ a_t · s_v(n_t) (a_t: the texel's albedo; the photo's exposure
+// and the light's strength are in s_v). Two kinds of equations, linear in the shading coefficients:
 //  * ratios: a texel seen by views v and w gives Y_tw · s_v(n_t) − Y_tv · s_w(n_t) = 0 (a_t cancels): these fix
 //    how the views' shadings differ, whatever the albedo;
-//  * a weak prior, every seen sample: s_v(n_t) ≈ Y_tv / Ȳ (the albedo taken as constant): it fixes the part
-//    every view shares, which the ratios cannot see (a common factor f(n) of all s_v), and the scale.
-// One weighted least-squares problem over a fixed sub-grid of texels, normal equations summed in texel order,
-// Cholesky in index order; then each s_v is divided by its largest value over the normals it sees (the
-// brightest-lit surface shows the albedo at the photo's exposure; unlit photos have s ≈ 1).
+//  * a weak prior, every seen sample: s_v(n_t) ≈ Y_tv / Ȳ (the albedo taken as constant): it fixes the scale and
+//    the little the ratios leave free. Robust: points whose albedo is far from the typical one (hair, brows,
+//    lips) lose their prior weight (iteratively reweighted), or they would tilt every light towards them.
+// The fit points are 5×5-texel means on a fixed sub-grid (a point sample's ratio carries the resampling noise
+// of the texture's detail, which the views do not share). Weighted least squares, normal equations summed in
+// point order, Cholesky in index order; the light angles by coordinate descent; then each s_v is divided by its
+// largest value over the normals it sees (the brightest-lit surface shows the albedo at the photo's exposure).
 // All arithmetic binary64 with every operation in the written order (-ffp-contract=off, no FMA).
 #include "bake_internal.hpp"
 
@@ -36,6 +37,11 @@ constexpr double kDelightFloor = 0.2;       // shading floor of the division
 constexpr double kDelightLitRatio = 0.5;    // lit when the model's ratio cost < this × the constant model's
 constexpr double kDelightNoise = 0.03;      // unlit when the constant model's RMS relative ratio residual < this
 constexpr int kDelightGrid = 128;           // the fit grid's step is T / kDelightGrid texels
+constexpr int kDelightCell = 2;             // a fit point is the mean over (2·cell + 1)² texels around it
+constexpr int kDelightRobustRounds = 3;     // reweighted prior rounds after the first light search
+constexpr double kDelightRobustTau = 0.25;  // the prior weight 1 / (1 + (u/τ)²), u the albedo's relative distance
+constexpr double kDelightMinAmbient = 0.05;  // plausible: every view's ambient ≥ this × its brightest shading
+constexpr double kDelightMaxDark = 0.05;     // plausible: at most this share of the fit's samples below the floor
 
 // The basis of degree D: monomials x^a·y^b·z^c with c ∈ {0, 1} and a + b + c ≤ D ((D + 1)² of them: on the
 // unit sphere z² = 1 − x² − y², so these span exactly the polynomials of degree ≤ D there, the span of the
@@ -96,8 +102,8 @@ bool fit_usable(const Sample& s) {
            static_cast<int>(s.rgb[0]) + s.rgb[1] + s.rgb[2] >= 30;
 }
 
-// One texel of the fit grid: its basis values and, per view, luminance Y = R + G + B and weight w / 65535
-// (0 = not usable).
+// One point of the fit grid: its texel's normal and basis values and, per view, luminance Y (the mean R + G + B
+// over the point's cell) and weight w / 65535 (0 = not usable).
 struct FitTexel {
     double m[kMaxBasis];
     double Y[kMaxViews], w[kMaxViews];
@@ -143,64 +149,83 @@ std::uint8_t unit_to_byte(double s) {
     return static_cast<std::uint8_t>(static_cast<int>(q));
 }
 
-}  // namespace
-
-DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
-                              std::vector<Sample>& samples, int reference_view, int threads) {
-    DelightOutput out;
-    DelightReport& rep = out.report;
-    const Basis basis(kDelightDegree);
-    const int K = basis.K;
-    rep.degree = basis.D;
-    rep.basis = "ambient + directional Lambert per view: s(n) = A + B max(n.l, 0), coefficients [A, B, lx, ly, lz] "
-                "(world normals; start: polynomial of degree 2)";
-    if (NV < 2 || NV > kMaxViews) {
-        rep.skipped = "needs 2.." + std::to_string(kMaxViews) + " views";
-        return out;
-    }
-    const std::vector<glm::dvec3> normals = vertex_normals(mesh);
-    const double inv_T = 1.0 / static_cast<double>(T);
-    auto normal_at = [&](int x, int y, glm::dvec3& n) {
+// The normal of texel (x, y) (texel_normal through the atlas); false where no triangle covers it.
+struct TexelNormals {
+    const Mesh& mesh;
+    const UvAtlas& atlas;
+    int T;
+    std::vector<glm::dvec3> normals;
+    double inv_T;
+    TexelNormals(const Mesh& m, const UvAtlas& a, int size)
+        : mesh(m), atlas(a), T(size), normals(vertex_normals(m)), inv_T(1.0 / static_cast<double>(size)) {}
+    bool at(int x, int y, glm::dvec3& n) const {
         const std::size_t ti = static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x);
         const std::uint32_t tri = atlas.texel_tri[ti];
         if (tri == kNoIndex) return false;
         return texel_normal(mesh, normals, mesh.triangles[tri], atlas.copies[atlas.texel_copy[ti]], x, y, inv_T, n);
-    };
+    }
+};
 
-    // 1. The fit grid: texels (x, y) with x ≡ y ≡ G/2 (mod G), G = max(1, T / 256), rows top to bottom,
-    //    columns left to right; kept when some view's sample is usable.
+std::size_t texel_index(int x, int y, int T) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x);
+}
+
+// The fit points: texels (x, y) with x ≡ y ≡ ⌊G/2⌋ (mod G), G = max(1, ⌊T / kDelightGrid⌋), rows top to bottom,
+// columns left to right, kept when they have a normal and some usable sample. The views usable at the point
+// are its views; Y_v is the mean of R + G + B over the texels of the point's cell (|dx|, |dy| ≤ kDelightCell,
+// inside the atlas) at which every one of its views is usable (the point itself is one; summed in row-major
+// order, then divided by the count); w_v the point's own sample weight. Ȳ = Σ w·Y / Σ w over the points' views
+// in point order. False when too few points are kept.
+bool build_fit_points(const TexelNormals& tn, std::size_t NV, const std::vector<Sample>& samples, int min_points,
+                      std::vector<FitTexel>& fit, double& Ybar) {
+    const int T = tn.T;
     const int G = std::max(1, T / kDelightGrid);
-    std::vector<FitTexel> fit;
+    fit.clear();
     fit.reserve(static_cast<std::size_t>(T / G + 1) * static_cast<std::size_t>(T / G + 1));
-    double sumY = 0.0, sumW = 0.0;  // Ȳ = Σ w·Y / Σ w over the kept samples, in grid order
+    double sumY = 0.0, sumW = 0.0;
     for (int y = G / 2; y < T; y += G)
         for (int x = G / 2; x < T; x += G) {
             glm::dvec3 n;
-            if (!normal_at(x, y, n)) continue;
-            const Sample* s = &samples[(static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x)) * NV];
-            FitTexel f;
-            bool any = false;
+            if (!tn.at(x, y, n)) continue;
+            const Sample* s = &samples[texel_index(x, y, T) * NV];
+            bool use[kMaxViews], any = false;
             for (std::size_t v = 0; v < NV; ++v) {
-                f.Y[v] = 0.0;
-                f.w[v] = 0.0;
-                if (!fit_usable(s[v])) continue;
-                f.Y[v] = static_cast<double>(static_cast<int>(s[v].rgb[0]) + s[v].rgb[1] + s[v].rgb[2]);
-                f.w[v] = static_cast<double>(s[v].w) / static_cast<double>(kWeightOne);
-                sumY = sumY + (f.w[v] * f.Y[v]);
-                sumW = sumW + f.w[v];
-                any = true;
+                use[v] = fit_usable(s[v]);
+                any = any || use[v];
             }
             if (!any) continue;
-            basis.eval(n, f.m);
+            double acc[kMaxViews] = {};
+            int count = 0;
+            for (int yy = std::max(0, y - kDelightCell); yy <= std::min(T - 1, y + kDelightCell); ++yy)
+                for (int xx = std::max(0, x - kDelightCell); xx <= std::min(T - 1, x + kDelightCell); ++xx) {
+                    const Sample* q = &samples[texel_index(xx, yy, T) * NV];
+                    bool all = true;
+                    for (std::size_t v = 0; v < NV; ++v) all = all && (!use[v] || fit_usable(q[v]));
+                    if (!all) continue;
+                    for (std::size_t v = 0; v < NV; ++v)
+                        if (use[v]) acc[v] = acc[v] + static_cast<double>(static_cast<int>(q[v].rgb[0]) + q[v].rgb[1] + q[v].rgb[2]);
+                    ++count;
+                }
+            FitTexel f;
+            for (std::size_t v = 0; v < NV; ++v) {
+                f.Y[v] = use[v] ? acc[v] / static_cast<double>(count) : 0.0;
+                f.w[v] = use[v] ? static_cast<double>(s[v].w) / static_cast<double>(kWeightOne) : 0.0;
+                if (!use[v]) continue;
+                sumY = sumY + (f.w[v] * f.Y[v]);
+                sumW = sumW + f.w[v];
+            }
             f.n = n;
             fit.push_back(f);
         }
-    rep.fit_texels = fit.size();
-    if (fit.size() < static_cast<std::size_t>(4 * K) || !(sumW > 0.0)) {
-        rep.skipped = "too few usable samples";
-        return out;
-    }
-    const double Ybar = sumY / sumW;
+    if (fit.size() < static_cast<std::size_t>(min_points) || !(sumW > 0.0)) return false;
+    Ybar = sumY / sumW;
+    return true;
+}
+
+// Per point the coefficient matrix M and the prior's right-hand side t (with the point's prior weight pw):
+// over the pairs v < w in order q = ω·ρ², M_vv += q·Y_w², M_ww += q·Y_v², M_vw = M_wv −= q·Y_v·Y_w; then per view
+// M_vv += λ·pw·w_v, t_v = λ·pw·w_v·(Y_v/Ȳ).
+void build_equations(std::vector<FitTexel>& fit, std::size_t NV, double Ybar) {
     for (FitTexel& f : fit) {
         for (std::size_t v = 0; v < NV; ++v)
             for (std::size_t w = 0; w < NV; ++w) f.M[v][w] = 0.0;
@@ -223,105 +248,240 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
             f.t[v] = lw * (f.Y[v] / Ybar);
         }
     }
+}
 
-    // 2. The linear least squares for a basis φ_vk(n) per view (k < K):
-    //      Σ_t Σ_{v<w} ω (ρ·(Y_w·s_v − Y_v·s_w))²  +  λ Σ_t Σ_v p_t w_v (s_v − Y_v/Ȳ)²,   s_v = Σ_k c_vk φ_vk
-    //    with ω = min(w_v, w_w), ρ = 2 / (Y_v + Y_w), λ = kDelightPrior, p_t the texel's prior weight. Unknown
-    //    index v·K + k. Per texel the NV × NV coefficient matrix M (M_vv += ω ρ² Y_w², M_ww += ω ρ² Y_v²,
-    //    M_vw = M_wv −= ω ρ² Y_v Y_w over the pairs v < w in order, then M_vv += λ p w_v) times φ_v·φ_wᵀ is
-    //    added to A; b_v += λ p w_v (Y_v/Ȳ) φ_v. Texels in grid order. Returns the cost at the solution
-    //    (−bᵀx, see below), or kSingular when the equations are singular.
-    constexpr double kSingular = 1e300;  // solve_linear's answer for singular equations
-    auto solve_linear = [&](int nb, const auto& phi,
-                            std::vector<double>& x, double* ratio_cost) -> double {
-        const std::size_t n = NV * static_cast<std::size_t>(nb);
-        std::vector<double> A(n * n, 0.0);
-        x.assign(n, 0.0);
-        double ph[kMaxViews][kMaxBasis];
-        for (const FitTexel& f : fit) {
-            const auto& M = f.M;
-            for (std::size_t v = 0; v < NV; ++v) {
-                if (f.w[v] == 0.0) continue;
-                phi(v, f, ph[v]);
-                for (int k = 0; k < nb; ++k) x[v * nb + k] = x[v * nb + k] + (f.t[v] * ph[v][k]);
+constexpr double kSingular = 1e300;  // solve_linear's answer for singular equations
+
+// The linear least squares for a basis φ_vk(n) per view (k < nb):
+//   Σ_t Σ_{v<w} ω (ρ·(Y_w·s_v − Y_v·s_w))²  +  λ Σ_t Σ_v p_t w_v (s_v − Y_v/Ȳ)²,   s_v = Σ_k c_vk φ_vk
+// Unknown index v·nb + k; per point M_vw·φ_v·φ_wᵀ added to A, b_v += t_v·φ_v, points in order. Returns the cost
+// at the solution up to a constant shared by all bases (−bᵀx), or kSingular; with ratio_cost, also the mean
+// square relative residual of the views' ratios there. phi(v, f, out) writes φ_v at point f.
+template <class Phi>
+double solve_linear(const std::vector<FitTexel>& fit, std::size_t NV, int nb, const Phi& phi, std::vector<double>& x,
+                    double* ratio_cost) {
+    const std::size_t n = NV * static_cast<std::size_t>(nb);
+    std::vector<double> A(n * n, 0.0);
+    x.assign(n, 0.0);
+    double ph[kMaxViews][kMaxBasis];
+    for (const FitTexel& f : fit) {
+        const auto& M = f.M;
+        for (std::size_t v = 0; v < NV; ++v) {
+            if (f.w[v] == 0.0) continue;
+            phi(v, f, ph[v]);
+            for (int k = 0; k < nb; ++k) x[v * nb + k] = x[v * nb + k] + (f.t[v] * ph[v][k]);
+        }
+        for (std::size_t v = 0; v < NV; ++v)
+            for (std::size_t w = 0; w < NV; ++w) {
+                const double c = M[v][w];
+                if (c == 0.0) continue;
+                for (int k = 0; k < nb; ++k) {
+                    const double ck = c * ph[v][k];
+                    double* row = &A[(v * nb + k) * n + w * nb];
+                    for (int l = 0; l < nb; ++l) row[l] = row[l] + (ck * ph[w][l]);
+                }
             }
-            for (std::size_t v = 0; v < NV; ++v)
-                for (std::size_t w = 0; w < NV; ++w) {
-                    const double c = M[v][w];
-                    if (c == 0.0) continue;
-                    for (int k = 0; k < nb; ++k) {
-                        const double ck = c * ph[v][k];
-                        double* row = &A[(v * nb + k) * n + w * nb];
-                        for (int l = 0; l < nb; ++l) row[l] = row[l] + (ck * ph[w][l]);
+    }
+    // A small ridge keeps directions no normal reaches solvable: 1e-9 times the mean diagonal (summed in index
+    // order) on every diagonal entry.
+    double tr = 0.0;
+    for (std::size_t i = 0; i < n; ++i) tr = tr + A[i * n + i];
+    const double ridge = (tr / static_cast<double>(n)) * 1e-9;
+    for (std::size_t i = 0; i < n; ++i) A[i * n + i] = A[i * n + i] + ridge;
+    const std::vector<double> b = x;
+    if (!cholesky_solve(A, x, n)) return kSingular;
+    // At the minimum the cost is c0 − bᵀx (c0 = Σ λ p w (Y/Ȳ)², the same for every basis), summed in index order.
+    double btx = 0.0;
+    for (std::size_t i = 0; i < n; ++i) btx = btx + (b[i] * x[i]);
+    if (!ratio_cost) return -btx;
+    double rcost = 0.0, ss = 0.0, sw = 0.0, pw = 0.0;
+    for (const FitTexel& f : fit) {
+        double sv[kMaxViews];
+        for (std::size_t v = 0; v < NV; ++v) {
+            sv[v] = 0.0;
+            if (f.w[v] == 0.0) continue;
+            phi(v, f, ph[v]);
+            sv[v] = dot_basis(&x[v * nb], ph[v], nb);
+        }
+        for (std::size_t v = 0; v < NV; ++v) {
+            if (f.w[v] == 0.0) continue;
+            for (std::size_t w = v + 1; w < NV; ++w) {
+                if (f.w[w] == 0.0) continue;
+                const double rho = 2.0 / (f.Y[v] + f.Y[w]);
+                const double r = rho * ((f.Y[w] * sv[v]) - (f.Y[v] * sv[w]));
+                rcost = rcost + (std::min(f.w[v], f.w[w]) * (r * r));
+                pw = pw + std::min(f.w[v], f.w[w]);
+            }
+            ss = ss + (f.w[v] * (sv[v] * sv[v]));
+            sw = sw + f.w[v];
+        }
+    }
+    // The ratio terms are homogeneous in the shadings: relative to their mean square (Σ w s² / Σ w) and divided
+    // by the pairs' weight Σ min(w_v, w_w) they compare between models.
+    *ratio_cost = (ss > 0.0 && pw > 0.0) ? rcost / ((ss / sw) * pw) : 0.0;
+    return -btx;
+}
+
+// One directional light per view, l_v = (cos φ sin θ, sin φ, cos φ cos θ) from the angles (degrees, detmath).
+struct Lights {
+    std::vector<double> ang;  // θ_0, φ_0, θ_1, …
+    std::vector<glm::dvec3> L;
+    explicit Lights(std::size_t NV) : ang(2 * NV, 0.0), L(NV) {}
+    void update() {
+        for (std::size_t v = 0; v < L.size(); ++v) {
+            const double th = ang[2 * v], ph = ang[2 * v + 1];
+            L[v] = glm::dvec3(det_cos_deg(ph) * det_sin_deg(th), det_sin_deg(ph), det_cos_deg(ph) * det_cos_deg(th));
+        }
+    }
+    double lambert(std::size_t v, const glm::dvec3& n) const {
+        return std::max(0.0, ((n.x * L[v].x) + (n.y * L[v].y)) + (n.z * L[v].z));
+    }
+    // Stage 2's basis {1, max(n·l_v, 0)}.
+    void phi(std::size_t v, const FitTexel& f, double* o) const {
+        o[0] = 1.0;
+        o[1] = lambert(v, f.n);
+    }
+};
+
+// Stage 1's start: each view's light from the linear terms (x, y, z: basis entries 1, 2, 3) of its degree-2
+// polynomial shading, θ = atan2(g_x, g_z), φ = atan2(g_y, √(g_x² + g_z²)) in degrees.
+void start_lights(const std::vector<double>& poly, int K, Lights& lights) {
+    for (std::size_t v = 0; v < lights.L.size(); ++v) {
+        const double gx = poly[v * K + 1], gy = poly[v * K + 2], gz = poly[v * K + 3];
+        lights.ang[2 * v] = det_atan2(gx, gz) * (180.0 / 3.14159265358979323846);
+        lights.ang[2 * v + 1] = det_atan2(gy, std::sqrt((gx * gx) + (gz * gz))) * (180.0 / 3.14159265358979323846);
+    }
+    lights.update();
+}
+
+// Coordinate descent on the 2·NV angles from their current values: step `step0` degrees, halved after a sweep
+// without improvement down to 0.125°; a sweep tries each angle in order at +step then −step and takes the first
+// strictly lower cost, then starts the sweep again; at most kMaxSolves linear solves. On return `lights` and
+// `lin` (A_v, B_v) are the best found; the result is its ratio cost.
+double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double step0, Lights& lights,
+                     std::vector<double>& lin) {
+    constexpr int kMaxSolves = 400;
+    auto phi = [&](std::size_t v, const FitTexel& f, double* o) { lights.phi(v, f, o); };
+    lights.update();
+    double best_ratio = 0.0;
+    double best = solve_linear(fit, NV, 2, phi, lin, &best_ratio);
+    int evals = 1;
+    for (double step = step0; step >= 0.125 && evals < kMaxSolves; step = step * 0.5) {
+        bool improved = true;
+        while (improved && evals < kMaxSolves) {
+            improved = false;
+            for (std::size_t p = 0; p < 2 * NV; ++p)
+                for (int sgn = 0; sgn < 2; ++sgn) {
+                    const double keep = lights.ang[p];
+                    lights.ang[p] = keep + (sgn == 0 ? step : -step);
+                    lights.update();
+                    std::vector<double> x;
+                    double cr = 0.0;
+                    const double c = solve_linear(fit, NV, 2, phi, x, &cr);
+                    ++evals;
+                    if (c < best) {
+                        best = c;
+                        best_ratio = cr;
+                        lin = x;
+                        improved = true;
+                        break;
                     }
+                    lights.ang[p] = keep;
+                    lights.update();
                 }
         }
-        // A small ridge keeps directions no normal reaches solvable: 1e-9 times the mean diagonal (summed in
-        // index order) on every diagonal entry.
-        double tr = 0.0;
-        for (std::size_t i = 0; i < n; ++i) tr = tr + A[i * n + i];
-        const double ridge = (tr / static_cast<double>(n)) * 1e-9;
-        for (std::size_t i = 0; i < n; ++i) A[i * n + i] = A[i * n + i] + ridge;
-        const std::vector<double> b = x;
-        if (!cholesky_solve(A, x, n)) return kSingular;
-        // At the minimum the cost is c0 − bᵀx (c0 = Σ λ p w (Y/Ȳ)², the same for every basis), summed in index
-        // order; the descent compares −bᵀx.
-        double btx = 0.0;
-        for (std::size_t i = 0; i < n; ++i) btx = btx + (b[i] * x[i]);
-        if (!ratio_cost) return -btx;
-        double rcost = 0.0, ss = 0.0, sw = 0.0, pw = 0.0;
-        for (const FitTexel& f : fit) {
-            double sv[kMaxViews];
-            for (std::size_t v = 0; v < NV; ++v) {
-                sv[v] = 0.0;
-                if (f.w[v] == 0.0) continue;
-                phi(v, f, ph[v]);
-                sv[v] = dot_basis(&x[v * nb], ph[v], nb);
-            }
-            for (std::size_t v = 0; v < NV; ++v) {
-                if (f.w[v] == 0.0) continue;
-                for (std::size_t w = v + 1; w < NV; ++w) {
-                    if (f.w[w] == 0.0) continue;
-                    const double rho = 2.0 / (f.Y[v] + f.Y[w]);
-                    const double r = rho * ((f.Y[w] * sv[v]) - (f.Y[v] * sv[w]));
-                    rcost = rcost + (std::min(f.w[v], f.w[w]) * (r * r));
-                    pw = pw + std::min(f.w[v], f.w[w]);
-                }
-                ss = ss + (f.w[v] * (sv[v] * sv[v]));
-                sw = sw + f.w[v];
-            }
-        }
-        // The ratio terms are homogeneous in the shadings: relative to their mean square (Σ w s² / Σ w) they
-        // compare between models; divided by the pairs' weight Σ min(w_v, w_w) (the same for every model) the
-        // cost is the mean square relative residual of the views' ratios.
-        if (ratio_cost) *ratio_cost = (ss > 0.0 && pw > 0.0) ? rcost / ((ss / sw) * pw) : 0.0;
-        return -btx;
-    };
+    }
+    lights.update();
+    return best_ratio;
+}
 
-    // 3. Model. Stage 1, a polynomial of degree D in the normal (the basis above): its linear terms give each
-    //    view's start light direction. Stage 2 (kDelightModel directional): s_v(n) = A_v + B_v·max(n·l_v, 0),
-    //    l_v = (cos φ sin θ, sin φ, cos φ cos θ); for given angles A, B are the linear solve's (basis
-    //    {1, max(n·l_v, 0)}), and the angles are searched by coordinate descent on its cost.
-    std::vector<double> poly;
-    if (solve_linear(K, [&](std::size_t, const FitTexel& f, double* o) { for (int k = 0; k < K; ++k) o[k] = f.m[k]; }, poly, nullptr) == kSingular) {
+// The robust prior's weights: per point its albedo estimate r = Σ_v w_v (Y_v/Ȳ) / Σ_v w_v s_v (views in order;
+// 0 when the denominator is not positive), m the weighted median of r (weights Σ_v w_v; sorted by (r, weight)
+// ascending, the first whose running weight reaches half the total), u = (r − m) / min(r, m) (the relative
+// distance, symmetric in the ratio; r = 0 counts as far), pw = 1 / (1 + (u/τ)²). False (weights unchanged)
+// when m is not positive.
+bool robust_prior_weights(std::vector<FitTexel>& fit, std::size_t NV, double Ybar, const Lights& lights,
+                          const std::vector<double>& lin) {
+    std::vector<double> r(fit.size(), 0.0);
+    std::vector<std::pair<double, double>> order;
+    order.reserve(fit.size());
+    for (std::size_t i = 0; i < fit.size(); ++i) {
+        const FitTexel& f = fit[i];
+        double num = 0.0, den = 0.0, wsum = 0.0;
+        for (std::size_t v = 0; v < NV; ++v) {
+            if (f.w[v] == 0.0) continue;
+            const double sv = lin[2 * v] + (lin[2 * v + 1] * lights.lambert(v, f.n));
+            num = num + (f.w[v] * (f.Y[v] / Ybar));
+            den = den + (f.w[v] * sv);
+            wsum = wsum + f.w[v];
+        }
+        r[i] = den > 0.0 ? num / den : 0.0;
+        order.emplace_back(r[i], wsum);
+    }
+    std::sort(order.begin(), order.end());
+    double total = 0.0;
+    for (const auto& e : order) total = total + e.second;
+    double acc = 0.0, m = 0.0;
+    for (const auto& e : order) {
+        acc = acc + e.second;
+        if (acc >= 0.5 * total) {
+            m = e.first;
+            break;
+        }
+    }
+    if (!(m > 0.0)) return false;
+    for (std::size_t i = 0; i < fit.size(); ++i) {
+        const double u = r[i] > 0.0 ? (r[i] - m) / std::min(r[i], m) : 1e6;
+        const double z = u / kDelightRobustTau;
+        fit[i].pw = 1.0 / (1.0 + (z * z));
+    }
+    return true;
+}
+
+}  // namespace
+
+DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
+                              std::vector<Sample>& samples, int reference_view, int threads) {
+    DelightOutput out;
+    DelightReport& rep = out.report;
+    const Basis basis(kDelightDegree);
+    const int K = basis.K;
+    rep.degree = basis.D;
+    rep.basis = "ambient + directional Lambert per view: s(n) = A + B max(n.l, 0), coefficients [A, B, lx, ly, lz] "
+                "(world normals; start: polynomial of degree 2)";
+    if (NV < 2 || NV > kMaxViews) {
+        rep.skipped = "needs 2.." + std::to_string(kMaxViews) + " views";
+        return out;
+    }
+    const TexelNormals tn(mesh, atlas, T);
+
+    // 1. The fit points and their equations.
+    std::vector<FitTexel> fit;
+    double Ybar = 0.0;
+    const bool enough = build_fit_points(tn, NV, samples, 4 * K, fit, Ybar);
+    rep.fit_texels = fit.size();
+    if (!enough) {
+        rep.skipped = "too few usable samples";
+        return out;
+    }
+    for (FitTexel& f : fit) basis.eval(f.n, f.m);
+    build_equations(fit, NV, Ybar);
+
+    // 2. Stage 1 (the polynomial of degree 2) and the unlit test: the views' ratios under constant shadings (the
+    //    exposures) and under the polynomial.
+    auto poly_phi = [&](std::size_t, const FitTexel& f, double* o) { for (int k = 0; k < K; ++k) o[k] = f.m[k]; };
+    auto const_phi = [](std::size_t, const FitTexel&, double* o) { o[0] = 1.0; };
+    std::vector<double> poly, cst;
+    double const_ratio = 0.0, poly_ratio = 0.0;
+    if (solve_linear(fit, NV, K, poly_phi, poly, &poly_ratio) == kSingular) {
         rep.skipped = "singular normal equations";
         return out;
     }
-    // Unlit photos: the views' ratios are as well explained by constant shadings (the exposures) as by any
-    // smooth shading; what a light shared by all views would explain is the albedo's to keep. Tested first
-    // with the polynomial (cheap), then with the lights found.
-    std::vector<double> cst;
-    double const_ratio = 0.0, poly_ratio = 0.0;
-    solve_linear(1, [](std::size_t, const FitTexel&, double* o) { o[0] = 1.0; }, cst, &const_ratio);
-    {
-        std::vector<double> tmp;
-        solve_linear(K, [&](std::size_t, const FitTexel& f, double* o) { for (int k = 0; k < K; ++k) o[k] = f.m[k]; }, tmp, &poly_ratio);
-    }
+    solve_linear(fit, NV, 1, const_phi, cst, &const_ratio);
     rep.ratio_cost_constant = const_ratio;
     rep.ratio_cost_lit = poly_ratio;
-    // Photos that agree within resampling noise (RMS relative residual of the ratios under constant shadings
-    // below kDelightNoise) carry no light to remove: a relative test alone would fit noise there (ideal photos
-    // rendered unlit gave a "light" that wrecked the bake).
+    // Photos that agree within resampling noise carry no light to remove: a relative test alone would fit noise
+    // there (ideal photos rendered unlit gave a "light" that wrecked the bake).
     if (!(const_ratio >= kDelightNoise * kDelightNoise)) {
         rep.skipped = "no light: the views agree within noise";
         return out;
@@ -330,68 +490,29 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         rep.skipped = "no light: the views' ratios are explained as well without one";
         return out;
     }
-    std::vector<double> ang(2 * NV, 0.0), lin;
-    std::vector<glm::dvec3> L(NV);
-    auto set_lights = [&]() {
-        for (std::size_t v = 0; v < NV; ++v) {
-            const double th = ang[2 * v], ph = ang[2 * v + 1];
-            L[v] = glm::dvec3(det_cos_deg(ph) * det_sin_deg(th), det_sin_deg(ph), det_cos_deg(ph) * det_cos_deg(th));
-        }
-    };
-    auto dir_phi = [&](std::size_t v, const FitTexel& f, double* o) {
-        o[0] = 1.0;
-        o[1] = std::max(0.0, ((f.n.x * L[v].x) + (f.n.y * L[v].y)) + (f.n.z * L[v].z));
-    };
-    {
-        for (std::size_t v = 0; v < NV; ++v) {
-            // Linear terms x, y, z are basis entries 1, 2, 3.
-            const double gx = poly[v * K + 1], gy = poly[v * K + 2], gz = poly[v * K + 3];
-            ang[2 * v] = det_atan2(gx, gz);
-            ang[2 * v + 1] = det_atan2(gy, std::sqrt((gx * gx) + (gz * gz)));
-            ang[2 * v] = ang[2 * v] * (180.0 / 3.14159265358979323846);
-            ang[2 * v + 1] = ang[2 * v + 1] * (180.0 / 3.14159265358979323846);
-        }
-        set_lights();
-        double best_ratio = 0.0, best = solve_linear(2, dir_phi, lin, &best_ratio);
-        int evals = 1;
-        for (double step = 4.0; step >= 0.125 && evals < 400; step = step * 0.5) {
-            bool improved = true;
-            while (improved && evals < 400) {
-                improved = false;
-                for (std::size_t p = 0; p < 2 * NV; ++p)
-                    for (int sgn = 0; sgn < 2; ++sgn) {
-                        const double keep = ang[p];
-                        ang[p] = keep + (sgn == 0 ? step : -step);
-                        set_lights();
-                        std::vector<double> x;
-                        double cr = 0.0;
-                        const double c = solve_linear(2, dir_phi, x, &cr);
-                        ++evals;
-                        if (c < best) {
-                            best = c;
-                            best_ratio = cr;
-                            lin = x;
-                            improved = true;
-                            break;
-                        }
-                        ang[p] = keep;
-                        set_lights();
-                    }
-            }
-        }
-        set_lights();
-        rep.ratio_cost_lit = best_ratio;
-            if (!(best_ratio < kDelightLitRatio * const_ratio)) {
-            rep.skipped = "no light: the views' ratios are explained as well without one";
-            return out;
-        }
-    }
-    auto shade_raw = [&](std::size_t v, const glm::dvec3& nn) {
-        const double d = std::max(0.0, ((nn.x * L[v].x) + (nn.y * L[v].y)) + (nn.z * L[v].z));
-        return lin[2 * v] + (lin[2 * v + 1] * d);
-    };
 
-    // 4. Scale: s_v divided by its largest value over the fit texels whose sample in v is usable.
+    // 3. Stage 2: one light per view, searched from stage 1's directions; then kDelightRobustRounds rounds of the
+    //    robust prior, each searching again from the lights found (step 1°).
+    Lights lights(NV);
+    std::vector<double> lin;
+    start_lights(poly, K, lights);
+    double lit_ratio = search_lights(fit, NV, 4.0, lights, lin);
+    for (int round = 0; round < kDelightRobustRounds; ++round) {
+        if (!robust_prior_weights(fit, NV, Ybar, lights, lin)) break;
+        build_equations(fit, NV, Ybar);
+        lit_ratio = search_lights(fit, NV, 1.0, lights, lin);
+    }
+    rep.ratio_cost_lit = lit_ratio;
+    if (!(lit_ratio < kDelightLitRatio * const_ratio)) {
+        rep.skipped = "no light: the views' ratios are explained as well without one";
+        return out;
+    }
+    auto shade_raw = [&](std::size_t v, const glm::dvec3& nn) { return lin[2 * v] + (lin[2 * v + 1] * lights.lambert(v, nn)); };
+
+    // 4. Scale: s_v divided by its largest value over the fit points whose sample in v is usable. The division
+    //    keeps the reference view's exposure: view v's samples are divided by s_v·e_v with e_v = scale_v /
+    //    scale_ref (its exposure and light strength relative to the reference view's, as the ratios measured
+    //    them), so the de-lit samples of every view are at the reference's exposure; the gains (§6.6) find ≈ 1.
     std::vector<double> scale(NV, 1.0);
     for (std::size_t v = 0; v < NV; ++v) {
         double mx = 0.0;
@@ -403,22 +524,42 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         }
         scale[v] = mx;
     }
-    // The division keeps the reference view's exposure: view v's samples are divided by s_v·e_v with
-    // e_v = scale_v / scale_ref (its exposure and light strength relative to the reference view's, as the
-    // ratios measured them), so the de-lit samples of every view are at the reference's exposure and stay
-    // inside 0..255 where its photo does; the gains (§6.6) then find ≈ 1.
     const std::size_t ref = reference_view >= 0 && static_cast<std::size_t>(reference_view) < NV ? static_cast<std::size_t>(reference_view) : NV / 2;
     std::vector<double> expo(NV, 1.0);
     for (std::size_t v = 0; v < NV; ++v) expo[v] = scale[v] / scale[ref];
     rep.exposure = expo;
     auto shade = [&](std::size_t v, const glm::dvec3& nn) { return shade_raw(v, nn) / scale[v]; };
     std::vector<std::vector<double>> coef(NV);
-    for (std::size_t v = 0; v < NV; ++v) {
-        coef[v] = {lin[2 * v] / scale[v], lin[2 * v + 1] / scale[v], L[v].x, L[v].y, L[v].z};
+    for (std::size_t v = 0; v < NV; ++v)
+        coef[v] = {lin[2 * v] / scale[v], lin[2 * v + 1] / scale[v], lights.L[v].x, lights.L[v].y, lights.L[v].z};
+    // Plausibility: a photo's shadowed side is never black (ambient, fill and interreflections), and a light
+    // that leaves many of the fit points' samples under the floor explains the views' disagreement by something
+    // other than light (views that do not see the same surface: wrong cameras, the thesis' split). Such a fit
+    // would divide the photos by nonsense: skipped, the samples unchanged.
+    std::size_t seen = 0, dark = 0;
+    for (const FitTexel& f : fit)
+        for (std::size_t v = 0; v < NV; ++v) {
+            if (f.w[v] == 0.0) continue;
+            ++seen;
+            if (!(shade_raw(v, f.n) / scale[v] >= kDelightFloor)) ++dark;
+        }
+    for (std::size_t v = 0; v < NV; ++v)
+        if (!(coef[v][0] >= kDelightMinAmbient) || !(coef[v][1] >= 0.0)) {
+            rep.coefficients = coef;
+            rep.skipped = "implausible light: view " + std::to_string(v) + "'s ambient is " +
+                          std::to_string(coef[v][0]) + " of its brightest (at least " +
+                          std::to_string(kDelightMinAmbient) + " expected) or its diffuse term negative";
+            return out;
+        }
+    if (static_cast<double>(dark) > kDelightMaxDark * static_cast<double>(seen)) {
+        rep.coefficients = coef;
+        rep.skipped = "implausible light: " + std::to_string(dark) + " of the fit's " + std::to_string(seen) +
+                      " samples shaded below the floor";
+        return out;
     }
 
-    // 4. Every texel: s = max(s_v(n), floor); RGB ← ⌊RGB / s + 0.5⌋ clamped to 255, weight ← ⌊w·min(s, 1) + 0.5⌋
-    //    (at least 1). Rows in parallel; counts per row, summed in row order.
+    // 5. Every texel: s = max(s_v(n), floor); RGB ← ⌊RGB / (s·e_v) + 0.5⌋ clamped to 255, weight ←
+    //    ⌊w·min(s, 1) + 0.5⌋ (at least 1). Rows in parallel; counts per row, summed in row order.
     out.view_shading.assign(NV, Image(T, T, 1, 255));
     out.shading = Image(T, T, 1, 255);
     struct RowStats {
@@ -435,12 +576,11 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         }
         for (int x = 0; x < T; ++x) {
             glm::dvec3 nn;
-            const Sample* s0 = &samples[(static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x)) * NV];
-            bool any = false;
-            for (std::size_t v = 0; v < NV; ++v) any = any || s0[v].w != 0;
-            if (!any || !normal_at(x, y, nn)) continue;
-            const std::size_t ti = static_cast<std::size_t>(y) * static_cast<std::size_t>(T) + static_cast<std::size_t>(x);
+            const std::size_t ti = texel_index(x, y, T);
             Sample* s = &samples[ti * NV];
+            bool any = false;
+            for (std::size_t v = 0; v < NV; ++v) any = any || s[v].w != 0;
+            if (!any || !tn.at(x, y, nn)) continue;
             double sw = 0.0, sws = 0.0;
             for (std::size_t v = 0; v < NV; ++v) {
                 const double sv = shade(v, nn);
