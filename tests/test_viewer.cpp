@@ -103,6 +103,8 @@ TEST_CASE("viewer: toggles - save - quit and unbound keys", "[viewer]") {
     CHECK(s.source_map);
     CHECK(viewer_key(s, 'w') == kViewerRedraw);
     CHECK(s.wireframe);
+    CHECK(viewer_key(s, 'l') == kViewerRedraw);
+    CHECK(s.shading);
     CHECK(viewer_key(s, 's') == (kViewerSave | kViewerRedraw));
     CHECK(viewer_key(s, 'x') == kViewerNone);
     CHECK(viewer_key(s, 'q') == kViewerQuit);
@@ -186,6 +188,10 @@ TEST_CASE("viewer: status line", "[viewer]") {
     s.part = 1;
     CHECK(viewer_status_line(s, 0.0) ==
           "part 2 middle | gains left 1.0625 front 1 right 1 | auto off | blend off | source map | 0.0 fps");
+    s.source_map = false;
+    s.shading = true;
+    CHECK(viewer_status_line(s, 0.0) ==
+          "part 2 middle | gains left 1.0625 front 1 right 1 | auto off | blend off | shading on | 0.0 fps");
 }
 
 TEST_CASE("viewer: the job record in report.json round-trips and is strict", "[viewer]") {
@@ -489,6 +495,58 @@ TEST_CASE("viewer: frames are the rasterizer's pixels with the status band below
         Framebuffer map;
         REQUIRE(s.render_model(map, w, h));
         CHECK(map.color.data != model.color.data);
+        return Status::success();
+    });
+    REQUIRE(st);
+}
+
+// 'l' (issue 17): on de-lit photos the model is drawn with the atlas times the removed shading (shaded_atlas,
+// the figure delight_shaded_atlas.png's rule); on unlit photos nothing was removed and the pixels stay.
+TEST_CASE("viewer: l shows the shading de-lighting removed - and says so when none was", "[viewer]") {
+    TempDir d;
+    auto r = run_cli({"--quiet", "synth", "--procedural", "--size", "256", "--light", "-o", d.file("lit")});
+    REQUIRE(r.exit_code == 0);
+    const std::string lit = d.file("lit");
+    r = run_cli({"--quiet", "--threads", "2", "texture", "--mesh", lit + "/mesh.obj", "--left", lit + "/left.png",
+                 "--front", lit + "/front.png", "--right", lit + "/right.png", "--cameras", lit + "/cameras.json",
+                 "--texture-size", "512", "--figures", "all", "--turntable", "0", "-o", d.file("out")});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const int w = 97, h = 89;
+    Status st = with_viewer_session(d.file("out"), 2, [&](ViewerSession& s) -> Status {
+        Framebuffer plain, shaded, back;
+        REQUIRE(s.render_model(plain, w, h));
+        CHECK(s.key('l') == kViewerRedraw);
+        REQUIRE(s.render_model(shaded, w, h));
+        CHECK(shaded.color.data != plain.color.data);
+        // the same pixels as the figure's atlas drawn directly
+        auto fig = load_image(d.file("out") + "/figures/delight_shaded_atlas.png");
+        REQUIRE(fig);
+        const Texture tex = make_texture(fig->view());
+        const Camera cam = s.camera(w, h);
+        Framebuffer direct(w, h, kViewerBackground);
+        RenderParams rp;
+        rp.view = cam.view;
+        rp.proj = cam.proj;
+        rp.texture = &tex;
+        rp.threads = 1;
+        REQUIRE(render_reference(s.mesh(), rp, direct));
+        CHECK(shaded.color.data == direct.color.data);
+        s.key('l');
+        REQUIRE(s.render_model(back, w, h));
+        CHECK(back.color.data == plain.color.data);
+        return Status::success();
+    });
+    REQUIRE(st);
+    const Capture& c = capture();
+    c.texture({}, d.file("flat"));
+    st = with_viewer_session(d.file("flat"), 2, [&](ViewerSession& s) -> Status {
+        Framebuffer plain, shaded;
+        REQUIRE(s.render_model(plain, w, h));
+        s.key('l');
+        REQUIRE(s.render_model(shaded, w, h));
+        CHECK(shaded.color.data == plain.color.data);
+        CHECK(s.message() == "no de-lighting was applied: the texture holds the photos' light as it is");
         return Status::success();
     });
     REQUIRE(st);

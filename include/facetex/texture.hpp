@@ -268,6 +268,11 @@ struct BakeResult {
     BakeReport report;
 };
 
+// The atlas with the light left in: per texel and colour channel `(c·s + 127) / 255` (integers), c the
+// texture's channel, s the BakeResult::shading byte (alpha, if any, as it is). `shading` must be 1 channel and
+// the texture's size. The figure delight_shaded_atlas.png and the viewer's 'l' key show it.
+Image shaded_atlas(const Image& texture, const Image& shading);
+
 // Two phases, so gains and blending can be changed without sampling the photos again (the viewer's
 // illumination buttons, figure 5.3): prepare_bake() rasterizes the atlas and samples every view (sampling
 // options: texture_size, kernel, registration, footprint_weight, grazing_cos, cos_power, feather_px,

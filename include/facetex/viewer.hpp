@@ -45,6 +45,7 @@ struct ViewerState {
     int part = 1;                         // selected part: 0 = left, 1 = middle (view "front"), 2 = right
     bool blend = true;                    // display: the job's multi-band blend (false = 1 level, no bands)
     bool source_map = false;              // display: the source-view map instead of the texture
+    bool shading = false;                 // display ('l'): the atlas with the light left in (de-lighting applied)
     bool wireframe = false;               // display: mesh edges over the model
     double yaw_deg = 0.0;                 // orbit camera (camera.hpp orbit_eye), yaw 0 = facing the face
     double pitch_deg = 0.0;               // clamped to ±85
@@ -170,6 +171,7 @@ private:
     BakeOptions shown_options_;
     Texture texture_;      // of shown_->texture
     Texture source_tex_;   // of shown_->source_map
+    Texture shaded_tex_;   // shaded_atlas(shown_->texture, shown_->shading); empty when not de-lit
     std::future<Result<BakeResult>> pending_;
     BakeOptions pending_options_;
     bool rebake_again_ = false;

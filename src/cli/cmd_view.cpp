@@ -105,7 +105,7 @@ RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on
                      "       + -    raise / lower its gain by 1/32 (gains are multiples of 1/32 in [1/32, 16])\n"
                      "       a      automatic gain compensation on/off     0  every manual gain back to 1\n"
                      "       b      multi-band blending on/off (display)   m  source-view map (display)\n"
-                     "       w      wireframe (display)\n"
+                     "       w      wireframe (display)                    l  shading: the light de-lighting removed, back in (display)\n"
                      "       s      save OUTDIR/gains.json and re-bake OUTDIR/texture.png (atomically)\n"
                      "       p      print the headless equivalents (facetex texture / facetex render commands)\n"
                      "       e      the pin editor (below) / back to the model\n"

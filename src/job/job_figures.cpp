@@ -197,16 +197,8 @@ void delight_figures(FigurePlan& plan, const Mesh& mesh, const std::vector<BakeV
         });
     }
     plan.add_image("delight_albedo_atlas.png", "de-light: albedo atlas (texture.png)", B.texture, "texture.png");
-    plan.add("delight_shaded_atlas.png", "de-light: atlas with the light left in", [&B]() -> Result<Image> {
-        Image out = B.texture;
-        const int ch = out.channels;
-        for (std::size_t i = 0; i < B.shading.data.size(); ++i)
-            for (int k = 0; k < ch && k < 3; ++k) {
-                std::uint8_t& c = out.data[i * static_cast<std::size_t>(ch) + static_cast<std::size_t>(k)];
-                c = static_cast<std::uint8_t>((c * B.shading.data[i] + 127) / 255);
-            }
-        return out;
-    });
+    plan.add("delight_shaded_atlas.png", "de-light: atlas with the light left in",
+             [&B]() -> Result<Image> { return shaded_atlas(B.texture, B.shading); });
 }
 
 // 5.4: the textured model from the front camera and from a novel view (yaw 30, pitch 10).

@@ -20,6 +20,7 @@
 #include "facetex/parallel.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace facetex {
@@ -635,4 +636,17 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
 }
 
 }  // namespace bake
+
+Image shaded_atlas(const Image& texture, const Image& shading) {
+    assert(shading.channels == 1 && shading.width == texture.width && shading.height == texture.height);
+    Image out = texture;
+    const int ch = out.channels;
+    for (std::size_t i = 0; i < shading.data.size(); ++i)
+        for (int k = 0; k < ch && k < 3; ++k) {
+            std::uint8_t& c = out.data[i * static_cast<std::size_t>(ch) + static_cast<std::size_t>(k)];
+            c = static_cast<std::uint8_t>((c * shading.data[i] + 127) / 255);
+        }
+    return out;
+}
+
 }  // namespace facetex

@@ -67,6 +67,9 @@ unsigned viewer_key(ViewerState& s, int key) {
     case 'w':
         s.wireframe = !s.wireframe;
         return kViewerRedraw;
+    case 'l':
+        s.shading = !s.shading;
+        return kViewerRedraw;
     case 's':
         return kViewerSave | kViewerRedraw;
     case 'p':
@@ -149,6 +152,7 @@ std::string viewer_status_line(const ViewerState& s, double fps) {
     line += s.automatic ? " | auto on" : " | auto off";
     line += s.blend ? " | blend on" : " | blend off";
     if (s.source_map) line += " | source map";
+    if (s.shading) line += " | shading on";
     char b[32];
     std::snprintf(b, sizeof b, " | %.1f fps", fps);
     return line + b;
@@ -213,6 +217,7 @@ void ViewerSession::adopt(BakeResult r, const BakeOptions& used) {
     shown_options_ = used;
     texture_ = make_texture(shown_->texture.view());
     source_tex_ = make_texture(shown_->source_map.view());
+    shaded_tex_ = shown_->shading.empty() ? Texture() : make_texture(shaded_atlas(shown_->texture, shown_->shading).view());
 }
 
 void ViewerSession::request_rebake() {
@@ -270,6 +275,8 @@ unsigned ViewerSession::key(int k, int x, int y) {
     }
     if (state_.pin_mode && pins_ && k != 'q' && k != 27) return pin_effect(pins_->key(k, x, y));
     const unsigned e = viewer_key(state_, k);
+    if (k == 'l' && shown_ && shown_->shading.empty())
+        message_ = "no de-lighting was applied: the texture holds the photos' light as it is";
     if (e & kViewerRebake) request_rebake();
     if (e & kViewerSave) (void)save();
     if (e & kViewerPrint) message_ = headless_commands(last_w_, last_h_);
@@ -354,7 +361,9 @@ Status ViewerSession::render_model(Framebuffer& fb, int w, int h) {
     rp.proj = cam.proj;
     rp.cull = Cull::none;
     rp.shade = Shade::unlit;
-    rp.texture = state_.source_map ? &source_tex_ : &texture_;
+    // 'l' shows the light left in where de-lighting was applied; otherwise the texture (the status line says so).
+    const bool shaded = state_.shading && !shown_->shading.empty();
+    rp.texture = state_.source_map ? &source_tex_ : (shaded ? &shaded_tex_ : &texture_);
     rp.sampler.filter = Filter::bilinear;
     rp.sampler.wrap = Wrap::repeat;
     rp.wireframe = state_.wireframe;  // 1 px black edges, as facetex render --wireframe
