@@ -357,15 +357,15 @@ void start_lights(const std::vector<double>& poly, int K, Lights& lights) {
 
 // Coordinate descent on the 2·NV angles from their current values: step `step0` degrees, halved after a sweep
 // without improvement down to 0.125°; a sweep tries each angle in order at +step then −step and takes the first
-// strictly lower cost, then starts the sweep again; at most kMaxSolves linear solves. On return `lights` and
-// `lin` (A_v, B_v) are the best found; the result is its ratio cost.
+// strictly lower cost of the two (then the next angle); sweeps repeat at a step while one improved; at most
+// kMaxSolves linear solves. On return `lights` and `lin` (A_v, B_v) are the best found; the result is its
+// ratio cost (computed once, for the best: the descent compares costs only).
 double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double step0, Lights& lights,
                      std::vector<double>& lin) {
     constexpr int kMaxSolves = 400;
     auto phi = [&](std::size_t v, const FitTexel& f, double* o) { lights.phi(v, f, o); };
     lights.update();
-    double best_ratio = 0.0;
-    double best = solve_linear(fit, NV, 2, phi, lin, &best_ratio);
+    double best = solve_linear(fit, NV, 2, phi, lin, nullptr);
     int evals = 1;
     for (double step = step0; step >= 0.125 && evals < kMaxSolves; step = step * 0.5) {
         bool improved = true;
@@ -377,12 +377,10 @@ double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double st
                     lights.ang[p] = keep + (sgn == 0 ? step : -step);
                     lights.update();
                     std::vector<double> x;
-                    double cr = 0.0;
-                    const double c = solve_linear(fit, NV, 2, phi, x, &cr);
+                    const double c = solve_linear(fit, NV, 2, phi, x, nullptr);
                     ++evals;
                     if (c < best) {
                         best = c;
-                        best_ratio = cr;
                         lin = x;
                         improved = true;
                         break;
@@ -393,6 +391,10 @@ double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double st
         }
     }
     lights.update();
+    // The ratio cost of the best (the same solve again: the descent compares costs only).
+    double best_ratio = 0.0;
+    std::vector<double> x;
+    solve_linear(fit, NV, 2, phi, x, &best_ratio);
     return best_ratio;
 }
 

@@ -47,6 +47,8 @@ std::string fmt(double v, int decimals = 2);
 // The lps_flat case of bench texture (bench_texture.cpp): the LPS head and the three photos of
 // DATA/captures/lps_flat with their cameras, as facetex texture loads them; false when DATA lacks them.
 bool load_lps_flat(const std::string& data, Mesh& mesh, std::vector<BakeView>& views);
+// The same for captures/SET (lps_flat or lps_lit).
+bool load_lps_capture(const std::string& data, const std::string& set, Mesh& mesh, std::vector<BakeView>& views);
 
 // Each view's matte from its photo (segment_green_screen with despill, as facetex texture keys them).
 Status segment_for_bake(std::vector<BakeView>& views, int threads);

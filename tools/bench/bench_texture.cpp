@@ -30,7 +30,7 @@ struct Inputs {
     std::vector<BakeView> views;
 };
 
-int run_case(const Inputs& in, int texture_size, const std::string& label) {
+int run_case(const Inputs& in, int texture_size, const std::string& label, DelightMode delight = DelightMode::none) {
     row(label + " (ms)", {"segment", "prepare", "finish", "total", "peak RSS MB"});
     for (int threads : {1, 2}) {
         set_default_threads(threads);
@@ -46,6 +46,7 @@ int run_case(const Inputs& in, int texture_size, const std::string& label) {
         bo.texture_size = texture_size;
         bo.threads = threads;
         bo.reference_view = 1;
+        bo.delight = delight;
         auto cache = prepare_bake(in.mesh, views, bo);
         if (!cache) {
             std::fprintf(stderr, "prepare: %s\n", cache.error().message.c_str());
@@ -79,15 +80,20 @@ Status segment_for_bake(std::vector<BakeView>& views, int threads) {
 }
 
 bool load_lps_flat(const std::string& data, Mesh& mesh, std::vector<BakeView>& views) {
+    return load_lps_capture(data, "lps_flat", mesh, views);
+}
+
+bool load_lps_capture(const std::string& data, const std::string& set, Mesh& mesh, std::vector<BakeView>& views) {
     auto m = load_obj(data + "/meshes/lee_perry_smith/LeePerrySmith.obj");
-    auto cams = load_cameras(data + "/captures/lps_flat/photos/cameras.json");
+    // The cameras (the bake never reads a capture's light fields).
+    auto cams = load_cameras(data + "/captures/" + set + "/photos/cameras.json");
     if (!m || !cams) return false;
     mesh = std::move(*m);
     views.clear();
     for (const char* n : {"left", "front", "right"}) {
         BakeView v;
         v.name = n;
-        auto img = load_image(data + "/captures/lps_flat/photos/" + n + ".png", 3);
+        auto img = load_image(data + "/captures/" + set + "/photos/" + n + ".png", 3);
         if (!img) return false;
         v.photo = std::move(*img);
         for (const auto& c : *cams)
@@ -114,6 +120,15 @@ int run(const std::vector<std::string>& args) {
                     in.mesh.triangles.size());
         std::printf("(peak RSS is the process high-water mark, including the loaded inputs)\n");
         if (run_case(in, 2048, "lps_flat") != 0) return 1;
+        // Issue 17: the bake with de-lighting on the lit capture, where the stage is applied (on lps_flat it is
+        // skipped after its unlit test), and on lps_flat (the cost of that test).
+        Inputs lit;
+        if (!load_lps_capture(data, "lps_lit", lit.mesh, lit.views)) {
+            std::fprintf(stderr, "facetex bench texture: needs %s/captures/lps_lit; --data DIR\n", data.c_str());
+            return 1;
+        }
+        if (run_case(lit, 2048, "lps_lit --delight auto", DelightMode::automatic) != 0) return 1;
+        if (run_case(in, 2048, "lps_flat --delight auto", DelightMode::automatic) != 0) return 1;
     }
     if (large) {
         HeadParams hp;
