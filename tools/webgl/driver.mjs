@@ -237,6 +237,12 @@ async function main() {
       process.stderr.write(`webgl: skipped: no usable WebGL2 context in ${browser}: ${info.error}\n`);
       return 77;
     }
+    if (info && info.times) {
+      // Where the browser's time went (the page's own clock, per job: fetch, upload, draw, read-back, post).
+      const slow = [...info.times].sort((a, b) => b[1] - a[1]).slice(0, 3).map(([id, ms]) => `${jobs[id].name} ${jobs[id].mode} ${ms} ms`);
+      const sum = info.times.reduce((a, t) => a + t[1], 0);
+      process.stderr.write(`webgl: page: programs linked in ${info.link_ms} ms, ${info.times.length} jobs in ${sum} ms (slowest: ${slow.join(', ')})\n`);
+    }
     // Outputs and verdicts.
     let failed = 0;
     const rows = [];

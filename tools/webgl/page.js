@@ -225,7 +225,7 @@ class Renderer {
     }
   }
 
-  // SPEC.md §7.2 in WebGL2: one cover triangle per primitive, everything else in the fragment shader.
+  // SPEC.md §7.2 in WebGL2: one cover quad per primitive (shaders.js), everything else in the fragment shader.
   drawExact(job, d, W, H, tex, tablesTex, dstCopy, fb, made) {
     const gl = this.gl;
     const n = d.prims.count;
@@ -269,7 +269,7 @@ class Renderer {
     gl.bindTexture(gl.TEXTURE_2D, d.blend ? dstCopy : null);
     gl.activeTexture(gl.TEXTURE0);
     if (!d.blend) {
-      gl.drawArrays(gl.TRIANGLES, 0, n * 3);
+      gl.drawArrays(gl.TRIANGLES, 0, n * 6);
       return;
     }
     // Blending reads the target: WebGL has no texture barrier and forbids sampling an attachment, so the
@@ -281,7 +281,7 @@ class Renderer {
     gl.activeTexture(gl.TEXTURE1);
     gl.copyTexSubImage2D(gl.TEXTURE_2D, 0, 0, 0, 0, 0, W, H);
     for (let k = 0; k < n; ++k) {
-      gl.drawArrays(gl.TRIANGLES, k * 3, 3);
+      gl.drawArrays(gl.TRIANGLES, k * 6, 6);
       const b = k * S.PRIM_TEXELS * 4 + 16;  // texel 4: bbox x0, y0, x1, y1
       const x0 = box[b], y0 = box[b + 1], x1 = box[b + 2], y1 = box[b + 3];
       gl.copyTexSubImage2D(gl.TEXTURE_2D, 0, x0, y0, x0, y0, x1 - x0 + 1, y1 - y0 + 1);
@@ -355,15 +355,19 @@ async function main() {
   const dbg = gl.getExtension('WEBGL_debug_renderer_info');
   if (dbg) info.renderer = gl.getParameter(dbg.UNMASKED_RENDERER_WEBGL);
   let r;
+  const t0 = performance.now();
   try {
     r = new Renderer(gl);
+    info.link_ms = Math.round(performance.now() - t0);
   } catch (e) {
     info.error = String(e && e.message ? e.message : e);
     await post('/done', JSON.stringify(info));
     return;
   }
   const jobs = await (await fetch('/jobs')).json();
+  info.times = [];
   for (const j of jobs) {
+    const t1 = performance.now();
     try {
       const buf = await (await fetch(`/job/${j.id}`)).arrayBuffer();
       r.srgbTarget = parseJob(buf).hdr.srgb_target;
@@ -372,6 +376,7 @@ async function main() {
     } catch (e) {
       await post(`/error/${j.id}`, String(e && e.stack ? e.stack : e));
     }
+    info.times.push([j.id, Math.round(performance.now() - t1)]);
   }
   await post('/done', JSON.stringify(info));
 }

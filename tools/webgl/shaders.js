@@ -21,15 +21,19 @@ export const exactVertex = head + `
 uniform usampler2D uPrims;
 uniform vec2 uScale;  // 2/W, 2/H
 flat out int vPrim;
-// One cover triangle per primitive (SPEC.md §7.2 step 2): it encloses the inclusive pixel box with a 1-pixel
-// margin, so the float NDC conversion cannot lose a pixel; the fragment shader discards what is outside it.
+// One cover quad per primitive, two triangles over exactly the inclusive pixel box [x0, x1+1] x [y0, y1+1]
+// (window coordinates). The GL variant's single triangle with a 1-pixel margin (SPEC.md §7.2 step 2)
+// shades 2(w+3)(h+3) pixels for a w x h box — 32 for a 1-pixel primitive, most of them discarded; the quad
+// shades w·h. Every pixel centre of the box lies 1/2 px inside the quad's outline, far beyond any error of
+// the NDC conversion, and a centre on the shared diagonal is produced by exactly one of the two triangles
+// (GL ES 3.0 §3.6.1), so each pixel of the box is still shaded exactly once; the fragment shader keeps the
+// box test as a guard.
 void main() {
-  int p = gl_VertexID / 3, k = gl_VertexID - 3 * (gl_VertexID / 3);
+  int p = gl_VertexID / 6, k = gl_VertexID - 6 * (gl_VertexID / 6);
   int idx = p * ${PRIM_TEXELS} + 4;
   uvec4 b = texelFetch(uPrims, ivec2(idx % ${PRIM_ROW}, idx / ${PRIM_ROW}), 0);  // bbox: 0 <= x < 16384
-  float x0 = float(int(b.x) - 1), y0 = float(int(b.y) - 1);
-  float w = float(int(b.z) - int(b.x) + 3), h = float(int(b.w) - int(b.y) + 3);
-  vec2 c = k == 0 ? vec2(x0, y0) : (k == 1 ? vec2(x0 + 2.0 * w, y0) : vec2(x0, y0 + 2.0 * h));
+  float x0 = float(b.x), y0 = float(b.y), x1 = float(b.z + 1u), y1 = float(b.w + 1u);
+  vec2 c = k == 0 || k == 3 ? vec2(x0, y0) : (k == 1 ? vec2(x1, y0) : (k == 5 ? vec2(x0, y1) : vec2(x1, y1)));
   gl_Position = vec4(c * uScale - 1.0, 0.0, 1.0);
   vPrim = p;
 }
@@ -207,9 +211,8 @@ uvec4 P(int i) {
   int idx = vPrim * ${PRIM_TEXELS} + i;
   return texelFetch(uPrims, ivec2(idx % ${PRIM_ROW}, idx / ${PRIM_ROW}), 0);
 }
-float A(int j) {  // attribute a[j] of the record (texels 9..12)
-  return uintBitsToFloat(P(9 + j / 4)[j - 4 * (j / 4)]);
-}
+float gA[16];  // the record's attributes a[5k + j] (texels 9..12), loaded once a pixel is covered
+float A(int j) { return gA[j]; }
 uint tdec(uint c) { return texelFetch(uTables, ivec2(int(c), 0), 0).r; }
 uint tenc(uint c) { return texelFetch(uTables, ivec2(int(c), 1), 0).r; }
 uint tlog(int i) { return texelFetch(uTables, ivec2(i, 2), 0).r; }
@@ -318,6 +321,13 @@ void main() {
     bool neg = (ehi[k] & 0x80000000u) != 0u;
     bool zero = ehi[k] == 0u && elo[k] == 0u;
     if (neg || (zero && bias[k] != 0u)) discard;
+  }
+  for (int t = 0; t < 4; ++t) {
+    vec4 a4 = uintBitsToFloat(P(9 + t));
+    gA[4 * t] = a4.x;
+    gA[4 * t + 1] = a4.y;
+    gA[4 * t + 2] = a4.z;
+    gA[4 * t + 3] = a4.w;
   }
   float f0 = u64_to_float(ehi[0], elo[0]);
   float f1 = u64_to_float(ehi[1], elo[1]);
