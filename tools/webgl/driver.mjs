@@ -5,7 +5,7 @@
 // exported oracle's files byte for byte, native with `facetex verify`.
 //
 //   node driver.mjs [common] --scene S.json --mode exact|native -o OUT.png [--depth OUT.pfm]
-//   node driver.mjs [common] --suite DIR --mode exact|native|both --out OUTDIR [--table T.tsv]
+//   node driver.mjs [common] --suite DIR [--suite DIR2 ...] --mode exact|native|both --out OUTDIR [--table T.tsv]
 //                   [--expect REF.tsv] [--require-match]
 //   common: --build DIR (default: build/ beside tools/), --chromium BIN (default: chromium), --timeout S,
 //           --angle swiftshader|gl-egl (the WebGL2 implementation; default swiftshader)
@@ -48,6 +48,7 @@ function parseArgs(argv) {
     if (a === '--require-match') { o.requireMatch = true; continue; }
     if (!valued.has(a)) usage(`unknown argument ${a}`);
     if (i + 1 >= argv.length) usage(`${a} needs a value`);
+    if (a === '--suite') { (o.suites ||= []).push(argv[++i]); o.suite = true; continue; }
     o[a.replace(/^-+/, '')] = argv[++i];
   }
   o.timeout = Number(o.timeout);
@@ -193,7 +194,7 @@ async function main() {
   const o = parseArgs(process.argv.slice(2));
   const pack = path.join(o.build, 'facetex-webgl-pack'), facetex = path.join(o.build, 'facetex');
   for (const b of [pack, facetex]) if (!fs.existsSync(b)) { process.stderr.write(`webgl: ${b} is not built\n`); process.exit(1); }
-  if (o.suite && !fs.existsSync(o.suite)) usage(`${o.suite}: no such folder`);
+  for (const d of o.suites || []) if (!fs.existsSync(d)) usage(`${d}: no such folder`);
   const browser = haveChromium(o.chromium);
   if (!browser) {
     process.stderr.write(`webgl: skipped: ${o.chromium} is not installed (apt-get install -y chromium)\n`);
@@ -208,10 +209,11 @@ async function main() {
                    pfm: o.depth || null, against: null });
     } else {
       fs.mkdirSync(o.out, { recursive: true });
-      const names = fs.readdirSync(o.suite).filter((n) => fs.existsSync(path.join(o.suite, n, 'scene.json'))).sort();
       const modes = o.mode === 'both' ? ['exact', 'native'] : [o.mode];
-      for (const n of names) {
-        const dir = path.join(o.suite, n);
+      const scenes = [];
+      for (const s of o.suites)
+        for (const n of fs.readdirSync(s).sort()) if (fs.existsSync(path.join(s, n, 'scene.json'))) scenes.push([n, path.join(s, n)]);
+      for (const [n, dir] of scenes) {
         const wire = /"wireframe"\s*:\s*true/.test(fs.readFileSync(path.join(dir, 'scene.json'), 'utf8'));
         for (const m of modes) {
           if (m === 'native' && wire) continue;  // exact only, as in the GL harness (verify refuses them)
@@ -317,7 +319,10 @@ async function main() {
         if (o.requireMatch) failed++;
       } else {
         let diff = 0;
+        // Only the modes this run made: a reference may hold rows of both.
+        const ran = new Set(o.mode === 'both' ? ['exact', 'native'] : [o.mode]);
         for (const [k, line] of ref.rows) {
+          if (!ran.has(k.split('\t')[1])) continue;
           const g = got.rows.get(k);
           if (g !== line) { diff++; process.stdout.write(`webgl: ${o.expect}: row differs:\n  expected ${line}\n  got      ${g ?? '(missing)'}\n`); }
         }
