@@ -18,7 +18,11 @@ if(OpenGL_EGL_FOUND AND FACETEX_GL_LIBRARY)
 else()
   message(STATUS "facetex: EGL/OpenGL not found, tools/gl (facetex-gl, facetex-oracle) not built")
 endif()
-# The WebGL2 backend's CPU half (tools/webgl, SPEC.md §7.8): always built, it needs no GL.
+# The WebGL2 backend's CPU half (tools/webgl, SPEC.md §7.8): always built, it needs no GL; its CTest test
+# `webgl_chromium` needs this folder's CTestTestfile too.
+if(FACETEX_BUILD_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(webgl)
 file(GLOB FACETEX_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 add_executable(facetex_bench ${FACETEX_BENCH_SOURCES})

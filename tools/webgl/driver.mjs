@@ -228,7 +228,7 @@ async function main() {
       t.job = path.join(tmp, `job-${jobs.length}-${t.mode}.bin`);
       const r = run(pack, ['pack', t.scene, '--mode', t.mode, '-o', t.job]);
       if (r.status === 77) { t.skip = r.stderr.trim(); process.stderr.write(r.stderr); continue; }
-      if (r.status !== 0) { t.error = r.stderr.trim() || `facetex-webgl-pack exit ${r.status}`; continue; }
+      if (r.status !== 0) { t.error = r.stderr.trim() || `facetex-webgl-pack exit ${r.status}`; t.status = r.status; continue; }
       t.id = jobs.length;
       jobs.push(t);
     }
@@ -250,7 +250,7 @@ async function main() {
     const rows = [];
     for (const t of tasks) {
       if (t.skip || t.error) {
-        if (t.error) { process.stderr.write(`webgl: ${t.name} ${t.mode}: ${t.error}\n`); failed++; }
+        if (t.error) { process.stderr.write(`${t.error}\n`); failed++; }
         rows.push([t.name, t.mode, '-', '-', '-', '-', '-', '-', '-', '-', '-', '-', '-', t.skip ? 'skip' : 'error']);
         continue;
       }
@@ -295,6 +295,7 @@ async function main() {
     if (o.scene) {
       const t = tasks[0];
       if (t.skip) return 77;
+      if (t.error) return t.status === 2 ? 2 : 1;  // the packer's usage refusal (native wireframe) stays 2
       return failed ? 1 : 0;
     }
     // The table (the shape of reference/gl-llvmpipe.tsv).
