@@ -232,6 +232,16 @@ async function main() {
       t.id = jobs.length;
       jobs.push(t);
     }
+    // The arithmetic self-test runs first in every launch (SPEC.md §7.8): 1/x, a/b, sqrt and int64 -> float
+    // of the exact shader against the CPU's IEEE operations.
+    let selftest = null;
+    if (jobs.length && o.mode !== 'native') {
+      selftest = { name: 'self-test', mode: 'selftest', job: path.join(tmp, 'selftest.bin'), id: jobs.length };
+      const r = run(pack, ['selftest', '-o', selftest.job]);
+      if (r.status !== 0) throw new Error(`facetex-webgl-pack selftest: ${r.stderr}`);
+      jobs.unshift(selftest);
+      jobs.forEach((j, i) => { j.id = i; });
+    }
     const tPack = Date.now();
     const { info, results, errors } = jobs.length ? await runBrowser(o, jobs, tmp) : { info: {}, results: new Map(), errors: new Map() };
     const tBrowser = Date.now();
@@ -247,6 +257,20 @@ async function main() {
     }
     // Outputs and verdicts.
     let failed = 0;
+    let selfReport = null;
+    if (selftest) {
+      const res = results.get(selftest.id);
+      if (!res) {
+        const e = errors.get(selftest.id);
+        throw new Error(`the page's self-test failed: ${e ? e.toString('utf8') : 'no result'}`);
+      }
+      const rf = path.join(tmp, 'selftest-result.bin');
+      fs.writeFileSync(rf, res);
+      const c = run(pack, ['selftest-check', rf]);
+      selfReport = (c.stdout || c.stderr).trim();
+      process.stderr.write(`webgl: ${selfReport}\n`);
+      if (c.status !== 0) failed++;
+    }
     const rows = [];
     for (const t of tasks) {
       if (t.skip || t.error) {
@@ -303,7 +327,8 @@ async function main() {
     const version = browser.replace(/^Chromium\s+/, '').split(/\s+/)[0];
     let text = '# tools/webgl: CPU oracle (facetex render) vs the WebGL2 backend in headless Chromium\n' +
       '# native: coverage mismatches 0; every covered pixel within +-1 of the oracle\'s lookups over its texcoord neighbourhood (SPEC.md 7.4, facetex verify); exact: identical PNG and PFM bytes\n' +
-      `# WEBGL_RENDERER\t${renderer}\n# CHROMIUM\t${version}\n` + COLUMNS.join('\t') + '\n';
+      `# WEBGL_RENDERER\t${renderer}\n# CHROMIUM\t${version}\n` + (selfReport ? `# ${selfReport}\n` : '') +
+      COLUMNS.join('\t') + '\n';
     for (const r of rows) text += r.join('\t') + '\n';
     const table = o.table || path.join(o.out, 'webgl-chromium.tsv');
     fs.writeFileSync(table, text);
@@ -321,13 +346,17 @@ async function main() {
       } else {
         let diff = 0;
         // Only the modes this run made: a reference may hold rows of both.
+        // A scene this run did not have (the shared-data scenes without ../shared/data) is listed, not failed.
         const ran = new Set(o.mode === 'both' ? ['exact', 'native'] : [o.mode]);
+        const here = new Set(tasks.map((t) => t.name)), absent = new Set();
         for (const [k, line] of ref.rows) {
           if (!ran.has(k.split('\t')[1])) continue;
+          if (!here.has(k.split('\t')[0])) { absent.add(k.split('\t')[0]); continue; }
           const g = got.rows.get(k);
           if (g !== line) { diff++; process.stdout.write(`webgl: ${o.expect}: row differs:\n  expected ${line}\n  got      ${g ?? '(missing)'}\n`); }
         }
         for (const [k, line] of got.rows) if (!ref.rows.has(k)) { diff++; process.stdout.write(`webgl: ${o.expect}: row not in the reference: ${line}\n`); }
+        if (absent.size) process.stdout.write(`webgl: ${o.expect}: not in this run: ${[...absent].join(', ')}\n`);
         if (diff) failed++;
         else process.stdout.write(`webgl: ${o.expect}: every row equal\n`);
       }

@@ -121,6 +121,7 @@ class Renderer {
   render(buf) {
     const gl = this.gl;
     const job = parseJob(buf);
+    if (job.hdr.mode === 'selftest') return this.selfTest(job);
     const h = job.hdr, W = h.width, H = h.height, exact = h.mode === 'exact';
     const tables = new Uint32Array(buf, job.base + h.tables, 768);
     const made = { tex: [], fb: [], rb: [], buf: [] };
@@ -222,6 +223,50 @@ class Renderer {
       for (const f of made.fb) gl.deleteFramebuffer(f);
       for (const r of made.rb) gl.deleteRenderbuffer(r);
       for (const b of made.buf) gl.deleteBuffer(b);
+    }
+  }
+
+  // The arithmetic self-test: one fragment per input pair (RGBA32UI in, RGBA32UI out), the four results of
+  // each as bit patterns; facetex-webgl-pack selftest-check compares them with the CPU's IEEE operations.
+  selfTest(job) {
+    const gl = this.gl, h = job.hdr, W = h.width, H = h.height;
+    if (!this.selftestProg) this.selftestProg = link(gl, S.selfTestVertex, S.selfTestFragment, 'self-test');
+    const { p, u } = this.selftestProg;
+    const items = dataTexture(gl, gl.RGBA32UI, gl.RGBA_INTEGER, gl.UNSIGNED_INT, W, H,
+                              new Uint32Array(job.buf, job.base + h.items, W * H * 4));
+    const target = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, target);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA32UI, W, H);
+    const fb = gl.createFramebuffer();
+    try {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+      gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, target, 0);
+      gl.drawBuffers([gl.COLOR_ATTACHMENT0]);
+      gl.disable(gl.DEPTH_TEST);
+      gl.disable(gl.BLEND);
+      gl.disable(gl.SCISSOR_TEST);
+      gl.viewport(0, 0, W, H);
+      gl.useProgram(p);
+      gl.activeTexture(gl.TEXTURE0);
+      gl.bindTexture(gl.TEXTURE_2D, items);
+      gl.uniform1i(u.uItems, 0);
+      gl.uniform1ui(u.uNoFold, 0);
+      gl.bindVertexArray(this.vao);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+      const res = new Uint32Array(W * H * 4);
+      gl.readBuffer(gl.COLOR_ATTACHMENT0);
+      gl.readPixels(0, 0, W, H, gl.RGBA_INTEGER, gl.UNSIGNED_INT, res);
+      glCheck(gl, 'in the self-test');
+      const out = new Uint8Array(8 + h.count * 16);
+      out.set(enc.encode('FTWT'), 0);
+      new DataView(out.buffer).setUint32(4, h.count, true);
+      out.set(new Uint8Array(res.buffer, 0, h.count * 16), 8);
+      return out;
+    } finally {
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.deleteFramebuffer(fb);
+      gl.deleteTexture(target);
+      gl.deleteTexture(items);
     }
   }
 
@@ -370,7 +415,7 @@ async function main() {
     const t1 = performance.now();
     try {
       const buf = await (await fetch(`/job/${j.id}`)).arrayBuffer();
-      r.srgbTarget = parseJob(buf).hdr.srgb_target;
+      r.srgbTarget = !!parseJob(buf).hdr.srgb_target;
       const res = r.render(buf);
       await post(`/result/${j.id}`, res);
     } catch (e) {

@@ -17,6 +17,9 @@
 //       DIR/oracle.png and DIR/depth.pfm and prints one JSON line (covered, coverage_mismatch,
 //       max_diff_covered, covered_over_1, pixels_differing, psnr_db, depth_max_diff, png_identical,
 //       pfm_identical).
+//   facetex-webgl-pack selftest -o JOB.bin [--count N] / selftest-check RESULT.bin [--count N]
+//       The page's arithmetic self-test (§7.8, as facetex-gl --self-test): a job of N input pairs, and the
+//       check of the page's results against the CPU's IEEE operations (one report line; exit 1 on a wrong one).
 //   facetex-webgl-pack mips TEXTURE.png
 //       Writes TEXTURE's levels 1..q as `<stem>.mip<k>.png` beside it with the library's make_mip_chain
 //       (§5.11): for test setups of scene folders made before the exporter wrote the levels.
@@ -35,6 +38,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -465,21 +469,143 @@ int cmd_mips(const std::string& path) {
     return 0;
 }
 
+
+// ---- the arithmetic self-test (the counterpart of facetex-gl --self-test, SPEC.md §7.8) -------------------
+// Inputs (a, b) as bit patterns: the u64 check reads them as the 64-bit value a·2^32 + b (checked when
+// a < 2^30: edge values are below 2^60), rcp and sqrt read a as a positive float, div reads a / b. Edge
+// patterns first (powers of two, all-ones significands, 64-bit values halfway between two floats, both ways
+// of ties to even, 2^k − 1), then a fixed pseudo-random set (a 64-bit LCG), as many as `count`.
+struct SelfTestItem {
+    std::uint32_t a, b;
+    unsigned mask;  // bit f: result f is checked (0 u64→float, 1 rcp, 2 div, 3 sqrt)
+};
+
+std::uint32_t lcg_float(std::uint64_t& s, int lo, int hi, bool sign) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    const std::uint32_t r = static_cast<std::uint32_t>(s >> 32);
+    const std::uint32_t e = static_cast<std::uint32_t>(lo) + (r >> 8) % static_cast<std::uint32_t>(hi - lo + 1);
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    const std::uint32_t m = static_cast<std::uint32_t>(s >> 41);
+    return (sign && (r & 1u) ? 0x80000000u : 0u) | (e << 23) | m;
+}
+
+std::vector<SelfTestItem> self_test_items(int count) {
+    std::vector<SelfTestItem> v;
+    auto push = [&](std::uint32_t a, std::uint32_t b, unsigned m) { v.push_back({a, b, m | (a < (1u << 30) ? 1u : 0u)}); };
+    for (std::uint32_t e = 1; e < 230; e += 7) {
+        push(e << 23, 127u << 23, 14u);
+        push((e << 23) | 0x7FFFFFu, (126u << 23) | 0x7FFFFFu, 14u);
+    }
+    for (int k = 0; k < 36; ++k) {
+        const std::uint64_t half = ((std::uint64_t(0x1000001) << 1) | 1u) << k;
+        const std::uint64_t tie = std::uint64_t(0x1000001) << (k + 1);
+        const std::uint64_t tie3 = std::uint64_t(0x1000003) << (k + 1);
+        for (std::uint64_t x : {half, tie, tie3, (std::uint64_t(1) << (k + 24)) - 1})
+            if (x < (std::uint64_t(1) << 62)) push(static_cast<std::uint32_t>(x >> 32), static_cast<std::uint32_t>(x), 0u);
+    }
+    std::uint64_t s = 0x0123456789abcdefull;
+    while (v.size() < std::size_t(count)) {
+        const std::uint32_t a = lcg_float(s, 27, 227, false), b = lcg_float(s, 27, 227, false);
+        push(a, b, 10u);
+        const std::uint32_t c = lcg_float(s, 60, 190, true), d = lcg_float(s, 60, 190, false);
+        push(c, d, 4u);
+    }
+    return v;
+}
+
+float as_float(std::uint32_t u) {
+    float f;
+    std::memcpy(&f, &u, 4);
+    return f;
+}
+
+int cmd_selftest(const std::string& out, int count) {
+    const std::vector<SelfTestItem> items = self_test_items(count);
+    const int W = 512, H = int((items.size() + W - 1) / W);
+    std::vector<std::uint32_t> texels(std::size_t(W) * std::size_t(H) * 4, 0u);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        texels[i * 4] = items[i].a;
+        texels[i * 4 + 1] = items[i].b;
+    }
+    Job job;
+    const std::size_t off = job.add(texels.data(), texels.size() * 4);
+    std::string hdr = "{\"mode\":\"selftest\",\"width\":" + num(W) + ",\"height\":" + num(H) + ",\"count\":" +
+                      num(static_cast<long long>(items.size())) + ",\"items\":" + num(static_cast<long long>(off)) + "}";
+    while ((8 + hdr.size()) % 16) hdr += ' ';
+    std::vector<std::uint8_t> file(8);
+    std::memcpy(file.data(), "FTWJ", 4);
+    const std::uint32_t n = static_cast<std::uint32_t>(hdr.size());
+    for (int i = 0; i < 4; ++i) file[std::size_t(4 + i)] = static_cast<std::uint8_t>(n >> (8 * i));
+    file.insert(file.end(), hdr.begin(), hdr.end());
+    file.insert(file.end(), job.bin.begin(), job.bin.end());
+    Status st = write_file_atomic(out, file.data(), file.size());
+    if (!st) {
+        std::fprintf(stderr, "facetex-webgl-pack: %s\n", st.error().to_string().c_str());
+        return 1;
+    }
+    return 0;
+}
+
+// Compares the page's results ("FTWT", uint32 n, n × 4 uint32) with the CPU's IEEE binary32 operations.
+int cmd_selftest_check(const std::string& in, int count) {
+    const std::vector<SelfTestItem> items = self_test_items(count);
+    auto f = read_file(in);
+    if (!f || f->size() != 8 + items.size() * 16 || std::memcmp(f->data(), "FTWT", 4) || rd32(f->data() + 4) != items.size()) {
+        std::fprintf(stderr, "facetex-webgl-pack: %s: error: not the page's self-test result for %zu inputs\n", in.c_str(),
+                     items.size());
+        return 1;
+    }
+    static const char* names[4] = {"int64->float", "1/x", "a/b", "sqrt"};
+    std::uint64_t bad[4] = {0, 0, 0, 0};
+    std::string first;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        const SelfTestItem& it = items[i];
+        const float a = as_float(it.a), b = as_float(it.b);
+        const std::uint32_t ref[4] = {
+            bits(static_cast<float>(static_cast<std::int64_t>((std::uint64_t(it.a) << 32) | it.b))), bits(1.0f / a),
+            bits(a / b), bits(std::sqrt(a))};
+        for (int k = 0; k < 4; ++k) {
+            if (!((it.mask >> k) & 1u)) continue;
+            if (k == 2) {  // division only where the quotient is normal
+                const std::uint32_t e = (ref[2] >> 23) & 255u;
+                if (e == 0 || e == 255) continue;
+            }
+            const std::uint32_t got = rd32(f->data() + 8 + (i * 4 + std::size_t(k)) * 4);
+            if (got != ref[k] && bad[k]++ == 0 && first.empty()) {
+                char buf[160];
+                std::snprintf(buf, sizeof buf, "%s(0x%08x, 0x%08x): GPU 0x%08x, CPU 0x%08x", names[k], it.a, it.b, got, ref[k]);
+                first = buf;
+            }
+        }
+    }
+    std::printf("self-test: %zu inputs;", items.size());
+    for (int k = 0; k < 4; ++k) std::printf(" %s %llu wrong;", names[k], static_cast<unsigned long long>(bad[k]));
+    if (!first.empty()) std::printf(" first: %s", first.c_str());
+    std::printf("\n");
+    return bad[0] + bad[1] + bad[2] + bad[3] ? 1 : 0;
+}
+
 int usage() {
     std::fprintf(stderr,
                  "usage: facetex-webgl-pack pack S.json --mode exact|native -o JOB.bin\n"
                  "       facetex-webgl-pack write RESULT.bin -o OUT.png [--depth OUT.pfm] [--against SCENE_DIR]\n"
-                 "       facetex-webgl-pack mips TEXTURE.png\n");
+                 "       facetex-webgl-pack mips TEXTURE.png\n"
+                 "       facetex-webgl-pack selftest -o JOB.bin [--count N]\n"
+                 "       facetex-webgl-pack selftest-check RESULT.bin [--count N]\n");
     return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 3) return usage();
-    const std::string cmd = argv[1], in = argv[2];
+    if (argc < 2) return usage();
+    const std::string cmd = argv[1];
+    const bool no_input = cmd == "selftest";  // selftest takes no input file
+    if (argc < (no_input ? 2 : 3)) return usage();
+    const std::string in = no_input ? std::string() : argv[2];
     std::string mode, out, depth, against;
-    for (int i = 3; i < argc; ++i) {
+    int count = 200000;
+    for (int i = no_input ? 2 : 3; i < argc; ++i) {
         const std::string a = argv[i];
         if (i + 1 >= argc) return usage();
         const std::string v = argv[++i];
@@ -487,6 +613,7 @@ int main(int argc, char** argv) {
         else if (a == "-o") out = v;
         else if (a == "--depth") depth = v;
         else if (a == "--against") against = v;
+        else if (a == "--count") count = std::atoi(v.c_str());
         else return usage();
     }
     if (cmd == "pack") {
@@ -498,5 +625,8 @@ int main(int argc, char** argv) {
         return cmd_write(in, out, depth, against);
     }
     if (cmd == "mips") return argc == 3 ? cmd_mips(in) : usage();
+    if (count < 1 || count > 4000000) return usage();
+    if (cmd == "selftest") return out.empty() ? usage() : cmd_selftest(out, count);
+    if (cmd == "selftest-check") return cmd_selftest_check(in, count);
     return usage();
 }
