@@ -11,6 +11,7 @@ option(FACETEX_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FACETEX_BUILD_TOOLS "Build tools/ (benchmarks, reference generators)" ON)
 option(FACETEX_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FACETEX_DLIB "Build facetex landmarks / landmark-map with dlib when it is installed" ON)
+option(FACETEX_CORE_ONLY "Build only the core without an OS (src/core/core.cmake, SPEC.md §8.8): no threads, no file system, no stb, no exceptions, no RTTI, the caller's arena" OFF)
 set(FACETEX_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 set(FACETEX_SHARED_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the shared test data (tests skip when it is absent)")
@@ -45,6 +46,12 @@ if(FACETEX_SANITIZE)
     target_compile_options(facetex_flags INTERFACE -Wno-maybe-uninitialized)
   endif()
   target_link_options(facetex_flags INTERFACE -fsanitize=${_san})
+endif()
+
+# The core without an OS is a build of its own (its sources, flags and native checks: src/core/core.cmake).
+if(FACETEX_CORE_ONLY)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/src/core/core.cmake)
+  return()
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -374,6 +374,29 @@ facetex_status facetex_blend_multiband(const facetex_blend_layer* layers, int co
                                        size_t msg_size);
 
 /* ---------------------------------------------------------------------------------------------------------
+ * The caller's arena: only in the core without an OS (a build with FACETEX_CORE_ONLY, SPEC.md 8.8), whose
+ * library defines these two functions; the full library allocates from the heap and does not.
+ * --------------------------------------------------------------------------------------------------------- */
+/* Every allocation of a core build comes from buffer[0 .. size) (the start rounded up to 16 bytes): call this
+ * once before any other function; calling it again forgets every handle made before (they must not be used or
+ * destroyed afterwards). The core is single-threaded: one call at a time. A call that finds no free block large
+ * enough returns FACETEX_ERR_NO_MEMORY ("FN: out of memory: the arena of N bytes has no free block for M more
+ * bytes") and leaves the arena as it was before the call (what it had allocated is freed); a call made before
+ * facetex_arena_init is FACETEX_ERR_NO_MEMORY too ("no arena: call facetex_arena_init first").
+ * Errors: buffer NULL; fewer than 32 bytes after alignment (FACETEX_ERR_INVALID_ARGUMENT); over 64 GiB (LIMIT). */
+facetex_status facetex_arena_init(void* buffer, size_t size, char* msg, size_t msg_size);
+
+typedef struct facetex_arena_stats {
+    size_t capacity; /* bytes the arena manages (after alignment) */
+    size_t in_use;   /* bytes in blocks in use now, 16-byte headers included */
+    size_t peak;     /* the most in_use has been since facetex_arena_init or the last reset_peak */
+    size_t blocks;   /* blocks, used and free */
+} facetex_arena_stats;
+
+/* The arena's figures into *stats; reset_peak != 0 then sets peak = in_use. Errors: stats NULL. */
+facetex_status facetex_arena_get_stats(facetex_arena_stats* stats, int reset_peak);
+
+/* ---------------------------------------------------------------------------------------------------------
  * Utility
  * --------------------------------------------------------------------------------------------------------- */
 /* SHA-256 of data[0 .. size) as 64 lower-case hex digits and a NUL into hex (65 bytes). data may be NULL when

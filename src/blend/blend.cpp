@@ -15,7 +15,9 @@
 #include <string>
 #include <type_traits>
 
-#ifdef __linux__
+#if defined(FACETEX_CORE_ONLY)
+#include "../core/arena.hpp"
+#elif defined(__linux__)
 #include <sys/mman.h>
 #endif
 
@@ -72,9 +74,17 @@ void frame_row_w0(const BlendLayer& l, const Frame& f, ImageViewT<const std::uin
 // Owning, tightly packed, uninitialised 2-D buffer for intermediate levels (every element is written before it
 // is read). Large ones are 2 MiB aligned and advised for transparent huge pages on Linux: the blend's working
 // set is allocated afresh on every call, and 4 KiB page faults were a large part of its time.
+#if defined(FACETEX_CORE_ONLY)
+// The core without an OS (SPEC.md §8.8): from the caller's arena like every other allocation (operator new,
+// which never returns on exhaustion: src/core/arena.hpp).
+struct FreeDeleter {
+    void operator()(void* p) const { ::operator delete(p); }
+};
+#else
 struct FreeDeleter {
     void operator()(void* p) const { std::free(p); }
 };
+#endif
 template <class T>
 struct Plane {
     int width = 0, height = 0, channels = 0;
@@ -84,6 +94,9 @@ struct Plane {
     Plane(int w, int h, int c) : width(w), height(h), channels(c) {
         const std::size_t bytes = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) *
                                   static_cast<std::size_t>(c) * sizeof(T);
+#if defined(FACETEX_CORE_ONLY)
+        void* p = ::operator new(bytes > 0 ? bytes : 1);
+#else
         void* p = nullptr;
         constexpr std::size_t kHuge = std::size_t(1) << 21;
         if (bytes >= 2 * kHuge) {
@@ -96,6 +109,7 @@ struct Plane {
             p = std::malloc(bytes > 0 ? bytes : 1);
         }
         if (!p) throw std::bad_alloc();
+#endif
         mem.reset(static_cast<T*>(p));
     }
     T* row(int y) const {
@@ -122,8 +136,13 @@ struct Scratch {
 // each item touch fresh heap pages once more than one thread ran, and page faults are expensive.
 template <class T, int Slot>
 T* thread_scratch(std::size_t n) {
+#if defined(FACETEX_CORE_ONLY)
+    // One thread, and nothing may outlive a C API call (src/core/arena.hpp): the call's scratch slot instead.
+    return static_cast<T*>(core::call_scratch(Slot, n * sizeof(T)));
+#else
     thread_local Scratch<T> s;
     return s.get(n);
+#endif
 }
 
 // Rows [y0, y1) of pyr_down of a sw x sh frame whose rows come from `row_fn(v, scratch)` (which returns row v,

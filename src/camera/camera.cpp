@@ -20,12 +20,14 @@ namespace {
 using camera_detail::cross3;
 using camera_detail::dot3;
 
+#if !defined(FACETEX_CORE_ONLY)  // camera JSON: not in the core without an OS (SPEC.md §8.8)
 std::string fnum(float v) {
     char buf[32];
     auto r = std::to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
 }
 std::string dnum(double v) { return json_number(v); }
+#endif
 
 }  // namespace
 
@@ -97,6 +99,7 @@ Camera orbit_camera(const glm::vec3& bmin, const glm::vec3& bmax, double yaw_deg
                        far, width, height);
 }
 
+#if !defined(FACETEX_CORE_ONLY)  // camera JSON, files, scene cameras: not in the core without an OS
 namespace {
 
 Error at(const std::string& file, const Json& j, const std::string& msg) { return Error(file, j.line, j.column, msg); }
@@ -323,6 +326,7 @@ Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::
     return orbit_camera(lo, hi, orbit.yaw, orbit.pitch, orbit.dist, orbit.fov, size ? size->first : 512,
                         size ? size->second : 512);
 }
+#endif  // !FACETEX_CORE_ONLY
 
 // conversions used by the job and the silhouette fit (camera.hpp)
 
@@ -350,6 +354,7 @@ BoundingSphere bounding_sphere(const std::vector<glm::vec3>& positions) {
     return s;
 }
 
+#if !defined(FACETEX_CORE_ONLY)  // pinhole cameras (pinhole.cpp) are not in the core
 Camera camera_from_pinhole(const PinholeCamera& pc, const glm::dvec3& centre, double radius) {
     Camera c;
     c.width = pc.width;
@@ -372,5 +377,6 @@ Camera camera_from_pinhole(const PinholeCamera& pc, const glm::dvec3& centre, do
     c.proj = glm::mat4(P);
     return c;
 }
+#endif
 
 }  // namespace facetex

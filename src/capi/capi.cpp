@@ -28,6 +28,39 @@ void write_message(char* msg, std::size_t msg_size, const char* a, const char* b
     if (cut && msg_size >= 4) std::memcpy(msg + msg_size - 4, "...", 3);
 }
 
+#if defined(FACETEX_CORE_ONLY)
+namespace {
+// Decimal digits of v at p, without allocating; returns the end.
+char* put_decimal(char* p, std::uint64_t v) {
+    char tmp[24];
+    int n = 0;
+    do {
+        tmp[n++] = static_cast<char>('0' + v % 10);
+        v /= 10;
+    } while (v);
+    while (n) *p++ = tmp[--n];
+    return p;
+}
+}  // namespace
+
+facetex_status out_of_memory(const Call& call) {
+    facetex_arena_stats st;
+    facetex_arena_get_stats(&st, 0);
+    char text[128];
+    char* p = text;
+    const auto put = [&p](const char* s) {
+        while (*s) *p++ = *s++;
+    };
+    put("out of memory: the arena of ");
+    p = put_decimal(p, st.capacity);
+    put(" bytes has no free block for ");
+    p = put_decimal(p, core::failed_request());
+    put(" more bytes");
+    *p = '\0';
+    return call.fail_noalloc(FACETEX_ERR_NO_MEMORY, text);
+}
+#endif
+
 facetex_status check_buffer(const Call& call, const void* p, std::size_t capacity, std::size_t need,
                             std::size_t* needed, const char* what, const char* units) {
     if (!p && capacity > 0)

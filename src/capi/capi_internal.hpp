@@ -9,6 +9,11 @@
 #include "facetex/mesh.hpp"
 #include "facetex/raster.hpp"
 
+#if defined(FACETEX_CORE_ONLY)
+#include "../core/arena.hpp"
+#include <csetjmp>
+#endif
+
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -64,6 +69,29 @@ private:
 // else the bare message (to_string() would give "error: MESSAGE" after the function's name).
 inline std::string error_text(const Error& e) { return e.file.empty() ? e.message : e.to_string(); }
 
+#if defined(FACETEX_CORE_ONLY)
+// The core without an OS (SPEC.md §8.8): no exceptions. Runs body(call) inside a call scope of the caller's
+// arena; operator new longjmps back here when the arena is exhausted (src/core/arena.hpp says why that is
+// sound), and the failed call's blocks are freed. Writes the message without allocating.
+facetex_status out_of_memory(const Call& call);
+
+template <class F>
+facetex_status guarded(const char* fn, char* msg, std::size_t msg_size, F&& body) noexcept {
+    const Call call(fn, msg, msg_size);
+    if (!core::arena_ready()) return call.fail_noalloc(FACETEX_ERR_NO_MEMORY, "no arena: call facetex_arena_init first");
+    std::jmp_buf env;
+    const bool outermost = core::call_begin(&env);
+    if (outermost) {
+        if (setjmp(env) != 0) {
+            core::call_abandon();
+            return out_of_memory(call);
+        }
+    }
+    const facetex_status s = body(call);
+    core::call_end(outermost);
+    return s;
+}
+#else
 // Runs body(call) and converts any exception into FACETEX_ERR_NO_MEMORY (std::bad_alloc, std::length_error) or
 // FACETEX_ERR_INTERNAL (anything else), without allocating.
 template <class F>
@@ -81,6 +109,7 @@ facetex_status guarded(const char* fn, char* msg, std::size_t msg_size, F&& body
         return call.fail_noalloc(FACETEX_ERR_INTERNAL, "internal error: unknown exception");
     }
 }
+#endif
 
 // The buffer rules: p == NULL with capacity > 0 is FACETEX_ERR_NULL_ARGUMENT ("WHAT is NULL with capacity N");
 // capacity < need is FACETEX_ERR_BUFFER_TOO_SMALL ("WHAT buffer too small: NEED UNITS needed, CAPACITY given"),

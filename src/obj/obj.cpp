@@ -22,9 +22,11 @@
 #include <cassert>
 #include <cerrno>
 #include <optional>
+#if !defined(FACETEX_CORE_ONLY)
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#endif
 
 namespace facetex {
 
@@ -136,6 +138,7 @@ Result<ObjResult> parse_buffer(const TextSource& src, const std::string& name, c
     return finish(chunks, totals, name, opt, plan.threads, res);
 }
 
+#if !defined(FACETEX_CORE_ONLY)  // files: not in the core without an OS (SPEC.md §8.8)
 Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, const ChunkPlan& plan) {
     ObjOptions opt = options;
     if (opt.mtl_dir.empty()) opt.mtl_dir = dir_name(path);
@@ -163,6 +166,7 @@ Result<ObjResult> load_file(const std::string& path, const ObjOptions& options, 
     ::close(fd);
     return r;
 }
+#endif
 
 namespace {
 
@@ -190,6 +194,7 @@ Result<ObjResult> parse_obj(std::string_view text, const std::string& name, cons
     return obj_detail::parse_buffer(src, name, options, *plan);
 }
 
+#if !defined(FACETEX_CORE_ONLY)
 Result<ObjResult> load_obj_file(const std::string& path, const ObjOptions& options) {
     auto plan = obj_detail::chunked_plan(path, options);
     if (!plan) return plan.error();
@@ -201,5 +206,6 @@ Result<Mesh> load_obj(const std::string& path, const ObjOptions& options) {
     if (!r) return r.error();
     return std::move(r->mesh);
 }
+#endif
 
 }  // namespace facetex

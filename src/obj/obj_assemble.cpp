@@ -6,8 +6,10 @@
 #include "facetex/parallel.hpp"
 
 #include <algorithm>
+#if !defined(FACETEX_CORE_ONLY)
 #include <sys/mman.h>
 #include <unistd.h>
+#endif
 
 namespace facetex::obj_detail {
 
@@ -63,6 +65,9 @@ template <class T>
 void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
     v.reserve(count);
+#if defined(FACETEX_CORE_ONLY)
+    (void)ranges;  // no pages, no kernel: the core without an OS (SPEC.md §8.8)
+#else
     const std::size_t bytes = count * sizeof(T);
     if (bytes >= (std::size_t(4) << 20)) {
         const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
@@ -73,13 +78,14 @@ void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std:
             ranges.emplace_back(lo, hi);
         }
     }
+#endif
 }
 
 // Faults in the given page ranges for writing, in pieces of 8 MiB on up to `threads` threads
 // (MADV_POPULATE_WRITE, Linux 5.14; elsewhere, or if it fails, the pages are faulted by the first write as
 // before). Only the kernel touches the memory: no C++ object is accessed.
 void populate(const std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges, int threads) {
-#if defined(__linux__)
+#if defined(__linux__) && !defined(FACETEX_CORE_ONLY)
     constexpr int kPopulateWrite = 23;  // MADV_POPULATE_WRITE, possibly missing from older headers
     constexpr std::uintptr_t kPiece = std::uintptr_t(8) << 20;
     std::vector<std::pair<std::uintptr_t, std::uintptr_t>> pieces;
@@ -145,6 +151,9 @@ void reserve_estimate(std::vector<T>& v, std::int64_t est,
     const std::size_t e = static_cast<std::size_t>(std::min<std::int64_t>(std::max<std::int64_t>(est, 0), kMaxCount));
     const std::size_t count = e + e / 4 + 64;
     v.reserve(count);
+#if defined(FACETEX_CORE_ONLY)
+    (void)ranges;
+#else
     const std::size_t bytes = count * sizeof(T);
     if (bytes >= (std::size_t(4) << 20)) {
         const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
@@ -155,6 +164,7 @@ void reserve_estimate(std::vector<T>& v, std::int64_t est,
         if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
         if (used > lo) ranges.emplace_back(lo, used);
     }
+#endif
 }
 
 }  // namespace
@@ -248,7 +258,12 @@ Status resolve_materials(const std::vector<ChunkResult>& chunks, const std::stri
     std::vector<Mapping>& maps = names.maps;
     if (opt.load_mtl) {
         std::unordered_map<std::string, std::int32_t> mat_ids;
+#if defined(FACETEX_CORE_ONLY)
+        // No file system in the core (SPEC.md §8.8): MTL libraries are never read (the C API sets load_mtl off).
+        return Error(name, "ObjOptions::load_mtl needs a file system (not in the core build)");
+#else
         if (Status st = load_mtl_libraries(chunks, name, opt, mat_ids, res); !st) return st;
+#endif
         // usemtl names → material indices.
         const std::vector<std::string>& mtl_names = names.mtl_names;
         std::vector<std::int32_t> resolved(mtl_names.size(), -1);

@@ -158,8 +158,15 @@ private:
     // estimate, fell short). The caller trims the arrays to the final counts after the last chunk.
     template <class T>
     [[gnu::noinline]] static void grow(std::vector<T>& v, T*& out, std::int64_t& size, std::int64_t need) {
+#if defined(FACETEX_CORE_ONLY)
+        // The core without an OS (SPEC.md §8.8) counts bytes, not cache misses: first up to the capacity reserved
+        // from the estimate (no move), then by half again. The elements written, hence the mesh, are the same.
+        const auto cap = static_cast<std::int64_t>(v.capacity());
+        size = std::max(need, cap > size ? cap : size + size / 2 + 64);
+#else
         const std::int64_t step = std::max<std::int64_t>(std::int64_t(256 << 10) / std::int64_t(sizeof(T)), 1);
         size = std::max(need, size + step);
+#endif
         v.resize(static_cast<std::size_t>(size));
         out = v.data();
     }

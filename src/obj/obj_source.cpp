@@ -8,13 +8,21 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#if !defined(FACETEX_CORE_ONLY)
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#endif
 
 namespace facetex::obj_detail {
 
 bool read_at(int fd, char* dst, std::size_t n, std::size_t off) {
+#if defined(FACETEX_CORE_ONLY)
+    // No file system in the core (SPEC.md §8.8): a source is always memory (parse_obj), never a descriptor.
+    (void)fd, (void)dst, (void)n, (void)off;
+    errno = EBADF;
+    return false;
+#else
     while (n > 0) {
         const ssize_t r = ::pread(fd, dst, n, static_cast<off_t>(off));
         if (r < 0) {
@@ -30,6 +38,7 @@ bool read_at(int fd, char* dst, std::size_t n, std::size_t off) {
         n -= static_cast<std::size_t>(r);
     }
     return true;
+#endif
 }
 
 // Reads a window from 2 bytes before `at` (the look-back of continued()), 4 KiB first, and doubles it until the
@@ -176,6 +185,16 @@ Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t s
 // page), or, where mapping fails or the file got shorter, read into a pooled buffer (whose read reports the
 // shorter file). Either way about one chunk per running thread is resident at a time.
 Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
+#if defined(FACETEX_CORE_ONLY)
+    // Memory only (read_at above): every chunk is a slice of the caller's text.
+    parallel_for(static_cast<std::int64_t>(chunks_.size()), threads_, [&](std::int64_t i) {
+        ChunkResult& ch = chunks_[static_cast<std::size_t>(i)];
+        ch.begin = src_.data + ch.off;
+        ch.end = ch.begin + (ch.off_end - ch.off);
+        fn(ch);
+    });
+    return Status::success();
+#else
     static const std::size_t page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
     parallel_for(static_cast<std::int64_t>(chunks_.size()), threads_, [&](std::int64_t i) {
         ChunkResult& ch = chunks_[static_cast<std::size_t>(i)];
@@ -218,6 +237,7 @@ Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
     for (int e : read_errno_)
         if (e) return Error(name_, std::string("read failed: ") + std::strerror(e));
     return Status::success();
+#endif
 }
 
 }  // namespace facetex::obj_detail

@@ -310,6 +310,7 @@ std::string encode_obj(const Mesh& m, const std::string& mtl_name) {
     return s;
 }
 
+#if !defined(FACETEX_CORE_ONLY)  // files: not in the core without an OS (SPEC.md §8.8)
 Status write_obj(const std::string& path, const Mesh& mesh, const ObjWriteOptions& options) {
     std::string mtl = options.mtl_name;
     if (mtl.empty() && !mesh.materials.empty()) {
@@ -327,6 +328,7 @@ Status write_obj(const std::string& path, const Mesh& mesh, const ObjWriteOption
     }
     return write_file_atomic(path, encode_obj(mesh, mtl));
 }
+#endif
 
 namespace {
 

@@ -15,12 +15,21 @@ using namespace raster_detail;
 
 namespace {
 
+// $FACETEX_SIMD; the core without an OS (FACETEX_CORE_ONLY) has no environment: the best level, always.
+const char* simd_env() {
+#if defined(FACETEX_CORE_ONLY)
+    return nullptr;
+#else
+    return std::getenv("FACETEX_SIMD");
+#endif
+}
+
 #if defined(FACETEX_HAVE_AVX2_KERNEL)
 // The kernel level: FACETEX_SIMD=scalar|sse2|avx2 caps it (for tests and for porters comparing paths);
 // by default the best the CPU has.
 int simd_level() {
     static const int cpu = __builtin_cpu_supports("avx2") ? 2 : 1;
-    const char* env = std::getenv("FACETEX_SIMD");
+    const char* env = simd_env();
     if (!env) return cpu;
     const std::string v(env);
     const int want = v == "scalar" ? 0 : (v == "sse2" ? 1 : 2);  // "avx2" or anything else: no cap
@@ -28,7 +37,7 @@ int simd_level() {
 }
 #else
 int simd_level() {
-    const char* env = std::getenv("FACETEX_SIMD");
+    const char* env = simd_env();
 #if defined(__SSE2__)
     return env && std::string(env) == "scalar" ? 0 : 1;
 #else

@@ -1,0 +1,19 @@
+// facetex/parallel.hpp for the core without an OS (FACETEX_CORE_ONLY, SPEC.md §8.8): no threads, so every loop
+// runs inline in item order on the caller's thread. The same bytes as the thread pool of src/base/parallel.cpp:
+// its contract (parallel.hpp) makes every output independent of the thread count, and a count of 1 is what the
+// pool itself does for threads <= 1. No exception can pass through (-fno-exceptions).
+#include "facetex/parallel.hpp"
+
+namespace facetex {
+
+int hardware_threads() { return 1; }
+
+int default_threads() { return 1; }
+
+void set_default_threads(int) {}
+
+void parallel_for(std::int64_t count, int, const std::function<void(std::int64_t)>& fn) {
+    for (std::int64_t i = 0; i < count; ++i) fn(i);
+}
+
+}  // namespace facetex
