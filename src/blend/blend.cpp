@@ -288,9 +288,9 @@ FACETEX_INLINE std::uint64_t finish(std::int32_t* num, std::int32_t* den, const 
         quotients<CN>(num, den, x0, m, q);
         if (rup) {
             for (int e = 0; e < m * CN; ++e)
-                out[base + e] = static_cast<std::uint8_t>(std::clamp(q[e] + rup[base + e], 0, 255));
+                out[base + e] = static_cast<std::uint8_t>(std::clamp<std::int32_t>(q[e] + rup[base + e], 0, 255));
         } else {
-            for (int e = 0; e < m * CN; ++e) out[base + e] = static_cast<std::uint8_t>(std::clamp(q[e], 0, 255));
+            for (int e = 0; e < m * CN; ++e) out[base + e] = static_cast<std::uint8_t>(std::clamp<std::int32_t>(q[e], 0, 255));
         }
         for (int x = x0; x < x0 + m; ++x) {
             const bool ok = valid == nullptr || valid[x] != 0;

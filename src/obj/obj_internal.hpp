@@ -455,6 +455,23 @@ struct TextSource {
 // Reads [off, off + n) of the file; false with errno set on a read error or a file that got shorter.
 bool read_at(int fd, char* dst, std::size_t n, std::size_t off);
 
+#if defined(FACETEX_CORE_ONLY)
+// The core without an OS (SPEC.md §8.8) runs one thread and reads no files (newlib's libstdc++ has no
+// std::mutex either): the pool below needs no lock.
+struct PoolMutex {
+    void lock() {}
+    void unlock() {}
+};
+template <class M>
+struct PoolLock {
+    explicit PoolLock(M&) {}
+};
+#else
+using PoolMutex = std::mutex;
+template <class M>
+using PoolLock = std::lock_guard<M>;
+#endif
+
 // Chunk buffers for file sources, reused across chunks and passes (at most one per running thread).
 class BufferPool {
 public:
@@ -465,7 +482,7 @@ public:
     Buffer acquire(std::size_t n) {
         Buffer b;
         {
-            std::lock_guard<std::mutex> lock(mutex_);
+            [[maybe_unused]] PoolLock<PoolMutex> lock(mutex_);
             if (!free_.empty()) {
                 b = std::move(free_.back());
                 free_.pop_back();
@@ -478,12 +495,12 @@ public:
         return b;
     }
     void release(Buffer b) {
-        std::lock_guard<std::mutex> lock(mutex_);
+        [[maybe_unused]] PoolLock<PoolMutex> lock(mutex_);
         free_.push_back(std::move(b));
     }
 
 private:
-    std::mutex mutex_;
+    PoolMutex mutex_;
     std::vector<Buffer> free_;
 };
 

@@ -249,10 +249,10 @@ inline bool setup_prim(const DrawState& ds, const PrimVert& v0, const PrimVert& 
     }
     const std::int32_t minX = std::min({v0.X, v1.X, v2.X}), maxX = std::max({v0.X, v1.X, v2.X});
     const std::int32_t minY = std::min({v0.Y, v1.Y, v2.Y}), maxY = std::max({v0.Y, v1.Y, v2.Y});
-    const std::int32_t bx0 = std::max(first_centre(minX), ds.scissor.x0);
-    const std::int32_t bx1 = std::min(last_centre(maxX), ds.scissor.x1 - 1);
-    const std::int32_t by0 = std::max(first_centre(minY), ds.scissor.y0);
-    const std::int32_t by1 = std::min(last_centre(maxY), ds.scissor.y1 - 1);
+    const std::int32_t bx0 = std::max<std::int32_t>(first_centre(minX), ds.scissor.x0);
+    const std::int32_t bx1 = std::min<std::int32_t>(last_centre(maxX), ds.scissor.x1 - 1);
+    const std::int32_t by0 = std::max<std::int32_t>(first_centre(minY), ds.scissor.y0);
+    const std::int32_t by1 = std::min<std::int32_t>(last_centre(maxY), ds.scissor.y1 - 1);
     if (bx0 > bx1 || by0 > by1) return false;
     // Non-empty, so inside the scissor: 0 ≤ b < kMaxTarget.
     out.bx0 = static_cast<std::uint16_t>(bx0);
