@@ -187,6 +187,7 @@ Result<std::vector<ChunkResult>> cut_chunks(const TextSource& src, std::size_t s
 Status ChunkRunner::each(const std::function<void(ChunkResult&)>& fn) {
 #if defined(FACETEX_CORE_ONLY)
     // Memory only (read_at above): every chunk is a slice of the caller's text.
+    (void)name_;  // only read errors name the source
     parallel_for(static_cast<std::int64_t>(chunks_.size()), threads_, [&](std::int64_t i) {
         ChunkResult& ch = chunks_[static_cast<std::size_t>(i)];
         ch.begin = src_.data + ch.off;

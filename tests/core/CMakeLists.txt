@@ -2,8 +2,12 @@
 # render through the core built here, the arena's exhaustion and error paths, and the symbols the core
 # library needs (no threads, no file system, no heap, no exceptions).
 add_executable(core_head ${CMAKE_CURRENT_SOURCE_DIR}/core_head.c ${PROJECT_SOURCE_DIR}/tools/baremetal/head_demo.c)
+# The program (not the core) reads files and decodes textures: stb_image and threads (the stack measurement).
+find_path(FACETEX_STB_INCLUDE stb_image.h PATH_SUFFIXES stb)
+find_package(Threads REQUIRED)
 target_include_directories(core_head PRIVATE ${PROJECT_SOURCE_DIR}/tools/baremetal)
-target_link_libraries(core_head PRIVATE facetex_core facetex_flags)
+target_include_directories(core_head SYSTEM PRIVATE ${FACETEX_STB_INCLUDE})
+target_link_libraries(core_head PRIVATE facetex_core facetex_flags Threads::Threads m)
 set_target_properties(core_head PROPERTIES LINKER_LANGUAGE CXX C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 
 add_executable(core_arena ${CMAKE_CURRENT_SOURCE_DIR}/core_arena.c ${PROJECT_SOURCE_DIR}/tools/baremetal/head_demo.c)

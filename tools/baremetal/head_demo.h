@@ -28,4 +28,9 @@ typedef struct head_demo_result {
  * (its name and message in result->message); work too small is FACETEX_ERR_BUFFER_TOO_SMALL. */
 facetex_status head_demo_render(int size, uint8_t* work, size_t work_size, head_demo_result* result);
 
+/* The same for any OBJ text (obj[0 .. obj_size), e.g. a file the caller read) and a texture image (NULL = the
+ * procedural head's, 256 texels, seed 1), cull = facetex_cull; work holds RGBA8 then depth. */
+facetex_status head_demo_render_obj(const char* obj, size_t obj_size, const facetex_image* texture, int cull,
+                                    int size, uint8_t* work, size_t work_size, head_demo_result* result);
+
 #endif
