@@ -12,10 +12,15 @@
 
 #include "facetex/facetex.h"
 
+#include <cfloat>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <new>
+
+// The core's bytes assume IEEE binary32/binary64 arithmetic evaluated in its own type (SPEC.md §8.8): a target
+// with excess precision (x87: FLT_EVAL_METHOD 2) fails here, loudly, instead of drifting.
+static_assert(FLT_EVAL_METHOD == 0, "facetex core: float expressions must be evaluated in their own type (FLT_EVAL_METHOD 0)");
 
 namespace facetex::core {
 namespace {

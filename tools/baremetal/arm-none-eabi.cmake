@@ -10,5 +10,6 @@ set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(FACETEX_BAREMETAL_CPU_FLAGS "-mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard")
 set(CMAKE_C_FLAGS_INIT "${FACETEX_BAREMETAL_CPU_FLAGS}")
-set(CMAKE_CXX_FLAGS_INIT "${FACETEX_BAREMETAL_CPU_FLAGS}")
+# -Wno-psabi: GCC notes that a C++17 ABI detail changed in GCC 7.1 (the whole image is built with one compiler).
+set(CMAKE_CXX_FLAGS_INIT "${FACETEX_BAREMETAL_CPU_FLAGS} -Wno-psabi")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${FACETEX_BAREMETAL_CPU_FLAGS}")
