@@ -1,7 +1,8 @@
 /* The procedural head (or any OBJ) through the core without an OS, natively (tools/baremetal/head_demo.c;
  * SPEC.md 8.8). The program, not the core, reads files and decodes the texture (stb_image).
  *
- *   core_head [--size N] [--arena BYTES] [--obj FILE.obj [--texture IMAGE]] [--expect RGBA_SHA256 DEPTH_SHA256]
+ *   core_head [--size N] [--arena BYTES] [--obj FILE.obj [--texture IMAGE [--dump-texture RAW]]]
+ *             [--expect RGBA_SHA256 DEPTH_SHA256]
  *
  * Prints the hashes, the covered pixels and the figures tools/footprint reads (the arena's peak, the stack
  * high-water mark of the thread that ran the render, on a painted stack of its own); with --expect, exits 1
@@ -36,6 +37,7 @@ typedef struct job {
     int size;
     const char* obj_path;
     const char* tex_path;
+    const char* dump_path;
     uint8_t* work;
     size_t work_size;
     head_demo_result result;
@@ -84,6 +86,16 @@ static void* run(void* arg) {
                 free(text);
                 return NULL;
             }
+            if (j->dump_path) { /* the decoded texture as raw bytes, for tools/footprint's bare-metal run */
+                FILE* f = fopen(j->dump_path, "wb");
+                if (!f || fwrite(pixels, 1, (size_t)w * (size_t)h * (size_t)c, f) != (size_t)w * (size_t)h * (size_t)c ||
+                    fclose(f) != 0) {
+                    fprintf(stderr, "core_head: cannot write %s\n", j->dump_path);
+                    j->status = FACETEX_ERR_FAILED;
+                    return NULL;
+                }
+                printf("texture %dx%dx%d written to %s\n", w, h, c, j->dump_path);
+            }
             img.data = pixels;
             img.width = w;
             img.height = h;
@@ -118,6 +130,7 @@ int main(int argc, char** argv) {
         else if (!strcmp(argv[i], "--arena") && i + 1 < argc) arena_bytes = (size_t)strtoull(argv[++i], NULL, 10);
         else if (!strcmp(argv[i], "--obj") && i + 1 < argc) j.obj_path = argv[++i];
         else if (!strcmp(argv[i], "--texture") && i + 1 < argc) j.tex_path = argv[++i];
+        else if (!strcmp(argv[i], "--dump-texture") && i + 1 < argc) j.dump_path = argv[++i];
         else if (!strcmp(argv[i], "--expect") && i + 2 < argc) {
             want_rgba = argv[++i];
             want_depth = argv[++i];

@@ -3,7 +3,7 @@
 # the C API into static buffers and prints the SHA-256 over semihosting. tools/baremetal/run builds and runs it:
 #   cmake -S tools/baremetal -B build-baremetal -G Ninja -DCMAKE_TOOLCHAIN_FILE=tools/baremetal/arm-none-eabi.cmake
 cmake_minimum_required(VERSION 3.25)
-project(facetex_baremetal LANGUAGES C CXX)
+project(facetex_baremetal LANGUAGES C CXX ASM)
 
 # GLM (header-only) from the host's libglm-dev, through a folder holding only it: the host's /usr/include must
 # not be on the cross compiler's path.
@@ -20,6 +20,18 @@ set(FACETEX_BAREMETAL_SIZES "128" CACHE STRING "comma-separated render sizes of 
 add_executable(facetex_baremetal main.c startup.c head_demo.c throw_stubs.cpp)
 target_link_libraries(facetex_baremetal PRIVATE facetex_core facetex_flags)
 target_compile_definitions(facetex_baremetal PRIVATE HEAD_SIZES=${FACETEX_BAREMETAL_SIZES})
+# tools/footprint only: also the Lee Perry-Smith head of the shared data, its OBJ text in the image's constants
+# and its texture (raw bytes, decoded on the host by tests/core/core_head --dump-texture) in the 16 MiB RAM.
+set(FACETEX_BAREMETAL_LPS_OBJ "" CACHE FILEPATH "OBJ file embedded for the footprint run (empty: none)")
+set(FACETEX_BAREMETAL_LPS_TEXTURE "" CACHE FILEPATH "its texture as raw 8-bit pixels")
+set(FACETEX_BAREMETAL_LPS_TEXTURE_SIZE "1024,1024,3" CACHE STRING "width,height,channels of that texture")
+if(FACETEX_BAREMETAL_LPS_OBJ)
+  configure_file(lps_blob.S.in ${CMAKE_CURRENT_BINARY_DIR}/lps_blob.S @ONLY)
+  target_sources(facetex_baremetal PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/lps_blob.S)
+  set_property(SOURCE ${CMAKE_CURRENT_BINARY_DIR}/lps_blob.S APPEND PROPERTY OBJECT_DEPENDS
+               ${FACETEX_BAREMETAL_LPS_OBJ} ${FACETEX_BAREMETAL_LPS_TEXTURE})
+  target_compile_definitions(facetex_baremetal PRIVATE HAVE_LPS=1 LPS_TEXTURE_SIZE=${FACETEX_BAREMETAL_LPS_TEXTURE_SIZE})
+endif()
 set_target_properties(facetex_baremetal PROPERTIES LINKER_LANGUAGE CXX SUFFIX .elf C_STANDARD 99)
 target_link_options(facetex_baremetal PRIVATE -nostartfiles --specs=nosys.specs -fno-exceptions -fno-rtti
   -T${CMAKE_CURRENT_SOURCE_DIR}/mps2-an500.ld -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/facetex_baremetal.map)
