@@ -259,6 +259,13 @@ struct AttributeExport {
     static constexpr int kChannels = 15;
     int width = 0, height = 0;
     std::vector<float> values;  // width * height * kChannels
+    // Optional fragment log (set log_fragments before the draw; not part of the file format): every fragment
+    // that passed the depth test, in the order it was written (submission order), with its pixel (image
+    // index y·width + x, row 0 = top), its mesh triangle and its 15 channels as above. A blending verdict
+    // needs every fragment a pixel received, not only the last (SPEC.md §7.4).
+    bool log_fragments = false;
+    std::vector<std::uint32_t> fragment_pixel, fragment_triangle;
+    std::vector<float> fragment_values;  // fragment_pixel.size() * kChannels
 };
 
 // The slow, obvious path (SPEC.md §5 read literally, src/raster/raster_ref.cpp): for every triangle in order, every

@@ -662,14 +662,22 @@ void ref_export(const RefTriangle& t, const std::int64_t e[3], const float a[kRe
 // sharing no depth, interpolation, sampling or shading code with the fast path, so that a mistake in either
 // shows up as a difference between them instead of being copied into both.
 void ref_fragment(const RefConstants& k, const RenderParams& p, const RefTriangle& t, const std::int64_t e[3], int px,
-                  int py, Framebuffer& fb, float* export_values) {
+                  int py, Framebuffer& fb, AttributeExport* attrs) {
     const std::size_t idx = std::size_t(k.fb_h - 1 - py) * std::size_t(k.fb_w) + std::size_t(px);
     const float z = ref_depth(t, e);
     if (!ref_depth_passes(p.depth_func, z, fb.depth[idx])) return;
     float a[kRefAttrs];
     float r = 0.0f;
     ref_interpolate(t, e, a, &r);
-    if (export_values) ref_export(t, e, a, export_values + idx * AttributeExport::kChannels);
+    if (attrs) {
+        float* out = attrs->values.data() + idx * AttributeExport::kChannels;
+        ref_export(t, e, a, out);
+        if (attrs->log_fragments) {  // every fragment in submission order (blending verdicts, SPEC.md §7.4)
+            attrs->fragment_pixel.push_back(std::uint32_t(idx));
+            attrs->fragment_triangle.push_back(t.tri);
+            attrs->fragment_values.insert(attrs->fragment_values.end(), out, out + AttributeExport::kChannels);
+        }
+    }
     int rgba[4];
     ref_shade(k, p, t, a, r, rgba);
     const int up = k.p16 ? 257 : 1, M = 255 * up;
@@ -703,7 +711,7 @@ void ref_fragment(const RefConstants& k, const RenderParams& p, const RefTriangl
 // Every pixel of the bounding box, edge functions from scratch: covered when for every edge e > 0, or e = 0
 // on a top-left edge.
 void ref_draw_triangle(const RefConstants& k, const RenderParams& p, const RefTriangle& t, Framebuffer& fb,
-                       float* export_values) {
+                       AttributeExport* attrs) {
     for (int py = t.py0; py <= t.py1; ++py)
         for (int px = t.px0; px <= t.px1; ++px) {
             std::int64_t e[3];
@@ -712,7 +720,7 @@ void ref_draw_triangle(const RefConstants& k, const RenderParams& p, const RefTr
                 e[ek] = ref_edge_value(t.edge[ek], px, py);
                 covered = covered && (e[ek] > 0 || (e[ek] == 0 && t.edge[ek].top_left));
             }
-            if (covered) ref_fragment(k, p, t, e, px, py, fb, export_values);
+            if (covered) ref_fragment(k, p, t, e, px, py, fb, attrs);
         }
 }
 
@@ -734,13 +742,14 @@ Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffe
             fb.triangle_id[i] = kNoIndex;
         }
     }
-    float* export_values = nullptr;
     if (attrs) {
         attrs->width = fb.width();
         attrs->height = fb.height();
         attrs->values.assign(std::size_t(fb.width()) * std::size_t(fb.height()) * AttributeExport::kChannels,
                              std::numeric_limits<float>::quiet_NaN());
-        export_values = attrs->values.data();
+        attrs->fragment_pixel.clear();
+        attrs->fragment_triangle.clear();
+        attrs->fragment_values.clear();
     }
     RenderStats rs;
     for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
@@ -767,7 +776,7 @@ Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffe
             bool culled = false;
             if (ref_setup(k, params, fan, mesh_edge, static_cast<std::uint32_t>(i), t, &culled)) {
                 ++rs.triangles_setup;
-                ref_draw_triangle(k, params, t, fb, export_values);
+                ref_draw_triangle(k, params, t, fb, attrs);
             }
             if (culled) ++rs.triangles_culled;
         }

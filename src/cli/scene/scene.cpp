@@ -141,6 +141,8 @@ Status render_scene(const LoadedScene& s, Framebuffer& fb, int threads, bool ref
         attrs->attrs.values.assign(std::size_t(fb.width()) * std::size_t(fb.height()) * AttributeExport::kChannels,
                                    std::nanf(""));
         attrs->part.assign(std::size_t(fb.width()) * std::size_t(fb.height()), SceneAttributes::kNoPart);
+        attrs->triangle.assign(attrs->part.size(), kNoIndex);
+        attrs->frag_pixel.clear(), attrs->frag_triangle.clear(), attrs->frag_part.clear(), attrs->frag_values.clear();
     }
     Rasterizer rast;
     for (std::size_t k = 0; k < s.parts.size(); ++k) {
@@ -149,13 +151,19 @@ Status render_scene(const LoadedScene& s, Framebuffer& fb, int threads, bool ref
         Status st;
         if (attrs) {
             AttributeExport a;
+            a.log_fragments = rp.blend == Blend::alpha;
             st = render_reference(s.parts[k].mesh, rp, fb, &st1, &a);
+            attrs->frag_pixel.insert(attrs->frag_pixel.end(), a.fragment_pixel.begin(), a.fragment_pixel.end());
+            attrs->frag_triangle.insert(attrs->frag_triangle.end(), a.fragment_triangle.begin(), a.fragment_triangle.end());
+            attrs->frag_part.resize(attrs->frag_pixel.size(), std::uint32_t(k));
+            attrs->frag_values.insert(attrs->frag_values.end(), a.fragment_values.begin(), a.fragment_values.end());
             // The last writer wins: part k's non-NaN pixels replace what earlier parts left (parts run in order).
             for (std::size_t i = 0; i < attrs->part.size(); ++i) {
                 const float* src = &a.values[i * AttributeExport::kChannels];
                 if (std::isnan(src[0])) continue;
                 std::copy(src, src + AttributeExport::kChannels, &attrs->attrs.values[i * AttributeExport::kChannels]);
                 attrs->part[i] = std::uint32_t(k);
+                attrs->triangle[i] = fb.triangle_id[i];
             }
         } else if (reference) {
             st = render_reference(s.parts[k].mesh, rp, fb, &st1);

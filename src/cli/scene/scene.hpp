@@ -86,7 +86,12 @@ Result<LoadedScene> open_scene(const std::string& path);
 struct SceneAttributes {
     static constexpr std::uint32_t kNoPart = 0xFFFFFFFFu;
     AttributeExport attrs;
-    std::vector<std::uint32_t> part;  // width * height
+    std::vector<std::uint32_t> part;      // width * height
+    std::vector<std::uint32_t> triangle;  // width * height: the last writer's triangle (within its part), kNoIndex
+    // With blending (SPEC.md §5.13) every fragment matters, not only the last: the fragment log of every part
+    // in order (AttributeExport's log: pixel, triangle, 15 channels) and each fragment's part. Empty otherwise.
+    std::vector<std::uint32_t> frag_pixel, frag_triangle, frag_part;
+    std::vector<float> frag_values;
 };
 
 // Draws every part in order into a framebuffer cleared to the background (the fast path, or the reference
