@@ -73,16 +73,12 @@ int run(Args& args, Context& ctx) {
     Framebuffer fb;
     scene::SceneAttributes attrs;
     if (Status st = scene::render_scene(*ls, fb, ctx.threads, true, &attrs); !st) return report(st.error());
-    std::vector<verify::Shading> shadings;
-    for (std::size_t k = 0; k < ls->parts.size(); ++k)
-        shadings.push_back(verify::shading_for(ls->part_params(k, 0), ls->parts[k].mesh));
+    const std::vector<verify::Shading> shadings = verify::scene_shadings(*ls);
 
     verify::Inputs in;
     in.oracle = &fb.color;
     in.port = &*port;
-    in.attrs = &attrs.attrs;
-    in.part = &attrs.part;
-    in.shadings = &shadings;
+    verify::set_scene_inputs(in, *ls, attrs, shadings);
     if (depth) in.oracle_depth = &fb.depth, in.port_depth = &port_depth;
     in.heat = bool(diff);
     in.max_listed = listed ? std::size_t(*listed) : 20;

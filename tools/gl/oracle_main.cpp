@@ -385,8 +385,7 @@ int run(int argc, char** argv) {
                 ++failures;
                 continue;
             }
-            for (std::size_t k = 0; k < loaded->parts.size(); ++k)
-                shadings.push_back(verify::shading_for(loaded->part_params(k, 0), loaded->parts[k].mesh));
+            shadings = verify::scene_shadings(*loaded);
         }
         for (const char* mode : {"exact", "native"}) {
             if (modes.find(mode) == std::string::npos) continue;
@@ -426,9 +425,7 @@ int run(int argc, char** argv) {
             verify::Inputs vin;
             vin.oracle = &*cpu_img;
             vin.port = &*gl_img;
-            vin.attrs = &attrs.attrs;
-            vin.part = &attrs.part;
-            vin.shadings = &shadings;
+            if (loaded) verify::set_scene_inputs(vin, *loaded, attrs, shadings);
             vin.oracle_depth = &cpu_depth;
             vin.port_depth = &gl_depth;
             vin.exact = exact;

@@ -24,6 +24,8 @@
 #include <cassert>
 #include <cmath>
 #include <cstdlib>
+#include <climits>
+#include <cstdint>
 #include <cstring>
 
 #include "facetex/io.hpp"
@@ -37,9 +39,12 @@ const char* const kNativeTolerance =
 Shading shading_for(const RenderParams& rp, const Mesh& mesh) {
     Shading s;
     s.base[0] = float(rp.flat_color.r), s.base[1] = float(rp.flat_color.g), s.base[2] = float(rp.flat_color.b);
-    s.lx = rp.light_dir.x, s.ly = rp.light_dir.y, s.lz = rp.light_dir.z;
-    const float len = std::sqrt(((s.lx * s.lx) + (s.ly * s.ly)) + (s.lz * s.lz));
-    if (len > 0.0f) s.lx /= len, s.ly /= len, s.lz /= len;
+    s.base[3] = float(rp.flat_color.a);
+    // The light as the draw normalises it (§5.7): the zero vector when its length is 0 or not finite.
+    const float l0 = rp.light_dir.x, l1 = rp.light_dir.y, l2 = rp.light_dir.z;
+    const float len = std::sqrt(((l0 * l0) + (l1 * l1)) + (l2 * l2));
+    const bool usable = len > 0.0f && std::isfinite(len);
+    s.lx = usable ? l0 / len : 0.0f, s.ly = usable ? l1 / len : 0.0f, s.lz = usable ? l2 / len : 0.0f;
     s.ambient = rp.ambient, s.diffuse = rp.diffuse;
     s.sampler = rp.sampler;
     s.wireframe = rp.wireframe;
@@ -50,16 +55,35 @@ Shading shading_for(const RenderParams& rp, const Mesh& mesh) {
     else if (rp.shade == Shade::lambert) s.kind = textured ? Shading::lambert_texture : Shading::lambert_flat;
     else if (rp.shade == Shade::unlit && textured) s.kind = Shading::texture;
     else s.kind = Shading::flat;
+    const bool samples = s.kind == Shading::texture || s.kind == Shading::lambert_texture;
+    if (!samples) s.tex = nullptr;
+    // §5.12: 16-bit linear working precision when the draw samples an sRGB texture or writes an sRGB target.
+    s.srgb_texture = rp.srgb_texture && samples;
+    s.srgb_target = rp.srgb_target;
+    s.p16 = s.srgb_texture || s.srgb_target;
+    s.blend = rp.blend == Blend::alpha;
+    if (samples && rp.sampler.mip != MipFilter::none)
+        s.levels = rp.mip_levels ? *rp.mip_levels : make_mip_chain(*rp.texture);
     return s;
 }
 
 namespace {
 
-std::uint8_t sat8r(double x) {  // SPEC.md §5.7's sat8r on a wider value
+// The stated LOD precision (§7.4 "Mipmaps"): the port's log2 and λ arithmetic, 2^-6 of a level (dEQP's
+// lodBits), in the 1/256-level units of §5.11.
+constexpr std::int64_t kLodBitsUnits = 4;
+// The port's sRGB decode: within 2^-12 of L(c/255) (the D3D / Vulkan conversion precision), 65535·2^-12 = 16
+// units of the 16-bit working precision.
+constexpr int kSrgbDecodeSlack = 16;
+
+int work_max(const Shading& s) { return s.p16 ? 65535 : 255; }
+int work_up(const Shading& s) { return s.p16 ? 257 : 1; }  // one 8-bit step in the working precision
+
+int satr(double x, int M) {  // sat8r / sat16r (§5.12) on a wider value
     const double y = x + 0.5;
     if (!(y >= 0.0)) return 0;
-    if (y >= 255.0) return 255;
-    return static_cast<std::uint8_t>(y);
+    if (y >= double(M)) return M;
+    return static_cast<int>(y);
 }
 
 // Half-width of the neighbourhood of attribute j (channels j, 5 + j, 10 + j of an AttributeExport pixel) in
@@ -69,60 +93,119 @@ double attr_delta(const float* a, int j, double eps) {
            std::ldexp(std::max(std::fabs(double(a[j])), 1.0), -kCoordBits);
 }
 
-// Per-channel [lo, hi] of the oracle's lookups at every fixed-point texel coordinate within ±dS, ±dT (1/256
-// texel) of the oracle's own (u, v). Nearest visits each texel of the range once; bilinear visits every
-// fixed-point coordinate, or — when the box holds more than 2^16 of them — takes the texels its footprint
-// touches (a bilinear result lies between its four texels, so this only widens the interval).
-void lookup_interval(const Texture& tex, const Sampler& smp, float u, float v, double dS, double dT, int lo[3],
-                     int hi[3]) {
-    const double sS = double(u * static_cast<float>(tex.width * 256)), sT = double(v * static_cast<float>(tex.height * 256));
+std::int64_t floor_div256(std::int64_t x) { return x >= 0 ? x / 256 : -((-x + 255) / 256); }
+
+int wrap_index(std::int64_t i, int n, Wrap w) {  // §5.8
+    if (i >= 0 && i < n) return int(i);
+    if (w == Wrap::clamp) return i < 0 ? 0 : n - 1;
+    if (w == Wrap::repeat) {
+        const std::int64_t m = i % n;
+        return int(m < 0 ? m + n : m);
+    }
+    std::int64_t m = i % (2 * std::int64_t(n));
+    if (m < 0) m += 2 * std::int64_t(n);
+    return int(m < n ? m : 2 * std::int64_t(n) - 1 - m);
+}
+
+// Channel ch of texel (i, j) (j counted from the bottom row, §5.8's flip) in the working precision (§5.12):
+// the byte, or in 16-bit the sRGB decode table (R, G, B of an sRGB texture) or the byte times 257.
+int texel_work(const Shading& s, const Texture& t, int i, int j, int ch) {
+    const std::uint32_t px = t.texels[std::size_t(t.height - 1 - j) * std::size_t(t.width) + std::size_t(i)];
+    const std::uint32_t c = (px >> (8 * ch)) & 255u;
+    if (!s.p16) return int(c);
+    if (s.srgb_texture && ch < 3) return int(srgb_decode16_table()[c]);
+    return int(c * 257u);
+}
+
+// §5.8's lookup of one level at fixed texel coordinates (S, T), every channel in the working precision.
+void sample_work(const Shading& s, const Texture& t, std::int64_t S, std::int64_t T, Filter f, int out[4]) {
+    const Wrap w = s.sampler.wrap;
+    if (f == Filter::nearest) {
+        const int i = wrap_index(floor_div256(S + 128), t.width, w), j = wrap_index(floor_div256(T + 128), t.height, w);
+        for (int ch = 0; ch < 4; ++ch) out[ch] = texel_work(s, t, i, j, ch);
+        return;
+    }
+    const std::int64_t x0 = floor_div256(S), y0 = floor_div256(T);
+    const int fx = int(S - 256 * x0), fy = int(T - 256 * y0);
+    const int i0 = wrap_index(x0, t.width, w), i1 = wrap_index(x0 + 1, t.width, w);
+    const int j0 = wrap_index(y0, t.height, w), j1 = wrap_index(y0 + 1, t.height, w);
+    for (int ch = 0; ch < 4; ++ch) {
+        const int top = (texel_work(s, t, i0, j0, ch) * (256 - fx) + texel_work(s, t, i1, j0, ch) * fx + 128) >> 8;
+        const int bottom = (texel_work(s, t, i0, j1, ch) * (256 - fx) + texel_work(s, t, i1, j1, ch) * fx + 128) >> 8;
+        out[ch] = (top * (256 - fy) + bottom * fy + 128) >> 8;
+    }
+}
+
+// Merges into [lo, hi] (per channel R, G, B, A, working precision) the oracle's lookups of level t at every
+// fixed-point texel coordinate within ±dS, ±dT (1/256 texel of t) of (u, v) scaled to t's size (§5.8: GL
+// scales the coordinate by each level's size). Nearest visits each texel of the range once; bilinear visits
+// every fixed-point coordinate, or — when the box holds more than 2^16 of them — takes the texels its
+// footprint touches (a bilinear result lies between its four texels, so this only widens the interval).
+void lookup_interval(const Shading& s, const Texture& t, float u, float v, double dS, double dT, int lo[4], int hi[4]) {
+    const double sS = double(u * static_cast<float>(t.width * 256)), sT = double(v * static_cast<float>(t.height * 256));
     const double lim = 1073741824.0;
     auto cl = [&](double x) { return std::min(std::max(x, -lim), lim); };
     const std::int64_t S0 = std::int64_t(std::floor(cl(sS - dS))) - 128, S1 = std::int64_t(std::ceil(cl(sS + dS))) - 128;
     const std::int64_t T0 = std::int64_t(std::floor(cl(sT - dT))) - 128, T1 = std::int64_t(std::ceil(cl(sT + dT))) - 128;
-    for (int c = 0; c < 3; ++c) lo[c] = 255, hi[c] = 0;
-    auto take = [&](std::uint32_t px) {
-        for (int c = 0; c < 3; ++c) {
-            const int x = int((px >> (8 * c)) & 255u);
-            lo[c] = std::min(lo[c], x);
-            hi[c] = std::max(hi[c], x);
-        }
+    int px[4];
+    auto take = [&]() {
+        for (int c = 0; c < 4; ++c) lo[c] = std::min(lo[c], px[c]), hi[c] = std::max(hi[c], px[c]);
     };
-    auto fdiv = [](std::int64_t x) { return x >= 0 ? x / 256 : -((-x + 255) / 256); };
-    Sampler nearest = smp;
-    nearest.filter = Filter::nearest;
     auto texels = [&](std::int64_t i0, std::int64_t i1, std::int64_t j0, std::int64_t j1) {
-        // Beyond one period every texel is reachable: cap the loops at the texture's size.
-        i1 = std::min(i1, i0 + 2 * tex.width);
-        j1 = std::min(j1, j0 + 2 * tex.height);
+        // Beyond one period every texel is reachable: cap the loops at twice the level's size.
+        i1 = std::min(i1, i0 + 2 * t.width);
+        j1 = std::min(j1, j0 + 2 * t.height);
         for (std::int64_t j = j0; j <= j1; ++j)
-            for (std::int64_t i = i0; i <= i1; ++i)
-                take(sample_fixed(tex, std::int32_t(i * 256), std::int32_t(j * 256), true, nearest));
+            for (std::int64_t i = i0; i <= i1; ++i) {
+                sample_work(s, t, i * 256, j * 256, Filter::nearest, px);
+                take();
+            }
     };
-    if (smp.filter == Filter::nearest) {
-        texels(fdiv(S0 + 128), fdiv(S1 + 128), fdiv(T0 + 128), fdiv(T1 + 128));
+    if (s.sampler.filter == Filter::nearest) {
+        texels(floor_div256(S0 + 128), floor_div256(S1 + 128), floor_div256(T0 + 128), floor_div256(T1 + 128));
     } else if ((S1 - S0 + 1) * (T1 - T0 + 1) <= 65536) {
         for (std::int64_t T = T0; T <= T1; ++T)
-            for (std::int64_t S = S0; S <= S1; ++S) take(sample_fixed(tex, std::int32_t(S), std::int32_t(T), true, smp));
+            for (std::int64_t S = S0; S <= S1; ++S) {
+                sample_work(s, t, S, T, Filter::bilinear, px);
+                take();
+            }
     } else {
-        texels(fdiv(S0), fdiv(S1) + 1, fdiv(T0), fdiv(T1) + 1);
+        texels(floor_div256(S0), floor_div256(S1) + 1, floor_div256(T0), floor_div256(T1) + 1);
     }
 }
 
-}  // namespace
+// The texture colour interval of one fragment (working precision, R, G, B, A): the union over the levels of
+// `lod` of each level's lookup interval; +-1 8-bit step when the port may lerp between levels (its own
+// lerp's rounding); +-kSrgbDecodeSlack on R, G, B of an sRGB texture (its decode's precision, before
+// filtering: a filter is a convex combination, so widening its result is the same). *delta: the
+// neighbourhood's half-width in level-0 texels.
+void texture_interval(const Shading& s, const float* a, double eps, const LodRange& lod, int lo[4], int hi[4],
+                      double* delta) {
+    for (int c = 0; c < 4; ++c) lo[c] = INT32_MAX, hi[c] = INT32_MIN;
+    const double du = attr_delta(a, 0, eps), dv = attr_delta(a, 1, eps);
+    *delta = std::max(256.0 * s.tex->width * du + kUvwSteps, 256.0 * s.tex->height * dv + kUvwSteps) / 256.0;
+    for (int d = lod.d0; d <= lod.d1; ++d) {
+        const Texture& t = d == 0 ? *s.tex : s.levels[std::size_t(d - 1)];
+        lookup_interval(s, t, a[0], a[1], 256.0 * t.width * du + kUvwSteps, 256.0 * t.height * dv + kUvwSteps, lo, hi);
+    }
+    const int M = work_max(s);
+    for (int c = 0; c < 4; ++c) {
+        const int w = (lod.lerp ? work_up(s) : 0) + (s.srgb_texture && c < 3 ? kSrgbDecodeSlack : 0);
+        lo[c] = std::max(0, lo[c] - w), hi[c] = std::min(M, hi[c] + w);
+    }
+}
 
-bool within_interval(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
-                     bool lookups, double* delta, int* lo_out, int* hi_out) {
-    int lo[3], hi[3];
-    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = want[c];
+// The fragment's colour interval before the store (working precision, R, G, B, A), by shading kind (§7.4).
+// Without lookups only *delta is computed.
+void fragment_interval(const Shading& s, const float* a, double eps, bool lookups, const LodRange& lod, int lo[4],
+                       int hi[4], double* delta) {
+    const int M = work_max(s), up = work_up(s);
     *delta = 0.0;
+    for (int c = 0; c < 4; ++c) lo[c] = hi[c] = int(s.base[c]) * up;  // the flat colour (flat, lambert_flat)
     if (s.kind == Shading::texture || s.kind == Shading::lambert_texture) {
-        const double dS = 256.0 * s.tex->width * attr_delta(a, 0, eps) + kUvwSteps;
-        const double dT = 256.0 * s.tex->height * attr_delta(a, 1, eps) + kUvwSteps;
-        *delta = std::max(dS, dT) / 256.0;
-        if (lookups) lookup_interval(*s.tex, s.sampler, a[0], a[1], dS, dT, lo, hi);
-    } else if (s.kind == Shading::lambert_flat) {
-        for (int c = 0; c < 3; ++c) lo[c] = hi[c] = int(s.base[c]);
+        if (lookups) texture_interval(s, a, eps, lod, lo, hi, delta);
+        else *delta = std::max(256.0 * s.tex->width * attr_delta(a, 0, eps) + kUvwSteps,
+                               256.0 * s.tex->height * attr_delta(a, 1, eps) + kUvwSteps) / 256.0;
     }
     if (s.kind == Shading::lambert_texture || s.kind == Shading::lambert_flat) {
         const float nx = a[2], ny = a[3], nz = a[4];
@@ -137,16 +220,98 @@ bool within_interval(const Shading& s, const float* a, const std::uint8_t* want,
             fmax = s.ambient + s.diffuse * std::max(nl + dnl, 0.0);
         }
         for (int c = 0; c < 3; ++c) {
-            lo[c] = sat8r(double(lo[c]) * fmin);
-            hi[c] = sat8r(double(hi[c]) * fmax);
+            lo[c] = satr(double(lo[c]) * fmin, M);
+            hi[c] = satr(double(hi[c]) * fmax, M);
         }
     } else if (s.kind == Shading::color) {
         for (int c = 0; c < 3; ++c) {
-            const double d = 255.0 * attr_delta(a, 2 + c, eps), x = double(a[2 + c]) * 255.0;
-            *delta = std::max(*delta, d);
-            lo[c] = std::min(lo[c], int(sat8r(x - d)));
-            hi[c] = std::max(hi[c], int(sat8r(x + d)));
+            const double d = attr_delta(a, 2 + c, eps), x = double(a[2 + c]);
+            *delta = std::max(*delta, 255.0 * d);
+            lo[c] = satr(double(M) * (x - d), M);
+            hi[c] = satr(double(M) * (x + d), M);
         }
+        lo[3] = hi[3] = M;
+    }
+}
+
+// §5.12's store of working value x (channel ch) as the target's byte: itself in 8-bit; in 16-bit the sRGB
+// encode (R, G, B of an sRGB target) or (x + 128) / 257. Monotone, so an interval maps to an interval.
+int store8(const Shading& s, int ch, int x) {
+    x = std::min(std::max(x, 0), work_max(s));
+    if (!s.p16) return x;
+    if (s.srgb_target && ch < 3) return int(srgb_encode16(std::uint32_t(x)));
+    return (x + 128) / 257;
+}
+
+// The stored byte d of channel ch read back in the working precision (§5.13): decoded for R, G, B of an
+// sRGB target, else d·257 in 16-bit.
+int load_work(const Shading& s, int ch, int d) {
+    if (!s.p16) return d;
+    if (s.srgb_target && ch < 3) return int(srgb_decode16_table()[d]);
+    return d * 257;
+}
+
+}  // namespace
+
+LodRange lod_range(const Shading& s, const double (*deriv)[4], int n) {
+    LodRange r;
+    if (!s.tex || s.sampler.mip == MipFilter::none || s.levels.empty()) return r;
+    const int q = int(s.levels.size());
+    double lo[4], hi[4];
+    for (int c = 0; c < 4; ++c) lo[c] = hi[c] = deriv[0][c];
+    for (int k = 1; k < n; ++k)
+        for (int c = 0; c < 4; ++c) lo[c] = std::min(lo[c], deriv[k][c]), hi[c] = std::max(hi[c], deriv[k][c]);
+    for (int c = 0; c < 4; ++c)
+        if (!std::isfinite(lo[c]) || !std::isfinite(hi[c])) {
+            r.d0 = 0, r.d1 = q, r.lerp = s.sampler.mip == MipFilter::linear;
+            return r;
+        }
+    // |component| over its range: 0 when the range straddles 0.
+    double alo[4], ahi[4];
+    for (int c = 0; c < 4; ++c) {
+        alo[c] = lo[c] <= 0.0 && hi[c] >= 0.0 ? 0.0 : std::min(std::fabs(lo[c]), std::fabs(hi[c]));
+        ahi[c] = std::max(std::fabs(lo[c]), std::fabs(hi[c]));
+    }
+    // (sx, tx, sy, ty): m_u = max(|sx|, |sy|), m_v = max(|tx|, |ty|); GL allows any scale factor in
+    // [max(m_u, m_v), m_u + m_v].
+    const double len_lo = std::max(std::max(alo[0], alo[2]), std::max(alo[1], alo[3]));
+    const double len_hi = std::max(ahi[0], ahi[2]) + std::max(ahi[1], ahi[3]);
+    // ⌊256·log2 len⌋ by §5.11's exact table on float(len²) (one rounding: < 10^-5 units), widened by one unit
+    // each way for it and by one more upward for the ceiling.
+    auto level_units = [](double len, bool upper) -> std::int64_t {
+        if (!(len > 0.0)) return -32768;
+        const float f = static_cast<float>(len * len);
+        if (!(f > 0.0f)) return -32768;
+        if (std::isinf(f)) return 16384;
+        return std::int64_t(lod_log2_fixed(f)) + (upper ? 2 : -1);
+    };
+    const std::int64_t B = std::int64_t(std::nearbyint(s.sampler.lod_bias * 256.0f));
+    const std::int64_t m0 = std::int64_t(std::nearbyint(s.sampler.min_lod * 256.0f));
+    const std::int64_t m1 = std::int64_t(std::nearbyint(s.sampler.max_lod * 256.0f));
+    auto clampl = [&](std::int64_t l) { return std::min(std::max(l, m0), m1); };
+    const std::int64_t L0 = clampl(level_units(len_lo, false) - kLodBitsUnits + B);
+    const std::int64_t L1 = clampl(level_units(len_hi, true) + kLodBitsUnits + B);
+    if (s.sampler.mip == MipFilter::nearest) {
+        auto sel = [&](std::int64_t l) { return l <= 0 ? 0 : int(std::min<std::int64_t>(q, (l + 127) >> 8)); };
+        r.d0 = sel(L0), r.d1 = sel(L1);
+    } else {
+        r.d0 = L0 <= 0 ? 0 : int(std::min<std::int64_t>(q, L0 >> 8));
+        r.d1 = L1 <= 0 ? 0 : int(std::min<std::int64_t>(q, (L1 >> 8) + 1));
+        r.lerp = r.d1 > r.d0;
+    }
+    return r;
+}
+
+bool within_interval(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
+                     bool lookups, double* delta, int* lo_out, int* hi_out, const LodRange* lod) {
+    const LodRange none;
+    int w_lo[4], w_hi[4];
+    fragment_interval(s, a, eps, lookups, lod ? *lod : none, w_lo, w_hi, delta);
+    int lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) {
+        // The store is monotone; the oracle's own value is one of the interval's.
+        lo[c] = std::min(store8(s, c, w_lo[c]), int(want[c]));
+        hi[c] = std::max(store8(s, c, w_hi[c]), int(want[c]));
     }
     if (lo_out)
         for (int c = 0; c < 3; ++c) lo_out[c] = lo[c], hi_out[c] = hi[c];
@@ -155,18 +320,100 @@ bool within_interval(const Shading& s, const float* a, const std::uint8_t* want,
     return true;
 }
 
-double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got) {
+double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got,
+                  const LodRange* lod) {
     constexpr double kEpsSearchMax = 1.0 / 16.0;
     double d = 0.0;
-    if (within_interval(s, a, want, got, 0.0, true, &d)) return 0.0;
-    if (!within_interval(s, a, want, got, kEpsSearchMax, true, &d)) return HUGE_VAL;
+    if (within_interval(s, a, want, got, 0.0, true, &d, nullptr, nullptr, lod)) return 0.0;
+    if (!within_interval(s, a, want, got, kEpsSearchMax, true, &d, nullptr, nullptr, lod)) return HUGE_VAL;
     double lo = 0.0, hi = kEpsSearchMax;
     for (int i = 0; i < 20; ++i) {
         const double mid = 0.5 * (lo + hi);
-        (within_interval(s, a, want, got, mid, true, &d) ? hi : lo) = mid;
+        (within_interval(s, a, want, got, mid, true, &d, nullptr, nullptr, lod) ? hi : lo) = mid;
     }
     return hi;
 }
+
+namespace {
+
+// Blending (§7.4 "Blending"): the interval of the stored bytes (R, G, B, A) of one pixel carried through its
+// fragments in submission order from the background. Per fragment: the source interval (working precision;
+// +-1 8-bit step for the port's own filter / shading arithmetic unless the colour is flat), its alpha's
+// interval, the destination's interval read back; s·α + d·(M − α) is increasing in s and d and linear in α,
+// so its range over the box is the range of §5.13's rounded value at the 8 corners; stored (monotone), then
+// +-1 for the port's blend and UNORM conversion. A fragment that does not blend replaces the interval (its
+// store +-1, alpha 255).
+struct BlendChain {
+    const Inputs* in = nullptr;
+    const std::vector<std::uint32_t>* first = nullptr;  // per pixel, the index of its first fragment in `order`
+    const std::vector<std::uint32_t>* order = nullptr;  // fragment indices grouped by pixel, in submission order
+
+    void run(std::size_t pixel, double eps, bool lookups, int lo8[4], int hi8[4], double* delta) const {
+        static const Shading kBackground;
+        const Rgba8 bg = in->background;
+        const int b[4] = {bg.r, bg.g, bg.b, bg.a};
+        for (int c = 0; c < 4; ++c) lo8[c] = hi8[c] = b[c];
+        *delta = 0.0;
+        for (std::uint32_t k = (*first)[pixel]; k < (*first)[pixel + 1]; ++k) {
+            const std::uint32_t f = (*order)[k];
+            const std::uint32_t part = (*in->frag_part)[f];
+            const Shading& s = part < in->shadings->size() ? (*in->shadings)[part] : kBackground;
+            const float* a = &(*in->frag_values)[std::size_t(f) * AttributeExport::kChannels];
+            double der[1][4] = {{double(a[5]) * (s.tex ? s.tex->width : 1), double(a[6]) * (s.tex ? s.tex->height : 1),
+                                 double(a[10]) * (s.tex ? s.tex->width : 1), double(a[11]) * (s.tex ? s.tex->height : 1)}};
+            const LodRange lod = lod_range(s, der, 1);
+            int slo[4], shi[4];
+            double d = 0.0;
+            fragment_interval(s, a, eps, lookups, lod, slo, shi, &d);
+            *delta = std::max(*delta, d);
+            const int M = work_max(s), up = s.kind == Shading::flat ? 0 : work_up(s);
+            for (int c = 0; c < 4; ++c) slo[c] = std::max(0, slo[c] - up), shi[c] = std::min(M, shi[c] + up);
+            if (!s.blend) {
+                for (int c = 0; c < 3; ++c)
+                    lo8[c] = std::max(0, store8(s, c, slo[c]) - 1), hi8[c] = std::min(255, store8(s, c, shi[c]) + 1);
+                lo8[3] = hi8[3] = 255;
+                continue;
+            }
+            for (int c = 0; c < 4; ++c) {
+                const std::int64_t dl = load_work(s, c, lo8[c]), dh = load_work(s, c, hi8[c]);
+                std::int64_t vmin = INT64_MAX, vmax = INT64_MIN;
+                for (std::int64_t sv : {std::int64_t(slo[c]), std::int64_t(shi[c])})
+                    for (std::int64_t al : {std::int64_t(slo[3]), std::int64_t(shi[3])})
+                        for (std::int64_t dv : {dl, dh}) {
+                            const std::int64_t v = (sv * al + dv * (M - al) + (M - 1) / 2) / M;
+                            vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+                        }
+                lo8[c] = std::max(0, store8(s, c, int(vmin)) - 1);
+                hi8[c] = std::min(255, store8(s, c, int(vmax)) + 1);
+            }
+        }
+    }
+    bool ok(std::size_t pixel, const std::uint8_t* got, double eps, bool lookups, double* delta, int* lo, int* hi) const {
+        int l[4], h[4];
+        run(pixel, eps, lookups, l, h, delta);
+        bool pass = true;
+        for (int c = 0; c < 3; ++c) {
+            // lo/hi as the other verdicts report them: the interval before a final +-1 (here already in it).
+            if (lo) lo[c] = l[c] + 1, hi[c] = h[c] - 1;
+            pass = pass && int(got[c]) >= l[c] && int(got[c]) <= h[c];
+        }
+        return pass;
+    }
+    double eps_needed(std::size_t pixel, const std::uint8_t* got) const {
+        constexpr double kEpsSearchMax = 1.0 / 16.0;
+        double d = 0.0;
+        if (ok(pixel, got, 0.0, true, &d, nullptr, nullptr)) return 0.0;
+        if (!ok(pixel, got, kEpsSearchMax, true, &d, nullptr, nullptr)) return HUGE_VAL;
+        double lo = 0.0, hi = kEpsSearchMax;
+        for (int i = 0; i < 20; ++i) {
+            const double mid = 0.5 * (lo + hi);
+            (ok(pixel, got, mid, true, &d, nullptr, nullptr) ? hi : lo) = mid;
+        }
+        return hi;
+    }
+};
+
+}  // namespace
 
 Report verify_native(const Inputs& in) {
     const Image& A = *in.oracle;
@@ -176,13 +423,28 @@ Report verify_native(const Inputs& in) {
     Report r;
     r.width = W, r.height = H;
     r.has_depth = in.oracle_depth && in.port_depth;
-    bool texel = false, colour = false;
+    bool texel = false, colour = false, blending = false;
     if (!in.exact)
         for (const Shading& s : *in.shadings) {
             texel = texel || s.kind == Shading::texture || s.kind == Shading::lambert_texture;
             colour = colour || s.kind == Shading::color;
+            blending = blending || s.blend;
         }
+    blending = blending && in.frag_pixel && in.frag_part && in.frag_values;
     r.delta_unit = in.exact ? "" : (texel ? "tx" : (colour ? "u8" : ""));
+    // Blending: the fragments grouped by pixel, each pixel's in submission order (a counting sort: stable).
+    std::vector<std::uint32_t> first, order;
+    BlendChain chain;
+    if (blending) {
+        const std::size_t n = in.frag_pixel->size();
+        first.assign(std::size_t(W) * std::size_t(H) + 1, 0);
+        for (std::uint32_t p : *in.frag_pixel) ++first[p + 1];
+        for (std::size_t i = 1; i < first.size(); ++i) first[i] += first[i - 1];
+        order.resize(n);
+        std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
+        for (std::size_t f = 0; f < n; ++f) order[next[(*in.frag_pixel)[f]]++] = std::uint32_t(f);
+        chain.in = &in, chain.first = &first, chain.order = &order;
+    }
     if (in.heat) r.heat = Image(W, H, 4);
     r.bbox[0] = W, r.bbox[1] = H;
     auto fail = [&](int x, int y, bool coverage, const std::uint8_t* a, const std::uint8_t* b, const int* lo, const int* hi) {
@@ -196,6 +458,40 @@ Report verify_native(const Inputs& in) {
         if (lo)
             for (int c = 0; c < 3; ++c) f.lo[c] = lo[c], f.hi[c] = hi[c];
         r.first.push_back(f);
+    };
+    // The LOD's derivative points (§7.4 "Mipmaps"): the pixel and its 8 neighbours drawn by the same triangle
+    // of the same part (a port's 2×2 quad differences and per-quad LOD evaluate the derivative up to 1 px
+    // away, in both directions); a neighbour outside the triangle (a helper invocation) by linear
+    // extrapolation through the pixel from the opposite neighbour, when that one is inside.
+    auto lod_at = [&](const Shading& s, std::size_t i, int x, int y) {
+        double der[9][4];
+        int n = 0;
+        const double w = s.tex ? s.tex->width : 1, h = s.tex ? s.tex->height : 1;
+        auto load = [&](std::size_t j, double* d) {
+            const float* a = &in.attrs->values[j * AttributeExport::kChannels];
+            d[0] = double(a[5]) * w, d[1] = double(a[6]) * h, d[2] = double(a[10]) * w, d[3] = double(a[11]) * h;
+        };
+        load(i, der[n++]);
+        const std::uint32_t part = in.part ? (*in.part)[i] : 0;
+        const std::uint32_t tri = in.triangle ? (*in.triangle)[i] : kNoIndex;
+        auto same = [&](int xx, int yy) {
+            if (!in.triangle || xx < 0 || yy < 0 || xx >= W || yy >= H) return false;
+            const std::size_t j = std::size_t(yy) * std::size_t(W) + std::size_t(xx);
+            return (in.part ? (*in.part)[j] : 0) == part && (*in.triangle)[j] == tri;
+        };
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0) continue;
+                if (same(x + dx, y + dy)) {
+                    load(std::size_t(y + dy) * std::size_t(W) + std::size_t(x + dx), der[n++]);
+                } else if (same(x - dx, y - dy)) {
+                    double o[4];
+                    load(std::size_t(y - dy) * std::size_t(W) + std::size_t(x - dx), o);
+                    for (int c = 0; c < 4; ++c) der[n][c] = 2.0 * der[0][c] - o[c];
+                    ++n;
+                }
+            }
+        return lod_range(s, der, n);
     };
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
@@ -228,9 +524,20 @@ Report verify_native(const Inputs& in) {
             const Shading& s = k < in.shadings->size() ? (*in.shadings)[k] : kBackground;
             double d = 0.0;
             int lo[3], hi[3];
-            // Within ±1 of the oracle's own value: its lookup is one of the interval's (dEQP's fast path).
-            const bool ok = pd <= 1 || within_interval(s, at, a, b, kPosEps, true, &d, lo, hi);
-            if (pd <= 1) within_interval(s, at, a, b, kPosEps, false, &d);
+            bool ok;
+            LodRange lod;
+            if (blending) {
+                // Within ±1 of the oracle's own value: its lookups are the interval's (dEQP's fast path).
+                ok = pd <= 1 || chain.ok(i, b, kPosEps, true, &d, lo, hi);
+                if (pd <= 1) {
+                    int l4[4], h4[4];
+                    chain.run(i, kPosEps, false, l4, h4, &d);
+                }
+            } else {
+                if (pd > 1 && s.tex && s.sampler.mip != MipFilter::none) lod = lod_at(s, i, x, y);
+                ok = pd <= 1 || within_interval(s, at, a, b, kPosEps, true, &d, lo, hi, &lod);
+                if (pd <= 1) within_interval(s, at, a, b, kPosEps, false, &d);
+            }
             r.delta_max = std::max(r.delta_max, d);
             if (!ok) {
                 ++r.outside_interval;
@@ -243,11 +550,30 @@ Report verify_native(const Inputs& in) {
             }
             if (pd > 1) {
                 r.delta_over_1 = std::max(r.delta_over_1, d);
-                r.eps_needed_px = std::max(r.eps_needed_px, eps_needed(s, at, a, b));
+                r.eps_needed_px = std::max(r.eps_needed_px, blending ? chain.eps_needed(i, b) : eps_needed(s, at, a, b, &lod));
             }
         }
     if (r.failing == 0) r.bbox[0] = 0, r.bbox[1] = 0;
     return r;
+}
+
+std::vector<Shading> scene_shadings(const scene::LoadedScene& ls) {
+    std::vector<Shading> sh;
+    for (std::size_t k = 0; k < ls.parts.size(); ++k) sh.push_back(shading_for(ls.part_params(k, 0), ls.parts[k].mesh));
+    return sh;
+}
+
+void set_scene_inputs(Inputs& in, const scene::LoadedScene& ls, const scene::SceneAttributes& a,
+                      const std::vector<Shading>& shadings) {
+    in.attrs = &a.attrs;
+    in.part = &a.part;
+    in.triangle = &a.triangle;
+    in.shadings = &shadings;
+    in.frag_pixel = &a.frag_pixel;
+    in.frag_triangle = &a.frag_triangle;
+    in.frag_part = &a.frag_part;
+    in.frag_values = &a.frag_values;
+    in.background = ls.spec.background;
 }
 
 Result<std::vector<float>> read_depth_pfm(const std::string& path, int width, int height) {

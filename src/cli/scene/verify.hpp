@@ -12,6 +12,7 @@
 #include "facetex/image.hpp"
 #include "facetex/mesh.hpp"
 #include "facetex/raster.hpp"
+#include "scene.hpp"
 
 #include <cstdint>
 #include <string>
@@ -26,28 +27,44 @@ constexpr int kCoordBits = 20;
 constexpr int kUvwSteps = 1;
 extern const char* const kNativeTolerance;
 
-// How the oracle shades the pixels of one draw (one raster call), from its RenderParams (§5.7).
+// How the oracle shades the pixels of one draw (one raster call), from its RenderParams (§5.7, §5.11–5.13).
 struct Shading {
     enum Kind { flat, texture, color, lambert_texture, lambert_flat } kind = flat;
     const Texture* tex = nullptr;  // not owned; set for texture and lambert_texture
+    std::vector<Texture> levels;   // mip levels 1..q (make_mip_chain) when sampler.mip ≠ none
     Sampler sampler;
-    float base[3] = {200.0f, 200.0f, 200.0f};  // the flat colour
+    float base[4] = {200.0f, 200.0f, 200.0f, 255.0f};  // the flat colour (R, G, B, A)
     float lx = 0.0f, ly = 0.0f, lz = 1.0f;     // the light, normalised as the draw does
     float ambient = 0.3f, diffuse = 0.7f;
+    bool srgb_texture = false, srgb_target = false;  // §5.12 (srgb_texture only when the draw samples)
+    bool p16 = false;    // the working precision is 16-bit linear (M = 65535; §5.12), else 8-bit (M = 255)
+    bool blend = false;  // §5.13 alpha blending
     bool wireframe = false;                    // no native tolerance: verify refuses such scenes
 };
 // Contract: rp.texture (when set) outlives the Shading.
 Shading shading_for(const RenderParams& rp, const Mesh& mesh);
 
+// The mip levels a port may sample for one fragment (§7.4 "Mipmaps"): d0..d1 (0 = the texture itself), and
+// whether it may lerp between two of them.
+struct LodRange {
+    int d0 = 0, d1 = 0;
+    bool lerp = false;
+};
+// From the exact level-0 derivatives (sx, tx, sy, ty) = (∂u/∂x·W, ∂v/∂x·H, ∂u/∂y·W, ∂v/∂y·H) at the fragment
+// and at the points a port's quad differences may evaluate them (`n` quadruples, the fragment's first).
+LodRange lod_range(const Shading& s, const double (*deriv)[4], int n);
+
 // Whether the port's pixel `got` (RGB) lies within ±1 of the oracle's interval at position precision `eps`.
 // `a`: the oracle's AttributeExport pixel (15 channels); `want`: the oracle's colour. *delta: the
 // neighbourhood's half-width (texels for textured shading, 8-bit units for vertex colour, 0 for flat).
-// lo/hi (optional): the interval before the ±1.
+// lo/hi (optional): the interval before the ±1. `lod`: the fragment's levels (mipmapped shadings only).
 bool within_interval(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
-                     bool lookups, double* delta, int* lo_out = nullptr, int* hi_out = nullptr);
+                     bool lookups, double* delta, int* lo_out = nullptr, int* hi_out = nullptr,
+                     const LodRange* lod = nullptr);
 // The smallest position precision that would admit the pixel: 0 when the constant terms suffice, bisected
 // (20 steps) in (0, 1/16], +inf beyond.
-double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got);
+double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got,
+                  const LodRange* lod = nullptr);
 
 // One pixel that fails the verdict (image coordinates, row 0 = top).
 struct FailingPixel {
@@ -78,6 +95,15 @@ struct Inputs {
     const AttributeExport* attrs = nullptr;        // the oracle's (render_reference), same size
     const std::vector<std::uint32_t>* part = nullptr;  // per pixel, index into shadings (nullptr: all 0)
     const std::vector<Shading>* shadings = nullptr;
+    const std::vector<std::uint32_t>* triangle = nullptr;  // per pixel, the last writer's triangle (mip κ)
+    // Blending: every fragment in submission order (pixel, triangle, part, 15 channels each): scene.hpp
+    // SceneAttributes' log. Needed when a shading blends; each pixel's interval is carried through its
+    // fragments from the background (`background`).
+    const std::vector<std::uint32_t>* frag_pixel = nullptr;
+    const std::vector<std::uint32_t>* frag_triangle = nullptr;
+    const std::vector<std::uint32_t>* frag_part = nullptr;
+    const std::vector<float>* frag_values = nullptr;
+    Rgba8 background{0, 0, 0, 0};
     const std::vector<float>* oracle_depth = nullptr;  // optional, row 0 = top
     const std::vector<float>* port_depth = nullptr;
     bool exact = false;          // only coverage, differences and depth (the harness's exact rows)
@@ -87,6 +113,13 @@ struct Inputs {
 
 // Contract: the images are RGBA8 of the same size, attrs (unless exact) and part of that size.
 Report verify_native(const Inputs& in);
+
+// The shading of every part of a loaded scene, in order (shading_for of part_params).
+std::vector<Shading> scene_shadings(const scene::LoadedScene& ls);
+// Points `in` at a scene's reference render (scene.hpp render_scene with attributes): its attributes, parts,
+// triangles, fragment log, and the scene's background; `shadings` = scene_shadings. Both must outlive `in`.
+void set_scene_inputs(Inputs& in, const scene::LoadedScene& ls, const scene::SceneAttributes& a,
+                      const std::vector<Shading>& shadings);
 
 // A depth PFM as encode_depth_pfm writes it ("Pf", W H, a negative scale = little-endian, rows bottom to
 // top) as depth with row 0 = top. Errors name the file: not a PFM, another size, big-endian, short.
