@@ -38,8 +38,8 @@ constexpr const char* kUsage =
     "  --mode native  the ordinary GL pipeline and hardware texture filtering (default)\n"
     "  --mode exact   shaders that reproduce SPEC.md section 5 bit for bit (SPEC.md section 7);\n"
     "                 (every --shade mode and --wireframe)\n"
-    "  --scene        a scene file (SPEC.md section 7.6) instead of MESH.obj and the scene options; several\n"
-    "                 draws are rendered one by one and composited in order with the scene's depth test\n"
+    "  --scene        a scene file (SPEC.md section 7.6) instead of MESH.obj and the scene options; its draws\n"
+    "                 (and per-material parts) go in order into one target (GPU depth test and blending)\n"
     "  --info         print GL_RENDERER and GL_VERSION to stdout\n"
     "  --self-test    check the exact shaders' int64->float, 1/x, a/b and sqrt (round to nearest even) against\n"
     "                 the CPU on ~200,000 inputs in a compute shader; exit 1 on any wrong bit\n"
@@ -97,12 +97,9 @@ Status write_depth(const std::string& path, int w, int h, const std::vector<floa
     return write_file_atomic(path, pfm.data(), pfm.size());
 }
 
-// --scene S.json (SPEC.md §7.6). One part (one raster call): rendered as without --scene. Several: each part
-// is rendered alone into a cleared target (background 0,0,0,0, depth 1) and composited in order with the
-// scene's depth test against the depth kept so far (alpha ≠ 0 = the part wrote the pixel). Without blending
-// and with depth writes on this equals drawing the parts one after another into one target: at each pixel,
-// LESS keeps the first fragment reaching the minimum depth, LEQUAL the last, ALWAYS the last written, and a
-// part's own winner among its fragments is the same whether its first test is against 1 or the kept depth.
+// --scene S.json (SPEC.md §7.6): the scene's parts (one per draw, or per material with a map_Kd) drawn in
+// order into one cleared target through the multi-draw gl::render, so depth test and blending happen on the
+// GPU in submission order, as in `facetex render`.
 int run_scene(std::map<std::string, std::string>& opt, bool info) {
     for (const auto& [k, v] : opt)
         if (k != "--scene" && k != "--mode" && k != "--depth" && k != "-o" && k != "--threads")
@@ -121,31 +118,13 @@ int run_scene(std::map<std::string, std::string>& opt, bool info) {
     if (!ls) return fail(ls.error());
     const int W = ls->camera.width, H = ls->camera.height;
     const Rgba8 bg = ls->spec.background;
+    // Every part (one raster call each) as one draw of gl::render, in order into one target: GL's own depth
+    // test and, with blending, its blending in submission order (SPEC.md §5.13, §7.6).
+    std::vector<gl::Draw> draws;
+    for (std::size_t k = 0; k < ls->parts.size(); ++k) draws.push_back(gl::Draw{&ls->parts[k].mesh, ls->part_params(k, 0)});
     gl::GlImage img;
-    if (ls->parts.size() == 1) {
-        Status st = gl::render(**ctx, ls->parts[0].mesh, ls->part_params(0, 0), W, H, bg, mode, img);
-        if (!st) return fail(Error(ls->spec.draws[0].mesh, st.error().file + ": " + st.error().message));
-    } else {
-        img.color = Image(W, H, 4);
-        for (std::size_t i = 0; i < img.color.data.size(); i += 4) {
-            img.color.data[i] = bg.r, img.color.data[i + 1] = bg.g, img.color.data[i + 2] = bg.b, img.color.data[i + 3] = bg.a;
-        }
-        img.depth.assign(std::size_t(W) * std::size_t(H), 1.0f);
-        const DepthFunc f = ls->spec.params.depth_func;
-        for (std::size_t k = 0; k < ls->parts.size(); ++k) {
-            gl::GlImage part;
-            Status st = gl::render(**ctx, ls->parts[k].mesh, ls->part_params(k, 0), W, H, Rgba8{0, 0, 0, 0}, mode, part);
-            if (!st) return fail(Error(ls->spec.draws[ls->parts[k].draw].mesh, st.error().file + ": " + st.error().message));
-            for (std::size_t i = 0; i < img.depth.size(); ++i) {
-                if (part.color.data[i * 4 + 3] == 0) continue;
-                const float z = part.depth[i], zb = img.depth[i];
-                const bool pass = f == DepthFunc::always || (f == DepthFunc::lequal ? z <= zb : z < zb);
-                if (!pass) continue;
-                for (int c = 0; c < 4; ++c) img.color.data[i * 4 + std::size_t(c)] = part.color.data[i * 4 + std::size_t(c)];
-                img.depth[i] = z;
-            }
-        }
-    }
+    if (Status st = gl::render(**ctx, draws, W, H, bg, mode, img); !st)
+        return fail(Error(opt["--scene"], st.error().file + ": " + st.error().message));
     Status st = save_png(opt["-o"], img.color.view());
     if (!st) return fail(st.error());
     if (opt.count("--depth") && !(st = write_depth(opt["--depth"], W, H, img.depth))) return fail(st.error());
