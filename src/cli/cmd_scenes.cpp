@@ -30,7 +30,17 @@ Per folder:
 - `scene.json` — the scene file (SPEC.md section 7.6): meshes, textures, camera or orbit, size, filter, wrap,
   cull, shade, light, flat colour, background, depth test, draws with model matrices (16 numbers,
   column-major m[col*4 + row], as the camera files' matrices). Paths are relative to the folder.
-- `mesh*.obj` (+ `.mtl`), `texture*.png` — the inputs (OBJ v = 0 is the bottom texture row).
+- `mesh*.obj` (+ `.mtl`), `texture*.png`, `map*_*.png` — the inputs (OBJ v = 0 is the bottom texture row).
+- `<texture stem>.mip<k>.png` (k = 1 ... down to the 1x1 level), beside each texture of a scene whose
+  `"filter"` mipmaps (trilinear, `*-mipmap-*`) — the oracle's mip chain (SPEC.md section 5.11: 2x2 box,
+  (sum + 2) >> 2 per channel, the stored bytes averaged for sRGB textures too); level 0 is the texture
+  itself. **Upload these as levels 1..q** (`glTexStorage2D` with q + 1 levels, `GL_TEXTURE_MAX_LEVEL` = q;
+  Vulkan/WebGPU: copy each level): do not call `glGenerateMipmap`, whose filter is implementation-defined,
+  so its levels are not the oracle's and `facetex verify` may fail on them.
+- `"srgb"`: `texture` = upload as SRGB8_ALPHA8 (decoded before filtering), `target` = render into an sRGB
+  target with GL_FRAMEBUFFER_SRGB (clear it with the background decoded to linear), `both`. `"blend":
+  "alpha"` = glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA) on every channel, draws in the order given.
+  `"lod_bias"`, `"min_lod"`, `"max_lod"` = GL_TEXTURE_LOD_BIAS, GL_TEXTURE_MIN_LOD, GL_TEXTURE_MAX_LOD.
 - `oracle.png` — the oracle's image: RGBA8, row 0 = top, alpha = coverage (255 covered, else the
   background's alpha, 0 in every scene `verify` accepts).
 - `depth.pfm` — the oracle's depth: PFM "Pf", little-endian binary32 window depth in [0, 1] (1 = far), rows
@@ -49,7 +59,9 @@ A port's loop:
 
 `facetex verify` passes (exit 0) when coverage is identical and every covered pixel lies within +-1 of the
 oracle's own texture lookups over the coordinate neighbourhood of SPEC.md section 7.4 (2^-9 px of position
-times the oracle's derivatives, 2^-20 relative, 2^-8 texel); it lists the failing pixels otherwise (exit 1).
+times the oracle's derivatives, 2^-20 relative, 2^-8 texel; mipmaps: every level GL's allowed LOD
+approximations select; sRGB: the decode's 2^-12 and the encode's rounding; blending: the interval carried
+through the draws in order, +-1 per blend); it lists the failing pixels otherwise (exit 1).
 An exact port (SPEC.md section 7.2) must reproduce `oracle.png` and `depth.pfm` byte for byte. Scenes with
 `"wireframe": true` are exact-only (an ordinary pipeline has no wireframe overlay).
 )";
@@ -81,6 +93,22 @@ Status make_scratch(Scratch& s) {
     return Status::success();
 }
 
+// A mipmapped scene's texture `name` (written in `out`) gets its levels 1..q of the oracle's chain (SPEC.md
+// §5.11, make_mip_chain) beside it as `<stem>.mip<k>.png`, level 0 being the texture itself: a port uploads
+// them, since glGenerateMipmap's filter is implementation-defined.
+Status write_mip_levels(const std::string& out, const std::string& name, ConstImageView img) {
+    const std::string stem = name.substr(0, name.rfind('.'));
+    const std::vector<Texture> levels = make_mip_chain(make_texture(img));
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+        const Texture& t = levels[k];
+        Image im(t.width, t.height, 4);
+        for (std::size_t i = 0; i < t.texels.size(); ++i)
+            for (int c = 0; c < 4; ++c) im.data[i * 4 + std::size_t(c)] = std::uint8_t(t.texels[i] >> (8 * c));
+        if (Status st = save_png(out + "/" + stem + ".mip" + std::to_string(k + 1) + ".png", im.view()); !st) return st;
+    }
+    return Status::success();
+}
+
 // One scene into OUT/NAME (`out` = the staging path of NAME): inputs copied under fixed names, the scene
 // file rewritten to them, then the oracle's outputs rendered from that scene file itself.
 Status export_scene(const scene::SuiteScene& sc, const std::string& out, int threads) {
@@ -90,6 +118,7 @@ Status export_scene(const scene::SuiteScene& sc, const std::string& out, int thr
     if (Status st = make_directories(out); !st) return st;
     std::vector<std::string> meshes, textures;
     const bool one = spec.draws.size() == 1;
+    const bool mip = spec.params.sampler.mip != MipFilter::none;
     for (std::size_t d = 0; d < spec.draws.size(); ++d) {
         const std::string tag = one ? std::string() : std::to_string(d);
         auto mesh = load_obj(spec.draws[d].mesh);
@@ -104,6 +133,8 @@ Status export_scene(const scene::SuiteScene& sc, const std::string& out, int thr
                 if (!img) return img.error();
                 const std::string name = "map" + tag + "_" + std::to_string(m) + ".png";
                 if (Status st = save_png(out + "/" + name, img->view()); !st) return st;
+                if (mip)
+                    if (Status st = write_mip_levels(out, name, img->view()); !st) return st;
                 text = (b == std::string::npos ? std::string() : text.substr(0, b + 1)) + name;
             }
         ObjWriteOptions wo;
@@ -116,6 +147,8 @@ Status export_scene(const scene::SuiteScene& sc, const std::string& out, int thr
             if (!img) return img.error();
             textures.back() = "texture" + tag + ".png";
             if (Status st = save_png(out + "/" + textures.back(), img->view()); !st) return st;
+            if (mip)
+                if (Status st = write_mip_levels(out, textures.back(), img->view()); !st) return st;
         }
     }
     const std::string scene_file = out + "/scene.json";
@@ -191,7 +224,8 @@ RegisterCommand reg({"scenes", "write the oracle's scene suite as scene folders 
                      "       facetex scenes list [--data DATA]\n\n"
                      "export writes every scene of the oracle suite (SPEC.md section 7.5: the harness's procedural\n"
                      "scenes and the scene-file scenes with several draws) as DIR/NAME/{scene.json, mesh*.obj,\n"
-                     "texture*.png, oracle.png, depth.pfm, attributes.bin} and DIR/README.md, which says how a\n"
+                     "texture*.png, mip levels *.mip<k>.png of mipmapped scenes' textures, oracle.png, depth.pfm,\n"
+                     "attributes.bin} and DIR/README.md, which says how a\n"
                      "port renders each scene.json and checks it with `facetex verify`. The same bytes on every\n"
                      "run; DIR is replaced whole, atomically.\n\n"
                      "  --data   the shared data folder: adds the spot cow and the Lee Perry-Smith head when it\n"

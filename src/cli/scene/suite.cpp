@@ -167,6 +167,56 @@ Status write_suite(const std::string& dir, std::vector<SuiteScene>& suite, const
         if (!(st = write_obj(file("crossing.obj"), a))) return st;
     }
 
+    // The features of SPEC.md §5.11-5.13: a floor receding to 190 units (minified far away: every mip level
+    // is sampled; magnified near the camera), an RGB texture of odd size, two RGBA textures for blending
+    // (alpha 70..250, so a blended pixel's alpha over a background alpha of 0 stays ≥ 19: coverage).
+    {
+        Mesh floor = make_quad({-20.0f, 0.0f, 10.0f}, {40.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -200.0f});
+        for (glm::vec3& t : floor.texcoords) t = glm::vec3(t.x * 10.0f, t.y * 50.0f, 0.0f);
+        if (!(st = write_obj(file("floor.obj"), floor))) return st;
+        if (!(st = save_camera(file("floor_cam.json"), make_camera({0.3, 1.0, 2.0}, {0.0, 0.1, -3.0}, {0.0, 1.0, 0.0},
+                                                                   50.0, 0.5, 250.0, 79, 55))))
+            return st;
+        Image t(37, 23, 4);
+        for (int j = 0; j < 23; ++j)
+            for (int i = 0; i < 37; ++i) {
+                std::uint8_t* p = &t.data[(std::size_t(j) * 37 + std::size_t(i)) * 4];
+                p[0] = std::uint8_t((i * 7 + j * 3) % 256);
+                p[1] = std::uint8_t((i * i + 5 * j) % 256);
+                p[2] = std::uint8_t((255 - i * 6) & 255);
+                p[3] = 255;
+            }
+        if (!(st = save_png(file("rgb37x23.png"), t.view()))) return st;
+        for (int k = 0; k < 2; ++k) {
+            const int w = k ? 11 : 19, h = k ? 17 : 13;
+            Image a(w, h, 4);
+            Lcg r{31u + std::uint32_t(k)};
+            for (std::size_t i = 0; i < a.data.size(); i += 4) {
+                for (int c = 0; c < 3; ++c) a.data[i + std::size_t(c)] = std::uint8_t((r.next() + 1.0f) * 127.9f);
+                a.data[i + 3] = std::uint8_t(70 + int((r.next() + 1.0f) * 90.0f));
+            }
+            if (!(st = save_png(file(k ? "rgba11x17.png" : "rgba19x13.png"), a.view()))) return st;
+        }
+        // The floor in three materials by x: rgb37x23, noise13x11 (map_Kd), and one without a map.
+        Mesh g = grid_mesh(6, 6, 0.0f, 9);
+        for (auto& p : g.positions) p = glm::vec3(p.x * 20.0f, 0.0f, 10.0f - (p.y + 1.0f) * 100.0f);
+        for (auto& tc : g.texcoords) tc = glm::vec3(tc.x * 10.0f, tc.y * 50.0f, 0.0f);
+        for (const char* n : {"rgb", "noise", "plain"}) {
+            Material m;
+            m.name = n;
+            g.materials.push_back(m);
+        }
+        g.materials[0].maps.emplace_back("map_Kd", "rgb37x23.png");
+        g.materials[1].maps.emplace_back("map_Kd", "noise13x11.png");
+        for (Triangle& tr : g.triangles) {
+            const float cx = (g.positions[tr.p[0]].x + g.positions[tr.p[1]].x + g.positions[tr.p[2]].x) / 3.0f;
+            tr.material = cx < -7.0f ? 0 : (cx < 7.0f ? 1 : 2);
+        }
+        ObjWriteOptions wo;
+        wo.mtl_name = "floor_materials.mtl";
+        if (!(st = write_obj(file("floor_materials.obj"), g, wo))) return st;
+    }
+
     auto add = [&](SuiteScene s) { suite.push_back(std::move(s)); };
     add({"grid_shared_edges", {file("grid.obj"), "--texture", file("grad37x29.png"), "--camera", "yaw=23,pitch=-17",
                                "--size", "131x97"}});
@@ -204,6 +254,30 @@ Status write_suite(const std::string& dir, std::vector<SuiteScene>& suite, const
     add(lam);
     add({"lambert_face_normals", {file("grid.obj"), "--shade", "lambert", "--color", "250,120,40", "--light",
                                   "-0.3,0.5,1", "--cull", "back", "--camera", "yaw=-25,pitch=35", "--size", "89x71"}});
+    // Mipmaps (every mip filter, LOD bias and clamp) and sRGB (texture, target, both) on the receding floor.
+    {
+        const std::vector<std::string> fl = {file("floor.obj"), "--texture", file("rgb37x23.png"), "--camera-json",
+                                             file("floor_cam.json")};
+        struct FeatureScene {
+            const char* name;
+            std::vector<std::string> opts;
+        };
+        const FeatureScene fs[] = {
+            {"mip_trilinear", {"--filter", "trilinear"}},
+            {"mip_nearest_nearest", {"--filter", "nearest-mipmap-nearest", "--wrap", "mirror"}},
+            {"mip_linear_nearest_bias", {"--filter", "linear-mipmap-nearest", "--lod-bias", "-0.75"}},
+            {"mip_nearest_linear_clamp", {"--filter", "nearest-mipmap-linear", "--min-lod", "0.5", "--max-lod", "3.25"}},
+            {"mip_trilinear_bias", {"--filter", "trilinear", "--lod-bias", "0.5"}},
+            {"srgb_texture", {"--filter", "trilinear", "--srgb", "texture"}},
+            {"srgb_target", {"--srgb", "target"}},
+            {"srgb_both_lambert", {"--filter", "trilinear", "--srgb", "both", "--shade", "lambert", "--light", "0.3,1,0.2"}},
+        };
+        for (const FeatureScene& f : fs) {
+            SuiteScene sc{f.name, fl};
+            sc.args.insert(sc.args.end(), f.opts.begin(), f.opts.end());
+            add(sc);
+        }
+    }
     // Scene files (SPEC.md §7.6): several draws with model matrices, per-material textures.
     {
         // A 9×7 grid in three materials: the left third samples grad37x29 (map_Kd), the middle noise13x11, the
@@ -245,6 +319,30 @@ Status write_suite(const std::string& dir, std::vector<SuiteScene>& suite, const
          "  \"model\": [1.2, 0.3, 0, 0, -0.2, 0.7, 0.1, 0, 0, 0, 0.9, 0, 0.1, 0, 0, 1],\n"
          "  \"orbit\": {\"yaw\": 35, \"pitch\": -20},\n  \"size\": [97, 89],\n  \"shade\": \"lambert\",\n"
          "  \"cull\": \"back\",\n  \"light\": [1, 0.5, 2]\n}\n"},
+        // Alpha blending (SPEC.md §5.13): three textured quads with alpha, each nearer than the last, drawn
+        // in order (the order matters: drawn the other way the depth test keeps only the nearest).
+        {"blend_draws",
+         "{\n  \"draws\": [\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgba19x13.png\",\n"
+         "     \"model\": [0.8, 0, 0, 0, 0, 0.8, 0, 0, 0, 0, 1, 0, -0.3, -0.2, 0, 1]},\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgba11x17.png\",\n"
+         "     \"model\": [0.7, 0.2, 0, 0, -0.2, 0.7, 0, 0, 0, 0, 1, 0, 0.25, 0.15, 0.1, 1]},\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgba19x13.png\",\n"
+         "     \"model\": [0.5, 0, 0, 0, 0, 0.9, 0, 0, 0, 0, 1, 0, 0.1, -0.1, 0.2, 1]}\n  ],\n"
+         "  \"orbit\": {\"yaw\": 8, \"pitch\": 5, \"fov\": 40},\n  \"size\": [97, 73],\n  \"blend\": \"alpha\"\n}\n"},
+        {"blend_draws_srgb",
+         "{\n  \"draws\": [\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgba11x17.png\",\n"
+         "     \"model\": [0.9, 0, 0, 0, 0, 0.6, 0, 0, 0, 0, 1, 0, 0, -0.3, 0, 1]},\n"
+         "    {\"mesh\": \"quad.obj\", \"texture\": \"rgba19x13.png\",\n"
+         "     \"model\": [0.6, -0.3, 0, 0, 0.3, 0.6, 0, 0, 0, 0, 1, 0, 0.2, 0.2, 0.15, 1]}\n  ],\n"
+         "  \"orbit\": {\"yaw\": -10, \"pitch\": 8, \"fov\": 40},\n  \"size\": [83, 67],\n  \"filter\": \"trilinear\",\n"
+         "  \"srgb\": \"both\",\n  \"blend\": \"alpha\"\n}\n"},
+        // Several usemtl with per-material maps, mipmapped and sRGB.
+        {"materials_mip_srgb",
+         "{\n  \"mesh\": \"floor_materials.obj\",\n  \"camera\": {\"width\": 79, \"height\": 55, \"eye\": [0.3, 1, 2],"
+         " \"target\": [0, 0.1, -3], \"fovy_deg\": 50, \"near\": 0.5, \"far\": 250},\n"
+         "  \"filter\": \"trilinear\",\n  \"srgb\": \"texture\"\n}\n"},
     };
     for (const auto& sf : scene_files) {
         const std::string path = file(sf[0] + ".json");
