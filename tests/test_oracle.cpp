@@ -21,6 +21,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -382,7 +383,8 @@ TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a fail
 // against the correct scene must fail on every one, while the correct scene and the same scene drawn in GPU
 // order (model matrix folded into the view, mesh untransformed) pass. tests/test_scene.cpp injects the same
 // mistakes through the CPU renderer, so the check also runs without EGL.
-// LEAD: LOD bias +1, a missing sRGB decode and blending in the wrong order join with rfeat's features.
+// The mistakes of the GPU features (LOD bias +1, a missing sRGB decode, blending in the wrong order) are the
+// next test case.
 TEST_CASE("facetex verify: facetex-gl native with each port mistake fails and without passes", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
@@ -438,5 +440,53 @@ TEST_CASE("facetex verify: facetex-gl native with each port mistake fails and wi
         auto j = parse_json(v.out);
         REQUIRE(j);
         CHECK((j->find("failing")->as_number() == 0) == c.pass);
+    }
+}
+
+// Issue 18 item 6, the GPU features (SPEC.md §5.11-5.13) on llvmpipe: the exported suite scenes rendered by
+// facetex-gl's native mode pass `facetex verify`; the same scene files with LOD bias +1 (mip_trilinear), the
+// sRGB texture read as linear (srgb_texture: "srgb" none) and the draws blended in reverse order
+// (blend_draws) each fail it.
+TEST_CASE("facetex verify: facetex-gl native with LOD bias +1, no sRGB decode, reversed blending fails", "[oracle]") {
+    test::TempDir dir;
+    if (!gl_or_skip(dir)) return;
+    const std::string out = dir.path() + "/s";
+    REQUIRE(test::run_cli({"scenes", "export", out, "--scene", "mip_trilinear", "--scene", "srgb_texture", "--scene",
+                           "blend_draws"}).exit_code == 0);
+    auto edit = [&](const std::string& name, const std::string& from, const std::string& to) {
+        std::string t = slurp(out + "/" + name + "/scene.json");
+        const std::size_t p = t.find(from);
+        REQUIRE(p != std::string::npos);
+        t.replace(p, from.size(), to);
+        test::write_text(out + "/" + name + "/mistake.json", t);
+    };
+    edit("mip_trilinear", "\"filter\": \"trilinear\",", "\"filter\": \"trilinear\",\n  \"lod_bias\": 1,");
+    edit("srgb_texture", "\"srgb\": \"texture\",", "\"srgb\": \"none\",");
+    {
+        auto spec = scene::load_scene(out + "/blend_draws/scene.json");
+        REQUIRE(spec);
+        std::reverse(spec->draws.begin(), spec->draws.end());
+        std::vector<std::string> meshes, textures;
+        for (const auto& dr : spec->draws) {
+            meshes.push_back(dr.mesh.substr(dr.mesh.rfind('/') + 1));
+            textures.push_back(dr.texture->substr(dr.texture->rfind('/') + 1));
+        }
+        test::write_text(out + "/blend_draws/mistake.json", scene::scene_to_json(*spec, meshes, textures));
+    }
+    for (const char* name : {"mip_trilinear", "srgb_texture", "blend_draws"}) {
+        const std::string sd = out + "/" + name;
+        for (const char* file : {"scene.json", "mistake.json"}) {
+            const bool good = std::strcmp(file, "scene.json") == 0;
+            const Run g = run("facetex-gl", {"--scene", sd + "/" + file, "--mode", "native", "-o", sd + "/gl.png"});
+            INFO(name << " " << file << ": " << g.out);
+            REQUIRE(g.code == 0);
+            const auto v = test::run_cli({"verify", sd + "/scene.json", sd + "/gl.png", "--json"});
+            INFO(v.out << v.err);
+            CHECK(v.exit_code == (good ? 0 : 1));
+            auto j = parse_json(v.out);
+            REQUIRE(j);
+            if (good) CHECK(j->find("failing")->as_number() == 0);
+            else CHECK(j->find("failing")->as_number() > 100);
+        }
     }
 }

@@ -66,11 +66,13 @@ struct Fixture {
 // pre-transformed positions.
 struct Mistake {
     bool v_flip = false, half_pixel = false, clamp = false, transposed = false;
+    bool lod_bias_plus_1 = false, no_srgb_decode = false, reverse_draws = false;
 };
 
 Image native_like(const scene::LoadedScene& ls, const Mistake& m) {
     Framebuffer fb(ls.camera.width, ls.camera.height, ls.spec.background);
-    for (std::size_t k = 0; k < ls.parts.size(); ++k) {
+    for (std::size_t n = 0; n < ls.parts.size(); ++n) {
+        const std::size_t k = m.reverse_draws ? ls.parts.size() - 1 - n : n;
         const scene::DrawSpec& d = ls.spec.draws[ls.parts[k].draw];
         auto mesh = load_obj(d.mesh);
         REQUIRE(mesh);
@@ -82,6 +84,8 @@ Image native_like(const scene::LoadedScene& ls, const Mistake& m) {
         if (m.half_pixel)  // every vertex half a pixel to the right: x_ndc += 1/W (·w in clip space)
             for (int c = 0; c < 4; ++c) rp.proj[c][0] += rp.proj[c][3] / float(ls.camera.width);
         if (m.clamp) rp.sampler.wrap = Wrap::clamp;
+        if (m.lod_bias_plus_1) rp.sampler.lod_bias += 1.0f;
+        if (m.no_srgb_decode) rp.srgb_texture = false;
         REQUIRE(render(*mesh, rp, fb));
     }
     return fb.color;
@@ -91,14 +95,11 @@ verify::Report verdict(const scene::LoadedScene& ls, const Image& port) {
     Framebuffer fb;
     scene::SceneAttributes attrs;
     REQUIRE(scene::render_scene(ls, fb, 1, true, &attrs));
-    std::vector<verify::Shading> sh;
-    for (std::size_t k = 0; k < ls.parts.size(); ++k) sh.push_back(verify::shading_for(ls.part_params(k, 1), ls.parts[k].mesh));
+    const std::vector<verify::Shading> sh = verify::scene_shadings(ls);
     verify::Inputs in;
     in.oracle = &fb.color;
     in.port = &port;
-    in.attrs = &attrs.attrs;
-    in.part = &attrs.part;
-    in.shadings = &sh;
+    verify::set_scene_inputs(in, ls, attrs, sh);
     return verify::verify_native(in);
 }
 
@@ -409,4 +410,45 @@ TEST_CASE("facetex scenes export: every suite scene as a folder whose oracle.png
     auto l = test::run_cli({"scenes", "list"});
     CHECK(l.out.find("draws_models\n") != std::string::npos);
     CHECK(l.out.find("wireframe\t(exact only)\n") != std::string::npos);
+}
+
+TEST_CASE("facetex verify: LOD bias +1, a missing sRGB decode and blending in the wrong order fail", "[scene]") {
+    // Issue 18 item 6's mistakes of the GPU features (SPEC.md §5.11-5.13), through the CPU renderer drawn the
+    // way a GPU does it (native_like): the suite's receding floor with trilinear filtering, with an sRGB
+    // texture, and three textured quads with alpha blended in order. The correct render passes each verdict
+    // (its intervals of §7.4: levels, decode, the blend chain); the mistaken one fails.
+    test::TempDir d;
+    std::vector<scene::SuiteScene> suite;
+    REQUIRE(scene::write_suite(d.path(), suite, ""));
+    auto load = [&](const std::string& name) {
+        for (const auto& sc : suite)
+            if (sc.name == name) {
+                auto spec = scene::scene_from_args(sc.args);
+                REQUIRE(spec);
+                auto ls = scene::load_scene_resources(std::move(*spec));
+                REQUIRE(ls);
+                return std::move(*ls);
+            }
+        FAIL("no suite scene " << name);
+        return scene::LoadedScene();
+    };
+    struct Case {
+        const char* scene;
+        Mistake mistake;
+        std::uint64_t min_failing;
+    };
+    Mistake bias, decode, order;
+    bias.lod_bias_plus_1 = true;
+    decode.no_srgb_decode = true;
+    order.reverse_draws = true;
+    for (const Case& c : {Case{"mip_trilinear", bias, 300}, Case{"mip_nearest_nearest", bias, 300},
+                          Case{"srgb_texture", decode, 1000}, Case{"blend_draws", order, 1000}}) {
+        const scene::LoadedScene ls = load(c.scene);
+        const verify::Report good = verdict(ls, native_like(ls, {}));
+        const verify::Report bad = verdict(ls, native_like(ls, c.mistake));
+        INFO(c.scene << ": correct render failing " << good.failing << ", mistaken " << bad.failing << " (coverage "
+                     << bad.coverage_mismatch << ") of " << bad.covered);
+        CHECK(good.failing == 0);
+        CHECK(bad.failing >= c.min_failing);
+    }
 }
