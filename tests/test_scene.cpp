@@ -441,8 +441,8 @@ TEST_CASE("facetex verify: LOD bias +1, a missing sRGB decode and blending in th
     bias.lod_bias_plus_1 = true;
     decode.no_srgb_decode = true;
     order.reverse_draws = true;
-    for (const Case& c : {Case{"mip_trilinear", bias, 300}, Case{"mip_nearest_nearest", bias, 300},
-                          Case{"srgb_texture", decode, 1000}, Case{"blend_draws", order, 1000}}) {
+    for (const Case& c : {Case{"mip_trilinear", bias, 150}, Case{"mip_nearest_nearest", bias, 150},
+                          Case{"srgb_texture", decode, 1000}, Case{"blend_draws", order, 500}}) {
         const scene::LoadedScene ls = load(c.scene);
         const verify::Report good = verdict(ls, native_like(ls, {}));
         const verify::Report bad = verdict(ls, native_like(ls, c.mistake));

@@ -307,6 +307,11 @@ bool within_interval(const Shading& s, const float* a, const std::uint8_t* want,
     const LodRange none;
     int w_lo[4], w_hi[4];
     fragment_interval(s, a, eps, lookups, lod ? *lod : none, w_lo, w_hi, delta);
+    // A linear 8-bit texture on an sRGB target: the port filters the bytes with its own 8-bit arithmetic
+    // before the encode, so its filter's ±1 is one 8-bit step of the linear value (257 in 16-bit), taken
+    // before the (non-linear) store; the ±1 after it is the encode's rounding.
+    if (lookups && s.srgb_target && !s.srgb_texture && (s.kind == Shading::texture || s.kind == Shading::lambert_texture))
+        for (int c = 0; c < 3; ++c) w_lo[c] = std::max(0, w_lo[c] - 257), w_hi[c] = std::min(65535, w_hi[c] + 257);
     int lo[3], hi[3];
     for (int c = 0; c < 3; ++c) {
         // The store is monotone; the oracle's own value is one of the interval's.
