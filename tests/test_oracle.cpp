@@ -254,7 +254,9 @@ TEST_CASE("facetex-oracle: scene list - usage errors - skip code", "[oracle]") {
           "grid_shared_edges\nslivers\nnear_plane\nnear_plane_bilinear\nguard_band\nmagnify\nmagnify_nearest\nminify\n"
           "wrap_repeat_nearest\nwrap_repeat_bilinear\nwrap_clamp_nearest\nwrap_clamp_bilinear\nwrap_mirror_nearest\n"
           "wrap_mirror_bilinear\nsphere_cull_back\nsphere_cull_front_lequal\ndepth_crossing\nflat_color\nwireframe\n"
-          "sphere_lambert\nlambert_face_normals\ndraws_models\ndraws_materials\ndraws_lambert_model\n");
+          "sphere_lambert\nlambert_face_normals\nmip_trilinear\nmip_nearest_nearest\nmip_linear_nearest_bias\n"
+          "mip_nearest_linear_clamp\nmip_trilinear_bias\nsrgb_texture\nsrgb_target\nsrgb_both_lambert\ndraws_models\n"
+          "draws_materials\ndraws_lambert_model\nblend_draws\nblend_draws_srgb\nmaterials_mip_srgb\n");
     r = run("facetex-oracle", {"--work", dir.path(), "--scene", "nope"});
     CHECK(r.code == 2);
     CHECK(r.out == "facetex-oracle: unknown scene 'nope' (see --list)\n");

@@ -452,3 +452,43 @@ TEST_CASE("facetex verify: LOD bias +1, a missing sRGB decode and blending in th
         CHECK(bad.failing >= c.min_failing);
     }
 }
+
+TEST_CASE("facetex scenes export: a mipmapped scene's textures come with the oracle's mip levels", "[scene]") {
+    // Issue 18 item 2: <texture stem>.mip<k>.png beside each texture (k = 1 .. the 1x1 level; level 0 is the
+    // texture), the bytes of make_mip_chain (SPEC.md §5.11), and a README that tells ports to upload them.
+    test::TempDir d;
+    const std::string out = d.file("suite");
+    REQUIRE(test::run_cli({"scenes", "export", out, "--scene", "mip_trilinear", "--scene", "materials_mip_srgb",
+                           "--scene", "srgb_target"}).exit_code == 0);
+    CHECK(test::list_dir(out + "/mip_trilinear") ==
+          std::vector<std::string>{"attributes.bin", "depth.pfm", "mesh.obj", "oracle.png", "scene.json",
+                                   "texture.mip1.png", "texture.mip2.png", "texture.mip3.png", "texture.mip4.png",
+                                   "texture.mip5.png", "texture.png"});
+    // Not mipmapped: no levels.
+    CHECK(test::list_dir(out + "/srgb_target") ==
+          std::vector<std::string>{"attributes.bin", "depth.pfm", "mesh.obj", "oracle.png", "scene.json", "texture.png"});
+    auto check_levels = [&](const std::string& dir, const std::string& stem, const std::vector<std::pair<int, int>>& sizes) {
+        auto base = load_image(dir + "/" + stem + ".png");
+        REQUIRE(base);
+        const std::vector<Texture> chain = make_mip_chain(make_texture(base->view()));
+        REQUIRE(chain.size() == sizes.size());
+        for (std::size_t k = 0; k < chain.size(); ++k) {
+            auto lv = load_image(dir + "/" + stem + ".mip" + std::to_string(k + 1) + ".png");
+            REQUIRE(lv);
+            CHECK(lv->width == sizes[k].first);
+            CHECK(lv->height == sizes[k].second);
+            REQUIRE(lv->channels == 4);
+            CHECK(make_texture(lv->view()).texels == chain[k].texels);
+        }
+        CHECK(!test::file_exists(dir + "/" + stem + ".mip" + std::to_string(chain.size() + 1) + ".png"));
+    };
+    check_levels(out + "/mip_trilinear", "texture", {{18, 11}, {9, 5}, {4, 2}, {2, 1}, {1, 1}});
+    check_levels(out + "/materials_mip_srgb", "map_0", {{18, 11}, {9, 5}, {4, 2}, {2, 1}, {1, 1}});  // rgb37x23
+    check_levels(out + "/materials_mip_srgb", "map_1", {{6, 5}, {3, 2}, {1, 1}});                    // noise13x11
+    const std::string readme = test::read_text(out + "/README.md");
+    CHECK(readme.find("`<texture stem>.mip<k>.png`") != std::string::npos);
+    CHECK(readme.find("**Upload these as levels 1..q**") != std::string::npos);
+    CHECK(readme.find("do not call `glGenerateMipmap`") != std::string::npos);
+    for (const char* n : {"mip_trilinear", "materials_mip_srgb", "srgb_target"})
+        CHECK(test::run_cli({"verify", out + "/" + n + "/scene.json", out + "/" + n + "/oracle.png"}).exit_code == 0);
+}
