@@ -449,7 +449,7 @@ TEST_CASE("facetex verify: facetex-gl native with each port mistake fails and wi
 // facetex-gl's native mode pass `facetex verify`; the same scene files with LOD bias +1 (mip_trilinear), the
 // sRGB texture read as linear (srgb_texture: "srgb" none) and the draws blended in reverse order
 // (blend_draws) each fail it.
-TEST_CASE("facetex verify: facetex-gl native with LOD bias +1, no sRGB decode, reversed blending fails", "[oracle]") {
+TEST_CASE("facetex verify: facetex-gl native with LOD bias +1 - no sRGB decode - reversed blending fails", "[oracle]") {
     test::TempDir dir;
     if (!gl_or_skip(dir)) return;
     const std::string out = dir.path() + "/s";

@@ -412,7 +412,7 @@ TEST_CASE("facetex scenes export: every suite scene as a folder whose oracle.png
     CHECK(l.out.find("wireframe\t(exact only)\n") != std::string::npos);
 }
 
-TEST_CASE("facetex verify: LOD bias +1, a missing sRGB decode and blending in the wrong order fail", "[scene]") {
+TEST_CASE("facetex verify: LOD bias +1 - a missing sRGB decode - blending in the wrong order fail", "[scene]") {
     // Issue 18 item 6's mistakes of the GPU features (SPEC.md §5.11-5.13), through the CPU renderer drawn the
     // way a GPU does it (native_like): the suite's receding floor with trilinear filtering, with an sRGB
     // texture, and three textured quads with alpha blended in order. The correct render passes each verdict
