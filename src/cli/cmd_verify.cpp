@@ -73,16 +73,12 @@ int run(Args& args, Context& ctx) {
     Framebuffer fb;
     scene::SceneAttributes attrs;
     if (Status st = scene::render_scene(*ls, fb, ctx.threads, true, &attrs); !st) return report(st.error());
-    std::vector<verify::Shading> shadings;
-    for (std::size_t k = 0; k < ls->parts.size(); ++k)
-        shadings.push_back(verify::shading_for(ls->part_params(k, 0), ls->parts[k].mesh));
+    const std::vector<verify::Shading> shadings = verify::scene_shadings(*ls);
 
     verify::Inputs in;
     in.oracle = &fb.color;
     in.port = &*port;
-    in.attrs = &attrs.attrs;
-    in.part = &attrs.part;
-    in.shadings = &shadings;
+    verify::set_scene_inputs(in, *ls, attrs, shadings);
     if (depth) in.oracle_depth = &fb.depth, in.port_depth = &port_depth;
     in.heat = bool(diff);
     in.max_listed = listed ? std::size_t(*listed) : 20;
@@ -169,7 +165,11 @@ RegisterCommand reg({"verify", "check any renderer's image of a scene file again
                      "alpha = coverage, row 0 = top, the scene's size): coverage identical (0 pixels covered in one\n"
                      "image only), and every covered pixel within +-1 of the interval of the oracle's own texture\n"
                      "lookups (vertex colour, Lambert factor) over the coordinate neighbourhood the stated\n"
-                     "precision allows: per axis 2^-9 px times the oracle's derivatives, 2^-20 relative, 2^-8 texel.\n"
+                     "precision allows: per axis 2^-9 px times the oracle's derivatives, 2^-20 relative, 2^-8 texel;\n"
+                     "mipmaps: every level GL's allowed LOD approximations select (scale factor between max and sum\n"
+                     "of the axis lengths, quad derivatives, 2^-6 level of log2); sRGB: 2^-12 of decode, the encode's\n"
+                     "rounding; blending: the interval carried through each pixel's fragments in draw order, +-1 per\n"
+                     "blend (SPEC.md section 7.4).\n"
                      "Lists the failing pixels (the first N, default 20; their bounding box).\n\n"
                      "  --depth  the renderer's depth (PFM, as facetex render --depth writes it): reported as\n"
                      "           depth_max_diff over pixels covered by both (not part of the verdict)\n"
