@@ -61,12 +61,31 @@ endif()
 # libdeflate compresses the PNGs' zlib streams (src/base/png_deflate.cpp, SPEC.md §0.6): several times faster
 # than stb_image_write's built-in zlib, which was most of `facetex texture`'s time. Required, not optional: a
 # build without it would write other PNG bytes. Linked by name for the installed package's consumers.
-find_path(FACETEX_DEFLATE_INCLUDE libdeflate.h)
-find_library(FACETEX_DEFLATE_LIBRARY deflate)
-if(NOT FACETEX_DEFLATE_INCLUDE OR NOT FACETEX_DEFLATE_LIBRARY)
-  message(FATAL_ERROR "libdeflate not found: install the Debian package 'libdeflate-dev' (apt-get install libdeflate-dev)")
+# FACETEX_PNG_ZLIB=stb is for targets Debian 12 has no libdeflate for (the determinism matrix's riscv64 and wasm32
+# legs): stb_image_write's own zlib then writes the IDAT stream. Other PNG bytes, the same pixels, and the
+# reference hashes are of decoded pixels (SPEC.md §0.2, §0.6), so such a build still checks every golden case.
+set(FACETEX_PNG_ZLIB "libdeflate" CACHE STRING "the PNGs' zlib stream: libdeflate (the product) or stb (targets without libdeflate)")
+set_property(CACHE FACETEX_PNG_ZLIB PROPERTY STRINGS libdeflate stb)
+if(FACETEX_PNG_ZLIB STREQUAL "libdeflate")
+  find_path(FACETEX_DEFLATE_INCLUDE libdeflate.h)
+  find_library(FACETEX_DEFLATE_LIBRARY deflate)
+  if(NOT FACETEX_DEFLATE_INCLUDE OR NOT FACETEX_DEFLATE_LIBRARY)
+    message(FATAL_ERROR "libdeflate not found: install the Debian package 'libdeflate-dev' (apt-get install libdeflate-dev)")
+  endif()
+elseif(FACETEX_PNG_ZLIB STREQUAL "stb")
+  message(STATUS "facetex: FACETEX_PNG_ZLIB=stb: PNGs compressed by stb_image_write's zlib (other file bytes than the product's, the same pixels)")
+  set(FACETEX_DEFLATE_INCLUDE "")
+  set(FACETEX_DEFLATE_LIBRARY "")
+else()
+  message(FATAL_ERROR "FACETEX_PNG_ZLIB: expected libdeflate or stb, got '${FACETEX_PNG_ZLIB}'")
 endif()
-find_package(Threads REQUIRED)
+if(EMSCRIPTEN)
+  # wasm32 without pthreads (tools/cmake/wasm32-emscripten.cmake): std::thread compiles but cannot start, and the
+  # pool then runs every loop on the caller (parallel.hpp), so there is nothing to link.
+  add_library(Threads::Threads INTERFACE IMPORTED)
+else()
+  find_package(Threads REQUIRED)
+endif()
 
 # ---------------------------------------------------------------------------------------------------
 # Library: one folder per stage, src/<stage>/*.cpp (README "Reading the code"); src/cli/ is the CLI.
@@ -81,6 +100,9 @@ file(GLOB _stray CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE
 if(_stray)
   message(FATAL_ERROR "facetex: source files outside a stage folder (move them into src/<stage>/): ${_stray}")
 endif()
+if(FACETEX_PNG_ZLIB STREQUAL "stb")
+  list(REMOVE_ITEM FACETEX_LIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/base/png_deflate.cpp)
+endif()
 add_library(facetex ${FACETEX_LIB_SOURCES})
 add_library(facetex::facetex ALIAS facetex)
 target_include_directories(facetex
@@ -88,8 +110,9 @@ target_include_directories(facetex
   PRIVATE ${FACETEX_STB_INCLUDE} ${FACETEX_DEFLATE_INCLUDE})
 target_include_directories(facetex SYSTEM PUBLIC $<BUILD_INTERFACE:${FACETEX_GLM_INCLUDE}>)
 target_link_libraries(facetex PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:facetex_flags>
-  $<BUILD_INTERFACE:${FACETEX_DEFLATE_LIBRARY}> $<INSTALL_INTERFACE:deflate>)
-target_compile_definitions(facetex PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
+  $<BUILD_INTERFACE:${FACETEX_DEFLATE_LIBRARY}> $<INSTALL_INTERFACE:$<$<STREQUAL:${FACETEX_PNG_ZLIB},libdeflate>:deflate>>)
+target_compile_definitions(facetex PRIVATE FACETEX_VERSION="${PROJECT_VERSION}"
+  $<$<STREQUAL:${FACETEX_PNG_ZLIB},stb>:FACETEX_PNG_ZLIB_STB=1>)
 set_target_properties(facetex PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 # The C API (include/facetex/facetex.h) lets C programs link libfacetex, which is C++17: a static libfacetex then
 # needs the C++ runtime, which the C compiler driver does not add. FACETEX_CXX_RUNTIME = the C++ compiler's
@@ -117,11 +140,18 @@ file(GLOB FACETEX_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_library(facetex_scene STATIC ${FACETEX_SCENE_SOURCES})
 target_link_libraries(facetex_scene PUBLIC facetex PRIVATE facetex_flags)
 target_include_directories(facetex_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/scene ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+# The commands and run_main (src/cli/cli.hpp) are an object library: the executable is them plus main.cpp, and with
+# FACETEX_TEST_CLI_IN_PROCESS the test programs link the same objects and call run_main in their own process
+# (objects, not an archive: each command registers itself from a static object that nothing else references).
 file(GLOB FACETEX_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(facetex_cli ${FACETEX_CLI_SOURCES})
+list(REMOVE_ITEM FACETEX_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/main.cpp)
+add_library(facetex_cli_objects OBJECT ${FACETEX_CLI_SOURCES})
+target_link_libraries(facetex_cli_objects PUBLIC facetex_scene facetex PRIVATE facetex_flags)
+target_include_directories(facetex_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_compile_definitions(facetex_cli_objects PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
+add_executable(facetex_cli src/cli/main.cpp)
 set_target_properties(facetex_cli PROPERTIES OUTPUT_NAME facetex)
-target_link_libraries(facetex_cli PRIVATE facetex_scene facetex facetex_flags)
-target_compile_definitions(facetex_cli PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
+target_link_libraries(facetex_cli PRIVATE facetex_cli_objects facetex_scene facetex facetex_flags)
 
 # ---------------------------------------------------------------------------------------------------
 # Optional peers for tools and tests only (never for the library).
@@ -147,8 +177,8 @@ if(DLIB_FOUND)
       list(APPEND FACETEX_DLIB_DEPS "${item}")
     endif()
   endforeach()
-  target_link_libraries(facetex_cli PRIVATE PkgConfig::DLIB ${FACETEX_DLIB_DEPS})
-  target_compile_definitions(facetex_cli PRIVATE FACETEX_HAVE_DLIB=1)
+  target_link_libraries(facetex_cli_objects PUBLIC PkgConfig::DLIB ${FACETEX_DLIB_DEPS})
+  target_compile_definitions(facetex_cli_objects PRIVATE FACETEX_HAVE_DLIB=1)
   message(STATUS "facetex: dlib ${DLIB_VERSION} found: facetex landmarks / landmark-map built with it")
 endif()
 

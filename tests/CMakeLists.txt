@@ -36,7 +36,20 @@ target_compile_definitions(facetex_test_support PUBLIC
   FACETEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   FACETEX_SHARED_DATA_DEFAULT="${FACETEX_SHARED_DATA}"
   FACETEX_CLI_PATH="$<TARGET_FILE:facetex_cli>")
-add_dependencies(facetex_test_support facetex_cli)
+# FACETEX_TEST_CLI_IN_PROCESS: run_cli calls the CLI's run_main inside the test process (its stdout and stderr
+# captured to files, its exit status returned) instead of fork + exec of the built facetex. For targets where a
+# test cannot start the CLI (wasm32 has no fork at all) or where each start is a whole emulator start (qemu-user).
+# Same test programs, same golden checks; the CLI objects are linked into every test program
+# (tools/determinism-matrix's i686, armhf, riscv64 and wasm32 legs turn it on; a native build keeps the real process).
+option(FACETEX_TEST_CLI_IN_PROCESS "tests run the CLI inside the test process (no fork/exec)" OFF)
+if(FACETEX_TEST_CLI_IN_PROCESS)
+  # The built facetex is then not needed by any test (FACETEX_CLI_PATH is only argv[0]), so not built for them.
+  target_compile_definitions(facetex_test_support PRIVATE FACETEX_CLI_IN_PROCESS=1)
+  target_link_libraries(facetex_test_support PUBLIC facetex_scene)
+  target_include_directories(facetex_test_support PRIVATE ${CMAKE_SOURCE_DIR}/src/cli)
+else()
+  add_dependencies(facetex_test_support facetex_cli)
+endif()
 set(_emu "")
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
   # qemu-user does not follow exec(): tests start the CLI through the emulator themselves.
@@ -71,6 +84,9 @@ endif()
 foreach(stage ${_stages})
   add_executable(test_${stage} ${_stage_sources_${stage}})
   target_link_libraries(test_${stage} PRIVATE facetex_test_support)
+  if(FACETEX_TEST_CLI_IN_PROCESS)
+    target_link_libraries(test_${stage} PRIVATE facetex_cli_objects)
+  endif()
   if(OpenCV_FOUND)
     target_compile_definitions(test_${stage} PRIVATE FACETEX_HAVE_OPENCV=1)
     target_link_libraries(test_${stage} PRIVATE ${OpenCV_LIBS})
@@ -85,6 +101,11 @@ foreach(stage ${_stages})
     ENVIRONMENT "FACETEX_SHARED_DATA=${FACETEX_SHARED_DATA}")
   string(APPEND _test_binaries "${stage}\t$<TARGET_FILE:test_${stage}>\n")
 endforeach()
+
+# test_cli's tests call the CLI's run_main in their own process too (tests/test_cli_in_process.cpp: re-entrancy).
+if(TARGET test_cli AND NOT FACETEX_TEST_CLI_IN_PROCESS)
+  target_link_libraries(test_cli PRIVATE facetex_cli_objects)
+endif()
 
 # The scene files and the native verdict live in facetex_scene (src/cli/scene/), outside the library.
 foreach(_t test_scene test_oracle)

@@ -4,6 +4,10 @@
 
 #include <catch2/catch.hpp>
 
+#ifdef FACETEX_CLI_IN_PROCESS
+#include "cli.hpp"  // facetex::cli::run_main (src/cli/cli.hpp), linked from the CLI's objects
+#endif
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -216,8 +220,57 @@ CliResult run_process(const std::string& exe, const std::vector<std::string>& ar
 }
 }  // namespace
 
+#ifdef FACETEX_CLI_IN_PROCESS
+namespace {
+// A capture file in /tmp for one in-process CLI call, open for run_main to write; text() closes it and returns
+// what it holds; the destructor removes it.
+class CaptureFile {
+public:
+    CaptureFile() {
+        const int fd = ::mkstemp(path_);
+        if (fd >= 0) file_ = ::fdopen(fd, "wb");
+        if (!file_)
+            throw std::runtime_error(std::string("run_cli: cannot create a capture file in /tmp: ") +
+                                     std::strerror(errno));
+    }
+    ~CaptureFile() {
+        if (file_) std::fclose(file_);
+        ::unlink(path_);
+    }
+    CaptureFile(const CaptureFile&) = delete;
+    CaptureFile& operator=(const CaptureFile&) = delete;
+    std::FILE* file() const { return file_; }
+    std::string text() {
+        if (file_) std::fclose(file_);
+        file_ = nullptr;
+        return read_text(path_);
+    }
+
+private:
+    char path_[32] = "/tmp/facetex-cli-out-XXXXXX";
+    std::FILE* file_ = nullptr;
+};
+}  // namespace
+#endif
+
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds) {
+#ifdef FACETEX_CLI_IN_PROCESS
+    // The CLI's run_main in this process (FACETEX_TEST_CLI_IN_PROCESS, tests/CMakeLists.txt): what `facetex ARGS`
+    // prints (run_main writes to the capture files it is given, not to the test's stdout and stderr: a wasm
+    // program under node cannot dup its standard streams) and returns, without fork or exec. No time limit
+    // (nothing can interrupt it safely here: the leg's CTest --timeout is the limit); stdin stays the test's.
+    (void)timeout_seconds;
+    std::vector<std::string> argv = {FACETEX_CLI_PATH};
+    argv.insert(argv.end(), args.begin(), args.end());
+    CliResult r;
+    CaptureFile out, err;
+    r.exit_code = facetex::cli::run_main(argv, out.file(), err.file());
+    r.out = out.text();
+    r.err = err.text();
+    return r;
+#else
     return run_process(FACETEX_CLI_PATH, args, {}, timeout_seconds);
+#endif
 }
 
 CliResult run_cli_on_terminal(const std::vector<std::string>& args, int timeout_seconds) {
@@ -314,7 +367,7 @@ std::vector<std::string> list_dir(const std::string& path) {
 }
 
 bool cli_under_emulator() {
-#ifdef FACETEX_CLI_EMULATOR
+#if defined(FACETEX_CLI_EMULATOR) || defined(FACETEX_CLI_IN_PROCESS)
     return true;
 #else
     return false;

@@ -19,9 +19,9 @@ bool in_ci();
 // the caller returns. So CI can never pass on a skipped check.
 void skip_unless_ci(const std::string& what);
 
-// True in cross builds whose tests run the CLI under qemu-user (FACETEX_CLI_EMULATOR): a command that
-// re-executes facetex itself (view --mesh runs facetex texture) cannot run there, since qemu-user does not
-// follow exec().
+// True in cross builds whose tests run the CLI under qemu-user (FACETEX_CLI_EMULATOR), or inside the test
+// process (FACETEX_TEST_CLI_IN_PROCESS): a command that re-executes facetex itself (view --mesh runs facetex
+// texture) cannot run there, since qemu-user does not follow exec() and in-process there is no facetex to exec.
 bool cli_under_emulator();
 
 // ../shared/data (or $FACETEX_SHARED_DATA) when it exists, else nullopt. Tests that need it call
@@ -47,7 +47,10 @@ struct CliResult {
     std::string out;
     std::string err;
 };
-// Runs the facetex CLI built with the tests, with the given arguments (no shell), capturing stdout/stderr.
+// Runs the facetex CLI built with the tests, with the given arguments (no shell), capturing stdout/stderr:
+// a child process (fork + exec of the built facetex, killed after timeout_seconds), or with
+// FACETEX_TEST_CLI_IN_PROCESS (wasm32 and the matrix's other golden-only cross legs) the CLI's run_main in this
+// process, its stdout and stderr into capture files, no time limit. Either way: the same bytes out, the same status.
 CliResult run_cli(const std::vector<std::string>& args, int timeout_seconds = 120);
 // run_cli with stderr a pseudo-terminal (isatty(2) is true in the CLI): r.err is what the terminal received
 // (its line discipline turns '\n' into "\r\n"); stdout is captured as in run_cli.

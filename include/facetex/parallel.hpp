@@ -17,13 +17,17 @@ int hardware_threads();
 // Process-wide default thread count used when a function is given threads = 0: the value given to
 // set_default_threads (the CLI's --threads), else $FACETEX_THREADS (1..1024), else hardware_threads().
 int default_threads();
-void set_default_threads(int n);
+// Sets that value (n <= 0: none, back to $FACETEX_THREADS or the hardware) and returns the previous one (0 when
+// none was set), so a caller that runs the CLI in its own process can put it back (tests/test_support.cpp).
+int set_default_threads(int n);
 
 // Calls fn(i) for every i in [0, count) using up to `threads` threads (0 = default_threads()). Items are
 // handed out dynamically (an atomic counter) — fine because items are independent. Returns after all are
 // done. If fn throws, the first exception is rethrown after all threads stop. The threads come from a
 // persistent process-wide pool (created on first use, spinning briefly after each loop before sleeping);
-// a call made while the pool is busy (nested, or from another thread) uses threads of its own.
+// a call made while the pool is busy (nested, or from another thread) uses threads of its own. Where a
+// thread cannot be created (a wasm build without pthreads, a process at its thread limit) the loop runs on
+// the threads it has, down to the caller alone: the same items, so the same bytes.
 void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn);
 
 }  // namespace facetex

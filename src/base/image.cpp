@@ -37,7 +37,9 @@
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb_image.h>
 #define STBI_WRITE_NO_STDIO
+#ifndef FACETEX_PNG_ZLIB_STB  // (FACETEX_PNG_ZLIB=stb: targets without libdeflate, whose PNGs use stb's zlib)
 #define STBIW_ZLIB_COMPRESS facetex::png_deflate::zlib_compress  // SPEC.md §0.6: libdeflate, not stb's zlib
+#endif
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb_image_write.h>

@@ -14,9 +14,11 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
+#include <algorithm>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <system_error>
 #include <pthread.h>
 #include <thread>
 #include <vector>
@@ -34,6 +36,9 @@ namespace facetex {
 
 namespace {
 std::atomic<int> g_default_threads{0};
+// Set once a thread could not be created (wasm32 without pthreads fails every time, and each try costs an
+// exception): from then on every loop runs on the pool's existing workers or, nested, on the caller alone.
+std::atomic<bool> g_no_threads{false};
 
 constexpr std::int64_t kSpinNs = 300000;  // a worker spins this long after its last item before sleeping
 
@@ -70,9 +75,10 @@ struct Job {
 // notifies, or the sleeper sees the new ticket before it waits.
 class Pool {
 public:
-    // Runs job on the caller plus `helpers` workers. The caller holds busy_.
+    // Runs job on the caller plus `helpers` workers (fewer when no more threads can be created). The caller
+    // holds busy_.
     void run(Job& job, int helpers) {
-        grow(helpers);
+        helpers = grow(helpers);
         spin_ns_.store(helpers + 1 <= hardware_threads() ? kSpinNs : 0, std::memory_order_relaxed);
         job_ = &job;
         pending_.store(helpers, std::memory_order_relaxed);
@@ -97,12 +103,21 @@ private:
         std::thread thread;
     };
 
-    void grow(int n) {
-        while (int(workers_.size()) < n) {
-            workers_.push_back(std::make_unique<Worker>());
-            Worker* w = workers_.back().get();
-            w->thread = std::thread([this, w] { loop(*w); });
+    // At least n workers when the system lets us create them; returns min(n, workers). After one failure
+    // it stops asking (g_no_threads).
+    int grow(int n) {
+        while (int(workers_.size()) < n && !g_no_threads.load(std::memory_order_relaxed)) {
+            auto w = std::make_unique<Worker>();
+            Worker* wp = w.get();
+            try {
+                w->thread = std::thread([this, wp] { loop(*wp); });
+            } catch (const std::system_error&) {
+                g_no_threads.store(true);  // no more threads: the loop runs on those there are
+                break;
+            }
+            workers_.push_back(std::move(w));
         }
+        return std::min(n, int(workers_.size()));
     }
 
     void loop(Worker& w) {
@@ -168,7 +183,12 @@ Pool& pool() {
 void run_spawned(Job& job, int threads) {
     std::vector<std::thread> extra;
     extra.reserve(std::size_t(threads - 1));
-    for (int t = 1; t < threads; ++t) extra.emplace_back([&job] { job.run(); });
+    try {
+        for (int t = 1; t < threads && !g_no_threads.load(std::memory_order_relaxed); ++t)
+            extra.emplace_back([&job] { job.run(); });
+    } catch (const std::system_error&) {
+        g_no_threads.store(true);  // fewer threads than asked: the caller and those there are share the items
+    }
     job.run();
     for (auto& t : extra) t.join();
 }
@@ -194,7 +214,7 @@ int default_threads() {
     return hardware_threads();
 }
 
-void set_default_threads(int n) { g_default_threads.store(n > 0 ? n : 0); }
+int set_default_threads(int n) { return g_default_threads.exchange(n > 0 ? n : 0); }
 
 void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn) {
     if (count <= 0) return;

@@ -15,6 +15,10 @@
 namespace facetex::cli {
 
 namespace {
+// The streams of the run_main call in progress (nullptr: stdout, stderr), set and put back by run_main.
+std::FILE* g_out = nullptr;
+std::FILE* g_err = nullptr;
+
 std::vector<Command>& registry() {
     static std::vector<Command> r;
     return r;
@@ -23,6 +27,9 @@ std::vector<Command>& registry() {
 
 RegisterCommand::RegisterCommand(Command c) { registry().push_back(std::move(c)); }
 
+std::FILE* out_file() { return g_out ? g_out : stdout; }
+std::FILE* err_file() { return g_err ? g_err : stderr; }
+
 const std::vector<Command>& commands() {
     auto& r = registry();
     std::sort(r.begin(), r.end(), [](const Command& a, const Command& b) { return a.name < b.name; });
@@ -30,14 +37,14 @@ const std::vector<Command>& commands() {
 }
 
 void Context::progress(const std::string& msg) const {
-    if (quiet || !::isatty(2)) return;
-    std::fprintf(stderr, "\r\033[Kfacetex %s: %s", command.c_str(), msg.c_str());
-    std::fflush(stderr);
+    if (quiet || !::isatty(::fileno(err_file()))) return;
+    std::fprintf(err_file(), "\r\033[Kfacetex %s: %s", command.c_str(), msg.c_str());
+    std::fflush(err_file());
 }
 
 void Context::info(const std::string& msg) const {
     if (quiet) return;
-    std::fprintf(stderr, "%s\n", msg.c_str());
+    std::fprintf(err_file(), "%s\n", msg.c_str());
 }
 
 void report_output_dir(const Context& ctx, const OutputDirOutcome& o, const std::string& out_dir) {
@@ -51,7 +58,7 @@ void report_output_dir(const Context& ctx, const OutputDirOutcome& o, const std:
 }
 
 int report(const Error& e) {
-    std::fprintf(stderr, "facetex: %s\n", e.to_string().c_str());
+    std::fprintf(err_file(), "facetex: %s\n", e.to_string().c_str());
     return kExitData;
 }
 
@@ -73,7 +80,7 @@ void exec_program(const std::string& path, const std::vector<std::string>& args)
     ::execv(path.c_str(), argv.data());
 }
 
-void out(const std::string& text) { std::fwrite(text.data(), 1, text.size(), stdout); }
+void out(const std::string& text) { std::fwrite(text.data(), 1, text.size(), out_file()); }
 
 std::optional<long long> parse_int(const std::string& s) {
     long long v = 0;
@@ -229,14 +236,40 @@ void print_tool_help() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-    facetex::reexec_with_huge_pages(argc, argv);
+namespace facetex::cli {
+
+namespace {
+// What one run_main call changes of the process, put back however it returns: the thread default that
+// --threads sets, and the output streams (flushed first, so their bytes are all there when the caller reads them).
+struct RunGuard {
+    int previous_threads = -1;  // -1: not changed
+    std::FILE* previous_out;
+    std::FILE* previous_err;
+    RunGuard(std::FILE* out, std::FILE* err) : previous_out(g_out), previous_err(g_err) {
+        g_out = out;
+        g_err = err;
+    }
+    ~RunGuard() {
+        std::fflush(out_file());
+        std::fflush(err_file());
+        g_out = previous_out;
+        g_err = previous_err;
+        if (previous_threads >= 0) facetex::set_default_threads(previous_threads);
+    }
+    RunGuard(const RunGuard&) = delete;
+    RunGuard& operator=(const RunGuard&) = delete;
+};
+}  // namespace
+
+int run_main(const std::vector<std::string>& argv, std::FILE* out_stream, std::FILE* err_stream) {
     std::vector<std::string> rest;
     Context ctx;
+    RunGuard guard(out_stream, err_stream);
+    const int argc = int(argv.size());
     try {
         // Global options may stand anywhere; they are removed before the command sees its arguments.
         for (int i = 1; i < argc; ++i) {
-            std::string a = argv[i];
+            std::string a = argv[std::size_t(i)];
             if (a == "--quiet" || a == "-q") {
                 ctx.quiet = true;
             } else if (a == "--json") {
@@ -245,7 +278,7 @@ int main(int argc, char** argv) {
                 std::string v;
                 if (a == "--threads") {
                     if (i + 1 >= argc) throw UsageError("option --threads needs a value");
-                    v = argv[++i];
+                    v = argv[std::size_t(++i)];
                 } else {
                     v = a.substr(10);
                 }
@@ -257,10 +290,10 @@ int main(int argc, char** argv) {
             }
         }
     } catch (const UsageError& e) {
-        std::fprintf(stderr, "facetex: error: %s\n", e.what());
+        std::fprintf(err_file(), "facetex: error: %s\n", e.what());
         return kExitUsage;
     }
-    if (ctx.threads > 0) facetex::set_default_threads(ctx.threads);
+    if (ctx.threads > 0) guard.previous_threads = facetex::set_default_threads(ctx.threads);
 
     if (rest.empty()) {
         print_tool_help();
@@ -282,7 +315,7 @@ int main(int argc, char** argv) {
     for (const auto& c : commands())
         if (c.name == rest[0]) cmd = &c;
     if (!cmd) {
-        std::fprintf(stderr, "facetex: error: unknown command '%s' (see 'facetex --help')\n", rest[0].c_str());
+        std::fprintf(err_file(), "facetex: error: unknown command '%s' (see 'facetex --help')\n", rest[0].c_str());
         return kExitUsage;
     }
     ctx.command = cmd->name;
@@ -296,14 +329,16 @@ int main(int argc, char** argv) {
     try {
         return cmd->run(args, ctx);
     } catch (const UsageError& e) {
-        std::fprintf(stderr, "facetex %s: error: %s\n%s", cmd->name.c_str(), e.what(),
+        std::fprintf(err_file(), "facetex %s: error: %s\n%s", cmd->name.c_str(), e.what(),
                      ("try 'facetex " + cmd->name + " --help'\n").c_str());
         return kExitUsage;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "facetex %s: error: out of memory\n", cmd->name.c_str());
+        std::fprintf(err_file(), "facetex %s: error: out of memory\n", cmd->name.c_str());
         return kExitData;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "facetex %s: error: %s\n", cmd->name.c_str(), e.what());
+        std::fprintf(err_file(), "facetex %s: error: %s\n", cmd->name.c_str(), e.what());
         return kExitData;
     }
 }
+
+}  // namespace facetex::cli

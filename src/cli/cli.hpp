@@ -11,6 +11,7 @@
 #include "facetex/common.hpp"
 #include "facetex/io.hpp"
 
+#include <cstdio>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -97,6 +98,19 @@ void exec_program(const std::string& path, const std::vector<std::string>& args)
 // Informational lines (unless --quiet) for what replacing an output directory did (io.hpp OutputDir):
 // staging leftovers removed, the old directory moved aside by --force, foreign entries carried over.
 void report_output_dir(const Context& ctx, const OutputDirOutcome& outcome, const std::string& out_dir);
+
+// The whole command line, argv[0] first (its value is not used): global options, then the command, which
+// runs here; returns the exit status (kExit*). What the CLI prints goes to `out_stream` and `err_stream`
+// (nullptr: stdout, stderr), both flushed before it returns. Re-entrant, so a test program can call it many times in one process
+// (tests/test_support.cpp with FACETEX_TEST_CLI_IN_PROCESS): it leaves no state behind (--threads and the
+// streams are put back on return; the command registry is only read), catches every exception, and never
+// exits the process. main() (src/cli/main.cpp) is this plus the huge-page re-exec.
+int run_main(const std::vector<std::string>& argv, std::FILE* out_stream = nullptr,
+             std::FILE* err_stream = nullptr);
+// The streams of the run_main call in progress: stdout and stderr unless it was given others. Every command
+// prints through these (out(), report(), Context), never to stdout or stderr by name.
+std::FILE* out_file();
+std::FILE* err_file();
 
 // Prints "facetex: " + e.to_string() to stderr and returns kExitData.
 int report(const Error& e);

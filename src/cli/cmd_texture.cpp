@@ -265,7 +265,7 @@ void print_camera_warnings(const Json& rep) {
     const Json* w = ch ? ch->find("warnings") : nullptr;
     if (!w || !w->is_array()) return;
     for (const Json& m : w->items())
-        if (m.is_string()) std::fputs(("facetex: warning: " + m.as_string() + " (--force)\n").c_str(), stderr);
+        if (m.is_string()) std::fputs(("facetex: warning: " + m.as_string() + " (--force)\n").c_str(), err_file());
 }
 
 // --align landmarks: the focal length(s) and each view's pin residual, e.g.
@@ -326,7 +326,7 @@ void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
             s += b;
         }
     }
-    std::fputs(s.c_str(), stderr);
+    std::fputs(s.c_str(), err_file());
 }
 
 int run(Args& args, Context& ctx) {
@@ -335,7 +335,7 @@ int run(Args& args, Context& ctx) {
         if (Status s = read_gains_file(*a.gains_file, a.job); !s) return report(s.error());
     // --quiet silences the automatic terminal line, not JSON lines asked for by name.
     ProgressRenderer shown(ctx.quiet && a.progress == ProgressMode::automatic ? ProgressMode::none : a.progress,
-                           stderr, "facetex texture");
+                           err_file(), "facetex texture");
     a.job.on_progress = shown.callback();
     OutputDirOutcome outcome;
     auto rep = run_texture_job(a.job, &outcome);
