@@ -1,0 +1,38 @@
+# Toolchain for the determinism matrix's wasm32 leg (Debian `emscripten` 3.1.6 + `node-acorn`; run with node):
+#   cmake -S . -B build-wasm32 -DCMAKE_TOOLCHAIN_FILE=tools/cmake/wasm32-emscripten.cmake -DFACETEX_PNG_ZLIB=stb \
+#         -DFACETEX_TEST_CLI_IN_PROCESS=ON
+# Emscripten's own platform file, then what facetex needs on top (each measured on Debian 12, emscripten 3.1.6, node 20):
+# * -fexceptions (compile and link): emscripten disables C++ exception catching by default; facetex reports
+#   errors as values but the CLI and Catch2 catch exceptions (std::bad_alloc, parse errors).
+# * no pthreads: the library's pool cannot create a thread and runs every loop on the caller (parallel.hpp),
+#   the same bytes; FACETEX_THREADS only names the count asked for.
+# * -sNODERAWFS=1: the program sees the real file system (the source tree's manifest, ../shared/data, /tmp).
+# * -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB: the LPS bakes need hundreds of MB; -sTOTAL_STACK=16MB.
+# * -sEXIT_RUNTIME=1: main's return value is node's exit status (CTest reads it).
+# * linking at -O2 runs emscripten's JS optimizer under node, which needs Debian's node-acorn on NODE_PATH
+#   (/usr/share/nodejs): the link step runs through `env NODE_PATH=...`.
+# * node 20 needs --no-experimental-fetch to load the .wasm next to the .js (its fetch() refuses file: URLs).
+# No libdeflate for wasm32 in Debian: configure with -DFACETEX_PNG_ZLIB=stb (the golden hashes are of pixels).
+set(EMSCRIPTEN_SYSTEM_PROCESSOR wasm32)
+include(/usr/share/emscripten/cmake/Modules/Platform/Emscripten.cmake)
+find_program(FACETEX_NODE NAMES node nodejs REQUIRED)
+set(CMAKE_CROSSCOMPILING_EMULATOR ${FACETEX_NODE} --no-experimental-fetch CACHE STRING "" FORCE)
+set(CMAKE_C_FLAGS_INIT "-fexceptions")
+set(CMAKE_CXX_FLAGS_INIT "-fexceptions")
+set(CMAKE_EXE_LINKER_FLAGS_INIT
+    "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1")
+set(CMAKE_C_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
+set(CMAKE_CXX_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
+# The header-only dependencies through a folder of links, as in aarch64-linux-gnu.cmake (never the host's
+# /usr/include, whose glibc headers are not emscripten's musl).
+set(_xinc ${CMAKE_BINARY_DIR}/cross-include)
+file(MAKE_DIRECTORY ${_xinc})
+foreach(_d glm stb catch2)
+  if(NOT EXISTS ${_xinc}/${_d})
+    file(CREATE_LINK /usr/include/${_d} ${_xinc}/${_d} SYMBOLIC)
+  endif()
+endforeach()
+set(FACETEX_GLM_INCLUDE ${_xinc} CACHE PATH "" FORCE)
+set(FACETEX_STB_INCLUDE ${_xinc}/stb CACHE PATH "" FORCE)
+set(FACETEX_CATCH2_INCLUDE ${_xinc} CACHE PATH "" FORCE)
+set(FACETEX_CATCH_CMAKE_DIR /usr/lib/cmake/Catch2 CACHE PATH "" FORCE)
