@@ -18,7 +18,7 @@ int hardware_threads();
 // set_default_threads (the CLI's --threads), else $FACETEX_THREADS (1..1024), else hardware_threads().
 int default_threads();
 // Sets that value (n <= 0: none, back to $FACETEX_THREADS or the hardware) and returns the previous one (0 when
-// none was set), so a caller that runs the CLI in its own process can put it back (tests/test_support.cpp).
+// none was set), so a caller can put it back (the CLI's run_main does after --threads: src/cli/cli.hpp).
 int set_default_threads(int n);
 
 // Calls fn(i) for every i in [0, count) using up to `threads` threads (0 = default_threads()). Items are
