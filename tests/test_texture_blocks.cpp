@@ -136,3 +136,79 @@ TEST_CASE("contact sheet of the panels' thumbnails is the same sheet byte for by
     }
     CHECK(contact_sheet(panels, 4, 64, 48).data == contact_sheet(thumbs, 4, 64, 48).data);
 }
+
+namespace {
+
+// A 71×45 RGB fixture (a fixed LCG) whose mask has scattered points and a few solid blocks, so gutters meet.
+void gutter_fixture(Image& img, Image& mask) {
+    img = Image(71, 45, 3);
+    mask = Image(71, 45, 1);
+    std::uint32_t s = 987654321u;
+    auto next = [&]() {
+        s = s * 1664525u + 1013904223u;
+        return s >> 8;
+    };
+    for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<std::uint8_t>(next() & 255u);
+    for (int y = 0; y < 45; ++y)
+        for (int x = 0; x < 71; ++x) {
+            const bool block = (x > 5 && x < 19 && y > 3 && y < 15) || (x > 40 && x < 44 && y > 20);
+            if (block || next() % 97 == 0) mask.pixel(x, y)[0] = 255;
+        }
+}
+
+// SPEC.md §6.8's dilation as written: pass by pass, each reading a snapshot of the previous pass.
+void dilate_by_passes(Image& img, Image& mask, int passes) {
+    for (int p = 0; p < passes; ++p) {
+        const Image snap = img, snap_mask = mask;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x) {
+                if (snap_mask.pixel(x, y)[0]) continue;
+                int sum[3] = {0, 0, 0}, n = 0;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int xx = x + dx, yy = y + dy;
+                        if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= img.width || yy >= img.height ||
+                            !snap_mask.pixel(xx, yy)[0])
+                            continue;
+                        for (int k = 0; k < 3; ++k) sum[k] += snap.pixel(xx, yy)[k];
+                        ++n;
+                    }
+                if (!n) continue;
+                for (int k = 0; k < 3; ++k) img.pixel(x, y)[k] = static_cast<std::uint8_t>((sum[k] + n / 2) / n);
+                mask.pixel(x, y)[0] = 255;
+            }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("dilate_gutter by rows equals the pass-by-pass definition - for any thread count", "[texture]") {
+    Image img0, mask0;
+    gutter_fixture(img0, mask0);
+    for (int passes : {1, 2, 3, 8, 40}) {
+        Image ref = img0, ref_mask = mask0;
+        dilate_by_passes(ref, ref_mask, passes);
+        for (int threads : {1, 2, 3}) {
+            INFO("passes " << passes << ", threads " << threads);
+            Image img = img0, mask = mask0;
+            dilate_gutter(img, mask, passes, threads);
+            CHECK(img.data == ref.data);
+            CHECK(mask.data == ref_mask.data);
+        }
+    }
+}
+
+TEST_CASE("push_pull_fill gives the same bytes on 1, 2 and 3 threads", "[texture]") {
+    Image img0, mask0;
+    gutter_fixture(img0, mask0);
+    Image one = img0;
+    REQUIRE(push_pull_fill(one, mask0, 1));
+    for (std::size_t i = 0; i < mask0.data.size(); ++i)
+        if (mask0.data[i])
+            for (int k = 0; k < 3; ++k) REQUIRE(one.data[i * 3 + k] == img0.data[i * 3 + k]);  // valid texels kept
+    for (int threads : {2, 3}) {
+        Image img = img0;
+        REQUIRE(push_pull_fill(img, mask0, threads));
+        CHECK(img.data == one.data);
+    }
+}

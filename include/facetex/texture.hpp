@@ -30,14 +30,16 @@ class Progress;  // progress.hpp
 // Gutter dilation: `iterations` passes; in each pass every texel with mask == 0 that has at least one
 // 8-neighbour with mask != 0 (as of the start of the pass) takes the rounded mean of those neighbours'
 // colours, per channel: (sum + count/2) / count, and becomes valid. Edits img and mask in place.
-// Contract: img and mask same size, mask 1 channel.
-void dilate_gutter(Image& img, Image& mask, int iterations);
+// Contract: img and mask same size, mask 1 channel. Rows on up to `threads` threads (0 = default_threads());
+// the same bytes for any count.
+void dilate_gutter(Image& img, Image& mask, int iterations, int threads = 1);
 
 // Push-pull fill: every texel with mask == 0 gets a value interpolated from the valid texels around it
 // (pyramid of rounded means of valid 2×2 children, then bilinear pull with weights 9/3/3/1 over 16 from the
 // coarser level). Valid texels are never changed. When the mask has no valid texel the image is left as is
-// and false is returned.
-bool push_pull_fill(Image& img, const Image& mask);
+// and false is returned. Rows of each level on up to `threads` threads (0 = default_threads()); the same
+// bytes for any count.
+bool push_pull_fill(Image& img, const Image& mask, int threads = 1);
 
 // 3×3 (8-neighbour) binary erosion, `radius` times; pixels outside the image count as off.
 Image erode_mask(const Image& mask, int radius);

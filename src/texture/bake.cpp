@@ -98,7 +98,7 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     if (Status st = check_manual_gains(o.manual_gains.size(), cache.NV); !st) return st.error();
     BakeResult res;
     BakeReport& rep = res.report;
-    measure_coverage(cache, res);
+    measure_coverage(cache, res, o.threads);
     rep.delight = cache.delight;
     res.view_shading = cache.view_shading;
     res.shading = cache.shading;
@@ -108,7 +108,7 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     auto gains = solve_view_gains(cache, o);  // D. §6.6
     if (!gains) return gains.error();
     rep.gains = gains->gains;
-    const OverlapDeltaE de = overlap_delta_e(cache, gains->applied);
+    const OverlapDeltaE de = overlap_delta_e(cache, gains->applied, o.threads);
     rep.seam_delta_e_before = de.before;
     rep.seam_delta_e_after = de.after;
     progress_advance(o.progress, bake_step_units(cache.T));  // the last units of "bake"
@@ -119,11 +119,11 @@ Result<BakeResult> finish_bake(const BakeCache& cache, const BakeOptions& option
     res.texture = std::move(fused->texture);
     rep.blend_levels = fused->levels;
     progress_advance(o.progress);
-    draw_source_maps(cache, weights, res);  // G. figures, seams, holes and gutters (§6.8)
-    rep.seams = texel_seams(cache, weights, res.texture);
+    draw_source_maps(cache, weights, res, o.threads);  // G. figures, seams, holes and gutters (§6.8)
+    rep.seams = texel_seams(cache, weights, res.texture, o.threads);
     progress_advance(o.progress);
-    fill_holes_and_gutters(res.texture, res.seen_mask, o.gutter_px);
-    count_filled_and_green(res);
+    fill_holes_and_gutters(res.texture, res.seen_mask, o.gutter_px, o.threads);
+    count_filled_and_green(res, o.threads);
     progress_advance(o.progress);
     return res;
 }

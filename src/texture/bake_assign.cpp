@@ -4,6 +4,9 @@
 // the thesis' method: the view of the triangle's part.
 #include "bake_internal.hpp"
 
+#include "facetex/parallel.hpp"
+#include "facetex/prefault.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -207,8 +210,13 @@ std::vector<std::uint16_t> assign_view_weights(const BakeCache& cache, const Bak
     rep.view_triangles.assign(cache.NV, 0);
     if (o.thesis) return thesis_weights(cache, *o.thesis, rep);
     if (o.assign == ViewAssign::weighted) {
-        std::vector<std::uint16_t> weights(cache.texels * cache.NV, 0);
-        for (std::size_t i = 0; i < cache.texels * cache.NV; ++i) weights[i] = cache.samples[i].w;
+        std::vector<std::uint16_t> weights;
+        assign_prefaulted(weights, cache.texels * cache.NV, std::uint16_t(0), o.threads);  // prefault.hpp
+        const std::size_t row = static_cast<std::size_t>(cache.T) * cache.NV;  // one texel row's weights
+        parallel_for(cache.T, o.threads, [&](std::int64_t y) {
+            for (std::size_t i = static_cast<std::size_t>(y) * row; i < static_cast<std::size_t>(y + 1) * row; ++i)
+                weights[i] = cache.samples[i].w;
+        });
         return weights;
     }
     return best_view_weights(cache, o, applied, rep);

@@ -3,6 +3,7 @@
 #include "bake_internal.hpp"
 
 #include "facetex/parallel.hpp"
+#include "facetex/prefault.hpp"
 
 namespace facetex {
 namespace bake {
@@ -22,7 +23,12 @@ Image weighted_mean(const BakeCache& cache, const std::vector<std::uint16_t>& we
                     const std::vector<LayerGain>& applied, int threads) {
     const int T = cache.T;
     const std::size_t NV = cache.NV;
-    Image texture(T, T, 3);
+    Image texture;
+    texture.width = T;
+    texture.height = T;
+    texture.channels = 3;
+    assign_prefaulted(texture.data, static_cast<std::size_t>(T) * static_cast<std::size_t>(T) * 3, std::uint8_t(0),
+                      threads);  // prefault.hpp
     parallel_for(T, threads, [&](std::int64_t row) {
         const std::size_t r0 = static_cast<std::size_t>(row) * static_cast<std::size_t>(T);
         for (std::size_t i = r0; i < r0 + static_cast<std::size_t>(T); ++i) {
@@ -48,7 +54,7 @@ struct ViewLayer {
     ImageT<std::uint16_t> mask;
 };
 ViewLayer view_layer(const BakeCache& cache, const std::vector<std::uint16_t>& weights, const LayerGain& gain,
-                     std::size_t v) {
+                     std::size_t v, int threads) {
     const int T = cache.T;
     const std::size_t NV = cache.NV;
     Image L(T, T, 3), valid(T, T, 1);
@@ -62,7 +68,7 @@ ViewLayer view_layer(const BakeCache& cache, const std::vector<std::uint16_t>& w
     }
     // Low bands of a layer reach beyond where it has data: fill those texels smoothly so they do not
     // bleed black into the blend.
-    push_pull_fill(L, valid);
+    push_pull_fill(L, valid, threads);
     return ViewLayer{std::move(L), std::move(M)};
 }
 
@@ -71,7 +77,7 @@ Result<FusedTexture> blend_view_layers(const BakeCache& cache, const std::vector
     const std::size_t NV = cache.NV;
     std::vector<ViewLayer> layers;
     layers.reserve(NV);
-    for (std::size_t v = 0; v < NV; ++v) layers.push_back(view_layer(cache, weights, applied[v], v));
+    for (std::size_t v = 0; v < NV; ++v) layers.push_back(view_layer(cache, weights, applied[v], v, threads));
     std::vector<BlendLayer> bl(NV);
     for (std::size_t v = 0; v < NV; ++v) {
         bl[v].image = layers[v].image.view();
@@ -100,13 +106,16 @@ Result<FusedTexture> fuse_views(const BakeCache& cache, const std::vector<std::u
     return out;
 }
 
-void fill_holes_and_gutters(Image& texture, const Image& seen_mask, int gutter_px) {
-    const std::size_t texels = seen_mask.data.size();
+void fill_holes_and_gutters(Image& texture, const Image& seen_mask, int gutter_px, int threads) {
+    const int T = seen_mask.height;
+    const std::size_t W = static_cast<std::size_t>(seen_mask.width);
     Image filled = seen_mask;
-    for (std::size_t i = 0; i < texels; ++i)
-        if (!filled.data[i]) texture.data[i * 3] = texture.data[i * 3 + 1] = texture.data[i * 3 + 2] = 0;
-    dilate_gutter(texture, filled, gutter_px);
-    push_pull_fill(texture, filled);
+    parallel_for(T, threads, [&](std::int64_t row) {
+        for (std::size_t i = static_cast<std::size_t>(row) * W; i < static_cast<std::size_t>(row + 1) * W; ++i)
+            if (!filled.data[i]) texture.data[i * 3] = texture.data[i * 3 + 1] = texture.data[i * 3 + 2] = 0;
+    });
+    dilate_gutter(texture, filled, gutter_px, threads);
+    push_pull_fill(texture, filled, threads);
 }
 
 }  // namespace bake

@@ -2,6 +2,10 @@
 // well, and the colour difference between views before and after them (report only).
 #include "bake_internal.hpp"
 
+#include "facetex/parallel.hpp"
+
+#include <algorithm>
+
 namespace facetex {
 namespace bake {
 
@@ -9,6 +13,9 @@ namespace {
 
 // Only well-seen samples inform the gains and the overlap ΔE.
 constexpr std::uint16_t kStrong = kWeightOne / 8;
+
+// The texels of one parallel item (a fixed size: the split never depends on the thread count).
+constexpr std::size_t kBandTexels = std::size_t(1) << 15;
 
 // Per pair of views (a < b) the mean sample of each over the texels both see well: integer sums of both
 // views' samples in texel order, then one division each. The thesis' projection has no visibility: there
@@ -19,23 +26,41 @@ std::vector<OverlapStat> overlap_means(const BakeCache& cache, const BakeOptions
         std::uint64_t n = 0;
         std::uint64_t si[3] = {0, 0, 0}, sj[3] = {0, 0, 0};
     };
-    std::vector<PairSum> pairs(NV * NV);
-    for (std::size_t i = 0; i < cache.texels; ++i) {
-        if (o.thesis && !cache.near_split[i]) continue;
-        const Sample* s = &cache.samples[i * NV];
-        for (std::size_t a = 0; a < NV; ++a) {
-            if (s[a].w < kStrong) continue;
-            for (std::size_t b = a + 1; b < NV; ++b) {
-                if (s[b].w < kStrong) continue;
-                PairSum& p = pairs[a * NV + b];
-                ++p.n;
-                for (int k = 0; k < 3; ++k) {
-                    p.si[k] += s[a].rgb[k];
-                    p.sj[k] += s[b].rgb[k];
+    // Bands of texels on up to o.threads threads, each with its own sums, added in band order (integers:
+    // exact, so the same for any thread count).
+    const std::int64_t bands = static_cast<std::int64_t>((cache.texels + kBandTexels - 1) / kBandTexels);
+    std::vector<std::vector<PairSum>> band_pairs(static_cast<std::size_t>(bands));
+    parallel_for(bands, o.threads, [&](std::int64_t band) {
+        std::vector<PairSum>& pairs = band_pairs[static_cast<std::size_t>(band)];
+        pairs.assign(NV * NV, PairSum{});
+        const std::size_t i0 = static_cast<std::size_t>(band) * kBandTexels;
+        const std::size_t i1 = std::min(cache.texels, i0 + kBandTexels);
+        for (std::size_t i = i0; i < i1; ++i) {
+            if (o.thesis && !cache.near_split[i]) continue;
+            const Sample* s = &cache.samples[i * NV];
+            for (std::size_t a = 0; a < NV; ++a) {
+                if (s[a].w < kStrong) continue;
+                for (std::size_t b = a + 1; b < NV; ++b) {
+                    if (s[b].w < kStrong) continue;
+                    PairSum& p = pairs[a * NV + b];
+                    ++p.n;
+                    for (int k = 0; k < 3; ++k) {
+                        p.si[k] += s[a].rgb[k];
+                        p.sj[k] += s[b].rgb[k];
+                    }
                 }
             }
         }
-    }
+    });
+    std::vector<PairSum> pairs(NV * NV);
+    for (const std::vector<PairSum>& bp : band_pairs)
+        for (std::size_t q = 0; q < NV * NV; ++q) {
+            pairs[q].n += bp[q].n;
+            for (int k = 0; k < 3; ++k) {
+                pairs[q].si[k] += bp[q].si[k];
+                pairs[q].sj[k] += bp[q].sj[k];
+            }
+        }
     std::vector<OverlapStat> stats;
     for (std::size_t a = 0; a < NV; ++a)
         for (std::size_t b = a + 1; b < NV; ++b) {
@@ -90,25 +115,39 @@ Result<ViewGains> solve_view_gains(const BakeCache& cache, const BakeOptions& o)
     return out;
 }
 
-OverlapDeltaE overlap_delta_e(const BakeCache& cache, const std::vector<LayerGain>& applied) {
+OverlapDeltaE overlap_delta_e(const BakeCache& cache, const std::vector<LayerGain>& applied, int threads) {
     const std::size_t NV = cache.NV;
+    // Every 61st texel: a fixed subsample (report only). The ΔE terms per band of texels (in parallel), then
+    // added in texel order on one thread: the same binary64 sums as one loop.
+    constexpr std::size_t kStep = 61;
+    const std::int64_t bands = static_cast<std::int64_t>((cache.texels + kBandTexels - 1) / kBandTexels);
+    std::vector<std::vector<std::array<double, 2>>> terms(static_cast<std::size_t>(bands));
+    parallel_for(bands, threads, [&](std::int64_t band) {
+        std::vector<std::array<double, 2>>& out = terms[static_cast<std::size_t>(band)];
+        const std::size_t i0 = static_cast<std::size_t>(band) * kBandTexels;
+        const std::size_t i1 = std::min(cache.texels, i0 + kBandTexels);
+        for (std::size_t i = ((i0 + kStep - 1) / kStep) * kStep; i < i1; i += kStep) {
+            const Sample* s = &cache.samples[i * NV];
+            for (std::size_t a = 0; a < NV; ++a)
+                for (std::size_t b = a + 1; b < NV; ++b) {
+                    if (s[a].w < kStrong || s[b].w < kStrong) continue;
+                    std::uint8_t ca[3], cb[3];
+                    for (int k = 0; k < 3; ++k) {
+                        ca[k] = apply_gain(s[a].rgb[k], applied[a].q[static_cast<std::size_t>(k)]);
+                        cb[k] = apply_gain(s[b].rgb[k], applied[b].q[static_cast<std::size_t>(k)]);
+                    }
+                    out.push_back({delta_e76(s[a].rgb, s[b].rgb), delta_e76(ca, cb)});
+                }
+        }
+    });
     double before = 0.0, after = 0.0;
     std::uint64_t n = 0;
-    for (std::size_t i = 0; i < cache.texels; i += 61) {  // every 61st texel: a fixed subsample (report only)
-        const Sample* s = &cache.samples[i * NV];
-        for (std::size_t a = 0; a < NV; ++a)
-            for (std::size_t b = a + 1; b < NV; ++b) {
-                if (s[a].w < kStrong || s[b].w < kStrong) continue;
-                before += delta_e76(s[a].rgb, s[b].rgb);
-                std::uint8_t ca[3], cb[3];
-                for (int k = 0; k < 3; ++k) {
-                    ca[k] = apply_gain(s[a].rgb[k], applied[a].q[static_cast<std::size_t>(k)]);
-                    cb[k] = apply_gain(s[b].rgb[k], applied[b].q[static_cast<std::size_t>(k)]);
-                }
-                after += delta_e76(ca, cb);
-                ++n;
-            }
-    }
+    for (const auto& band : terms)
+        for (const auto& t : band) {
+            before += t[0];
+            after += t[1];
+            ++n;
+        }
     OverlapDeltaE out;
     out.before = n ? before / static_cast<double>(n) : 0.0;
     out.after = n ? after / static_cast<double>(n) : 0.0;

@@ -134,7 +134,8 @@ BakeOptions fusing_options(const BakeOptions& prepared, const BakeOptions& optio
 
 // bake_report.cpp: res.atlas_mask and res.seen_mask, and the report's atlas_texels, visible_texels,
 // seen_texels, view_texels (the view with the largest sample weight, lowest index on ties), coverage.
-void measure_coverage(const BakeCache& cache, BakeResult& res);
+// Bands of texel rows on up to `threads` threads, counts added in band order (exact integers).
+void measure_coverage(const BakeCache& cache, BakeResult& res, int threads);
 
 // bake_gains.cpp
 struct ViewGains {
@@ -148,7 +149,8 @@ struct OverlapDeltaE {
 };
 // Seam colour difference: mean CIE76 ΔE between every two views that both see a texel well (w ≥ 65535/8),
 // over a fixed subsample of the texels, before and after the gains (report only).
-OverlapDeltaE overlap_delta_e(const BakeCache& cache, const std::vector<LayerGain>& applied);
+// The ΔE terms are computed in bands on up to `threads` threads and summed in texel order, as one thread would.
+OverlapDeltaE overlap_delta_e(const BakeCache& cache, const std::vector<LayerGain>& applied, int threads);
 
 // bake_assign.cpp
 // §6.7: the weight of every view at every texel (texels × NV, 0 = unused): the thesis' parts, the samples'
@@ -179,17 +181,22 @@ struct FusedTexture {
 Result<FusedTexture> fuse_views(const BakeCache& cache, const std::vector<std::uint16_t>& weights,
                                 const std::vector<LayerGain>& applied, const BakeOptions& o);
 // §6.8: texels outside seen_mask are cleared, then filled by gutter dilation and push-pull.
-void fill_holes_and_gutters(Image& texture, const Image& seen_mask, int gutter_px);
+// Rows on up to `threads` threads (the same bytes for any count).
+void fill_holes_and_gutters(Image& texture, const Image& seen_mask, int gutter_px, int threads);
 
 // bake_report.cpp
 // res.source_map (the palette colour of the view with the largest weight) and res.weight_map (that weight
 // scaled to 0..255).
-void draw_source_maps(const BakeCache& cache, const std::vector<std::uint16_t>& weights, BakeResult& res);
+// Rows on up to `threads` threads.
+void draw_source_maps(const BakeCache& cache, const std::vector<std::uint16_t>& weights, BakeResult& res,
+                      int threads);
 // The colour step across the seams between dominant views, before (raw samples) and in `texture`.
+// The ΔE terms in bands of rows on up to `threads` threads, summed in texel order as one thread would.
 std::vector<SeamReport> texel_seams(const BakeCache& cache, const std::vector<std::uint16_t>& weights,
-                                    const Image& texture);
+                                    const Image& texture, int threads);
 // The report's filled_texels and green_texels, from the final texture.
-void count_filled_and_green(BakeResult& res);
+// Bands on up to `threads` threads, counts added in band order.
+void count_filled_and_green(BakeResult& res, int threads);
 
 }  // namespace bake
 }  // namespace facetex

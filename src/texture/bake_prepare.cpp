@@ -11,6 +11,7 @@
 #include "register.hpp"
 
 #include "facetex/parallel.hpp"
+#include "facetex/prefault.hpp"
 #include "facetex/progress.hpp"
 #include "facetex/raster.hpp"
 
@@ -129,8 +130,8 @@ Result<UvAtlas> rasterize_atlas(const Mesh& mesh, int T, int threads) {
     Status st = render(uv, rp, atlas);
     if (!st) return st.error();
     const std::size_t texels = static_cast<std::size_t>(T) * T;
-    out.texel_tri.assign(texels, kNoIndex);
-    out.texel_copy.assign(texels, kNoIndex);
+    assign_prefaulted(out.texel_tri, texels, kNoIndex, threads);  // prefault.hpp
+    assign_prefaulted(out.texel_copy, texels, kNoIndex, threads);
     for (std::size_t i = 0; i < texels; ++i)
         if (atlas.triangle_id[i] != kNoIndex) {
             out.texel_copy[i] = atlas.triangle_id[i];
@@ -161,45 +162,63 @@ double eye_distance_of_depth(const glm::dmat4& proj, double d) {
     return B / (zn + A);
 }
 
-// Two-pass 3-4 chamfer distance (in thirds of a pixel) to the nearest pixel with bad != 0, capped.
-std::vector<std::uint16_t> chamfer_distance(const std::vector<std::uint8_t>& bad, int w, int h, int cap) {
+// The 3-4 chamfer distance (in thirds of a pixel) to the nearest pixel with bad != 0, capped: the length of
+// the shortest 8-neighbour path, axial steps 3, diagonal steps 4. For an offset (dx, dy) that is
+// 3·max(|dx|, |dy|) + min(|dx|, |dy|) (the diagonal steps first); a path of that length stays inside the
+// offset's bounding box, hence inside the photo. This is what the classic two raster scans give exactly
+// (the definition, SPEC.md §6.5), computed here by rows on up to `threads` threads: per row the horizontal
+// distance h to the nearest bad pixel of that row (capped), then per pixel the minimum over the rows within
+// the cap of 3·max(h, |dy|) + min(h, |dy|), which rises with h, so the nearest bad pixel of each row is the
+// only one to try. Rows farther than cap/3 cannot beat the cap.
+std::vector<std::uint16_t> chamfer_distance(const std::vector<std::uint8_t>& bad, int w, int h, int cap,
+                                            int threads) {
     std::vector<std::uint16_t> d(bad.size());
-    for (std::size_t i = 0; i < bad.size(); ++i) d[i] = bad[i] ? 0 : static_cast<std::uint16_t>(cap);
-    auto at = [&](int x, int y) -> std::uint16_t& { return d[static_cast<std::size_t>(y) * w + x]; };
-    auto relax = [&](int x, int y, int nx, int ny, int cost) {
-        if (nx < 0 || ny < 0 || nx >= w || ny >= h) return;
-        const int v = at(nx, ny) + cost;
-        if (v < at(x, y)) at(x, y) = static_cast<std::uint16_t>(v);
-    };
-    for (int y = 0; y < h; ++y)
+    std::vector<int> hd(bad.size());
+    const int none = w + h + cap;  // no bad pixel in the row: farther than any cap can see
+    parallel_for(h, threads, [&](std::int64_t yy) {
+        const std::size_t r = static_cast<std::size_t>(yy) * static_cast<std::size_t>(w);
+        int run = none;
         for (int x = 0; x < w; ++x) {
-            relax(x, y, x - 1, y, 3);
-            relax(x, y, x, y - 1, 3);
-            relax(x, y, x - 1, y - 1, 4);
-            relax(x, y, x + 1, y - 1, 4);
+            run = bad[r + x] ? 0 : std::min(run + 1, none);
+            hd[r + x] = run;
         }
-    for (int y = h - 1; y >= 0; --y)
+        run = none;
         for (int x = w - 1; x >= 0; --x) {
-            relax(x, y, x + 1, y, 3);
-            relax(x, y, x, y + 1, 3);
-            relax(x, y, x + 1, y + 1, 4);
-            relax(x, y, x - 1, y + 1, 4);
+            run = bad[r + x] ? 0 : std::min(run + 1, none);
+            hd[r + x] = std::min(hd[r + x], run);
         }
+    });
+    auto cost = [](int a, int b) { return a >= b ? (3 * a) + b : (3 * b) + a; };
+    parallel_for(h, threads, [&](std::int64_t yy) {
+        const int y = static_cast<int>(yy);
+        const std::size_t r = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        for (int x = 0; x < w; ++x) {
+            int best = std::min(cap, 3 * hd[r + x]);
+            for (int dy = 1; 3 * dy < best; ++dy) {  // a row dy away costs at least 3·dy
+                if (y - dy >= 0) best = std::min(best, cost(hd[r - static_cast<std::size_t>(dy) * w + x], dy));
+                if (y + dy < h) best = std::min(best, cost(hd[r + static_cast<std::size_t>(dy) * w + x], dy));
+            }
+            d[r + x] = static_cast<std::uint16_t>(best);
+        }
+    });
     return d;
 }
 
 // Photo pixels no sample may come from: matte < matte_min, no surface (pinhole cameras only), or a depth
 // step of more than 4·depth_tol to the right or lower neighbour; then the right and lower neighbours of each
-// such pixel too. 1 = unusable.
+// such pixel too. 1 = unusable. Rows on up to `threads` threads (each writes only its own pixels).
 std::vector<std::uint8_t> unusable_pixels(const Image& matte, const Framebuffer& fb, const glm::dmat4& proj,
                                           const BakeOptions& o, double depth_tol) {
     const int W = fb.width(), H = fb.height();
     std::vector<std::uint8_t> bad(static_cast<std::size_t>(W) * H, 0);
     std::vector<double> dist_eye(bad.size(), 0.0);
-    for (std::size_t i = 0; i < bad.size(); ++i)
-        dist_eye[i] = fb.triangle_id[i] == kNoIndex ? 0.0 : eye_distance_of_depth(proj, fb.depth[i]);
+    parallel_for(H, o.threads, [&](std::int64_t y) {
+        for (std::size_t i = static_cast<std::size_t>(y) * W; i < static_cast<std::size_t>(y + 1) * W; ++i)
+            dist_eye[i] = fb.triangle_id[i] == kNoIndex ? 0.0 : eye_distance_of_depth(proj, fb.depth[i]);
+    });
     const double step = 4.0 * depth_tol;  // a depth step larger than this between neighbours is an occlusion edge
-    for (int y = 0; y < H; ++y)
+    parallel_for(H, o.threads, [&](std::int64_t yy) {
+        const int y = static_cast<int>(yy);
         for (int x = 0; x < W; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * W + x;
             bool b = matte.data[i] < o.matte_min || (!o.thesis && fb.triangle_id[i] == kNoIndex);
@@ -211,14 +230,17 @@ std::vector<std::uint8_t> unusable_pixels(const Image& matte, const Framebuffer&
                 b = true;
             if (b) bad[i] = 1;
         }
-    // Mark both sides of a depth step: the far side of an occlusion edge is the risky one.
-    std::vector<std::uint8_t> bad2 = bad;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x)
-            if (bad[static_cast<std::size_t>(y) * W + x]) {
-                if (x + 1 < W) bad2[static_cast<std::size_t>(y) * W + x + 1] = 1;
-                if (y + 1 < H) bad2[static_cast<std::size_t>(y + 1) * W + x] = 1;
-            }
+    });
+    // Mark both sides of a depth step: the far side of an occlusion edge is the risky one. A pixel is
+    // unusable when it, its left or its upper neighbour is.
+    std::vector<std::uint8_t> bad2(bad.size(), 0);
+    parallel_for(H, o.threads, [&](std::int64_t yy) {
+        const int y = static_cast<int>(yy);
+        for (int x = 0; x < W; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + x;
+            bad2[i] = (bad[i] || (x > 0 && bad[i - 1]) || (y > 0 && bad[i - W])) ? 1 : 0;
+        }
+    });
     return bad2;
 }
 
@@ -242,7 +264,7 @@ Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t 
         if (!st) return Error(in.name, st.error().message);
     }
     d.dist = chamfer_distance(unusable_pixels(in.matte, d.fb, d.proj, o, depth_tol), in.camera.width,
-                              in.camera.height, 3 * o.feather_px);
+                              in.camera.height, 3 * o.feather_px, o.threads);
     d.photo = make_texture(in.photo.view());
     return d;
 }
@@ -476,8 +498,9 @@ TexelSamples sample_texels(const Mesh& mesh, const UvAtlas& atlas, const std::ve
     const int cap = 3 * o.feather_px;
     const std::vector<glm::dvec3> normals = vertex_normals(mesh);
     TexelSamples out;
-    out.samples.resize(texels * NV);
-    out.visible.assign(texels, 0);
+    // The samples' 75 MB (2048², 3 views) faulted in on the loop's threads first (prefault.hpp).
+    assign_prefaulted(out.samples, texels * NV, Sample{{0, 0, 0}, 0}, o.threads);
+    assign_prefaulted(out.visible, texels, std::uint8_t(0), o.threads);
     out.near_split.assign(o.thesis ? texels : 0, 0);
     const double inv_T = 1.0 / static_cast<double>(T);
     if (o.registration == ViewRegistration::automatic && !o.thesis)
