@@ -283,3 +283,52 @@ TEST_CASE("align_silhouette advances its progress by exactly silhouette_progress
     CHECK(dones[1] == 4);
     CHECK(dones.back() == total);
 }
+
+TEST_CASE("texture --deform warp --progress json: a warp stage after segment - one unit per view - same outputs", "[job][fit]") {
+    test::TempDir dir;
+    const std::string cap = dir.file("cap");
+    auto s = run_cli({"--quiet", "synth", "--procedural", "--size", "128", "--supersample", "1", "--template-deform",
+                      "1", "-o", cap});
+    INFO(s.err);
+    REQUIRE(s.exit_code == 0);
+    auto job = [&](const std::string& out) {
+        return std::vector<std::string>{"texture", "--mesh", cap + "/template.obj", "--left", cap + "/left.png",
+                                        "--front", cap + "/front.png", "--right", cap + "/right.png", "--align",
+                                        "landmarks", "--landmarks", cap + "/template_pins.json", "--texture-size",
+                                        "128", "--figures", "none", "--turntable", "0", "--render-size", "64",
+                                        "--deform", "warp", "-o", out};
+    };
+    std::vector<std::string> plain = job(dir.file("plain"));
+    plain.insert(plain.begin(), {"--quiet", "--threads", "1"});
+    auto p = run_cli(plain, 600);
+    INFO(p.err);
+    REQUIRE(p.exit_code == 0);
+    CHECK(p.err.find('{') == std::string::npos);  // no progress unasked
+
+    std::vector<std::string> json = job(dir.file("json"));
+    json.insert(json.begin(), {"--quiet", "--threads", "2"});
+    json.insert(json.end(), {"--progress", "json"});
+    auto r = run_cli(json, 600);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    std::vector<std::string> order;
+    std::vector<std::int64_t> warp_dones;
+    for (const std::string& t : lines_of(r.err)) {
+        const Line l = parse_line(t);
+        if (order.empty() || order.back() != l.stage) order.push_back(l.stage);
+        if (l.stage == "warp") {
+            CHECK(l.total == 3);
+            warp_dones.push_back(l.done);
+        }
+    }
+    CHECK(order == std::vector<std::string>{"load", "segment", "warp", "bake", "blend", "renders"});
+    CHECK(warp_dones == std::vector<std::int64_t>{0, 1, 2, 3});
+    // Progress and the thread count change no output byte.
+    const std::vector<std::string> files = files_under(dir.file("plain"));
+    CHECK(files == files_under(dir.file("json")));
+    for (const std::string& f : files) {
+        INFO(f);
+        if (f == "report.json") CHECK(stable_report(dir.file("plain")) == stable_report(dir.file("json")));
+        else CHECK(test::read_text(dir.file("plain") + "/" + f) == test::read_text(dir.file("json") + "/" + f));
+    }
+}

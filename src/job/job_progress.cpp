@@ -8,6 +8,7 @@ namespace facetex::job_steps {
 std::vector<std::string> job_progress_plan(const TextureJob& job) {
     std::vector<std::string> plan = {"load", "segment"};
     if (job.align == AlignMode::silhouette) plan.push_back("align");
+    if (deform_mode(job) == DeformMode::warp) plan.push_back("warp");
     // The bake's options as bake_views sets them, as far as its stages depend on them.
     BakeOptions bo = job.bake;
     const ThesisBake thesis;

@@ -160,13 +160,15 @@ Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>&
 // the view's pins (resolved as the camera fit resolves them) at their template points' projection through the
 // view's camera, pulled to their photo pixels, and the matte's contour anchors. Returns report.json "warp".
 // Errors: no pins (--align landmarks), a singular spline (the view named). One task per view (run_tasks).
+// progress: begins "warp", one unit per view warped (job_progress.hpp).
 struct JobWarp {
     Json json;                                   // report.json "warp"
     std::vector<Image> before;                   // per view: the photo before the warp
     std::vector<PhotoWarpResult> views;          // per view: the warp (grid empty when not warped)
     std::vector<std::vector<glm::dvec2>> template_px, photo_px;  // per view: the pins' two positions
 };
-Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views);
+Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
+                           Progress* progress);
 // --figures all: figures/warp_<view>.png per view (the photo before the warp, the warp's image of a 32 px grid
 // of the template's frame in yellow, each pin's template position green joined to its photo pixel red);
 // appends their names to warp.json "figures". Measurement only: no other output depends on them.

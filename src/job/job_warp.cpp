@@ -4,11 +4,13 @@
 #include "job_steps.hpp"
 
 #include "facetex/landmarks.hpp"
+#include "facetex/progress.hpp"
 #include "facetex/project.hpp"
 #include "facetex/warp.hpp"
 
 #include <glm/mat4x4.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace facetex::job_steps {
@@ -29,7 +31,8 @@ bool project_gl(const Camera& c, const glm::dvec3& p, glm::dvec2& px) {
 
 }  // namespace
 
-Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views) {
+Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
+                           Progress* progress) {
     if (job.align != AlignMode::landmarks || job.landmarks_path.empty())
         return Error("--deform warp needs pins: --align landmarks --landmarks L.json");
     // The pins as the camera fit resolved them (the same file, map and rules: job_cameras.cpp).
@@ -66,6 +69,7 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
     std::vector<PhotoWarpResult>& res = jw.views;
     res.resize(NV);
     std::vector<std::function<Status()>> tasks;
+    if (progress) progress->begin("warp", std::max<std::int64_t>(1, static_cast<std::int64_t>(NV)));
     for (std::size_t v = 0; v < NV; ++v)
         tasks.push_back([&, v]() -> Status {
             // matched: the template's silhouette in this view (its coverage through the camera, §5).
@@ -83,6 +87,7 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
                                 tpl[v], photo[v], params);
             if (!r) return Error("--deform warp: view \"" + views[v].name + "\": " + r.error().message);
             res[v] = *r;
+            progress_advance(progress);  // an atomic add: which task ends first changes no event
             return Status::success();
         });
     if (Status s = run_tasks(tasks, job.threads); !s) return s.error();

@@ -67,7 +67,7 @@ Result<Json> run_texture_job(const TextureJob& job, OutputDirOutcome* outcome) {
     const bool warped = fit->mode == DeformMode::warp;
     if (warped) {
         timings.start();
-        auto w = warp_views(job, *mesh, *views);
+        auto w = warp_views(job, *mesh, *views, progress);
         if (!w) return w.error();
         warp = std::move(*w);
         timings.stop("warp_s");
