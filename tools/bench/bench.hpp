@@ -40,6 +40,10 @@ bool reset_peak_rss();
 // ≈ 1 when another job holds the other cores). Benchmarks print it so a 2-thread figure can be read.
 double available_parallelism(int threads);
 
+// /proc/loadavg's line ("1.88 1.83 2.04 3/412 12345\n"), or "unknown\n": benchmarks print it beside timings
+// measured on a shared machine.
+std::string load_average();
+
 // Prints one aligned table row: label, then the columns.
 void row(const std::string& label, const std::vector<std::string>& cols);
 std::string fmt(double v, int decimals = 2);

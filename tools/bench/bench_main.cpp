@@ -62,6 +62,13 @@ double available_parallelism(int threads) {
     return all > 0.0 ? double(threads) * one / all : 0.0;
 }
 
+std::string load_average() {
+    std::ifstream f("/proc/loadavg");
+    std::string line;
+    if (!std::getline(f, line)) return "unknown\n";
+    return line + "\n";
+}
+
 std::uint64_t peak_rss_bytes() {
     std::ifstream f("/proc/self/status");
     std::string line;

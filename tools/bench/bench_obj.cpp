@@ -176,6 +176,7 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
                                  {"fast_obj (fast_obj_read)", {peer, file}, {}, {}}};
     // Both parsers must see the same file: the counts they both print agree.
     std::string counts[2];
+    double triangles = 0.0;
     for (int k : {0, 2}) {
         if (!run_process(cs[static_cast<std::size_t>(k)].argv, out).ok) {
             std::fprintf(stderr, "facetex bench obj: %s failed on %s\n", cs[static_cast<std::size_t>(k)].argv[0].c_str(),
@@ -184,6 +185,11 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
             return 1;
         }
         counts[k / 2] = common_counts(out);
+        if (k == 0) {  // the triangle count, for the peak-RSS allowance of the acceptance line
+            std::ifstream f(out);
+            for (std::string line; std::getline(f, line);)
+                if (line.rfind("triangles: ", 0) == 0) triangles = std::strtod(line.c_str() + 11, nullptr);
+        }
     }
     if (counts[0] != counts[1]) {
         std::fprintf(stderr, "facetex bench obj: facetex and fast_obj disagree on the counts:\n%s--\n%s", counts[0].c_str(),
@@ -219,6 +225,15 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
                           k < 2 ? fmt(worst[k], 2) : std::string("-")});
     }
     std::printf("available parallelism on 2 threads: %.2f (2 on a quiet machine)\n", available_parallelism(2));
+    // Issue 20's acceptance lines, from the medians above: x fast_obj on 1 thread >= 1.0, on 2 threads >= 1.6,
+    // and the peak RSS at most fast_obj's plus the triangle index array (3 x 32-bit indices per triangle).
+    const double allowance_mib = (triangles * 12.0) / (1024.0 * 1024.0);
+    const double peak1 = median_of(cs[0].peak), peak_fo = median_of(cs[2].peak);
+    std::printf("acceptance (issue 20):\n");
+    row("  obj-info 1 thread x fast_obj (target >= 1.0)", {fmt(fo / median_of(cs[0].wall), 2)});
+    row("  obj-info 2 threads x fast_obj 1 thread (target >= 1.6)", {fmt(fo / median_of(cs[1].wall), 2)});
+    row("  peak MiB 1 thread, limit fast_obj + triangle indices", {fmt(peak1, 1), fmt(peak_fo + allowance_mib, 1)});
+    std::printf("load average at the end: %s", load_average().c_str());
     return 0;
 }
 

@@ -154,6 +154,10 @@ int run_texture_cli(const std::vector<std::string>& args, const std::string& dat
     row("  whole job / in-process bake, 2 threads, figures", {fmt(fig2 / bake2, 2)});
     row("  whole job / in-process bake, 2 threads, --no-figures", {fmt(nofig2 / bake2, 2)});
     row("  CPU: figures / --no-figures, 1 thread", {fmt(median(cli[0].cpu) / median(cli[2].cpu), 2)});
+    // CPU seconds on 2 threads over 1 thread: above 1 is work added by threading (spinning, faults on the
+    // second thread), which the wall-clock ratio above cannot show on a loaded machine.
+    row("  CPU: 2 threads / 1 thread, with figures", {fmt(median(cli[1].cpu) / median(cli[0].cpu), 2)});
+    std::printf("load average at the end: %s", load_average().c_str());
     const std::string cmd = std::string("rm -rf ") + dir;
     return std::system(cmd.c_str()) == 0 ? 0 : 1;
 }
