@@ -198,7 +198,7 @@ TEST_CASE("dilate_gutter by rows equals the pass-by-pass definition - for any th
     }
 }
 
-TEST_CASE("push_pull_fill gives the same bytes on 1, 2 and 3 threads", "[texture]") {
+TEST_CASE("push_pull_fill gives the same bytes on 1 - 2 - 3 threads", "[texture]") {
     Image img0, mask0;
     gutter_fixture(img0, mask0);
     Image one = img0;

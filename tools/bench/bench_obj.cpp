@@ -226,13 +226,17 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
     }
     std::printf("available parallelism on 2 threads: %.2f (2 on a quiet machine)\n", available_parallelism(2));
     // Issue 20's acceptance lines, from the medians above: x fast_obj on 1 thread >= 1.0, on 2 threads >= 1.6,
-    // and the peak RSS at most fast_obj's plus the triangle index array (3 x 32-bit indices per triangle).
-    const double allowance_mib = (triangles * 12.0) / (1024.0 * 1024.0);
+    // and the peak RSS at most fast_obj's plus the triangle index array: read as the p, t, n indices of each
+    // triangle's 3 corners (9 x 32 bits, what Mesh::triangles holds beyond fast_obj's per-corner indices'
+    // equivalent); the tighter reading, 3 position indices per triangle, is printed too.
+    const double mib = 1024.0 * 1024.0;
+    const double allowance_mib = (triangles * 36.0) / mib, tight_mib = (triangles * 12.0) / mib;
     const double peak1 = median_of(cs[0].peak), peak_fo = median_of(cs[2].peak);
     std::printf("acceptance (issue 20):\n");
     row("  obj-info 1 thread x fast_obj (target >= 1.0)", {fmt(fo / median_of(cs[0].wall), 2)});
     row("  obj-info 2 threads x fast_obj 1 thread (target >= 1.6)", {fmt(fo / median_of(cs[1].wall), 2)});
-    row("  peak MiB 1 thread, limit fast_obj + triangle indices", {fmt(peak1, 1), fmt(peak_fo + allowance_mib, 1)});
+    row("  peak MiB 1 thread; limit fast_obj + 36 B/triangle", {fmt(peak1, 1), fmt(peak_fo + allowance_mib, 1)});
+    row("  peak MiB 1 thread; limit fast_obj + 12 B/triangle", {fmt(peak1, 1), fmt(peak_fo + tight_mib, 1)});
     std::printf("load average at the end: %s", load_average().c_str());
     return 0;
 }
