@@ -1,6 +1,7 @@
 // Foundation: images, PNG round trip, limits, errors, atomic writes, compare, JSON, SHA-256.
 #include "test_support.hpp"
 
+#include "facetex/charconv.hpp"
 #include "facetex/image.hpp"
 #include "facetex/io.hpp"
 #include "facetex/json.hpp"
@@ -10,6 +11,13 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
 #include <stdexcept>
 #include <thread>
 
@@ -245,4 +253,93 @@ TEST_CASE("check_reference refuses a case checked by a test whose name lacks the
     CHECK(e == "golden case base/not_a_case is checked by the test 'check_reference refuses a case checked by a test "
                "whose name lacks the word', whose name lacks the word golden (tools/determinism-matrix --golden-only "
                "runs ctest -R golden)");
+}
+
+// facetex/charconv.hpp: the portable conversions (used where the C++ library lacks the floating-point
+// std::to_chars/from_chars: emscripten's libc++) give exactly the standard library's text and values: random bit
+// patterns of both types, powers of two and ten, decimal-looking values, and every input shape of from_chars
+// (signs, inf/nan spellings, missing digits, exponents without digits, overflow and underflow).
+TEST_CASE("charconv: the portable to_chars and from_chars equal the standard ones", "[base]") {
+    std::uint64_t state = 0x9E3779B97F4A7C15ull;
+    auto next = [&]() {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        return state;
+    };
+    auto text_std = [](auto v) {
+        char b[400];
+        auto r = std::to_chars(b, b + sizeof b, v);
+        return std::string(b, r.ptr);
+    };
+    auto text_portable = [](auto v) {
+        char b[400];
+        auto r = facetex::portable::to_chars(b, b + sizeof b, v);
+        return std::string(b, r.ptr);
+    };
+    std::size_t checked = 0;
+    auto check_to = [&](auto v) {
+        ++checked;
+        const std::string a = text_std(v), b = text_portable(v);
+        if (a != b) FAIL_CHECK("to_chars of " << a << ": portable '" << b << "'");
+    };
+    for (int i = 0; i < 40000; ++i) {
+        const std::uint64_t u = next();
+        double d;
+        std::memcpy(&d, &u, sizeof d);
+        const auto w = static_cast<std::uint32_t>(u >> 16);
+        float f;
+        std::memcpy(&f, &w, sizeof f);
+        check_to(d);
+        check_to(f);
+        check_to(static_cast<double>(u % 100000000000ull) / 1000.0);
+        check_to(static_cast<float>(u % 10000000ull) / 100.0f);
+    }
+    for (int e = -1080; e <= 1030; ++e) {
+        check_to(std::ldexp(1.0, e));
+        check_to(std::ldexp(1.0f, e / 7));
+    }
+    for (int e = -330; e <= 310; ++e) check_to(std::strtod(("1e" + std::to_string(e)).c_str(), nullptr));
+    for (double v : {0.0, -0.0, 1e22, 1e21, 123456789012345680000.0, 1e-7, 5e-324, 1.7976931348623157e308, 0.001,
+                     0.0001, 1e16, 12345678901234567.0, std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN(),
+                     -std::numeric_limits<double>::quiet_NaN()})
+        check_to(v);
+    for (float v : {0.0f, -0.0f, 1e10f, 16777216.0f, 3.4028235e38f, 1e-45f, 0.3f, std::numeric_limits<float>::infinity()})
+        check_to(v);
+    CHECK(checked > 160000);
+
+    auto check_from = [&](const std::string& s) {
+        double d1 = 42, d2 = 42;
+        float f1 = 42, f2 = 42;
+        const char* b = s.data();
+        const char* e = b + s.size();
+        const auto r1 = std::from_chars(b, e, d1, std::chars_format::general);
+        const auto r2 = facetex::portable::from_chars(b, e, d2);
+        const auto q1 = std::from_chars(b, e, f1, std::chars_format::general);
+        const auto q2 = facetex::portable::from_chars(b, e, f2);
+        const bool dsame = std::memcmp(&d1, &d2, sizeof d1) == 0 || (std::isnan(d1) && std::isnan(d2) && std::signbit(d1) == std::signbit(d2));
+        const bool fsame = std::memcmp(&f1, &f2, sizeof f1) == 0 || (std::isnan(f1) && std::isnan(f2) && std::signbit(f1) == std::signbit(f2));
+        if (r1.ec != r2.ec || r1.ptr != r2.ptr || !dsame) FAIL_CHECK("from_chars<double> of '" << s << "'");
+        if (q1.ec != q2.ec || q1.ptr != q2.ptr || !fsame) FAIL_CHECK("from_chars<float> of '" << s << "'");
+    };
+    for (const char* s : {"1e-400", "1e400", "4e-324", "2e-324", "3e-324", "2.4703282292062328e-324", "1e-310", "-1e-400",
+                          "1e39", "1e-46", "1.4e-45", "0.7e-45", "inf", "-INFINITY", "infin", "InFiNiTy", "nan", "nan(abc)",
+                          "nan(", "nan(a b)", "-nan", "NaN", "1e", "1e+", "1e-", ".5", "5.", ".", "-", "+1", " 1", "0x10",
+                          "1.5e3x", "00012", "1E5", "-0", "0", "-0.0e0", "0e999999", "1e99999999999999999999",
+                          "123456789012345678901234567890", "3.4028235e38", "3.4028236e38", "1.7976931348623159e308",
+                          "-.e1", "e5", "--1", "1..2", "12.e3", "12.3.4", ""})
+        check_from(s);
+    for (int i = 0; i < 12000; ++i) {
+        const std::uint64_t u = next();
+        double d;
+        std::memcpy(&d, &u, sizeof d);
+        check_from(text_std(d));
+        char c[64];
+        std::snprintf(c, sizeof c, "%.*e", static_cast<int>(next() % 25), d);
+        check_from(c);
+        std::snprintf(c, sizeof c, "%.*f", static_cast<int>(next() % 8),
+                      std::ldexp(static_cast<double>(next() % 1000000), static_cast<int>(next() % 60) - 40));
+        check_from(c);
+    }
 }

@@ -2,6 +2,7 @@
 // serial == chunked/parallel.
 #include "test_support.hpp"
 
+#include "facetex/charconv.hpp"
 #include "facetex/io.hpp"
 #include "facetex/obj.hpp"
 
@@ -602,7 +603,7 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
         REQUIRE(std::memcmp(&fast, &fast2, 4) == 0);
         ++answered;
         float ref = 0.0f;
-        const auto r = std::from_chars(b, e, ref, std::chars_format::general);
+        const auto r = facetex::real_from_chars(b, e, ref);
         REQUIRE(r.ec == std::errc());
         REQUIRE(r.ptr == stop);
         std::uint32_t x, y;
@@ -660,7 +661,7 @@ TEST_CASE("obj: the fast number path gives exactly std::from_chars<float> whenev
             case 2: {  // shortest round-trip text of floats of moderate magnitude (what writers emit)
                 const float mant = static_cast<float>(rng() % (1u << 24));
                 const float f = std::ldexp(mant, static_cast<int>(rng() % 60) - 40);
-                auto r = std::to_chars(buf, buf + sizeof buf, f);
+                auto r = facetex::real_to_chars(buf, buf + sizeof buf, f);
                 t.assign(buf, r.ptr);
                 break;
             }

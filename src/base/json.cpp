@@ -1,4 +1,5 @@
 // JSON reader and writer (facetex/json.hpp).
+#include "facetex/charconv.hpp"
 #include "facetex/json.hpp"
 
 #include "facetex/io.hpp"
@@ -35,7 +36,7 @@ std::string json_number(double d) {
     if (!std::isfinite(d)) return "null";
     if (d == 0.0) return std::signbit(d) ? "-0" : "0";
     char buf[64];
-    auto r = std::to_chars(buf, buf + sizeof buf, d);
+    auto r = facetex::real_to_chars(buf, buf + sizeof buf, d);
     return std::string(buf, r.ptr);
 }
 
@@ -264,7 +265,7 @@ private:
             if (digits() == 0) { fail("expected digits in exponent"); return false; }
         }
         double d = 0;
-        auto r = std::from_chars(text_.data() + start, text_.data() + pos_, d);
+        auto r = facetex::real_from_chars(text_.data() + start, text_.data() + pos_, d);
         if (r.ec != std::errc() || !std::isfinite(d)) {
             pos_ = start;
             fail("number out of range");

@@ -1,4 +1,5 @@
 // Camera model and camera JSON (facetex/camera.hpp, SPEC.md §5.10).
+#include "facetex/charconv.hpp"
 #include "facetex/camera.hpp"
 
 #include "facetex/detmath.hpp"
@@ -23,7 +24,7 @@ using camera_detail::dot3;
 #if !defined(FACETEX_CORE_ONLY)  // camera JSON: not in the core without an OS (SPEC.md §8.8)
 std::string fnum(float v) {
     char buf[32];
-    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    auto r = facetex::real_to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
 }
 std::string dnum(double v) { return json_number(v); }
@@ -270,7 +271,7 @@ Result<OrbitSpec> parse_orbit_spec(const std::string& text) {
         double v = 0.0;
         const char* b = eq == std::string::npos ? nullptr : item.data() + eq + 1;
         const char* e = item.data() + item.size();
-        const bool ok = b && b != e && std::from_chars(b, e, v).ptr == e && std::isfinite(v);
+        const bool ok = b && b != e && facetex::real_from_chars(b, e, v).ptr == e && std::isfinite(v);
         if (!ok) return Error("expected KEY=NUMBER items, got '" + item + "'");
         if (key == "yaw") {
             o.yaw = v;

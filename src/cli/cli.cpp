@@ -1,6 +1,7 @@
 // Command registry, argument parsing and main() of the facetex CLI (src/cli/cli.hpp).
 #include "cli.hpp"
 
+#include "facetex/charconv.hpp"
 #include "facetex/io.hpp"
 #include "facetex/parallel.hpp"
 
@@ -97,7 +98,7 @@ std::optional<double> parse_double(const std::string& s) {
     const char* b = s.data();
     const char* e = b + s.size();
     if (b != e && *b == '+') ++b;
-    auto r = std::from_chars(b, e, v);
+    auto r = facetex::real_from_chars(b, e, v);
     if (s.empty() || r.ec != std::errc() || r.ptr != e || !std::isfinite(v)) return std::nullopt;
     return v;
 }

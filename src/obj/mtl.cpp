@@ -1,6 +1,7 @@
 // MTL reader (SPEC.md 1.5) and the loading of an OBJ file's material libraries.
 #include "obj_internal.hpp"
 
+#include "facetex/charconv.hpp"
 #include "facetex/io.hpp"
 #include "facetex/path.hpp"
 
@@ -250,7 +251,7 @@ std::string map_file_name(const std::string& text) {
         for (int a = 0; a < o->args && t < tok.size(); ++a) {
             if (o->numeric) {
                 float f;
-                auto r = std::from_chars(tok[t].data(), tok[t].data() + tok[t].size(), f);
+                auto r = facetex::real_from_chars(tok[t].data(), tok[t].data() + tok[t].size(), f);
                 if (r.ec != std::errc() || r.ptr != tok[t].data() + tok[t].size()) break;
             }
             ++t;

@@ -1,6 +1,7 @@
 // Numbers of the OBJ and MTL readers (SPEC.md 1.2): correctly rounded to float. The common shapes take
 // fast_float_impl (obj_internal.hpp); everything else std::from_chars, with the spellings of non-finite
 // values exporters write (inf, nan, MSVC's 1.#INF) flagged.
+#include "facetex/charconv.hpp"
 #include "obj_internal.hpp"
 
 #include <algorithm>
@@ -38,7 +39,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
         if (q < c.end && *q == '+' && q + 1 < c.end && (is_digit(q[1]) || q[1] == '.')) ++q;
         if (q < c.end && *q != '+') {
             float v = 0.0f;
-            auto r = std::from_chars(q, c.end, v, std::chars_format::general);
+            auto r = facetex::real_from_chars(q, c.end, v);
             if (r.ec == std::errc() && r.ptr != q && (r.ptr == c.end || cls(r.ptr) == 1 || cls(r.ptr) == 2 ||
                                                        (*r.ptr == '\\' && r.ptr + 1 < c.end && is_term(r.ptr[1])))) {
                 out = v;
@@ -65,7 +66,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
         if (q < te && (*q == 'i' || *q == 'I' || *q == 'n' || *q == 'N')) {
             // inf, infinity, nan, nan(...): from_chars accepts them; they are flagged.
             float v = 0.0f;
-            auto r = std::from_chars(q, te, v);
+            auto r = facetex::real_from_chars(q, te, v);
             if (r.ec == std::errc() && r.ptr == te) {
                 out = neg ? -v : v;
                 kind = NumKind::NonFinite;
@@ -74,7 +75,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
             }
         } else if (q < te) {
             float v = 0.0f;
-            auto r = std::from_chars(q, te, v, std::chars_format::general);
+            auto r = facetex::real_from_chars(q, te, v);
             if (r.ptr == te && r.ec == std::errc()) {
                 out = neg ? -v : v;
                 c.p = te;
@@ -83,7 +84,7 @@ bool parse_float(Cursor& c, float& out, NumKind& kind, ParseError& err) {
             if (r.ptr == te && r.ec == std::errc::result_out_of_range) {
                 // Tell underflow (rounds to a signed zero) from overflow (+-inf) by the exponent's sign.
                 double d = 0.0;
-                auto rd = std::from_chars(q, te, d, std::chars_format::general);
+                auto rd = facetex::real_from_chars(q, te, d);
                 bool under;
                 if (rd.ec == std::errc()) {
                     under = std::fabs(d) < 1.0;

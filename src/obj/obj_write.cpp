@@ -4,6 +4,7 @@
 // to the same float). Polygons are rebuilt from their triangles by undoing the triangulation (every triangle is
 // (prev, ear, next) of the ring at the time it was cut, the last one the final 3-ring) and written as one 'f'
 // when re-triangulating the rebuilt ring gives the same triangles; otherwise each triangle is written alone.
+#include "facetex/charconv.hpp"
 #include "facetex/obj.hpp"
 
 #include "facetex/io.hpp"
@@ -21,7 +22,7 @@ namespace {
 
 void put_float(std::string& s, float f) {
     char buf[40];
-    auto r = std::to_chars(buf, buf + sizeof buf, f);
+    auto r = facetex::real_to_chars(buf, buf + sizeof buf, f);
     s.append(buf, r.ptr);
 }
 

@@ -3,6 +3,7 @@
 // (tools/fuzz/fuzz_json.cpp) links this file alone.
 #include "scene.hpp"
 
+#include "facetex/charconv.hpp"
 #include "facetex/path.hpp"
 
 #include <algorithm>
@@ -250,7 +251,7 @@ std::optional<std::vector<double>> numbers(const std::string& s) {
         const std::string item = s.substr(pos, c == std::string::npos ? std::string::npos : c - pos);
         double d = 0.0;
         const char* e = item.data() + item.size();
-        if (item.empty() || std::from_chars(item.data(), e, d).ptr != e) return std::nullopt;
+        if (item.empty() || facetex::real_from_chars(item.data(), e, d).ptr != e) return std::nullopt;
         v.push_back(d);
         if (c == std::string::npos) return v;
         pos = c + 1;
@@ -271,7 +272,7 @@ Result<Rgba8> rgba_arg(const std::string& opt, const std::string& s) {
 
 std::string fnum(float v) {
     char buf[32];
-    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    auto r = facetex::real_to_chars(buf, buf + sizeof buf, v);
     return std::string(buf, r.ptr);
 }
 
