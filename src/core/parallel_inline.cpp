@@ -10,7 +10,8 @@ int hardware_threads() { return 1; }
 
 int default_threads() { return 1; }
 
-void set_default_threads(int) {}
+// Nothing to set: there is one thread. Returns 0 ("none was set"), as the pool does before any call.
+int set_default_threads(int) { return 0; }
 
 void parallel_for(std::int64_t count, int, const std::function<void(std::int64_t)>& fn) {
     for (std::int64_t i = 0; i < count; ++i) fn(i);
