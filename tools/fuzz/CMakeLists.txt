@@ -15,7 +15,7 @@ target_include_directories(fuzz_obj PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_
 target_include_directories(fuzz_obj SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
 target_compile_definitions(fuzz_obj PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 target_compile_options(fuzz_obj PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-  -fno-omit-frame-pointer -g -ffp-contract=off)
+  -fno-omit-frame-pointer -gline-tables-only -ffp-contract=off)
 target_link_options(fuzz_obj PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_obj PRIVATE Threads::Threads)
 set_target_properties(fuzz_obj PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -35,7 +35,7 @@ target_include_directories(fuzz_json PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE
 target_include_directories(fuzz_json SYSTEM PRIVATE ${FACETEX_GLM_INCLUDE})
 target_compile_definitions(fuzz_json PRIVATE FACETEX_VERSION="${PROJECT_VERSION}")
 target_compile_options(fuzz_json PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-  -fno-omit-frame-pointer -g -ffp-contract=off)
+  -fno-omit-frame-pointer -gline-tables-only -ffp-contract=off)
 target_link_options(fuzz_json PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_json PRIVATE Threads::Threads)
 set_target_properties(fuzz_json PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
