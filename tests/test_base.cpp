@@ -255,6 +255,7 @@ TEST_CASE("check_reference refuses a case checked by a test whose name lacks the
                "runs ctest -R golden)");
 }
 
+#if FACETEX_STD_FP_CHARCONV  // the reference: the standard functions (absent under emscripten)
 // facetex/charconv.hpp: the portable conversions (used where the C++ library lacks the floating-point
 // std::to_chars/from_chars: emscripten's libc++) give exactly the standard library's text and values: random bit
 // patterns of both types, powers of two and ten, decimal-looking values, and every input shape of from_chars
@@ -343,3 +344,4 @@ TEST_CASE("charconv: the portable to_chars and from_chars equal the standard one
         check_from(c);
     }
 }
+#endif

@@ -34,7 +34,14 @@ std::from_chars_result from_chars(const char* first, const char* last, float& v)
 // std::from_chars(first, last, v, std::chars_format::general), with libstdc++'s out-of-range rule: a finite
 // input that rounds to infinity, or a non-zero one that rounds to zero, gives result_out_of_range and leaves v
 // unchanged. Inline: the OBJ reader calls them for every number.
-#if defined(FACETEX_PORTABLE_CHARCONV) || defined(__EMSCRIPTEN__)
+// FACETEX_STD_FP_CHARCONV: 1 where the C++ library has the floating-point std::to_chars/from_chars (what the
+// portable ones are tested against), 0 under emscripten.
+#if defined(__EMSCRIPTEN__)
+#define FACETEX_STD_FP_CHARCONV 0
+#else
+#define FACETEX_STD_FP_CHARCONV 1
+#endif
+#if defined(FACETEX_PORTABLE_CHARCONV) || !FACETEX_STD_FP_CHARCONV
 inline std::to_chars_result real_to_chars(char* first, char* last, double v) { return portable::to_chars(first, last, v); }
 inline std::to_chars_result real_to_chars(char* first, char* last, float v) { return portable::to_chars(first, last, v); }
 inline std::from_chars_result real_from_chars(const char* first, const char* last, double& v) {
