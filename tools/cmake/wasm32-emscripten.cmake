@@ -7,7 +7,8 @@
 # * no pthreads: the library's pool cannot create a thread and runs every loop on the caller (parallel.hpp),
 #   the same bytes; FACETEX_THREADS only names the count asked for.
 # * -sNODERAWFS=1: the program sees the real file system (the source tree's manifest, ../shared/data, /tmp).
-# * -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB: the LPS bakes need hundreds of MB; -sTOTAL_STACK=16MB.
+# * -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB: the LPS bakes need hundreds of MB; -sTOTAL_STACK=16MB, so
+#   -sINITIAL_MEMORY=64MB (wasm-ld: the initial memory must hold the stack and the data: 16.2 MB were needed).
 # * -sEXIT_RUNTIME=1: main's return value is node's exit status (CTest reads it).
 # * linking at -O2 runs emscripten's JS optimizer under node, which needs Debian's node-acorn on NODE_PATH
 #   (/usr/share/nodejs): the link step runs through `env NODE_PATH=...`.
@@ -20,7 +21,7 @@ set(CMAKE_CROSSCOMPILING_EMULATOR ${FACETEX_NODE} --no-experimental-fetch CACHE 
 set(CMAKE_C_FLAGS_INIT "-fexceptions")
 set(CMAKE_CXX_FLAGS_INIT "-fexceptions")
 set(CMAKE_EXE_LINKER_FLAGS_INIT
-    "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1")
+    "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sINITIAL_MEMORY=64MB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1")
 set(CMAKE_C_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
 set(CMAKE_CXX_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
 # The header-only dependencies through a folder of links, as in aarch64-linux-gnu.cmake (never the host's
