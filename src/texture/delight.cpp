@@ -441,6 +441,86 @@ bool robust_prior_weights(std::vector<FitTexel>& fit, std::size_t NV, double Yba
     return true;
 }
 
+// Step 5 of §6.17: every texel with a normal and a sample divided by its views' shadings (shade(v, n), already
+// scaled to 1 at the brightest) and exposures; out's shading images and the report's counts and ranges filled.
+template <class Shade>
+void divide_by_shading(const TexelNormals& tn, std::size_t NV, const Shade& shade, const std::vector<double>& expo,
+                       int threads, std::vector<Sample>& samples, DelightOutput& out) {
+    const int T = tn.T;
+    DelightReport& rep = out.report;
+    // Every texel: s = max(s_v(n), floor); RGB ← ⌊RGB / (s·e_v) + 0.5⌋ clamped to 255, weight ←
+    //    ⌊w·min(s, 1) + 0.5⌋ (at least 1). Rows in parallel; counts per row, summed in row order.
+    out.view_shading.assign(NV, Image(T, T, 1, 255));
+    out.shading = Image(T, T, 1, 255);
+    struct RowStats {
+        std::uint64_t samples = 0, clamped = 0, floored = 0;
+        double lo[kMaxViews], hi[kMaxViews];
+    };
+    std::vector<RowStats> rows(static_cast<std::size_t>(T));
+    parallel_for(T, threads, [&](std::int64_t row) {
+        const int y = static_cast<int>(row);
+        RowStats& rs = rows[static_cast<std::size_t>(y)];
+        for (std::size_t v = 0; v < NV; ++v) {
+            rs.lo[v] = 1e300;
+            rs.hi[v] = -1e300;
+        }
+        for (int x = 0; x < T; ++x) {
+            glm::dvec3 nn;
+            const std::size_t ti = texel_index(x, y, T);
+            Sample* s = &samples[ti * NV];
+            bool any = false;
+            for (std::size_t v = 0; v < NV; ++v) any = any || s[v].w != 0;
+            if (!any || !tn.at(x, y, nn)) continue;
+            double sw = 0.0, sws = 0.0;
+            for (std::size_t v = 0; v < NV; ++v) {
+                const double sv = shade(v, nn);
+                out.view_shading[v].data[ti] = unit_to_byte(sv);
+                if (s[v].w == 0) continue;
+                ++rs.samples;
+                rs.lo[v] = std::min(rs.lo[v], sv);
+                rs.hi[v] = std::max(rs.hi[v], sv);
+                double se = sv;
+                if (!(se >= kDelightFloor)) {
+                    se = kDelightFloor;
+                    ++rs.floored;
+                }
+                bool clamped = false;
+                const double div = se * expo[v];
+                for (int k = 0; k < 3; ++k) {
+                    // c / div + 0.5 > 0: truncation is the floor; ⌊·⌋ > 255 exactly when the value is ≥ 256.
+                    const double q = (static_cast<double>(s[v].rgb[k]) / div) + 0.5;
+                    if (q >= 256.0) clamped = true;
+                    s[v].rgb[k] = static_cast<std::uint8_t>(q >= 256.0 ? 255 : static_cast<int>(q));
+                }
+                if (clamped) ++rs.clamped;
+                const int wn = static_cast<int>((static_cast<double>(s[v].w) * std::min(se, 1.0)) + 0.5);
+                s[v].w = static_cast<std::uint16_t>(std::max(1, wn));
+                const double wd = static_cast<double>(s[v].w);
+                sw = sw + wd;
+                sws = sws + (wd * se);
+            }
+            out.shading.data[ti] = sw > 0.0 ? unit_to_byte(sws / sw) : 255;
+        }
+    });
+    rep.shading_min.assign(NV, 0.0);
+    rep.shading_max.assign(NV, 0.0);
+    std::vector<double> lo(NV, 1e300), hi(NV, -1e300);
+    for (const RowStats& rs : rows) {
+        rep.samples += rs.samples;
+        rep.clamped += rs.clamped;
+        rep.floored += rs.floored;
+        for (std::size_t v = 0; v < NV; ++v) {
+            lo[v] = std::min(lo[v], rs.lo[v]);
+            hi[v] = std::max(hi[v], rs.hi[v]);
+        }
+    }
+    for (std::size_t v = 0; v < NV; ++v) {
+        rep.shading_min[v] = lo[v] <= hi[v] ? lo[v] : 0.0;
+        rep.shading_max[v] = lo[v] <= hi[v] ? hi[v] : 0.0;
+    }
+    rep.clamped_fraction = rep.samples ? static_cast<double>(rep.clamped) / static_cast<double>(rep.samples) : 0.0;
+}
+
 }  // namespace
 
 DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std::size_t NV,
@@ -561,77 +641,8 @@ DelightOutput delight_samples(const Mesh& mesh, const UvAtlas& atlas, int T, std
         return out;
     }
 
-    // 5. Every texel: s = max(s_v(n), floor); RGB ← ⌊RGB / (s·e_v) + 0.5⌋ clamped to 255, weight ←
-    //    ⌊w·min(s, 1) + 0.5⌋ (at least 1). Rows in parallel; counts per row, summed in row order.
-    out.view_shading.assign(NV, Image(T, T, 1, 255));
-    out.shading = Image(T, T, 1, 255);
-    struct RowStats {
-        std::uint64_t samples = 0, clamped = 0, floored = 0;
-        double lo[kMaxViews], hi[kMaxViews];
-    };
-    std::vector<RowStats> rows(static_cast<std::size_t>(T));
-    parallel_for(T, threads, [&](std::int64_t row) {
-        const int y = static_cast<int>(row);
-        RowStats& rs = rows[static_cast<std::size_t>(y)];
-        for (std::size_t v = 0; v < NV; ++v) {
-            rs.lo[v] = 1e300;
-            rs.hi[v] = -1e300;
-        }
-        for (int x = 0; x < T; ++x) {
-            glm::dvec3 nn;
-            const std::size_t ti = texel_index(x, y, T);
-            Sample* s = &samples[ti * NV];
-            bool any = false;
-            for (std::size_t v = 0; v < NV; ++v) any = any || s[v].w != 0;
-            if (!any || !tn.at(x, y, nn)) continue;
-            double sw = 0.0, sws = 0.0;
-            for (std::size_t v = 0; v < NV; ++v) {
-                const double sv = shade(v, nn);
-                out.view_shading[v].data[ti] = unit_to_byte(sv);
-                if (s[v].w == 0) continue;
-                ++rs.samples;
-                rs.lo[v] = std::min(rs.lo[v], sv);
-                rs.hi[v] = std::max(rs.hi[v], sv);
-                double se = sv;
-                if (!(se >= kDelightFloor)) {
-                    se = kDelightFloor;
-                    ++rs.floored;
-                }
-                bool clamped = false;
-                const double div = se * expo[v];
-                for (int k = 0; k < 3; ++k) {
-                    // c / div + 0.5 > 0: truncation is the floor; ⌊·⌋ > 255 exactly when the value is ≥ 256.
-                    const double q = (static_cast<double>(s[v].rgb[k]) / div) + 0.5;
-                    if (q >= 256.0) clamped = true;
-                    s[v].rgb[k] = static_cast<std::uint8_t>(q >= 256.0 ? 255 : static_cast<int>(q));
-                }
-                if (clamped) ++rs.clamped;
-                const int wn = static_cast<int>((static_cast<double>(s[v].w) * std::min(se, 1.0)) + 0.5);
-                s[v].w = static_cast<std::uint16_t>(std::max(1, wn));
-                const double wd = static_cast<double>(s[v].w);
-                sw = sw + wd;
-                sws = sws + (wd * se);
-            }
-            out.shading.data[ti] = sw > 0.0 ? unit_to_byte(sws / sw) : 255;
-        }
-    });
-    rep.shading_min.assign(NV, 0.0);
-    rep.shading_max.assign(NV, 0.0);
-    std::vector<double> lo(NV, 1e300), hi(NV, -1e300);
-    for (const RowStats& rs : rows) {
-        rep.samples += rs.samples;
-        rep.clamped += rs.clamped;
-        rep.floored += rs.floored;
-        for (std::size_t v = 0; v < NV; ++v) {
-            lo[v] = std::min(lo[v], rs.lo[v]);
-            hi[v] = std::max(hi[v], rs.hi[v]);
-        }
-    }
-    for (std::size_t v = 0; v < NV; ++v) {
-        rep.shading_min[v] = lo[v] <= hi[v] ? lo[v] : 0.0;
-        rep.shading_max[v] = lo[v] <= hi[v] ? hi[v] : 0.0;
-    }
-    rep.clamped_fraction = rep.samples ? static_cast<double>(rep.clamped) / static_cast<double>(rep.samples) : 0.0;
+    // 5. The division (§6.17 step 6).
+    divide_by_shading(tn, NV, shade, expo, threads, samples, out);
     rep.coefficients = std::move(coef);
     rep.applied = true;
     return out;
