@@ -140,8 +140,32 @@ std::vector<std::string> lines_of(const std::string& s) {
     return out;
 }
 
+// The columns of a table row that are its verdict (scene, mode, covered, coverage_mismatch, outside_interval,
+// result): the same for any host a driver runs on. A native row's other columns are statistics of the driver's
+// output (max_diff_covered, covered_over_1, delta_max, delta_over_1, eps_needed_px, pixels_differing, psnr_db,
+// depth_max_diff), and llvmpipe's JIT emits other code for other host CPUs (measured: an AVX-512 host moves the
+// sRGB scenes' pixels_differing by 3 to 13 against the table's AVX2 host, same GL_RENDERER string). An exact row
+// must be identical in every column (its statistics are zeros).
+bool same_verdict(const std::string& a, const std::string& b) {
+    auto fields = [](const std::string& l) {
+        std::vector<std::string> f;
+        for (std::size_t p = 0;;) {
+            const std::size_t t = l.find('\t', p);
+            f.push_back(l.substr(p, t == std::string::npos ? std::string::npos : t - p));
+            if (t == std::string::npos) return f;
+            p = t + 1;
+        }
+    };
+    const auto fa = fields(a), fb = fields(b);
+    if (fa.size() != 14 || fb.size() != 14 || fa[1] != "native" || fb[1] != "native") return false;
+    for (int c : {0, 1, 2, 3, 6, 13})
+        if (fa[std::size_t(c)] != fb[std::size_t(c)]) return false;
+    return true;
+}
+
 // --expect FILE: when FILE was made with the same GL_RENDERER and GL_VERSION, every row present in both
-// tables (keyed by scene and mode) must be identical; with another driver it prints "not compared". With
+// tables (keyed by scene and mode) must be identical, except a native row's statistics (same_verdict: printed
+// as a note); with another driver it prints "not compared". With
 // `require` (--require-match) "not compared" is a failure, and so is a row of this run that FILE lacks and,
 // when the whole suite ran (`full_suite`), a row of FILE this run lacks. Returns the number of failures.
 int check_expected(const std::string& path, const std::string& tsv, bool require, bool full_suite) {
@@ -170,7 +194,7 @@ int check_expected(const std::string& path, const std::string& tsv, bool require
         return t1 == std::string::npos ? l : l.substr(0, l.find('\t', t1 + 1));
     };
     auto is_row = [](const std::string& l) { return !l.empty() && l[0] != '#' && l.rfind("scene\t", 0) != 0; };
-    int bad = 0, compared = 0, only_run = 0, only_ref = 0;
+    int bad = 0, compared = 0, only_run = 0, only_ref = 0, noted = 0;
     for (const auto& lb : b) {
         if (!is_row(lb)) continue;
         bool found = false;
@@ -179,9 +203,14 @@ int check_expected(const std::string& path, const std::string& tsv, bool require
                 found = true;
                 ++compared;
                 if (la != lb) {
-                    std::printf("facetex-oracle: %s: row differs\n  expected: %s\n  got:      %s\n", path.c_str(),
+                    const bool verdict_same = same_verdict(la, lb);
+                    std::printf("facetex-oracle: %s: %s\n  expected: %s\n  got:      %s\n", path.c_str(),
+                                verdict_same ? "native statistics differ (note: this host's driver code; the verdict "
+                                               "columns are equal)"
+                                             : "row differs",
                                 la.c_str(), lb.c_str());
-                    ++bad;
+                    if (verdict_same) ++noted;
+                    else ++bad;
                 }
             }
         if (!found) {
@@ -198,9 +227,9 @@ int check_expected(const std::string& path, const std::string& tsv, bool require
             if (full_suite) std::printf("facetex-oracle: %s: reference row %s not produced\n", path.c_str(), key(la).c_str());
         }
     }
-    std::printf("facetex-oracle: %d rows compared with %s, %d differ, %d without a reference row, %d reference rows "
-                "not run\n",
-                compared, path.c_str(), bad, only_run, only_ref);
+    std::printf("facetex-oracle: %d rows compared with %s, %d differ, %d with other native statistics only, %d "
+                "without a reference row, %d reference rows not run\n",
+                compared, path.c_str(), bad, noted, only_run, only_ref);
     if (require) {
         bad += only_run + (full_suite ? only_ref : 0);
         if (compared == 0) bad += 1;

@@ -174,6 +174,16 @@ const COLUMNS = ['scene', 'mode', 'covered', 'coverage_mismatch', 'max_diff_cove
                  'outside_interval', 'delta_max', 'delta_over_1', 'eps_needed_px', 'pixels_differing', 'psnr_db',
                  'depth_max_diff', 'result'];
 
+// A row's verdict columns (scene, mode, covered, coverage_mismatch, outside_interval, result) must equal the
+// reference's; a native row's other columns are statistics of the driver's output, which llvmpipe's JIT makes
+// with other code on another host CPU (same renderer string): a difference there is a note. Exact rows: every
+// column. (The same rule as tools/gl/oracle_main.cpp's same_verdict.)
+function sameVerdict(a, b) {
+  const fa = a.split('\t'), fb = b.split('\t');
+  if (fa.length !== 14 || fb.length !== 14 || fa[1] !== 'native' || fb[1] !== 'native') return false;
+  return [0, 1, 2, 3, 6, 13].every((c) => fa[c] === fb[c]);
+}
+
 function readTable(file) {
   const meta = {}, rows = new Map();
   for (const line of fs.readFileSync(file, 'utf8').split('\n')) {
@@ -344,7 +354,7 @@ async function main() {
           `this is ${got.meta.WEBGL_RENDERER} / Chromium ${got.meta.CHROMIUM})\n`);
         if (o.requireMatch) failed++;
       } else {
-        let diff = 0;
+        let diff = 0, noted = 0;
         // Only the modes this run made: a reference may hold rows of both.
         // A scene this run did not have (the shared-data scenes without ../shared/data) is listed, not failed.
         const ran = new Set(o.mode === 'both' ? ['exact', 'native'] : [o.mode]);
@@ -353,12 +363,19 @@ async function main() {
           if (!ran.has(k.split('\t')[1])) continue;
           if (!here.has(k.split('\t')[0])) { absent.add(k.split('\t')[0]); continue; }
           const g = got.rows.get(k);
-          if (g !== line) { diff++; process.stdout.write(`webgl: ${o.expect}: row differs:\n  expected ${line}\n  got      ${g ?? '(missing)'}\n`); }
+          if (g === line) continue;
+          if (g !== undefined && sameVerdict(line, g)) {
+            noted++;
+            process.stdout.write(`webgl: ${o.expect}: native statistics differ (note: this host's driver code; the verdict columns are equal):\n  expected ${line}\n  got      ${g}\n`);
+            continue;
+          }
+          diff++;
+          process.stdout.write(`webgl: ${o.expect}: row differs:\n  expected ${line}\n  got      ${g ?? '(missing)'}\n`);
         }
         for (const [k, line] of got.rows) if (!ref.rows.has(k)) { diff++; process.stdout.write(`webgl: ${o.expect}: row not in the reference: ${line}\n`); }
         if (absent.size) process.stdout.write(`webgl: ${o.expect}: not in this run: ${[...absent].join(', ')}\n`);
         if (diff) failed++;
-        else process.stdout.write(`webgl: ${o.expect}: every row equal\n`);
+        else process.stdout.write(`webgl: ${o.expect}: every row equal${noted ? ` but for ${noted} native rows' statistics` : ''}\n`);
       }
     }
     return failed ? 1 : 0;
