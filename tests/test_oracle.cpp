@@ -339,8 +339,8 @@ TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a fail
     r = with({"--expect", t, "--require-match"});
     INFO(r.out);
     CHECK(r.code == 0);
-    CHECK(r.out.find("facetex-oracle: 2 rows compared with " + t + ", 0 differ, 0 without a reference row, 0 "
-                     "reference rows not run\n") != std::string::npos);
+    CHECK(r.out.find("facetex-oracle: 2 rows compared with " + t + ", 0 differ, 0 with other native statistics "
+                     "only, 0 without a reference row, 0 reference rows not run\n") != std::string::npos);
     // Another renderer: the same rows, but not comparable.
     std::string other = own;
     const std::size_t g = other.find("# GL_RENDERER\t");
@@ -363,6 +363,28 @@ TEST_CASE("facetex-oracle --expect: another GL_RENDERER is not compared - a fail
     changed.replace(row, std::strlen("\nwrap_mirror_bilinear\texact\t3125\t"), "\nwrap_mirror_bilinear\texact\t3126\t");
     test::write_text(dir.path() + "/changed.tsv", changed);
     r = with({"--expect", dir.path() + "/changed.tsv", "--require-match"});
+    CHECK(r.code == 1);
+    CHECK(r.out.find("row differs") != std::string::npos);
+    // A native row's statistics (here psnr_db, column 12) may differ with a note: llvmpipe's JIT emits other code
+    // for another host CPU. Its verdict columns may not (here outside_interval, column 7).
+    auto native_field = [&](int column, const std::string& value) {
+        std::string x = own;
+        const std::size_t at = x.find("\nwrap_mirror_bilinear\tnative\t");
+        REQUIRE(at != std::string::npos);
+        std::size_t p = at + 1;
+        for (int c = 1; c < column; ++c) p = x.find('\t', p) + 1;
+        x.replace(p, x.find_first_of("\t\n", p) - p, value);
+        return x;
+    };
+    test::write_text(dir.path() + "/stats.tsv", native_field(12, "12.34"));
+    r = with({"--expect", dir.path() + "/stats.tsv", "--require-match"});
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find("native statistics differ (note: this host's driver code; the verdict columns are equal)") !=
+          std::string::npos);
+    CHECK(r.out.find(", 0 differ, 1 with other native statistics only,") != std::string::npos);
+    test::write_text(dir.path() + "/verdict.tsv", native_field(7, "5"));
+    r = with({"--expect", dir.path() + "/verdict.tsv", "--require-match"});
     CHECK(r.code == 1);
     CHECK(r.out.find("row differs") != std::string::npos);
     // A reference without this run's rows compares nothing.
