@@ -48,6 +48,13 @@ if(FACETEX_SANITIZE)
   target_link_options(facetex_flags INTERFACE -fsanitize=${_san})
 endif()
 
+# 32-bit Linux targets (the matrix's i686 and armhf legs): 64-bit file offsets and inode numbers, so stat,
+# readdir and pread work on files over 2 GiB and on file systems whose inode numbers exceed 32 bits (without it
+# readdir fails with EOVERFLOW there: seen under qemu-i386, where every directory listing of the tests was empty).
+if(CMAKE_SIZEOF_VOID_P EQUAL 4 AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_compile_definitions(_FILE_OFFSET_BITS=64)
+endif()
+
 # The core without an OS is a build of its own (its sources, flags and native checks: src/core/core.cmake).
 if(FACETEX_CORE_ONLY)
   include(${CMAKE_CURRENT_SOURCE_DIR}/src/core/core.cmake)
