@@ -28,7 +28,7 @@ std::string error_of(const std::string& text) {
 }
 
 // A 9 × 7 grid in the z = 0 plane (x 0..8, y 0..6), two triangles per cell, counter-clockwise seen from +z.
-Mesh grid_mesh() {
+Mesh landmark_grid_mesh() {
     Mesh m;
     for (int y = 0; y < 7; ++y)
         for (int x = 0; x < 9; ++x) m.positions.push_back(glm::vec3(static_cast<float>(x), static_cast<float>(y), 0.0f));
@@ -79,7 +79,7 @@ TEST_CASE("landmark map: read - written back - positions of vertices and barycen
     CHECK(m->points[1].bary[2] == 0.5);
     CHECK(mesh_landmarks_to_json(*m).dump(-1) ==
           R"({"scheme":"ibug68","origin":"by hand","points":{"ibug_31":{"vertex":3},"ibug_9":{"triangle":1,"bary":[0.25,0.25,0.5]}}})");
-    const Mesh g = grid_mesh();
+    const Mesh g = landmark_grid_mesh();
     REQUIRE(check_mesh_landmarks(*m, g, "map.json"));
     CHECK(mesh_point_position(g, m->points[0]) == glm::dvec3(3.0, 0.0, 0.0));
     // Triangle 1 = (0, 10, 9): (0,0), (1,1), (0,1) → 0.25·(1,1) + 0.5·(0,1).
@@ -110,7 +110,7 @@ TEST_CASE("landmark map: bad files are errors at their line and column", "[camer
           std::string::npos);
     auto m = map_of(R"({"scheme": "ibug68", "points": {"ibug_1": {"vertex": 63}, "ibug_2": {"triangle": 96, "bary": [1, 0, 0]}}})");
     REQUIRE(m);
-    const Mesh g = grid_mesh();
+    const Mesh g = landmark_grid_mesh();
     Status s = check_mesh_landmarks(*m, g, "map.json");
     REQUIRE_FALSE(s);
     CHECK(s.error().to_string() == "map.json: error: landmark map: point 'ibug_1': vertex 63 out of range (the mesh has 63 vertices)");
@@ -121,7 +121,7 @@ TEST_CASE("landmark map: bad files are errors at their line and column", "[camer
 }
 
 TEST_CASE("cast_ray: the nearest hit with its barycentrics - front_only skips triangles facing away", "[camera]") {
-    const Mesh g = grid_mesh();
+    const Mesh g = landmark_grid_mesh();
     // Straight down onto (2.25, 3.5): cell (2, 3), triangle 2·(3·8 + 2) + 1 = 53 = (29, 39, 38).
     auto h = cast_ray(g, glm::dvec3(2.25, 3.5, 5.0), glm::dvec3(0.0, 0.0, -1.0), true);
     REQUIRE(h);
@@ -146,7 +146,7 @@ TEST_CASE("cast_ray: the nearest hit with its barycentrics - front_only skips tr
 }
 
 TEST_CASE("face core: the hull of brows - eyes - nose and mouth with its margin in the face's own frame", "[camera]") {
-    const Mesh g = grid_mesh();
+    const Mesh g = landmark_grid_mesh();
     const MeshLandmarkMap map = grid_face_map();
     auto fc = face_core(g, map);
     REQUIRE(fc);
@@ -193,7 +193,7 @@ TEST_CASE("face core: the hull of brows - eyes - nose and mouth with its margin 
 }
 
 TEST_CASE("face core: errors name what the map lacks", "[camera]") {
-    const Mesh g = grid_mesh();
+    const Mesh g = landmark_grid_mesh();
     MeshLandmarkMap map = grid_face_map();
     map.scheme = "mp468";
     CHECK(face_core(g, map).error().message == "face core: the landmark map's scheme is 'mp468', expected ibug68");

@@ -28,16 +28,8 @@ std::vector<std::string> texture_args(const std::string& cap, const std::string&
             "--texture-size", "512", "--turntable", "2", "--render-size", "96", "-o", out};
 }
 
-Json report_of(const std::string& dir) {
-    auto j = load_json(dir + "/report.json");
-    REQUIRE(j.ok());
-    return *j;
-}
+using test::report_of;
 
-bool exists(const std::string& p) {
-    struct stat st {};
-    return ::stat(p.c_str(), &st) == 0;
-}
 
 }  // namespace
 
@@ -45,7 +37,7 @@ TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no gree
     const std::string cap = test::procedural_capture(256);
     for (const char* f : {"left.png", "front.png", "right.png", "cameras.json", "mesh.obj", "texture.png",
                           "matte/left.png", "truth/truth_cameras.json", "truth/truth_0.png", "truth/truth_mask_0.png"})
-        CHECK(exists(cap + "/" + f));
+        CHECK(test::file_exists(cap + "/" + f));
     test::TempDir out;
     auto args = texture_args(cap, out.file("res"));
     args.insert(args.end(), {"--truth", cap + "/truth", "--truth-texture", cap + "/texture.png"});
@@ -58,7 +50,7 @@ TEST_CASE("synth --procedural then texture: outputs - gains - coverage - no gree
                           "figures/5.1_mesh_parts.png", "figures/5.2_left_projected_mesh.png",
                           "figures/5.3_before_blending.png", "figures/5.4_textured_model.png",
                           "figures/source_view_map.png", "figures/weight_map.png"})
-        CHECK(exists(out.file("res") + "/" + f));
+        CHECK(test::file_exists(out.file("res") + "/" + f));
     CHECK(test::read_text(out.file("res") + "/model.mtl").find("map_Kd texture.png") != std::string::npos);
     Json rep = report_of(out.file("res"));
     // Exposures 0.85 / 1 / 1.15 recovered within 1% (front is the reference view).
@@ -171,8 +163,8 @@ TEST_CASE("texture: --figures sheet writes only the sheet - none and --no-figure
     r = run("both", {"--no-figures", "--figures", "sheet"});
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("--no-figures contradicts --figures sheet") != std::string::npos);
-    CHECK_FALSE(exists(out.file("bad")));
-    CHECK_FALSE(exists(out.file("both")));
+    CHECK_FALSE(test::file_exists(out.file("bad")));
+    CHECK_FALSE(test::file_exists(out.file("both")));
 }
 
 TEST_CASE("texture: bad inputs are clear errors and leave nothing in OUTDIR", "[texture]") {
@@ -185,7 +177,7 @@ TEST_CASE("texture: bad inputs are clear errors and leave nothing in OUTDIR", "[
         INFO(r.err);
         CHECK(r.exit_code == 1);
         CHECK(r.err.find(message) != std::string::npos);
-        CHECK_FALSE(exists(out));
+        CHECK_FALSE(test::file_exists(out));
         CHECK(tmp.list().size() <= 4);  // only the fixtures this test wrote, no staging leftovers
     };
     SECTION("missing photo") {
@@ -273,7 +265,7 @@ TEST_CASE("texture --method thesis and --uv cylindrical run and report", "[textu
         double tris = 0;
         for (const Json& p : par->find("parts")->items()) tris += p.find("triangles")->as_number();
         CHECK(tris == rep.find("inputs")->find("mesh_triangles")->as_number());
-        CHECK(exists(out.file("thesis") + "/figures/5.2_middle_planar_mesh.png"));
+        CHECK(test::file_exists(out.file("thesis") + "/figures/5.2_middle_planar_mesh.png"));
     }
     {
         auto args = texture_args(cap, out.file("cyl"));
@@ -823,7 +815,7 @@ TEST_CASE("texture --mesh-landmarks: the front photo owns the face core - a bad 
         CHECK(r.exit_code == 1);
         CHECK(r.err.find("error: --mesh-landmarks is used by --assign best-view with --seam mrf (pinhole cameras), for the "
                          "face core, and by --align landmarks, for named pins, only") != std::string::npos);
-        CHECK_FALSE(exists(out.file("o_rule")));
+        CHECK_FALSE(test::file_exists(out.file("o_rule")));
     }
     for (const auto& [file, msg] : bad) {
         auto args = texture_args(cap, out.file(std::string("o_") + file));
@@ -832,7 +824,7 @@ TEST_CASE("texture --mesh-landmarks: the front photo owns the face core - a bad 
         INFO(r.err);
         CHECK(r.exit_code == 1);
         CHECK(r.err.find(msg) != std::string::npos);
-        CHECK_FALSE(exists(out.file(std::string("o_") + file)));
+        CHECK_FALSE(test::file_exists(out.file(std::string("o_") + file)));
     }
 }
 

@@ -25,11 +25,7 @@ namespace {
 
 constexpr double kTrueFocal = 1910.81001;  // captures/lps_flat/photos/cameras.json fx_px = fy_px
 
-Json report_of(const std::string& dir) {
-    auto j = load_json(dir + "/report.json");
-    REQUIRE(j.ok());
-    return *j;
-}
+using test::report_of;
 
 // The capture's camera as a PinholeCamera: the view matrix as it is, the intrinsics from the projection
 // (camera_from_pinhole's formulas inverted).

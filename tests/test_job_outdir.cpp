@@ -29,7 +29,7 @@ std::vector<std::string> small_job(const std::string& out, std::vector<std::stri
     return a;
 }
 
-bool exists(const std::string& p) {
+bool entry_exists(const std::string& p) {
     struct stat st {};
     return ::lstat(p.c_str(), &st) == 0;
 }
@@ -54,7 +54,7 @@ void check_complete_output(const std::string& out) {
     const Json* files = m->find("files");
     REQUIRE(files);
     CHECK(files->size() > 5);
-    for (const Json& f : files->items()) CHECK(exists(out + "/" + f.as_string()));
+    for (const Json& f : files->items()) CHECK(entry_exists(out + "/" + f.as_string()));
 }
 
 }  // namespace
@@ -83,7 +83,7 @@ TEST_CASE("texture -o DIR holding a user's file: refused before any work and --f
     CHECK(r.err.find("the old " + mine + " is now " + mine + ".old-1 (--force)\n") == 0);
     CHECK(test::read_text(mine + ".old-1/thesis.txt") == "draft\n");
     CHECK(test::list_dir(mine + ".old-1") == std::vector<std::string>{"thesis.txt"});
-    CHECK_FALSE(exists(mine + "/thesis.txt"));
+    CHECK_FALSE(entry_exists(mine + "/thesis.txt"));
     check_complete_output(mine);
     CHECK(tmp.list() == std::vector<std::string>{"mine", "mine.old-1"});
 }
@@ -94,7 +94,7 @@ TEST_CASE("texture into its own output: replaced as before and a user's files in
     auto r = run_cli(small_job(out, {"--turntable", "2"}));
     REQUIRE(r.exit_code == 0);
     const auto texture = bytes_of(out + "/texture.png");
-    CHECK(exists(out + "/renders/turntable_01.png"));
+    CHECK(entry_exists(out + "/renders/turntable_01.png"));
     test::write_text(out + "/notes.txt", "my notes\n");
     test::write_text(out + "/gains.json", "{\"gains\": {\"left\": 1, \"front\": 1, \"right\": 1}}\n");
     test::write_text(out + "/renders/mine.png", "not a png");
@@ -105,10 +105,10 @@ TEST_CASE("texture into its own output: replaced as before and a user's files in
     CHECK(r.err.find("kept in " + out + " (not written by facetex): gains.json, notes.txt, renders/mine.png\n") == 0);
     check_complete_output(out);
     CHECK(bytes_of(out + "/texture.png") == texture);
-    CHECK_FALSE(exists(out + "/renders/turntable_01.png"));  // facetex's, not written this time
+    CHECK_FALSE(entry_exists(out + "/renders/turntable_01.png"));  // facetex's, not written this time
     CHECK(test::read_text(out + "/notes.txt") == "my notes\n");
     CHECK(test::read_text(out + "/renders/mine.png") == "not a png");
-    CHECK(exists(out + "/gains.json"));
+    CHECK(entry_exists(out + "/gains.json"));
     CHECK(tmp.list() == std::vector<std::string>{"out"});
     // An output of an older facetex (no marker) is recognised by its report.json.
     REQUIRE(::unlink((out + "/.facetex").c_str()) == 0);

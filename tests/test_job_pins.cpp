@@ -19,10 +19,6 @@ using facetex::test::run_cli;
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st {};
-    return ::stat(p.c_str(), &st) == 0;
-}
 
 // The procedural capture's photos, --align landmarks with the pin file L (no --cameras).
 std::vector<std::string> pin_args(const std::string& cap, const std::string& pins, const std::string& out) {
@@ -187,7 +183,7 @@ TEST_CASE("texture --align landmarks: bad pins exit 1 naming the view and pin - 
         CHECK(r.exit_code == 1);
         CHECK(r.err.find(c.message) != std::string::npos);
         if (!tails[i].empty()) CHECK(r.err.find(tails[i]) != std::string::npos);
-        CHECK_FALSE(exists(out.file("o" + std::to_string(i))));
+        CHECK_FALSE(test::file_exists(out.file("o" + std::to_string(i))));
     }
     // The exact unused-map message (no named pins, and a rule without a face core).
     auto args = pin_args(cap, out.file("unused_map.json"), out.file("o_unused"));

@@ -50,12 +50,9 @@ Census census(const Mesh& m, int W, int H) {
 }
 
 // Window pixel (x, y) → index in the framebuffer planes (row 0 = top).
-std::size_t at(int W, int H, int x, int y) { return std::size_t(H - 1 - y) * std::size_t(W) + std::size_t(x); }
+using test::at;
 
-bool same_fb(const Framebuffer& a, const Framebuffer& b) {
-    return a.color.data == b.color.data && a.triangle_id == b.triangle_id &&
-           std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * 4) == 0;
-}
+using test::same_fb;
 
 // Independent coverage rule for the sub-pixel test: exact integer edge functions with the top-left rule,
 // written from SPEC.md §5.5 without the library's helpers.

@@ -21,10 +21,7 @@ using namespace facetex;
 
 namespace {
 
-bool same_fb(const Framebuffer& a, const Framebuffer& b) {
-    return a.color.data == b.color.data && a.triangle_id == b.triangle_id &&
-           std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * 4) == 0;
-}
+using test::same_fb;
 
 // The reference render of the draws (in order, into one framebuffer), required equal to the fast path at every
 // SIMD cap and 1 and 3 threads.

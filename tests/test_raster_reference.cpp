@@ -22,12 +22,9 @@ namespace {
 using facetex::test::window_mesh;
 
 // Window pixel (x, y) → index in the framebuffer planes (row 0 = top).
-std::size_t at(int W, int H, int x, int y) { return std::size_t(H - 1 - y) * std::size_t(W) + std::size_t(x); }
+using test::at;
 
-bool same_fb(const Framebuffer& a, const Framebuffer& b) {
-    return a.color.data == b.color.data && a.triangle_id == b.triangle_id &&
-           std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * 4) == 0;
-}
+using test::same_fb;
 
 // Draws m with the reference path, then with the fast path at every SIMD level and 1 and 3 threads; counts
 // the fast draws that differ from the reference in any plane. Returns the reference framebuffer.

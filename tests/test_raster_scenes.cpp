@@ -32,10 +32,7 @@ Mesh test_read_obj(const std::string& path) {
     return std::move(*m);
 }
 
-bool same_fb(const Framebuffer& a, const Framebuffer& b) {
-    return a.color.data == b.color.data && a.triangle_id == b.triangle_id &&
-           std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * 4) == 0;
-}
+using test::same_fb;
 
 // Renders with the fast path at 1 and 3 threads and with the reference path; requires identical planes.
 Framebuffer render_checked(const Mesh& m, RenderParams p, int W, int H, Rgba8 bg = {0, 0, 0, 0}) {

@@ -353,6 +353,17 @@ TempDir::~TempDir() {
 
 std::vector<std::string> TempDir::list() const { return list_dir(path_); }
 
+bool same_fb(const Framebuffer& a, const Framebuffer& b) {
+    return a.color.data == b.color.data && a.triangle_id == b.triangle_id &&
+           std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * 4) == 0;
+}
+
+Json report_of(const std::string& dir) {
+    auto j = load_json(dir + "/report.json");
+    REQUIRE(j.ok());
+    return *j;
+}
+
 std::vector<std::string> list_dir(const std::string& path) {
     std::vector<std::string> names;
     DIR* d = ::opendir(path.c_str());

@@ -2,7 +2,9 @@
 #pragma once
 
 #include "facetex/image.hpp"
+#include "facetex/json.hpp"
 #include "facetex/mesh.hpp"
+#include "facetex/raster.hpp"
 
 #include <array>
 
@@ -92,6 +94,13 @@ const std::string& procedural_capture(int size);
 
 // Names of the entries of any directory, sorted (empty when it cannot be read).
 std::vector<std::string> list_dir(const std::string& path);
+
+// Whether two framebuffers are identical in every plane (colour, triangle ids, depth bits).
+bool same_fb(const Framebuffer& a, const Framebuffer& b);
+// The index of pixel (x, y), y counted upwards from the bottom row, in a W x H plane stored top row first.
+inline std::size_t at(int W, int H, int x, int y) { return std::size_t(H - 1 - y) * std::size_t(W) + std::size_t(x); }
+// DIR/report.json, parsed (REQUIREs that it parses).
+Json report_of(const std::string& dir);
 
 std::string read_text(const std::string& path);
 void write_text(const std::string& path, const std::string& text);

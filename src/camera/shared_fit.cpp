@@ -94,7 +94,7 @@ double median_of(std::vector<double> v) {
     return (n % 2) ? v[n / 2] : ((v[(n / 2) - 1] + v[n / 2]) * 0.5);
 }
 
-std::string fmt(const char* f, double x) {
+std::string fmt_printf(const char* f, double x) {
     char b[64];
     std::snprintf(b, sizeof b, f, x);
     return b;
@@ -105,7 +105,7 @@ std::string fmt(const char* f, double x) {
 Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& views, const SharedFitOptions& o) {
     if (views.empty()) return Error("landmark fit: no views");
     if (!(o.f_min > 0.0) || !(o.f_min <= o.f_max) || !std::isfinite(o.f_max))
-        return Error("landmark fit: the focal range [" + fmt("%g", o.f_min) + ", " + fmt("%g", o.f_max) +
+        return Error("landmark fit: the focal range [" + fmt_printf("%g", o.f_min) + ", " + fmt_printf("%g", o.f_max) +
                      "] px is not 0 < min <= max");
     const std::size_t V = views.size();
     // Step 1: each view's DLT (no refinement).
@@ -298,21 +298,21 @@ std::vector<std::string> camera_check_failures(const CameraLimits& l, const Came
     std::vector<std::string> out;
     const std::string head = "camera check: view " + f.view + ": ";
     if (!(f.focal_px >= l.focal_min_px && f.focal_px <= l.focal_max_px))
-        out.push_back(head + "focal length " + fmt("%.1f", f.focal_px) + " px is outside the plausible range " +
-                      fmt("%.1f", l.focal_min_px) + ".." + fmt("%.1f", l.focal_max_px) +
+        out.push_back(head + "focal length " + fmt_printf("%.1f", f.focal_px) + " px is outside the plausible range " +
+                      fmt_printf("%.1f", l.focal_min_px) + ".." + fmt_printf("%.1f", l.focal_max_px) +
                       " px (field of view 10..90\xC2\xB0 across the longer image side)");
-    const std::string yaw = "yaw " + fmt("%+.1f", f.yaw_deg) + "\xC2\xB0";
+    const std::string yaw = "yaw " + fmt_printf("%+.1f", f.yaw_deg) + "\xC2\xB0";
     if (f.view == "left" && !(f.yaw_deg <= -l.side_yaw_min_deg))
-        out.push_back(head + yaw + " is not on the left side (expected <= " + fmt("%+.1f", -l.side_yaw_min_deg) + "\xC2\xB0)");
+        out.push_back(head + yaw + " is not on the left side (expected <= " + fmt_printf("%+.1f", -l.side_yaw_min_deg) + "\xC2\xB0)");
     else if (f.view == "right" && !(f.yaw_deg >= l.side_yaw_min_deg))
-        out.push_back(head + yaw + " is not on the right side (expected >= " + fmt("%+.1f", l.side_yaw_min_deg) + "\xC2\xB0)");
+        out.push_back(head + yaw + " is not on the right side (expected >= " + fmt_printf("%+.1f", l.side_yaw_min_deg) + "\xC2\xB0)");
     else if (f.view == "front" && !(std::fabs(f.yaw_deg) <= l.front_yaw_max_deg))
-        out.push_back(head + yaw + " is not frontal (expected |yaw| <= " + fmt("%.1f", l.front_yaw_max_deg) + "\xC2\xB0)");
+        out.push_back(head + yaw + " is not frontal (expected |yaw| <= " + fmt_printf("%.1f", l.front_yaw_max_deg) + "\xC2\xB0)");
     if (f.has_rms && !(f.rms_px <= l.rms_max_px))
-        out.push_back(head + "pin residual " + fmt("%.1f", f.rms_px) + " px RMS is above the limit " +
-                      fmt("%.1f", l.rms_max_px) + " px (1/50 of the image diagonal)");
+        out.push_back(head + "pin residual " + fmt_printf("%.1f", f.rms_px) + " px RMS is above the limit " +
+                      fmt_printf("%.1f", l.rms_max_px) + " px (1/50 of the image diagonal)");
     if (f.has_iou && !(f.iou >= l.iou_min))
-        out.push_back(head + "silhouette IoU " + fmt("%.3f", f.iou) + " is below the limit " + fmt("%.3f", l.iou_min));
+        out.push_back(head + "silhouette IoU " + fmt_printf("%.3f", f.iou) + " is below the limit " + fmt_printf("%.3f", l.iou_min));
     return out;
 }
 

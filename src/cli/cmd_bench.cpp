@@ -13,7 +13,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_bench(Args& args, Context& ctx) {
     auto pos = args.rest();  // NAME and its options go to facetex-bench as they are
     const std::string dir = executable_dir();
     if (dir.empty()) return report(Error("/proc/self/exe", "cannot locate the facetex binary"));
@@ -27,11 +27,11 @@ int run(Args& args, Context& ctx) {
                                    " (build with FACETEX_BUILD_TOOLS=ON)"));
 }
 
-RegisterCommand reg({"bench", "run a benchmark (facetex bench --help lists them)",
+RegisterCommand reg_bench({"bench", "run a benchmark (facetex bench --help lists them)",
                      "usage: facetex bench NAME [options]\n       facetex bench --help\n\n"
                      "Runs facetex-bench (tools/bench/) from the same directory; prints timings and ratios\n"
                      "against peers (OpenCV, tinyobjloader, Mesa llvmpipe) measured in the same run.\n",
-                     run});
+                     run_bench});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -8,7 +8,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_blend(Args& args, Context& ctx) {
     const bool json = args.flag("--json") || ctx.json;
     const auto images = args.options("--image");
     const auto masks = args.options("--mask");
@@ -147,7 +147,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"blend", "multi-band (Laplacian pyramid) blend of images with weight masks, with gains",
+RegisterCommand reg_blend({"blend", "multi-band (Laplacian pyramid) blend of images with weight masks, with gains",
                      "usage: facetex blend --image A --mask MA --image B --mask MB [...] [--levels N]\n"
                      "                     [--gain auto|g1,g2,...] [--gain-model facetex|opencv] [--per-channel]\n"
                      "                     [--offset X,Y ...] [--canvas WxH] [--valid V.png] [--uncovered U.png]\n"
@@ -160,7 +160,7 @@ RegisterCommand reg({"blend", "multi-band (Laplacian pyramid) blend of images wi
                      "--offset places each image on the canvas (default: all at 0,0; the canvas is the bounding box\n"
                      "unless --canvas is given). Pixels with zero total weight are 0 in OUT and 255 in --uncovered.\n"
                      "--json reports levels, gains and the number of uncovered pixels.\n",
-                     run});
+                     run_blend});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -9,7 +9,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_compare(Args& args, Context& ctx) {
     bool json = args.flag("--json") || ctx.json;
     long long tolerance = args.option_int("--tolerance", 0, 255).value_or(0);
     auto diff_path = args.option("--diff");
@@ -82,13 +82,13 @@ int run(Args& args, Context& ctx) {
     return pass ? kExitOk : kExitData;
 }
 
-RegisterCommand reg({"compare", "compare two images pixel by pixel (oracle vs GPU output)",
+RegisterCommand reg_compare({"compare", "compare two images pixel by pixel (oracle vs GPU output)",
                      "usage: facetex compare A.png B.png [--tolerance N] [--diff DIFF.png] [--diff-scale S] [--json]\n\n"
                      "Reports the number of differing pixels, the maximum absolute channel difference, MSE,\n"
                      "PSNR (MAX=255) and the bounding box (inclusive, row 0 = top) of the differences.\n"
                      "--diff writes a heat-map: black = equal, blue..red = |A-B| up to S (default 32).\n"
                      "Exit 0 when the max difference <= tolerance (default 0), 1 otherwise or on a size mismatch.\n",
-                     run});
+                     run_compare});
 
 }  // namespace
 }  // namespace facetex::cli

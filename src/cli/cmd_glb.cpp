@@ -7,7 +7,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_glb(Args& args, Context& ctx) {
     const auto texture = args.option("--texture");
     const auto out_path = args.option("-o");
     const std::string mesh_path = args.positionals(1, 1)[0];
@@ -22,7 +22,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"glb", "write a textured OBJ as a glTF 2.0 binary (.glb) with the texture embedded",
+RegisterCommand reg_glb({"glb", "write a textured OBJ as a glTF 2.0 binary (.glb) with the texture embedded",
                      "usage: facetex glb MESH.obj --texture T.png -o OUT.glb [--threads N]\n\n"
                      "Writes OUT.glb (atomically): MESH.obj's triangles de-indexed into glTF vertices (POSITION,\n"
                      "NORMAL, TEXCOORD_0 with v flipped to glTF's top-left origin), T.png embedded (another\n"
@@ -33,7 +33,7 @@ RegisterCommand reg({"glb", "write a textured OBJ as a glTF 2.0 binary (.glb) wi
                      "Errors (exit 1, nothing written): a missing or undecodable texture, a mesh without\n"
                      "triangles or without any texture coordinates (vt), NaN or infinite coordinates.\n"
                      "Exit 0 ok, 1 data error, 2 usage error.\n",
-                     run});
+                     run_glb});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -21,7 +21,7 @@ std::optional<std::vector<std::string>> unmarked_head_output(const std::string& 
     return files;
 }
 
-int run(Args& args, Context& ctx) {
+int run_head(Args& args, Context& ctx) {
     auto dir = args.option("-o");
     if (!dir) dir = args.option("--output");
     HeadParams hp;
@@ -98,7 +98,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"head", "write the procedural head's texture and mesh statistics",
+RegisterCommand reg_head({"head", "write the procedural head's texture and mesh statistics",
                      "usage: facetex head -o DIR [--texture-size N] [--seed S] [--columns N] [--rows N] "
                      "[--checker CELLS] [--force]\n\n"
                      "Generates the built-in procedural head (SPEC.md 3.5: a closed, counter-clockwise, +Z-facing,\n"
@@ -112,7 +112,7 @@ RegisterCommand reg({"head", "write the procedural head's texture and mesh stati
                      "it, renamed into place when complete): an existing DIR is replaced only when empty or an\n"
                      "earlier facetex head output (other entries in it are carried over); any other is refused\n"
                      "before any work, unless --force, which moves it aside to DIR.old-N.\n",
-                     run});
+                     run_head});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -7,7 +7,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_hsv(Args& args, Context& ctx) {
     bool full = args.flag("--full");
     bool inverse = args.flag("--inverse");
     auto outp = args.option("-o");
@@ -37,14 +37,14 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"hsv", "convert RGB to OpenCV-exact 8-bit HSV (H,S,V bytes written into R,G,B)",
+RegisterCommand reg_hsv({"hsv", "convert RGB to OpenCV-exact 8-bit HSV (H,S,V bytes written into R,G,B)",
                      "usage: facetex hsv IN -o OUT.png [--full] [--inverse]\n\n"
                      "Writes H, S, V of every pixel into the R, G, B bytes of OUT.png, bit-exact with OpenCV 4.6\n"
                      "cv::cvtColor(COLOR_RGB2HSV): H = hue/2 in 0..179, S and V in 0..255. --full uses\n"
                      "COLOR_RGB2HSV_FULL (H = hue*256/360, 0..255). Alpha is dropped.\n"
                      "--inverse reads H,S,V from R,G,B and writes RGB (OpenCV's scalar, rounding definition of\n"
                      "COLOR_HSV2RGB; with --full, COLOR_HSV2RGB_FULL, where H 255 means 360 degrees).\n",
-                     run});
+                     run_hsv});
 
 }  // namespace
 }  // namespace facetex::cli

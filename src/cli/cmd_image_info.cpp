@@ -7,7 +7,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_image_info(Args& args, Context& ctx) {
     bool json = args.flag("--json") || ctx.json;
     auto pos = args.positionals(1, 1);
     auto info = probe_image(pos[0]);
@@ -33,11 +33,11 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"image-info", "print an image file's width, height, channels and bit depth",
+RegisterCommand reg_image_info({"image-info", "print an image file's width, height, channels and bit depth",
                      "usage: facetex image-info FILE [--json]\n\n"
                      "Decodes the whole file to validate it. Exit 1 with a message naming the file when it is missing,\n"
                      "a directory, empty, truncated, not an image, or over the size limit (16384x16384).\n",
-                     run});
+                     run_image_info});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -609,7 +609,7 @@ int run_landmark_map(Args& a, Context& c) { return missing(a, c); }
 
 #endif
 
-RegisterCommand reg({"landmarks", "68 face points per photo with dlib (optional build)",
+RegisterCommand reg_landmarks({"landmarks", "68 face points per photo with dlib (optional build)",
                      "usage: facetex landmarks PHOTO... -o L.json [--report R.json] [--json] [--threshold T]\n"
                      "       [--pins USER.json] [--compare-map MAP.json --mesh M.obj --cameras C.json]\n\n"
                      "Finds the largest face in each photo (dlib's HOG detector; --threshold, default -0.5, lower\n"

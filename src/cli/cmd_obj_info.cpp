@@ -14,7 +14,7 @@ std::string mesh_hash(const Mesh& m) {
     return sha256_hex(text.data(), text.size());
 }
 
-int run(Args& args, Context& ctx) {
+int run_obj_info(Args& args, Context& ctx) {
     const bool json = args.flag("--json") || ctx.json;
     ObjOptions opt;
     opt.strict = args.flag("--strict");
@@ -66,7 +66,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"obj-info", "parse an OBJ (and its MTL files) and print element counts and warnings",
+RegisterCommand reg_obj_info({"obj-info", "parse an OBJ (and its MTL files) and print element counts and warnings",
                      "usage: facetex obj-info FILE.obj [--json] [--strict] [--warnings N] [--hash] [--threads N]\n\n"
                      "Parses FILE.obj like every facetex command that reads a mesh and prints the counts:\n"
                      "vertices, texcoords, normals, colors, triangles (after triangulation), polygons ('f'),\n"
@@ -76,7 +76,7 @@ RegisterCommand reg({"obj-info", "parse an OBJ (and its MTL files) and print ele
                      "hashes = identical meshes, for comparing builds, machines and thread counts).\n"
                      "--strict rejects anything outside the OBJ specification (see SPEC.md section 1).\n"
                      "Exit 0 ok, 1 data error (FILE:LINE:COL: error: ...), 2 usage error.\n",
-                     run});
+                     run_obj_info});
 
 }  // namespace
 }  // namespace facetex::cli

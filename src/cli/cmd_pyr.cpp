@@ -8,7 +8,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_pyr(Args& args, Context& ctx) {
     const bool json = args.flag("--json") || ctx.json;
     const auto out_path = args.option("-o");
     const long long levels = args.option_int("--levels", 1, 16).value_or(1);
@@ -45,12 +45,12 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"pyr", "Gaussian pyramid step down (reduce) or up (expand), OpenCV 4.6 exact",
+RegisterCommand reg_pyr({"pyr", "Gaussian pyramid step down (reduce) or up (expand), OpenCV 4.6 exact",
                      "usage: facetex pyr down|up IN -o OUT [--levels N] [--json]\n\n"
                      "down: N times pyrDown (5-tap binomial, BORDER_REFLECT_101, (S+128)>>8), size ((w+1)/2, (h+1)/2).\n"
                      "up:   N times pyrUp ((S+32)>>6), size (2w, 2h). N defaults to 1 (1..16).\n"
                      "Bytes equal cv::pyrDown / cv::pyrUp (SPEC.md section 4.1). The output is a PNG.\n",
-                     run});
+                     run_pyr});
 
 }  // namespace
 }  // namespace facetex::cli

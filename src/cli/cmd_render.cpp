@@ -184,7 +184,7 @@ int run_scene(const RenderOptions& o, Context& ctx) {
     return kExitOk;
 }
 
-int run(Args& args, Context& ctx) {
+int run_render(Args& args, Context& ctx) {
     const RenderOptions o = read_options(args);
     if (o.scene) return run_scene(o, ctx);
     RenderParams rp = render_params(o);
@@ -218,7 +218,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"render", "render a mesh with the bit-exact reference rasterizer",
+RegisterCommand reg_render({"render", "render a mesh with the bit-exact reference rasterizer",
                      "usage: facetex render MESH.obj [--texture T.png] [--camera yaw=DEG,pitch=DEG,dist=D,fov=DEG]\n"
                      "       [--camera-json C.json [--view NAME]] [--size WxH] [--filter nearest|bilinear|trilinear|...]\n"
                      "       [--srgb none|texture|target|both] [--blend none|alpha] [--lod-bias B] [--min-lod L] [--max-lod L]\n"
@@ -260,7 +260,7 @@ RegisterCommand reg({"render", "render a mesh with the bit-exact reference raste
                      "  --attributes   also write each written fragment's interpolated attributes (u, v, colour or\n"
                      "                 normal) and their per-pixel derivatives (facetex-attributes format, raster.hpp\n"
                      "                 AttributeExport; implies --reference; the PNG and depth bytes are unchanged)\n",
-                     run});
+                     run_render});
 
 }  // namespace
 }  // namespace facetex::cli

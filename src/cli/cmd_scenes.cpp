@@ -168,7 +168,7 @@ Status export_scene(const scene::SuiteScene& sc, const std::string& out, int thr
     return write_file_atomic(out + "/attributes.bin", bin.data(), bin.size());
 }
 
-int run(Args& args, Context& ctx) {
+int run_scenes(Args& args, Context& ctx) {
     const auto data = args.option("--data");
     const auto only = args.options("--scene");
     const bool force = args.flag("--force");
@@ -219,7 +219,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"scenes", "write the oracle's scene suite as scene folders for GPU ports (SPEC.md 7.6)",
+RegisterCommand reg_scenes({"scenes", "write the oracle's scene suite as scene folders for GPU ports (SPEC.md 7.6)",
                      "usage: facetex scenes export DIR [--data DATA] [--scene NAME]... [--force]\n"
                      "       facetex scenes list [--data DATA]\n\n"
                      "export writes every scene of the oracle suite (SPEC.md section 7.5: the harness's procedural\n"
@@ -232,7 +232,7 @@ RegisterCommand reg({"scenes", "write the oracle's scene suite as scene folders 
                      "           holds them\n"
                      "  --scene  only this scene (repeatable; names from `facetex scenes list`)\n"
                      "  --force  move a DIR that was not written by this command aside (DIR.old-N)\n",
-                     run});
+                     run_scenes});
 
 }  // namespace
 }  // namespace facetex::cli

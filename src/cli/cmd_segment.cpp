@@ -11,7 +11,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_segment(Args& args, Context& ctx) {
     bool json = args.flag("--json") || ctx.json;
     auto outp = args.option("-o");
     if (!outp) outp = args.option("--output");
@@ -127,7 +127,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"segment", "green-screen keying: matte, cut-out and report",
+RegisterCommand reg_segment({"segment", "green-screen keying: matte, cut-out and report",
                      "usage: facetex segment IN -o MATTE.png [--method bht|otsu|fixed] [--key R,G,B] [--threshold T]\n"
                      "                       [--cutout OUT.png] [--despill] [--json]\n"
                      "                       [--measure hue|chroma|distance] [--border N] [--connectivity 4|8]\n"
@@ -146,7 +146,7 @@ RegisterCommand reg({"segment", "green-screen keying: matte, cut-out and report"
                      "channel: G <- min(G, max(R,B)). --json prints key, thresholds, foreground fraction and\n"
                      "component count. Exit 1 with \"no green background detected: ...\" or \"no foreground\n"
                      "found: ...\" when keying is impossible. Formulas: SPEC.md section 2.5.\n",
-                     run});
+                     run_segment});
 
 }  // namespace
 }  // namespace facetex::cli

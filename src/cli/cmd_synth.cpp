@@ -10,7 +10,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_synth(Args& args, Context& ctx) {
     const bool procedural = args.flag("--procedural");
     auto mesh_path = args.option("--mesh");
     auto tex_path = args.option("--texture");
@@ -128,7 +128,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"synth", "render a synthetic three-view green-screen capture with exact cameras and truth",
+RegisterCommand reg_synth({"synth", "render a synthetic three-view green-screen capture with exact cameras and truth",
                      "usage: facetex synth (--mesh M.obj --texture T.png | --procedural) -o DIR\n"
                      "                     [--yaw -45,0,45] [--gains 0.85,1,1.15] [--size 1024] [--seed S]\n"
                      "                     [--supersample K] [--light] [--force]\n"
@@ -152,7 +152,7 @@ RegisterCommand reg({"synth", "render a synthetic three-view green-screen captur
                      "existing DIR is replaced only when empty or an earlier facetex synth output (other entries\n"
                      "in it are carried over); any other is refused before any work, unless --force, which\n"
                      "moves it aside to DIR.old-N.\n",
-                     run});
+                     run_synth});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -329,7 +329,7 @@ void print_result(const Context& ctx, const TextureArgs& a, const Json& rep) {
     std::fputs(s.c_str(), err_file());
 }
 
-int run(Args& args, Context& ctx) {
+int run_texture(Args& args, Context& ctx) {
     TextureArgs a = parse_texture_args(args, ctx);
     if (a.gains_file)
         if (Status s = read_gains_file(*a.gains_file, a.job); !s) return report(s.error());
@@ -346,7 +346,7 @@ int run(Args& args, Context& ctx) {
     return kExitOk;
 }
 
-RegisterCommand reg({"texture", "texture a face mesh from left/front/right green-screen photos",
+RegisterCommand reg_texture({"texture", "texture a face mesh from left/front/right green-screen photos",
                      "usage: facetex texture --mesh M.obj --left L.png --front F.png --right R.png --cameras C.json\n"
                      "                       -o OUTDIR [options]\n\n"
                      "Writes OUTDIR/model.obj, model.mtl, model.glb (glTF 2.0, texture embedded), texture.png,\n"
@@ -428,7 +428,7 @@ RegisterCommand reg({"texture", "texture a face mesh from left/front/right green
                      "                          silhouette matches its matte (start yaw -45/0/45 for left/front/\n"
                      "                          right); --fovy DEG gives the field of view (default 30),\n"
                      "                          --search-fov searches it too, starting there\n",
-                     run});
+                     run_texture});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -41,7 +41,7 @@ Json bytes_array(const std::uint8_t* v, int n) {
     return a;
 }
 
-int run(Args& args, Context& ctx) {
+int run_verify(Args& args, Context& ctx) {
     const auto depth = args.option("--depth");
     const auto diff = args.option("--diff");
     const auto listed = args.option_int("--list", 0, 1000000);
@@ -158,7 +158,7 @@ int run(Args& args, Context& ctx) {
     return r.pass() ? kExitOk : kExitData;
 }
 
-RegisterCommand reg({"verify", "check any renderer's image of a scene file against the oracle (SPEC.md 7.4)",
+RegisterCommand reg_verify({"verify", "check any renderer's image of a scene file against the oracle (SPEC.md 7.4)",
                      "usage: facetex verify S.json GPU.png [--depth GPU.pfm] [--json] [--diff HEAT.png] [--list N]\n\n"
                      "Renders the scene file S.json (SPEC.md section 7.6) with the reference rasterizer and its\n"
                      "attribute export, then applies the native verdict of SPEC.md section 7.4 to GPU.png (RGBA,\n"
@@ -178,7 +178,7 @@ RegisterCommand reg({"verify", "check any renderer's image of a scene file again
                      "           magenta = covered in one image only\n"
                      "  --json   one JSON document on stdout (fields: SPEC.md section 7.7)\n"
                      "Exit: 0 pass, 1 fail or a bad input, 2 usage.\n",
-                     run});
+                     run_verify});
 
 }  // namespace
 }  // namespace facetex::cli

@@ -15,7 +15,7 @@
 namespace facetex::cli {
 namespace {
 
-int run(Args& args, Context& ctx) {
+int run_view(Args& args, Context& ctx) {
     const std::string dir = executable_dir();
     if (dir.empty()) return report(Error("/proc/self/exe", "cannot locate the facetex binary"));
     // Viewer options (consumed here); everything else with --mesh goes to `facetex texture`.
@@ -92,7 +92,7 @@ int run(Args& args, Context& ctx) {
                                     " (it is built only when OpenGL and GLUT are found: apt-get install freeglut3-dev)"));
 }
 
-RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on a textured model",
+RegisterCommand reg_view({"view", "interactive viewer: per-part illumination gains on a textured model",
                      "usage: facetex view OUTDIR [--size N] [--bench-frames N] [--pins FILE] [--cameras C.json]\n"
                      "       facetex view --mesh M.obj --left L --front F --right R --cameras C.json -o OUTDIR\n"
                      "                    [facetex texture options] [--size N] [--pins FILE]\n\n"
@@ -133,7 +133,7 @@ RegisterCommand reg({"view", "interactive viewer: per-part illumination gains on
                      "  --cameras C.json    (with OUTDIR) the pin editor's cameras instead of the job's\n"
                      "  --bench-frames N    draw N frames turning 3 degrees each, print frames/s, then the same\n"
                      "                      frames drawn by the window's OpenGL driver (the peer), exit\n",
-                     run});
+                     run_view});
 
 }  // namespace
 }  // namespace facetex::cli

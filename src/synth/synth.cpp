@@ -24,7 +24,7 @@ namespace {
 // lowbias32's mix32 nested three times): the inputs are combined by multiply-xor and finalised with other
 // constants, so the two are different functions that only share the xorshift-multiply shape; each one's bytes are
 // in the golden captures / textures, so neither can serve for the other.
-std::uint32_t hash3(std::uint32_t x, std::uint32_t y, std::uint32_t s) {
+std::uint32_t noise_hash3(std::uint32_t x, std::uint32_t y, std::uint32_t s) {
     std::uint32_t h = x * 0x8da6b343u ^ y * 0xd8163841u ^ s * 0xcb1ab31fu;
     h ^= h >> 15;
     h *= 0x2c1b3c6du;
@@ -37,7 +37,7 @@ std::uint32_t hash3(std::uint32_t x, std::uint32_t y, std::uint32_t s) {
 // Integer noise in [-a, a] (a small), triangular-ish: sum of two uniform draws.
 int noise(std::uint32_t x, std::uint32_t y, std::uint32_t s, int a) {
     if (a <= 0) return 0;
-    const std::uint32_t h = hash3(x, y, s);
+    const std::uint32_t h = noise_hash3(x, y, s);
     const int u = static_cast<int>(h & 0xFFFFu) % (a + 1), v = static_cast<int>(h >> 16) % (a + 1);
     return u - v;
 }
