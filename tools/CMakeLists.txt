@@ -27,8 +27,6 @@ add_subdirectory(webgl)
 file(GLOB FACETEX_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 add_executable(facetex_bench ${FACETEX_BENCH_SOURCES})
 set_target_properties(facetex_bench PROPERTIES OUTPUT_NAME facetex-bench RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-# Each benchmark file defines its run() and registration object `reg` in an anonymous namespace: no unity build.
-set_target_properties(facetex_bench PROPERTIES UNITY_BUILD OFF)
 target_link_libraries(facetex_bench PRIVATE facetex facetex_flags)
 target_include_directories(facetex_bench PRIVATE ${CMAKE_SOURCE_DIR}/src/raster)
 if(OpenCV_FOUND)

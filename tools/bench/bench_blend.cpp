@@ -131,7 +131,7 @@ cv::Mat cv_laplacian_blend(const cv::Mat& a, const cv::Mat& b, const cv::Mat& ma
 }
 #endif
 
-int run(const std::vector<std::string>& args) {
+int run_blend(const std::vector<std::string>& args) {
     const int reps = std::stoi(arg(args, "--reps", "3"));
     const std::string only = arg(args, "--only", "");
 #ifdef FACETEX_HAVE_OPENCV
@@ -237,7 +237,7 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"blend", "pyrDown, Laplacian blends and MultiBandBlender-style canvas blend vs OpenCV", run});
+RegisterBenchmark reg_blend({"blend", "pyrDown, Laplacian blends and MultiBandBlender-style canvas blend vs OpenCV", run_blend});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -20,7 +20,7 @@
 namespace facetex::bench {
 namespace {
 
-int run(const std::vector<std::string>& args) {
+int run_glb(const std::vector<std::string>& args) {
     const char* env = std::getenv("FACETEX_SHARED_DATA");
     const std::string data = arg(args, "--data", env && *env ? env : "../shared/data");
     const std::string tex = arg(args, "--texture", data + "/captures/lps_flat/photos/front.png");
@@ -58,7 +58,7 @@ int run(const std::vector<std::string>& args) {
     return sink == 0 ? 1 : 0;
 }
 
-RegisterBenchmark reg({"glb", "model.glb's cost: encode_glb and the texture check vs the OBJ writer, same run", run});
+RegisterBenchmark reg_glb({"glb", "model.glb's cost: encode_glb and the texture check vs the OBJ writer, same run", run_glb});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -20,7 +20,7 @@
 namespace facetex::bench {
 namespace {
 
-int run(const std::vector<std::string>& args) {
+int run_hsv(const std::vector<std::string>& args) {
     const int n = std::stoi(arg(args, "--size", "4096"));
     const int reps = std::stoi(arg(args, "--reps", "15"));
     Image img(n, n, 3);
@@ -97,7 +97,7 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"hsv", "8-bit RGB->HSV vs cv::cvtColor (4096x4096, 1 and 2 threads)", run});
+RegisterBenchmark reg_hsv({"hsv", "8-bit RGB->HSV vs cv::cvtColor (4096x4096, 1 and 2 threads)", run_hsv});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -250,7 +250,7 @@ std::string sibling_facetex() {
     return p.substr(0, p.find_last_of('/') + 1) + "facetex";
 }
 
-int run(const std::vector<std::string>& args) {
+int run_obj(const std::vector<std::string>& args) {
     std::string file = arg(args, "--file", "");
     const double mb = std::atof(arg(args, "--mb", "200").c_str());
     const int reps = std::max(1, std::atoi(arg(args, "--reps", "3").c_str()));
@@ -390,7 +390,7 @@ int run(const std::vector<std::string>& args) {
     return rc;
 }
 
-RegisterBenchmark reg({"obj", "OBJ parsing MB/s and triangles/s, 1 and 2 threads, vs tinyobjloader", run});
+RegisterBenchmark reg_obj({"obj", "OBJ parsing MB/s and triangles/s, 1 and 2 threads, vs tinyobjloader", run_obj});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -17,7 +17,7 @@
 namespace facetex::bench {
 namespace {
 
-int run(const std::vector<std::string>& args) {
+int run_project(const std::vector<std::string>& args) {
     const int reps = std::max(1, std::atoi(arg(args, "--reps", "20").c_str()));
     const Mesh head = procedural_head_mesh();
     OrbitCamera o;
@@ -79,7 +79,7 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"project", "landmark camera fit vs OpenCV solvePnP; thesis/cylindrical parametrization; procedural head", run});
+RegisterBenchmark reg_project({"project", "landmark camera fit vs OpenCV solvePnP; thesis/cylindrical parametrization; procedural head", run_project});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -34,7 +34,7 @@ double cpu_ms() {
     return double(t.tv_sec) * 1e3 + double(t.tv_nsec) / 1e6;
 }
 
-int run(const std::vector<std::string>& args) {
+int run_raster(const std::vector<std::string>& args) {
     const int frames = std::stoi(arg(args, "--frames", "30"));
     const std::string only = arg(args, "--threads", "");
     const std::string scenes = arg(args, "--scene", "ab");  // "a", "b" or "ab"
@@ -138,6 +138,6 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"raster", "rasterizer: 100k-triangle textured sphere and full-screen quad, 1 and 2 threads", run});
+RegisterBenchmark reg_raster({"raster", "rasterizer: 100k-triangle textured sphere and full-screen quad, 1 and 2 threads", run_raster});
 
 }  // namespace

@@ -69,7 +69,7 @@ int run_child(const std::vector<std::string>& args) {
 #endif
 }
 
-RegisterBenchmark reg({"raster-gl", "(child of raster --vs-gl) the raster scenes through GL on this process's driver", run_child});
+RegisterBenchmark reg_raster_gl({"raster-gl", "(child of raster --vs-gl) the raster scenes through GL on this process's driver", run_child});
 
 }  // namespace
 

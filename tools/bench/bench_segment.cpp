@@ -55,7 +55,7 @@ Image generated_scene() {
     return img;
 }
 
-int run(const std::vector<std::string>& args) {
+int run_segment(const std::vector<std::string>& args) {
     const int reps = std::stoi(arg(args, "--reps", "7"));
     std::string path = arg(args, "--image", "");
     if (path.empty()) {
@@ -119,7 +119,7 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"segment", "green-screen keying of 12 Mpixel and 4096x4096 photos, 1 and 2 threads", run});
+RegisterBenchmark reg_segment({"segment", "green-screen keying of 12 Mpixel and 4096x4096 photos, 1 and 2 threads", run_segment});
 
 }  // namespace
 }  // namespace facetex::bench

@@ -105,7 +105,7 @@ bool load_lps_capture(const std::string& data, const std::string& set, Mesh& mes
 
 namespace {
 
-int run(const std::vector<std::string>& args) {
+int run_texture(const std::vector<std::string>& args) {
     const char* env = std::getenv("FACETEX_SHARED_DATA");
     const std::string data = arg(args, "--data", env && *env ? env : "../shared/data");
     const bool large = std::find(args.begin(), args.end(), "--large") != args.end();
@@ -169,10 +169,10 @@ int run(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --large: 100k tris, "
+RegisterBenchmark reg_texture({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --large: 100k tris, "
                                   "12 MP, 4096²; --cli [--rounds N]: the whole facetex texture job (figures or not, 1 and 2 "
                                   "threads) beside the in-process bake, with the ratios of issue 20",
-                       run});
+                       run_texture});
 
 }  // namespace
 }  // namespace facetex::bench
