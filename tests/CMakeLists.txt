@@ -58,6 +58,7 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
 endif()
 
 file(GLOB FACETEX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(FILTER FACETEX_TEST_SOURCES EXCLUDE REGEX "/test_(main|support)\\.cpp$")  # facetex_test_support's
 # FACETEX_TEST_GOLDEN_ONLY: one program, test_golden, of the test files that check golden cases (those calling
 # check_reference), instead of a program per stage: what tools/determinism-matrix's golden-only legs build and
 # run (ctest -R golden). Measured on a 2-core machine: those 12 files are 5.3k of the 12.1k lines of their stages'
@@ -67,9 +68,6 @@ if(FACETEX_TEST_GOLDEN_ONLY)
   set(_golden_sources "")
   foreach(src ${FACETEX_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
-    if(name STREQUAL "test_main" OR name STREQUAL "test_support")
-      continue()
-    endif()
     file(STRINGS ${src} _calls REGEX "check_reference")
     if(_calls)
       list(APPEND _golden_sources ${src})
@@ -91,9 +89,6 @@ endif()
 set(_stages "")
 foreach(src ${FACETEX_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  if(name STREQUAL "test_main" OR name STREQUAL "test_support")
-    continue()
-  endif()
   # The GL variant's and the viewer window's tests drive executables built by tools/ (facetex-gl,
   # facetex-oracle, facetex-viewer). Without tools/ they are not compiled at all, so a build that leaves the
   # tools out (the sanitizer and determinism-matrix legs) has no such tests rather than ones passing on a
