@@ -13,6 +13,8 @@
 # * linking at -O2 runs emscripten's JS optimizer under node, which needs Debian's node-acorn on NODE_PATH
 #   (/usr/share/nodejs): the link step runs through `env NODE_PATH=...`.
 # * node 20 needs --no-experimental-fetch to load the .wasm next to the .js (its fetch() refuses file: URLs).
+# * --pre-js wasm32-env.js: node's environment becomes the program's (emscripten's is fixed otherwise, and the
+#   tests read FACETEX_UPDATE_REFERENCE, FACETEX_SHARED_DATA and FACETEX_THREADS from it).
 # No libdeflate for wasm32 in Debian: configure with -DFACETEX_PNG_ZLIB=stb (the golden hashes are of pixels).
 set(EMSCRIPTEN_SYSTEM_PROCESSOR wasm32)
 include(/usr/share/emscripten/cmake/Modules/Platform/Emscripten.cmake)
@@ -21,7 +23,7 @@ set(CMAKE_CROSSCOMPILING_EMULATOR ${FACETEX_NODE} --no-experimental-fetch CACHE 
 set(CMAKE_C_FLAGS_INIT "-fexceptions")
 set(CMAKE_CXX_FLAGS_INIT "-fexceptions")
 set(CMAKE_EXE_LINKER_FLAGS_INIT
-    "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sINITIAL_MEMORY=64MB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1")
+    "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sINITIAL_MEMORY=64MB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1 --pre-js ${CMAKE_CURRENT_LIST_DIR}/wasm32-env.js")
 set(CMAKE_C_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
 set(CMAKE_CXX_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
 # The header-only dependencies through a folder of links, as in aarch64-linux-gnu.cmake (never the host's
