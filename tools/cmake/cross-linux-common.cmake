@@ -9,20 +9,8 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
-# The header-only dependencies (GLM, stb, Catch2) are architecture independent, but adding the host's
-# /usr/include to a cross compile would mix in the host's glibc headers, so they are reached through a
-# folder that holds links to just those three.
-set(_xinc ${CMAKE_BINARY_DIR}/cross-include)
-file(MAKE_DIRECTORY ${_xinc})
-foreach(_d glm stb catch2)
-  if(NOT EXISTS ${_xinc}/${_d})
-    file(CREATE_LINK /usr/include/${_d} ${_xinc}/${_d} SYMBOLIC)
-  endif()
-endforeach()
-set(FACETEX_GLM_INCLUDE ${_xinc} CACHE PATH "" FORCE)
-set(FACETEX_STB_INCLUDE ${_xinc}/stb CACHE PATH "" FORCE)
-set(FACETEX_CATCH2_INCLUDE ${_xinc} CACHE PATH "" FORCE)
-set(FACETEX_CATCH_CMAKE_DIR /usr/lib/cmake/Catch2 CACHE PATH "" FORCE)
+# The header-only dependencies through a folder of links (cross-include.cmake).
+include(${CMAKE_CURRENT_LIST_DIR}/cross-include.cmake)
 # libdeflate (the PNGs' zlib streams): its header through the same folder, its static library so the emulator
 # needs no foreign libdeflate.so.
 if(FACETEX_CROSS_DEFLATE)

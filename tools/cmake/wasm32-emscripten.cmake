@@ -26,16 +26,6 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT
     "-fexceptions -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sINITIAL_MEMORY=64MB -sTOTAL_STACK=16MB -sEXIT_RUNTIME=1 --pre-js ${CMAKE_CURRENT_LIST_DIR}/wasm32-env.js")
 set(CMAKE_C_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
 set(CMAKE_CXX_LINKER_LAUNCHER env NODE_PATH=/usr/share/nodejs)
-# The header-only dependencies through a folder of links, as in aarch64-linux-gnu.cmake (never the host's
-# /usr/include, whose glibc headers are not emscripten's musl).
-set(_xinc ${CMAKE_BINARY_DIR}/cross-include)
-file(MAKE_DIRECTORY ${_xinc})
-foreach(_d glm stb catch2)
-  if(NOT EXISTS ${_xinc}/${_d})
-    file(CREATE_LINK /usr/include/${_d} ${_xinc}/${_d} SYMBOLIC)
-  endif()
-endforeach()
-set(FACETEX_GLM_INCLUDE ${_xinc} CACHE PATH "" FORCE)
-set(FACETEX_STB_INCLUDE ${_xinc}/stb CACHE PATH "" FORCE)
-set(FACETEX_CATCH2_INCLUDE ${_xinc} CACHE PATH "" FORCE)
-set(FACETEX_CATCH_CMAKE_DIR /usr/lib/cmake/Catch2 CACHE PATH "" FORCE)
+# The header-only dependencies through a folder of links (cross-include.cmake; never the host's /usr/include,
+# whose glibc headers are not emscripten's musl).
+include(${CMAKE_CURRENT_LIST_DIR}/cross-include.cmake)
