@@ -266,6 +266,20 @@ struct AttributeExport {
     bool log_fragments = false;
     std::vector<std::uint32_t> fragment_pixel, fragment_triangle;
     std::vector<float> fragment_values;  // fragment_pixel.size() * kChannels
+    // Optional primitive log (set log_primitives before the draw; not part of the file format): every fan
+    // triangle the clipper makes (§5.2), in submission order, whether the set-up then keeps, culls or drops it
+    // (zero area, no pixel centre): its mesh triangle and, per corner in the fan's order (before the set-up's
+    // counter-clockwise reordering), the binary32 window position before snapping (§5.3: x = xn·W/2 + ox,
+    // y = yn·H/2 + oy, window y up), depth z, q = 1/w and the 5 attributes. A verdict for a rasterizer that
+    // snaps to fewer sub-pixel bits needs the triangles themselves, not only the pixels the oracle covered
+    // (SPEC.md §7.4 "Fewer sub-pixel bits").
+    struct Primitive {
+        std::uint32_t triangle = 0;
+        float x[3] = {}, y[3] = {}, z[3] = {}, q[3] = {};
+        float a[3][5] = {};
+    };
+    bool log_primitives = false;
+    std::vector<Primitive> primitives;
 };
 
 // The slow, obvious path (SPEC.md §5 read literally, src/raster/raster_ref.cpp): for every triangle in order, every

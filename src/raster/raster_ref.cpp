@@ -301,6 +301,7 @@ RefPolygon ref_clip(const RefVertex corner[3], bool* clipped) {
 // ---------------------------------------------------------------------------------------------------------
 struct RefWindow {
     std::int64_t X, Y;   // window x, y in 1/256 px (8 sub-pixel bits), |X|, |Y| ≤ 2^28
+    float fx, fy;        // the window x, y before snapping (the primitive log, AttributeExport)
     float z;             // window depth
     float q;             // 1 / w
     float a[kRefAttrs];
@@ -320,8 +321,10 @@ std::int64_t ref_snap(float window) {
 RefWindow ref_window(const RefConstants& k, const RefVertex& v) {
     const float xn = v.x / v.w, yn = v.y / v.w, zn = v.z / v.w;
     RefWindow r;
-    r.X = ref_snap((xn * k.half_w) + k.ox);
-    r.Y = ref_snap((yn * k.half_h) + k.oy);
+    r.fx = (xn * k.half_w) + k.ox;
+    r.fy = (yn * k.half_h) + k.oy;
+    r.X = ref_snap(r.fx);
+    r.Y = ref_snap(r.fy);
     r.z = (zn * 0.5f) + 0.5f;
     r.q = 1.0f / v.w;
     for (int j = 0; j < kRefAttrs; ++j) r.a[j] = v.a[j];
@@ -750,6 +753,7 @@ Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffe
         attrs->fragment_pixel.clear();
         attrs->fragment_triangle.clear();
         attrs->fragment_values.clear();
+        attrs->primitives.clear();
     }
     RenderStats rs;
     for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
@@ -768,6 +772,15 @@ Status render_reference(const Mesh& mesh, const RenderParams& params, Framebuffe
         // polygon edge j, Pj+1–P0 is polygon edge n−1 only for j = n−2; other sides are fan diagonals.
         for (int j = 1; j + 1 < n; ++j) {
             const RefWindow fan[3] = {win[0], win[j], win[j + 1]};
+            if (attrs && attrs->log_primitives) {
+                AttributeExport::Primitive pr;
+                pr.triangle = static_cast<std::uint32_t>(i);
+                for (int c = 0; c < 3; ++c) {
+                    pr.x[c] = fan[c].fx, pr.y[c] = fan[c].fy, pr.z[c] = fan[c].z, pr.q[c] = fan[c].q;
+                    for (int j2 = 0; j2 < kRefAttrs; ++j2) pr.a[c][j2] = fan[c].a[j2];
+                }
+                attrs->primitives.push_back(pr);
+            }
             bool mesh_edge[3][3] = {};
             mesh_edge[0][1] = mesh_edge[1][0] = j == 1 && poly.mesh_edge[0];
             mesh_edge[1][2] = mesh_edge[2][1] = poly.mesh_edge[std::size_t(j)];

@@ -143,6 +143,7 @@ Status render_scene(const LoadedScene& s, Framebuffer& fb, int threads, bool ref
         attrs->part.assign(std::size_t(fb.width()) * std::size_t(fb.height()), SceneAttributes::kNoPart);
         attrs->triangle.assign(attrs->part.size(), kNoIndex);
         attrs->frag_pixel.clear(), attrs->frag_triangle.clear(), attrs->frag_part.clear(), attrs->frag_values.clear();
+        attrs->prims.clear(), attrs->prim_part.clear();
     }
     Rasterizer rast;
     for (std::size_t k = 0; k < s.parts.size(); ++k) {
@@ -152,7 +153,10 @@ Status render_scene(const LoadedScene& s, Framebuffer& fb, int threads, bool ref
         if (attrs) {
             AttributeExport a;
             a.log_fragments = rp.blend == Blend::alpha;
+            a.log_primitives = attrs->log_primitives;
             st = render_reference(s.parts[k].mesh, rp, fb, &st1, &a);
+            attrs->prims.insert(attrs->prims.end(), a.primitives.begin(), a.primitives.end());
+            attrs->prim_part.resize(attrs->prims.size(), std::uint32_t(k));
             attrs->frag_pixel.insert(attrs->frag_pixel.end(), a.fragment_pixel.begin(), a.fragment_pixel.end());
             attrs->frag_triangle.insert(attrs->frag_triangle.end(), a.fragment_triangle.begin(), a.fragment_triangle.end());
             attrs->frag_part.resize(attrs->frag_pixel.size(), std::uint32_t(k));

@@ -92,6 +92,11 @@ struct SceneAttributes {
     // in order (AttributeExport's log: pixel, triangle, 15 channels) and each fragment's part. Empty otherwise.
     std::vector<std::uint32_t> frag_pixel, frag_triangle, frag_part;
     std::vector<float> frag_values;
+    // Set before render_scene: also the primitive log of every part in order (AttributeExport::primitives)
+    // and each primitive's part — what `facetex verify --subpixel-bits N` (N < 8) judges with.
+    bool log_primitives = false;
+    std::vector<AttributeExport::Primitive> prims;
+    std::vector<std::uint32_t> prim_part;
 };
 
 // Draws every part in order into a framebuffer cleared to the background (the fast path, or the reference
