@@ -67,6 +67,7 @@ struct Fixture {
 struct Mistake {
     bool v_flip = false, half_pixel = false, clamp = false, transposed = false;
     bool lod_bias_plus_1 = false, no_srgb_decode = false, reverse_draws = false;
+    float shift_x = 0.0f, shift_y = 0.0f;  // every vertex moved by this many pixels (not a mistake below 2^-5)
 };
 
 Image native_like(const scene::LoadedScene& ls, const Mistake& m) {
@@ -83,6 +84,11 @@ Image native_like(const scene::LoadedScene& ls, const Mistake& m) {
             for (auto& t : mesh->texcoords) t.y = 1.0f - t.y;
         if (m.half_pixel)  // every vertex half a pixel to the right: x_ndc += 1/W (·w in clip space)
             for (int c = 0; c < 4; ++c) rp.proj[c][0] += rp.proj[c][3] / float(ls.camera.width);
+        if (m.shift_x != 0.0f || m.shift_y != 0.0f)  // x_ndc += 2·shift/W (·w in clip space)
+            for (int c = 0; c < 4; ++c) {
+                rp.proj[c][0] += rp.proj[c][3] * (2.0f * m.shift_x / float(ls.camera.width));
+                rp.proj[c][1] += rp.proj[c][3] * (2.0f * m.shift_y / float(ls.camera.height));
+            }
         if (m.clamp) rp.sampler.wrap = Wrap::clamp;
         if (m.lod_bias_plus_1) rp.sampler.lod_bias += 1.0f;
         if (m.no_srgb_decode) rp.srgb_texture = false;
@@ -91,15 +97,18 @@ Image native_like(const scene::LoadedScene& ls, const Mistake& m) {
     return fb.color;
 }
 
-verify::Report verdict(const scene::LoadedScene& ls, const Image& port) {
+verify::Report verdict(const scene::LoadedScene& ls, const Image& port, int subpixel_bits = 8, int subtexel_bits = 8) {
     Framebuffer fb;
     scene::SceneAttributes attrs;
+    attrs.log_primitives = subpixel_bits < 8;
     REQUIRE(scene::render_scene(ls, fb, 1, true, &attrs));
-    const std::vector<verify::Shading> sh = verify::scene_shadings(ls);
+    const std::vector<verify::Shading> sh = verify::scene_shadings(ls, subtexel_bits);
     verify::Inputs in;
     in.oracle = &fb.color;
     in.port = &port;
     verify::set_scene_inputs(in, ls, attrs, sh);
+    in.subpixel_bits = subpixel_bits;
+    in.subtexel_bits = subtexel_bits;
     return verify::verify_native(in);
 }
 
@@ -491,4 +500,81 @@ TEST_CASE("facetex scenes export: a mipmapped scene's textures come with the ora
     CHECK(readme.find("do not call `glGenerateMipmap`") != std::string::npos);
     for (const char* n : {"mip_trilinear", "materials_mip_srgb", "srgb_target"})
         CHECK(test::run_cli({"verify", out + "/" + n + "/scene.json", out + "/" + n + "/oracle.png"}).exit_code == 0);
+}
+
+TEST_CASE("facetex verify --subpixel-bits 4: a render moved by less than the snapping passes - each mistake still fails", "[scene]") {
+    // SPEC.md §7.4 "Fewer sub-pixel bits": a port that snaps to 1/16 px (SwiftShader, the GL ES minimum) draws
+    // every corner up to 2^-5 px away. A render with every vertex moved by (0.029, -0.021) px stands for it:
+    // the 8-bit verdict fails it on coverage, the 4-bit one passes it (coverage may differ only along edges,
+    // each pixel judged against the triangles that may have written it), and every port mistake of item 6
+    // still fails at 4 sub-pixel and 4 sub-texel bits.
+    Fixture f;
+    auto ls = scene::open_scene(f.scene);
+    REQUIRE(ls);
+    Mistake moved;
+    moved.shift_x = 0.029f, moved.shift_y = -0.021f;
+    const Image img = native_like(*ls, moved);
+    const verify::Report r8 = verdict(*ls, img);
+    const verify::Report r4 = verdict(*ls, img, 4, 4);
+    INFO("8 bits: coverage " << r8.coverage_mismatch << ", outside " << r8.outside_interval << "; 4 bits: coverage "
+                             << r4.coverage_mismatch << ", outside " << r4.outside_interval << ", allowed "
+                             << r4.coverage_allowed << ", by candidates " << r4.judged_by_candidates);
+    CHECK(r8.coverage_mismatch > 0);
+    CHECK(r4.failing == 0);
+    CHECK(r4.coverage_allowed > 0);
+    CHECK(r4.judged_by_candidates > r4.coverage_allowed);
+    CHECK(verdict(*ls, native_like(*ls, {}), 4, 4).failing == 0);
+    Mistake vflip, half, clamp, transposed;
+    vflip.v_flip = true;
+    half.half_pixel = true;
+    clamp.clamp = true;
+    transposed.transposed = true;
+    const verify::Report rv = verdict(*ls, native_like(*ls, vflip), 4, 4);
+    const verify::Report rh = verdict(*ls, native_like(*ls, half), 4, 4);
+    const verify::Report rc = verdict(*ls, native_like(*ls, clamp), 4, 4);
+    const verify::Report rt = verdict(*ls, native_like(*ls, transposed), 4, 4);
+    INFO("failing at 4 bits: v flip " << rv.failing << ", half pixel " << rh.failing << " (coverage "
+                                      << rh.coverage_mismatch << "), clamp " << rc.failing << ", transposed " << rt.failing);
+    CHECK(rv.outside_interval > 500);
+    CHECK(rh.coverage_mismatch > 20);
+    CHECK(rc.outside_interval > 500);
+    CHECK(rt.coverage_mismatch > 500);
+    // The command line: the moved render passes with the port's bits and fails without; the JSON states them.
+    REQUIRE(save_png(f.dir.file("moved.png"), img.view()));
+    CHECK(test::run_cli({"verify", f.scene, f.dir.file("moved.png")}).exit_code == 1);
+    auto j = test::run_cli({"verify", f.scene, f.dir.file("moved.png"), "--subpixel-bits", "4", "--subtexel-bits", "4", "--json"});
+    CHECK(j.exit_code == 0);
+    CHECK(j.out.find("\"subpixel_bits\": 4,\n") != std::string::npos);
+    CHECK(j.out.find("\"position_eps_px\": 0.033203125,\n") != std::string::npos);  // 2^-5 + 2^-9
+    CHECK(j.out.find("\"subtexel_bits\": 4,\n") != std::string::npos);
+    auto bad = test::run_cli({"verify", f.scene, f.dir.file("moved.png"), "--subpixel-bits", "9"});
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.err.find("--subpixel-bits") != std::string::npos);
+}
+
+TEST_CASE("facetex verify --subpixel-bits 4: LOD bias +1 - a missing sRGB decode - blending in the wrong order fail", "[scene]") {
+    test::TempDir d;
+    std::vector<scene::SuiteScene> suite;
+    REQUIRE(scene::write_suite(d.path(), suite, ""));
+    Mistake bias, decode, order, moved;
+    bias.lod_bias_plus_1 = true;
+    decode.no_srgb_decode = true;
+    order.reverse_draws = true;
+    moved.shift_x = -0.027f, moved.shift_y = 0.024f;
+    for (const auto& sc : suite) {
+        const Mistake* m = sc.name == "mip_trilinear" || sc.name == "mip_nearest_nearest" ? &bias
+                           : sc.name == "srgb_texture"                                    ? &decode
+                           : sc.name == "blend_draws"                                     ? &order
+                                                                                          : nullptr;
+        if (!m) continue;
+        auto spec = scene::scene_from_args(sc.args);
+        REQUIRE(spec);
+        auto ls = scene::load_scene_resources(std::move(*spec));
+        REQUIRE(ls);
+        const verify::Report good = verdict(*ls, native_like(*ls, moved), 4, 4);
+        const verify::Report bad = verdict(*ls, native_like(*ls, *m), 4, 4);
+        INFO(sc.name << ": moved render failing " << good.failing << ", mistaken " << bad.failing << " of " << bad.covered);
+        CHECK(good.failing == 0);
+        CHECK(bad.failing >= 100);
+    }
 }

@@ -45,6 +45,8 @@ int run_verify(Args& args, Context& ctx) {
     const auto depth = args.option("--depth");
     const auto diff = args.option("--diff");
     const auto listed = args.option_int("--list", 0, 1000000);
+    const auto bits = args.option_int("--subpixel-bits", 1, verify::kSubpixelBits);
+    const auto tbits = args.option_int("--subtexel-bits", 1, verify::kSubtexelBits);
     const auto pos = args.positionals(2, 2);
     const std::string& scene_path = pos[0];
     const std::string& image_path = pos[1];
@@ -72,14 +74,19 @@ int run_verify(Args& args, Context& ctx) {
     }
     Framebuffer fb;
     scene::SceneAttributes attrs;
+    const int subpixel_bits = bits ? int(*bits) : verify::kSubpixelBits;
+    attrs.log_primitives = subpixel_bits < verify::kSubpixelBits;
     if (Status st = scene::render_scene(*ls, fb, ctx.threads, true, &attrs); !st) return report(st.error());
-    const std::vector<verify::Shading> shadings = verify::scene_shadings(*ls);
+    const int subtexel_bits = tbits ? int(*tbits) : verify::kSubtexelBits;
+    const std::vector<verify::Shading> shadings = verify::scene_shadings(*ls, subtexel_bits);
 
     verify::Inputs in;
     in.oracle = &fb.color;
     in.port = &*port;
     verify::set_scene_inputs(in, *ls, attrs, shadings);
     if (depth) in.oracle_depth = &fb.depth, in.port_depth = &port_depth;
+    in.subpixel_bits = subpixel_bits;
+    in.subtexel_bits = subtexel_bits;
     in.heat = bool(diff);
     in.max_listed = listed ? std::size_t(*listed) : 20;
     const verify::Report r = verify::verify_native(in);
@@ -94,9 +101,18 @@ int run_verify(Args& args, Context& ctx) {
         j.set("image", Json::string(image_path));
         j.set("width", Json::number(W));
         j.set("height", Json::number(H));
-        j.set("tolerance", Json::string(verify::kNativeTolerance));
+        const bool snap = r.subpixel_bits < verify::kSubpixelBits;
+        const bool stated = snap || r.subtexel_bits < verify::kSubtexelBits;
+        j.set("tolerance", Json::string(stated ? verify::kSnapTolerance : verify::kNativeTolerance));
+        j.set("subpixel_bits", Json::number(r.subpixel_bits));
+        j.set("position_eps_px", Json::number(verify::position_eps(r.subpixel_bits)));
+        j.set("subtexel_bits", Json::number(r.subtexel_bits));
         j.set("covered", Json::number(double(r.covered)));
         j.set("coverage_mismatch", Json::number(double(r.coverage_mismatch)));
+        if (snap) {
+            j.set("coverage_allowed", Json::number(double(r.coverage_allowed)));
+            j.set("judged_by_candidates", Json::number(double(r.judged_by_candidates)));
+        }
         j.set("max_diff_covered", Json::number(r.max_diff_covered));
         j.set("covered_over_1", Json::number(double(r.covered_over_1)));
         j.set("outside_interval", Json::number(double(r.outside_interval)));
@@ -130,9 +146,20 @@ int run_verify(Args& args, Context& ctx) {
              ", max diff " + std::to_string(r.max_diff_covered) + ", beyond +-1 " + std::to_string(r.covered_over_1) +
              ", outside the interval " + std::to_string(r.outside_interval) + "\n";
         t += "  delta max " + delta(r.delta_max) + ", delta beyond +-1 " + delta(r.delta_over_1) + ", eps needed " +
-             (std::isinf(r.eps_needed_px) ? std::string(">1/16") : g3(r.eps_needed_px)) + " px (stated 2^-9 = 0.00195)";
+             (std::isinf(r.eps_needed_px) ? std::string(">1/16") : g3(r.eps_needed_px)) + " px (stated " +
+             (r.subpixel_bits < verify::kSubpixelBits
+                  ? "2^-" + std::to_string(r.subpixel_bits + 1) + " + 2^-9 = " + g3(verify::position_eps(r.subpixel_bits))
+                  : std::string("2^-9 = 0.00195")) +
+             ")";
         if (depth) t += ", depth max diff " + g3(r.depth_max_diff);
         t += "\n";
+        if (r.subtexel_bits < verify::kSubtexelBits)
+            t += "  " + std::to_string(r.subtexel_bits) + " sub-texel bits: texel coordinates within 2^-" +
+                 std::to_string(r.subtexel_bits) + " texel\n";
+        if (r.subpixel_bits < verify::kSubpixelBits)
+            t += "  " + std::to_string(r.subpixel_bits) + " sub-pixel bits: coverage differing where allowed " +
+                 std::to_string(r.coverage_allowed) + ", pixels judged against candidate triangles " +
+                 std::to_string(r.judged_by_candidates) + "\n";
         if (r.failing) {
             t += "  failing pixels " + std::to_string(r.failing) + ", bounding box x " + std::to_string(r.bbox[0]) + ".." +
                  std::to_string(r.bbox[2]) + ", y " + std::to_string(r.bbox[1]) + ".." + std::to_string(r.bbox[3]) +
@@ -159,7 +186,8 @@ int run_verify(Args& args, Context& ctx) {
 }
 
 RegisterCommand reg_verify({"verify", "check any renderer's image of a scene file against the oracle (SPEC.md 7.4)",
-                     "usage: facetex verify S.json GPU.png [--depth GPU.pfm] [--json] [--diff HEAT.png] [--list N]\n\n"
+                     "usage: facetex verify S.json GPU.png [--depth GPU.pfm] [--subpixel-bits N] [--subtexel-bits M]\n"
+                     "                      [--json] [--diff HEAT.png] [--list N]\n\n"
                      "Renders the scene file S.json (SPEC.md section 7.6) with the reference rasterizer and its\n"
                      "attribute export, then applies the native verdict of SPEC.md section 7.4 to GPU.png (RGBA,\n"
                      "alpha = coverage, row 0 = top, the scene's size): coverage identical (0 pixels covered in one\n"
@@ -173,9 +201,17 @@ RegisterCommand reg_verify({"verify", "check any renderer's image of a scene fil
                      "Lists the failing pixels (the first N, default 20; their bounding box).\n\n"
                      "  --depth  the renderer's depth (PFM, as facetex render --depth writes it): reported as\n"
                      "           depth_max_diff over pixels covered by both (not part of the verdict)\n"
+                     "  --subpixel-bits N  the renderer's sub-pixel bits (GL_SUBPIXEL_BITS, 1..8; default 8):\n"
+                     "           below 8 each vertex may move 2^-(N+1) px more, so the position precision is\n"
+                     "           2^-(N+1) + 2^-9 px, coverage may differ where an edge so moved can cross a pixel\n"
+                     "           centre, and such pixels are judged against every triangle that may have written\n"
+                     "           them (SPEC.md 7.4 \"Fewer sub-pixel bits\")\n"
+                     "  --subtexel-bits M  the renderer's filter precision (Vulkan's subTexelPrecisionBits, 1..8;\n"
+                     "           default 8): texel coordinates within 2^-M texel instead of 2^-8\n"
                      "  --diff   heat map (RGBA PNG): black = covered in neither, dark grey = within +-1,\n"
                      "           green = beyond +-1 inside the interval, red = outside it (brighter = further),\n"
-                     "           magenta = covered in one image only\n"
+                     "           magenta = covered in one image only, blue = coverage differs where the\n"
+                     "           sub-pixel bits allow it\n"
                      "  --json   one JSON document on stdout (fields: SPEC.md section 7.7)\n"
                      "Exit: 0 pass, 1 fail or a bad input, 2 usage.\n",
                      run_verify});

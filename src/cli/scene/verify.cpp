@@ -21,6 +21,7 @@
 #include "verify.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstdlib>
@@ -29,12 +30,24 @@
 #include <cstring>
 
 #include "facetex/io.hpp"
+#include "verify_snap.hpp"
 
 namespace facetex::verify {
+
+int uvw_steps(int subtexel_bits) { return 1 << (kSubtexelBits - std::min(std::max(subtexel_bits, 1), kSubtexelBits)); }
+
+double position_eps(int subpixel_bits) {
+    return subpixel_bits >= kSubpixelBits ? kPosEps : std::ldexp(1.0, -(subpixel_bits + 1)) + kPosEps;
+}
 
 const char* const kNativeTolerance =
     "native: coverage mismatches 0; every covered pixel within +-1 of the oracle's lookups over its texcoord "
     "neighbourhood (position 2^-9 px x oracle derivatives, 2^-20 relative, 2^-8 texel; SPEC.md 7.4)";
+const char* const kSnapTolerance =
+    "native, N sub-pixel bits: coverage differs only where an edge moved by d = 2^-(N+1) + 2^-9 px per corner may "
+    "cross the centre; every covered pixel within +-1 of the lookups of a triangle that may have written it, over "
+    "its texcoord neighbourhood (position d x derivatives, 2^-20 relative, 2^-M texel for M sub-texel bits; "
+    "SPEC.md 7.4)";
 
 Shading shading_for(const RenderParams& rp, const Mesh& mesh) {
     Shading s;
@@ -62,6 +75,7 @@ Shading shading_for(const RenderParams& rp, const Mesh& mesh) {
     s.srgb_target = rp.srgb_target;
     s.p16 = s.srgb_texture || s.srgb_target;
     s.blend = rp.blend == Blend::alpha;
+    s.cull = rp.cull, s.depth_func = rp.depth_func, s.depth_write = rp.depth_write;
     if (samples && rp.sampler.mip != MipFilter::none)
         s.levels = rp.mip_levels ? *rp.mip_levels : make_mip_chain(*rp.texture);
     return s;
@@ -183,10 +197,10 @@ void texture_interval(const Shading& s, const float* a, double eps, const LodRan
                       double* delta) {
     for (int c = 0; c < 4; ++c) lo[c] = INT32_MAX, hi[c] = INT32_MIN;
     const double du = attr_delta(a, 0, eps), dv = attr_delta(a, 1, eps);
-    *delta = std::max(256.0 * s.tex->width * du + kUvwSteps, 256.0 * s.tex->height * dv + kUvwSteps) / 256.0;
+    *delta = std::max(256.0 * s.tex->width * du + s.uvw_steps, 256.0 * s.tex->height * dv + s.uvw_steps) / 256.0;
     for (int d = lod.d0; d <= lod.d1; ++d) {
         const Texture& t = d == 0 ? *s.tex : s.levels[std::size_t(d - 1)];
-        lookup_interval(s, t, a[0], a[1], 256.0 * t.width * du + kUvwSteps, 256.0 * t.height * dv + kUvwSteps, lo, hi);
+        lookup_interval(s, t, a[0], a[1], 256.0 * t.width * du + s.uvw_steps, 256.0 * t.height * dv + s.uvw_steps, lo, hi);
     }
     const int M = work_max(s);
     for (int c = 0; c < 4; ++c) {
@@ -204,8 +218,8 @@ void fragment_interval(const Shading& s, const float* a, double eps, bool lookup
     for (int c = 0; c < 4; ++c) lo[c] = hi[c] = int(s.base[c]) * up;  // the flat colour (flat, lambert_flat)
     if (s.kind == Shading::texture || s.kind == Shading::lambert_texture) {
         if (lookups) texture_interval(s, a, eps, lod, lo, hi, delta);
-        else *delta = std::max(256.0 * s.tex->width * attr_delta(a, 0, eps) + kUvwSteps,
-                               256.0 * s.tex->height * attr_delta(a, 1, eps) + kUvwSteps) / 256.0;
+        else *delta = std::max(256.0 * s.tex->width * attr_delta(a, 0, eps) + s.uvw_steps,
+                               256.0 * s.tex->height * attr_delta(a, 1, eps) + s.uvw_steps) / 256.0;
     }
     if (s.kind == Shading::lambert_texture || s.kind == Shading::lambert_flat) {
         const float nx = a[2], ny = a[3], nz = a[4];
@@ -315,8 +329,8 @@ bool within_interval(const Shading& s, const float* a, const std::uint8_t* want,
     int lo[3], hi[3];
     for (int c = 0; c < 3; ++c) {
         // The store is monotone; the oracle's own value is one of the interval's.
-        lo[c] = std::min(store8(s, c, w_lo[c]), int(want[c]));
-        hi[c] = std::max(store8(s, c, w_hi[c]), int(want[c]));
+        lo[c] = store8(s, c, w_lo[c]), hi[c] = store8(s, c, w_hi[c]);
+        if (want) lo[c] = std::min(lo[c], int(want[c])), hi[c] = std::max(hi[c], int(want[c]));
     }
     if (lo_out)
         for (int c = 0; c < 3; ++c) lo_out[c] = lo[c], hi_out[c] = hi[c];
@@ -341,6 +355,52 @@ double eps_needed(const Shading& s, const float* a, const std::uint8_t* want, co
 
 namespace {
 
+// One fragment of a chain: shading s, 15 channels a. `optional`: the port may or may not have drawn it (fewer
+// sub-pixel bits): the interval becomes the hull of both outcomes — the blend is increasing in the destination,
+// so the hull holds the result of every subset of optional fragments.
+void blend_step(const Shading& s, const float* a, double eps, bool lookups, bool optional, int lo8[4], int hi8[4],
+                double* delta) {
+    double der[1][4] = {{double(a[5]) * (s.tex ? s.tex->width : 1), double(a[6]) * (s.tex ? s.tex->height : 1),
+                         double(a[10]) * (s.tex ? s.tex->width : 1), double(a[11]) * (s.tex ? s.tex->height : 1)}};
+    const LodRange lod = lod_range(s, der, 1);
+    int slo[4], shi[4];
+    double d = 0.0;
+    fragment_interval(s, a, eps, lookups, lod, slo, shi, &d);
+    *delta = std::max(*delta, d);
+    const int M = work_max(s), up = s.kind == Shading::flat ? 0 : work_up(s);
+    for (int c = 0; c < 4; ++c) slo[c] = std::max(0, slo[c] - up), shi[c] = std::min(M, shi[c] + up);
+    int nlo[4], nhi[4];
+    if (!s.blend) {
+        for (int c = 0; c < 3; ++c)
+            nlo[c] = std::max(0, store8(s, c, slo[c]) - 1), nhi[c] = std::min(255, store8(s, c, shi[c]) + 1);
+        nlo[3] = nhi[3] = 255;
+    } else {
+        for (int c = 0; c < 4; ++c) {
+            const std::int64_t dl = load_work(s, c, lo8[c]), dh = load_work(s, c, hi8[c]);
+            std::int64_t vmin = INT64_MAX, vmax = INT64_MIN;
+            for (std::int64_t sv : {std::int64_t(slo[c]), std::int64_t(shi[c])})
+                for (std::int64_t al : {std::int64_t(slo[3]), std::int64_t(shi[3])})
+                    for (std::int64_t dv : {dl, dh}) {
+                        const std::int64_t v = (sv * al + dv * (M - al) + (M - 1) / 2) / M;
+                        vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+                    }
+            nlo[c] = std::max(0, store8(s, c, int(vmin)) - 1);
+            nhi[c] = std::min(255, store8(s, c, int(vmax)) + 1);
+        }
+    }
+    for (int c = 0; c < 4; ++c) {
+        lo8[c] = optional ? std::min(lo8[c], nlo[c]) : nlo[c];
+        hi8[c] = optional ? std::max(hi8[c], nhi[c]) : nhi[c];
+    }
+}
+
+// A chain's fragments at one pixel: shading and channels, each optional or not (blend_step).
+struct ChainFragment {
+    const Shading* s;
+    const float* a;
+    bool optional;
+};
+
 // Blending (§7.4 "Blending"): the interval of the stored bytes (R, G, B, A) of one pixel carried through its
 // fragments in submission order from the background. Per fragment: the source interval (working precision;
 // +-1 8-bit step for the port's own filter / shading arithmetic unless the colour is flat), its alpha's
@@ -352,6 +412,10 @@ struct BlendChain {
     const Inputs* in = nullptr;
     const std::vector<std::uint32_t>* first = nullptr;  // per pixel, the index of its first fragment in `order`
     const std::vector<std::uint32_t>* order = nullptr;  // fragment indices grouped by pixel, in submission order
+    // Fewer sub-pixel bits: the pixel's fragments as the snapping allows them (verify_native fills it per pixel
+    // before ok / run); empty: the oracle's fragments, none optional.
+    std::vector<ChainFragment> snap;
+    bool use_snap = false;
 
     void run(std::size_t pixel, double eps, bool lookups, int lo8[4], int hi8[4], double* delta) const {
         static const Shading kBackground;
@@ -359,38 +423,16 @@ struct BlendChain {
         const int b[4] = {bg.r, bg.g, bg.b, bg.a};
         for (int c = 0; c < 4; ++c) lo8[c] = hi8[c] = b[c];
         *delta = 0.0;
+        if (use_snap) {
+            for (const ChainFragment& f : snap) blend_step(*f.s, f.a, eps, lookups, f.optional, lo8, hi8, delta);
+            return;
+        }
         for (std::uint32_t k = (*first)[pixel]; k < (*first)[pixel + 1]; ++k) {
             const std::uint32_t f = (*order)[k];
             const std::uint32_t part = (*in->frag_part)[f];
             const Shading& s = part < in->shadings->size() ? (*in->shadings)[part] : kBackground;
-            const float* a = &(*in->frag_values)[std::size_t(f) * AttributeExport::kChannels];
-            double der[1][4] = {{double(a[5]) * (s.tex ? s.tex->width : 1), double(a[6]) * (s.tex ? s.tex->height : 1),
-                                 double(a[10]) * (s.tex ? s.tex->width : 1), double(a[11]) * (s.tex ? s.tex->height : 1)}};
-            const LodRange lod = lod_range(s, der, 1);
-            int slo[4], shi[4];
-            double d = 0.0;
-            fragment_interval(s, a, eps, lookups, lod, slo, shi, &d);
-            *delta = std::max(*delta, d);
-            const int M = work_max(s), up = s.kind == Shading::flat ? 0 : work_up(s);
-            for (int c = 0; c < 4; ++c) slo[c] = std::max(0, slo[c] - up), shi[c] = std::min(M, shi[c] + up);
-            if (!s.blend) {
-                for (int c = 0; c < 3; ++c)
-                    lo8[c] = std::max(0, store8(s, c, slo[c]) - 1), hi8[c] = std::min(255, store8(s, c, shi[c]) + 1);
-                lo8[3] = hi8[3] = 255;
-                continue;
-            }
-            for (int c = 0; c < 4; ++c) {
-                const std::int64_t dl = load_work(s, c, lo8[c]), dh = load_work(s, c, hi8[c]);
-                std::int64_t vmin = INT64_MAX, vmax = INT64_MIN;
-                for (std::int64_t sv : {std::int64_t(slo[c]), std::int64_t(shi[c])})
-                    for (std::int64_t al : {std::int64_t(slo[3]), std::int64_t(shi[3])})
-                        for (std::int64_t dv : {dl, dh}) {
-                            const std::int64_t v = (sv * al + dv * (M - al) + (M - 1) / 2) / M;
-                            vmin = std::min(vmin, v), vmax = std::max(vmax, v);
-                        }
-                lo8[c] = std::max(0, store8(s, c, int(vmin)) - 1);
-                hi8[c] = std::min(255, store8(s, c, int(vmax)) + 1);
-            }
+            blend_step(s, &(*in->frag_values)[std::size_t(f) * AttributeExport::kChannels], eps, lookups, false, lo8,
+                       hi8, delta);
         }
     }
     bool ok(std::size_t pixel, const std::uint8_t* got, double eps, bool lookups, double* delta, int* lo, int* hi) const {
@@ -498,6 +540,89 @@ Report verify_native(const Inputs& in) {
             }
         return lod_range(s, der, n);
     };
+    // Fewer sub-pixel bits (§7.4): the triangles near each centre decide what coverage and which fragments the
+    // snapping allows (verify_snap.hpp).
+    const bool snap = !in.exact && in.subpixel_bits < kSubpixelBits && in.prims && in.prim_part;
+    const double eps = position_eps(in.subpixel_bits);
+    r.subpixel_bits = in.subpixel_bits;
+    r.subtexel_bits = in.subtexel_bits;
+    SnapIndex sx;
+    if (snap) build_snap_index(sx, *in.prims, *in.prim_part, *in.shadings, W, H, eps);
+    SnapPixel sp;
+    std::vector<std::array<float, AttributeExport::kChannels>> extra;  // candidates' channels at one centre
+    // A covered pixel judged against every candidate that may have written it last (each with its own
+    // attribute function at the centre and, mipmapped, its derivatives there and at the 8 neighbours); the
+    // oracle's own writer with its exported channels and value.
+    auto judge_candidates = [&](std::size_t i, int x, int y, const std::uint8_t* want, const std::uint8_t* got,
+                                double* delta, int lo[3], int hi[3]) {
+        const double wx = x + 0.5, wy = (H - 1 - y) + 0.5;
+        const std::uint32_t opart = want && in.part ? (*in.part)[i] : 0xFFFFFFFFu;
+        const std::uint32_t otri = want && in.triangle ? (*in.triangle)[i] : kNoIndex;
+        bool any = false;
+        for (const SnapPixel::Cand& c : sp.cands) {
+            const Shading& s = (*in.shadings)[c.part];
+            const AttributeExport::Primitive& pr = (*in.prims)[c.prim];
+            const bool own = want && c.part == opart && c.triangle == otri;
+            float at[AttributeExport::kChannels];
+            if (own) std::copy_n(&in.attrs->values[i * AttributeExport::kChannels], AttributeExport::kChannels, at);
+            else if (!primitive_attributes(pr, wx, wy, at)) continue;
+            LodRange lod;
+            if (s.tex && s.sampler.mip != MipFilter::none) {
+                // The fragment first, then its neighbours by the same attribute function (a port's quad
+                // differences, helper pixels included, evaluate it up to 1 px away).
+                double der[9][4];
+                auto put = [&](const float* an, double* o) {
+                    o[0] = double(an[5]) * s.tex->width, o[1] = double(an[6]) * s.tex->height;
+                    o[2] = double(an[10]) * s.tex->width, o[3] = double(an[11]) * s.tex->height;
+                };
+                put(at, der[0]);
+                int n = 1;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        float an[AttributeExport::kChannels];
+                        if ((dx != 0 || dy != 0) && primitive_attributes(pr, wx + dx, wy + dy, an)) put(an, der[n++]);
+                    }
+                lod = lod_range(s, der, n);
+            }
+            double d = 0.0;
+            const bool ok = within_interval(s, at, own ? want : nullptr, got, eps, true, &d, lo, hi, &lod);
+            *delta = std::max(*delta, d);
+            any = true;
+            if (ok) return true;
+        }
+        if (!any)
+            for (int c = 0; c < 3; ++c) lo[c] = 256, hi[c] = -2;  // no candidate: nothing explains the pixel
+        return false;
+    };
+    // Blending: the pixel's chain as the snapping allows it — the oracle's fragments (certain where their
+    // triangle certainly covers the centre, else optional) merged in submission order with the candidates the
+    // oracle did not draw there (optional, their channels at the centre).
+    auto snap_chain = [&](std::size_t i, int x, int y) {
+        static const Shading kBackground;
+        chain.snap.clear();
+        extra.clear();
+        extra.reserve(sp.cands.size());
+        const double wx = x + 0.5, wy = (H - 1 - y) + 0.5;
+        std::size_t c = 0;
+        auto add_cand = [&](const SnapPixel::Cand& k) {
+            std::array<float, AttributeExport::kChannels> at;
+            if (!primitive_attributes((*in.prims)[k.prim], wx, wy, at.data())) return;
+            extra.push_back(at);
+            chain.snap.push_back(ChainFragment{&(*in.shadings)[k.part], extra.back().data(), true});
+        };
+        for (std::uint32_t k = first[i]; k < first[i + 1]; ++k) {
+            const std::uint32_t f = order[k];
+            const std::uint32_t part = (*in.frag_part)[f], tri = (*in.frag_triangle)[f];
+            auto before = [&](const SnapPixel::Cand& q) { return q.part < part || (q.part == part && q.triangle < tri); };
+            while (c < sp.cands.size() && before(sp.cands[c])) add_cand(sp.cands[c++]);
+            bool certain = false;
+            if (c < sp.cands.size() && sp.cands[c].part == part && sp.cands[c].triangle == tri) certain = sp.cands[c++].inside;
+            const Shading& s = part < in.shadings->size() ? (*in.shadings)[part] : kBackground;
+            chain.snap.push_back(ChainFragment{&s, &(*in.frag_values)[std::size_t(f) * AttributeExport::kChannels], !certain});
+        }
+        while (c < sp.cands.size()) add_cand(sp.cands[c++]);
+        chain.use_snap = true;
+    };
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             const std::size_t i = std::size_t(y) * std::size_t(W) + std::size_t(x);
@@ -507,41 +632,65 @@ Report verify_native(const Inputs& in) {
             if (h) h[3] = 255;
             const bool ca = a[3] != 0, cb = b[3] != 0;
             r.covered += ca;
-            if (ca != cb) {
+            // Coverage: identical, or with fewer sub-pixel bits: covered only where some triangle may reach the
+            // centre, uncovered only where none certainly does (or the oracle too left it uncovered).
+            if (snap) snap_pixel(sx, *in.prims, *in.prim_part, *in.shadings, i, blending, sp);
+            const bool coverage_ok = snap ? (cb ? sp.may : !(sp.must && ca)) : ca == cb;
+            if (!coverage_ok) {
                 ++r.coverage_mismatch;
                 if (h) h[0] = 255, h[2] = 255;  // magenta: covered in one image only
                 fail(x, y, true, a, b, nullptr, nullptr);
                 continue;
             }
-            if (!ca) continue;  // black: covered in neither
+            if (ca != cb) {
+                ++r.coverage_allowed;
+                if (h) h[0] = 0, h[1] = 96, h[2] = 255;  // blue: coverage differs where the snapping allows it
+            }
+            if (!cb) continue;  // black: covered in neither (or blue)
             int pd = 0;
-            for (int c = 0; c < 3; ++c) pd = std::max(pd, std::abs(int(a[c]) - int(b[c])));
-            r.max_diff_covered = std::max(r.max_diff_covered, pd);
-            r.covered_over_1 += pd > 1;
-            if (r.has_depth)
-                r.depth_max_diff = std::max(r.depth_max_diff, std::fabs(double((*in.oracle_depth)[i]) - double((*in.port_depth)[i])));
-            if (h) h[0] = h[1] = h[2] = 64;  // dark grey: within ±1 of the oracle
+            if (ca) {
+                for (int c = 0; c < 3; ++c) pd = std::max(pd, std::abs(int(a[c]) - int(b[c])));
+                r.max_diff_covered = std::max(r.max_diff_covered, pd);
+                r.covered_over_1 += pd > 1;
+                if (r.has_depth)
+                    r.depth_max_diff = std::max(r.depth_max_diff, std::fabs(double((*in.oracle_depth)[i]) - double((*in.port_depth)[i])));
+                if (h) h[0] = h[1] = h[2] = 64;  // dark grey: within ±1 of the oracle
+            }
             if (in.exact) continue;
             const float* at = &in.attrs->values[i * AttributeExport::kChannels];
             // A pixel no part wrote (only reachable with a background alpha ≠ 0): the oracle's value ± 1.
             static const Shading kBackground;
             const std::uint32_t k = in.part ? (*in.part)[i] : 0;
             const Shading& s = k < in.shadings->size() ? (*in.shadings)[k] : kBackground;
+            // With fewer sub-pixel bits a pixel is judged against its candidates unless the only one is the
+            // oracle's own last writer (then as with 8 bits, at the wider ε).
+            bool by_candidates = false;
+            if (snap && !blending) {
+                by_candidates = !ca || !(sp.cands.size() == 1 && in.part && in.triangle && sp.cands[0].part == k &&
+                                         sp.cands[0].triangle == (*in.triangle)[i]);
+            } else if (snap) {
+                snap_chain(i, x, y);
+                by_candidates = !ca || chain.snap.size() != first[i + 1] - first[i];
+                for (const ChainFragment& f : chain.snap) by_candidates = by_candidates || f.optional;
+            }
+            r.judged_by_candidates += by_candidates;
             double d = 0.0;
-            int lo[3], hi[3];
+            int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
             bool ok;
             LodRange lod;
             if (blending) {
                 // Within ±1 of the oracle's own value: its lookups are the interval's (dEQP's fast path).
-                ok = pd <= 1 || chain.ok(i, b, kPosEps, true, &d, lo, hi);
-                if (pd <= 1) {
+                ok = (ca && pd <= 1) || chain.ok(i, b, eps, true, &d, lo, hi);
+                if (ca && pd <= 1) {
                     int l4[4], h4[4];
-                    chain.run(i, kPosEps, false, l4, h4, &d);
+                    chain.run(i, eps, false, l4, h4, &d);
                 }
+            } else if (by_candidates) {
+                ok = (ca && pd <= 1) || judge_candidates(i, x, y, ca ? a : nullptr, b, &d, lo, hi);
             } else {
                 if (pd > 1 && s.tex && s.sampler.mip != MipFilter::none) lod = lod_at(s, i, x, y);
-                ok = pd <= 1 || within_interval(s, at, a, b, kPosEps, true, &d, lo, hi, &lod);
-                if (pd <= 1) within_interval(s, at, a, b, kPosEps, false, &d);
+                ok = pd <= 1 || within_interval(s, at, a, b, eps, true, &d, lo, hi, &lod);
+                if (pd <= 1) within_interval(s, at, a, b, eps, false, &d);
             }
             r.delta_max = std::max(r.delta_max, d);
             if (!ok) {
@@ -550,21 +699,28 @@ Report verify_native(const Inputs& in) {
                 for (int c = 0; c < 3; ++c) excess = std::max({excess, lo[c] - 1 - int(b[c]), int(b[c]) - hi[c] - 1});
                 if (h) h[0] = std::uint8_t(std::min(255, 128 + 4 * excess)), h[1] = h[2] = 0;  // red: outside
                 fail(x, y, false, a, b, lo, hi);
-            } else if (pd > 1 && h) {
+            } else if (ca && pd > 1 && h) {
                 h[0] = 0, h[1] = 160, h[2] = 0;  // green: beyond ±1, inside the interval
             }
-            if (pd > 1) {
+            if (ca && pd > 1) {
                 r.delta_over_1 = std::max(r.delta_over_1, d);
-                r.eps_needed_px = std::max(r.eps_needed_px, blending ? chain.eps_needed(i, b) : eps_needed(s, at, a, b, &lod));
+                // The smallest ε that admits the pixel against the oracle's own fragments (§7.4's figure; not
+                // for a pixel judged against other triangles, where no single ε is the question).
+                chain.use_snap = false;
+                if (!by_candidates)
+                    r.eps_needed_px = std::max(r.eps_needed_px, blending ? chain.eps_needed(i, b) : eps_needed(s, at, a, b, &lod));
             }
         }
     if (r.failing == 0) r.bbox[0] = 0, r.bbox[1] = 0;
     return r;
 }
 
-std::vector<Shading> scene_shadings(const scene::LoadedScene& ls) {
+std::vector<Shading> scene_shadings(const scene::LoadedScene& ls, int subtexel_bits) {
     std::vector<Shading> sh;
-    for (std::size_t k = 0; k < ls.parts.size(); ++k) sh.push_back(shading_for(ls.part_params(k, 0), ls.parts[k].mesh));
+    for (std::size_t k = 0; k < ls.parts.size(); ++k) {
+        sh.push_back(shading_for(ls.part_params(k, 0), ls.parts[k].mesh));
+        sh.back().uvw_steps = uvw_steps(subtexel_bits);
+    }
     return sh;
 }
 
@@ -578,6 +734,8 @@ void set_scene_inputs(Inputs& in, const scene::LoadedScene& ls, const scene::Sce
     in.frag_triangle = &a.frag_triangle;
     in.frag_part = &a.frag_part;
     in.frag_values = &a.frag_values;
+    in.prims = a.log_primitives ? &a.prims : nullptr;
+    in.prim_part = a.log_primitives ? &a.prim_part : nullptr;
     in.background = ls.spec.background;
 }
 

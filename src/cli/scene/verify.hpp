@@ -23,9 +23,19 @@ namespace facetex::verify {
 // The stated precision (§7.4): position 2^-9 px × the oracle's derivatives, 2^-20 relative (coordBits), one
 // step of the 8 fractional texel bits (uvwBits).
 constexpr double kPosEps = 1.0 / 512.0;
+// A rasterizer that snaps window positions to N < 8 sub-pixel bits (GL_SUBPIXEL_BITS; GL ES allows 4):
+// each vertex moves by up to 2^-(N+1) px per axis more, so the position precision is 2^-(N+1) + 2^-9 px
+// and coverage is judged per pixel from the triangles themselves (§7.4 "Fewer sub-pixel bits").
+constexpr int kSubpixelBits = 8;
+double position_eps(int subpixel_bits);
 constexpr int kCoordBits = 20;
 constexpr int kUvwSteps = 1;
+// A port whose filter divides a texel into 2^M < 2^8 steps (Vulkan's subTexelPrecisionBits, at least 4; dEQP's
+// uvwBits) rounds the texel coordinate to 2^-M texel: kUvwSteps becomes 2^(8−M) steps of 2^-8 (§7.4).
+constexpr int kSubtexelBits = 8;
+int uvw_steps(int subtexel_bits);
 extern const char* const kNativeTolerance;
+extern const char* const kSnapTolerance;  // the same for fewer sub-pixel bits
 
 // How the oracle shades the pixels of one draw (one raster call), from its RenderParams (§5.7, §5.11–5.13).
 struct Shading {
@@ -40,6 +50,10 @@ struct Shading {
     bool p16 = false;    // the working precision is 16-bit linear (M = 65535; §5.12), else 8-bit (M = 255)
     bool blend = false;  // §5.13 alpha blending
     bool wireframe = false;                    // no native tolerance: verify refuses such scenes
+    Cull cull = Cull::none;                    // the draw's depth and cull state (fewer sub-pixel bits, §7.4)
+    DepthFunc depth_func = DepthFunc::less;
+    bool depth_write = true;
+    int uvw_steps = kUvwSteps;                 // the port's texel-coordinate step in 2^-8 texel (uvw_steps)
 };
 // Contract: rp.texture (when set) outlives the Shading.
 Shading shading_for(const RenderParams& rp, const Mesh& mesh);
@@ -55,7 +69,8 @@ struct LodRange {
 LodRange lod_range(const Shading& s, const double (*deriv)[4], int n);
 
 // Whether the port's pixel `got` (RGB) lies within ±1 of the oracle's interval at position precision `eps`.
-// `a`: the oracle's AttributeExport pixel (15 channels); `want`: the oracle's colour. *delta: the
+// `a`: the oracle's AttributeExport pixel (15 channels); `want`: the oracle's colour (nullptr: none, for a
+// fragment the oracle did not write there). *delta: the
 // neighbourhood's half-width (texels for textured shading, 8-bit units for vertex colour, 0 for flat).
 // lo/hi (optional): the interval before the ±1. `lod`: the fragment's levels (mipmapped shadings only).
 bool within_interval(const Shading& s, const float* a, const std::uint8_t* want, const std::uint8_t* got, double eps,
@@ -73,12 +88,19 @@ struct FailingPixel {
     std::uint8_t oracle[4] = {0, 0, 0, 0}, got[4] = {0, 0, 0, 0};
     int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the interval before ±1 (interval failures)
 };
+// A verdict for fewer sub-pixel bits (src/cli/scene/verify_snap.cpp) keeps its per-pixel candidates here.
+struct SnapIndex;
 
 struct Report {
     int width = 0, height = 0;
     std::uint64_t covered = 0, coverage_mismatch = 0, covered_over_1 = 0, outside_interval = 0;
     int max_diff_covered = 0;
     double delta_max = 0.0, delta_over_1 = -1.0, eps_needed_px = 0.0;  // -1: no pixel beyond ±1
+    int subpixel_bits = kSubpixelBits, subtexel_bits = kSubtexelBits;
+    // Fewer sub-pixel bits only: pixels whose coverage differs where the snapping allows it (an edge within
+    // the position precision of the centre), and covered pixels judged against another triangle than the
+    // oracle's last writer (one whose moved edges may reach the centre).
+    std::uint64_t coverage_allowed = 0, judged_by_candidates = 0;
     const char* delta_unit = "";  // "tx" (texels), "u8" (8-bit units) or "" (no neighbourhood)
     bool has_depth = false;
     double depth_max_diff = 0.0;  // over pixels covered by both, when depth planes were given
@@ -106,6 +128,12 @@ struct Inputs {
     Rgba8 background{0, 0, 0, 0};
     const std::vector<float>* oracle_depth = nullptr;  // optional, row 0 = top
     const std::vector<float>* port_depth = nullptr;
+    // The port's sub-pixel bits: 8 (the default) is §7.4's rule (coverage identical); N in 1..7 needs the
+    // scene's primitive log (SceneAttributes::prims with log_primitives, and each one's part).
+    int subpixel_bits = kSubpixelBits;
+    int subtexel_bits = kSubtexelBits;  // reported only: the shadings carry it (scene_shadings)
+    const std::vector<AttributeExport::Primitive>* prims = nullptr;
+    const std::vector<std::uint32_t>* prim_part = nullptr;
     bool exact = false;          // only coverage, differences and depth (the harness's exact rows)
     bool heat = false;           // fill Report::heat
     std::size_t max_listed = 20;
@@ -115,7 +143,7 @@ struct Inputs {
 Report verify_native(const Inputs& in);
 
 // The shading of every part of a loaded scene, in order (shading_for of part_params).
-std::vector<Shading> scene_shadings(const scene::LoadedScene& ls);
+std::vector<Shading> scene_shadings(const scene::LoadedScene& ls, int subtexel_bits = kSubtexelBits);
 // Points `in` at a scene's reference render (scene.hpp render_scene with attributes): its attributes, parts,
 // triangles, fragment log, and the scene's background; `shadings` = scene_shadings. Both must outlive `in`.
 void set_scene_inputs(Inputs& in, const scene::LoadedScene& ls, const scene::SceneAttributes& a,
