@@ -8,7 +8,11 @@
 //   node driver.mjs [common] --suite DIR [--suite DIR2 ...] --mode exact|native|both --out OUTDIR [--table T.tsv]
 //                   [--expect REF.tsv] [--require-match]
 //   common: --build DIR (default: build/ beside tools/), --chromium BIN (default: chromium), --timeout S,
-//           --angle swiftshader|gl-egl (the WebGL2 implementation; default swiftshader)
+//           --angle swiftshader|gl-egl (the WebGL2 implementation; default swiftshader),
+//           --subpixel-bits N|context (the rasterizer's sub-pixel bits for the native verdict, 1..8; default
+//           context: the context's GL_SUBPIXEL_BITS, a guaranteed minimum — Mesa reports 4 for llvmpipe, which
+//           rasterizes with 8), --subtexel-bits M (its filter precision, 1..8; default 8: WebGL has no query)
+// (`facetex verify --subpixel-bits N --subtexel-bits M`, SPEC.md §7.4 "Fewer sub-pixel bits").
 //
 // Exit: 0 all pass (render: written), 1 a failure, 2 usage, 77 skipped (no chromium, no WebGL2 context, or —
 // render only — a scene whose mip level files are missing).
@@ -42,7 +46,7 @@ function parseArgs(argv) {
   const o = { build: path.join(root, 'build'), chromium: process.env.FACETEX_CHROMIUM || 'chromium', timeout: 600 };
   o.angle = 'swiftshader';
   const valued = new Set(['--scene', '--suite', '--mode', '-o', '--depth', '--out', '--table', '--expect', '--build',
-                          '--chromium', '--timeout', '--angle']);
+                          '--chromium', '--timeout', '--angle', '--subpixel-bits', '--subtexel-bits']);
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
     if (a === '--require-match') { o.requireMatch = true; continue; }
@@ -52,6 +56,11 @@ function parseArgs(argv) {
     o[a.replace(/^-+/, '')] = argv[++i];
   }
   o.timeout = Number(o.timeout);
+  o.subtexelBits = o['subtexel-bits'] === undefined ? 8 : Number(o['subtexel-bits']);
+  if (!Number.isInteger(o.subtexelBits) || o.subtexelBits < 1 || o.subtexelBits > 8) usage('--subtexel-bits must be an integer in 1..8');
+  o.subpixelBits = o['subpixel-bits'] === undefined || o['subpixel-bits'] === 'context' ? 'context' : Number(o['subpixel-bits']);
+  if (o.subpixelBits !== 'context' && (!Number.isInteger(o.subpixelBits) || o.subpixelBits < 1 || o.subpixelBits > 8))
+    usage('--subpixel-bits must be context or an integer in 1..8');
   if (!(o.timeout > 0)) usage('--timeout must be a positive number of seconds');
   if (!ANGLE[o.angle]) usage('--angle must be swiftshader or gl-egl');
   if (!!o.scene === !!o.suite) usage('give either --scene or --suite');
@@ -265,6 +274,10 @@ async function main() {
       const sum = info.times.reduce((a, t) => a + t[1], 0);
       process.stderr.write(`webgl: page: programs linked in ${info.link_ms} ms, ${info.times.length} jobs in ${sum} ms (slowest: ${slow.join(', ')})\n`);
     }
+    // The context's sub-pixel bits decide the native verdict's coverage rule (8 or more: §7.4's identical coverage).
+    const contextBits = info && Number.isInteger(info.subpixel_bits) ? Math.max(1, Math.min(8, info.subpixel_bits)) : 8;
+    const subpixelBits = o.subpixelBits === 'context' ? contextBits : o.subpixelBits;
+    const precisionArgs = ['--subpixel-bits', String(subpixelBits), '--subtexel-bits', String(o.subtexelBits)];
     // Outputs and verdicts.
     let failed = 0;
     let selfReport = null;
@@ -312,7 +325,7 @@ async function main() {
         rows.push([t.name, 'exact', c.covered, c.coverage_mismatch, c.max_diff_covered, c.covered_over_1, '-', '-', '-', '-',
                    c.pixels_differing, psnr, fmt3g(c.depth_max_diff), ok ? 'pass' : 'FAIL']);
       } else {
-        const v = run(facetex, ['verify', t.scene, t.png, '--depth', t.pfm, '--json']);
+        const v = run(facetex, ['verify', t.scene, t.png, '--depth', t.pfm, ...precisionArgs, '--json']);
         let j;
         try { j = JSON.parse(v.stdout); } catch { j = null; }
         if (!j) { failed++; process.stderr.write(`webgl: ${t.name}: facetex verify: ${v.stderr}`); continue; }
@@ -338,6 +351,9 @@ async function main() {
     let text = '# tools/webgl: CPU oracle (facetex render) vs the WebGL2 backend in headless Chromium\n' +
       '# native: coverage mismatches 0; every covered pixel within +-1 of the oracle\'s lookups over its texcoord neighbourhood (SPEC.md 7.4, facetex verify); exact: identical PNG and PFM bytes\n' +
       `# WEBGL_RENDERER\t${renderer}\n# CHROMIUM\t${version}\n` + (selfReport ? `# ${selfReport}\n` : '') +
+      (tasks.some((t) => t.mode === 'native')
+        ? `# PRECISION\tnative verdict with --subpixel-bits ${subpixelBits} (${o.subpixelBits === 'context' ? 'the context\'s SUBPIXEL_BITS' : `stated; the context reports ${contextBits}`}) --subtexel-bits ${o.subtexelBits} (stated)\n`
+        : '') +
       COLUMNS.join('\t') + '\n';
     for (const r of rows) text += r.join('\t') + '\n';
     const table = o.table || path.join(o.out, 'webgl-chromium.tsv');

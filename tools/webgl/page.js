@@ -396,7 +396,7 @@ async function main() {
     return;
   }
   const info = { version: gl.getParameter(gl.VERSION), glsl: gl.getParameter(gl.SHADING_LANGUAGE_VERSION),
-                 renderer: gl.getParameter(gl.RENDERER) };
+                 renderer: gl.getParameter(gl.RENDERER), subpixel_bits: gl.getParameter(gl.SUBPIXEL_BITS) };
   const dbg = gl.getExtension('WEBGL_debug_renderer_info');
   if (dbg) info.renderer = gl.getParameter(dbg.UNMASKED_RENDERER_WEBGL);
   let r;
