@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #if !defined(FACETEX_CORE_ONLY)
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <sys/mman.h>
 #include <unistd.h>
 #endif
@@ -55,12 +58,48 @@ inline std::int32_t map_id(std::int32_t local, const std::vector<std::int32_t>& 
     return table[static_cast<std::size_t>(local)];
 }
 
-// Reserves exactly n elements. Large arrays are marked MADV_NOHUGEPAGE (glibc.malloc.hugetlb=1, which the
-// CLI sets, would otherwise ask for transparent huge pages) and their page range is added to `ranges` so the
-// caller can have the kernel fault them in (zero them) on several threads before the (single-threaded) resize
-// writes them. Why not huge pages: measured on the virtual machines facetex is benchmarked on, zeroing fresh
-// 2 MiB pages cost 3 to 5 times what zeroing recycled 4 KiB pages did (130-270 ms against 40-55 ms of kernel
-// time for the 155 MB of a 216 MB mesh): a new huge page comes from memory the host has not backed yet.
+#if !defined(FACETEX_CORE_ONLY)
+// Which pages the large arrays get: MADV_NOHUGEPAGE or MADV_HUGEPAGE, decided once per process. Neither wins
+// everywhere, measured on the two kinds of virtual machine facetex is benchmarked on, for the 155 MB of a
+// 216 MB mesh: on one, zeroing fresh 2 MiB pages cost 3 to 5 times what zeroing recycled 4 KiB pages did
+// (130-270 ms against 40-55 ms of kernel time: a new huge page comes from memory the host has not backed yet);
+// on a paravirtualised (PVM) one, every 4 KiB page costs a hypervisor fault at its first user access (117 MB:
+// 300 ms on first touch, 6 ms the second time) and huge pages take 512 times fewer (184 ms fresh, 12 ms
+// recycled). So the process times the first touch of one 2 MiB huge page against 512 small ones (a few ms)
+// and keeps the cheaper. FACETEX_HUGE_PAGES=0 or 1 skips the probe. Pages never change a byte: only the time.
+int large_array_advice() {
+    static const int advice = [] {
+        if (const char* e = std::getenv("FACETEX_HUGE_PAGES")) {
+            if (std::strcmp(e, "0") == 0) return MADV_NOHUGEPAGE;
+            if (std::strcmp(e, "1") == 0) return MADV_HUGEPAGE;
+        }
+        constexpr std::size_t kHuge = std::size_t(2) << 20;
+        void* m = ::mmap(nullptr, 3 * kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED) return MADV_NOHUGEPAGE;
+        const auto base = (reinterpret_cast<std::uintptr_t>(m) + kHuge - 1) & ~(std::uintptr_t(kHuge) - 1);
+        auto* huge = reinterpret_cast<unsigned char*>(base);
+        unsigned char* small = huge + kHuge;
+        ::madvise(huge, kHuge, MADV_HUGEPAGE);
+        ::madvise(small, kHuge, MADV_NOHUGEPAGE);
+        const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+        auto touch = [&](unsigned char* p) {
+            const auto t0 = std::chrono::steady_clock::now();
+            for (std::size_t o = 0; o < kHuge; o += page) *reinterpret_cast<volatile unsigned char*>(p + o) = 1;
+            return std::chrono::steady_clock::now() - t0;
+        };
+        const auto t_small = touch(small);
+        const auto t_huge = touch(huge);
+        ::munmap(m, 3 * kHuge);
+        return t_huge < t_small ? MADV_HUGEPAGE : MADV_NOHUGEPAGE;
+    }();
+    return advice;
+}
+#endif
+
+// Reserves exactly n elements. Large arrays get the pages of large_array_advice (MADV_NOHUGEPAGE also keeps
+// glibc.malloc.hugetlb=1, which the CLI sets, from asking for huge pages) and their page range is added to
+// `ranges` so the caller can have them faulted in (zeroed) on several threads before the (single-threaded)
+// resize writes them.
 template <class T>
 void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& ranges) {
     const std::size_t count = static_cast<std::size_t>(n);
@@ -74,7 +113,7 @@ void reserve_exact(std::vector<T>& v, std::int64_t n, std::vector<std::pair<std:
         const std::uintptr_t lo = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (reinterpret_cast<std::uintptr_t>(v.data()) + bytes) & ~(page - 1);
         if (hi > lo) {
-            ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
+            ::madvise(reinterpret_cast<void*>(lo), hi - lo, large_array_advice());
             ranges.emplace_back(lo, hi);
         }
     }
@@ -91,9 +130,17 @@ void populate(const std::vector<std::pair<std::uintptr_t, std::uintptr_t>>& rang
     std::vector<std::pair<std::uintptr_t, std::uintptr_t>> pieces;
     for (const auto& r : ranges)
         for (std::uintptr_t a = r.first; a < r.second; a += kPiece) pieces.emplace_back(a, std::min(r.second, a + kPiece));
+    const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
     parallel_for(static_cast<std::int64_t>(pieces.size()), threads, [&](std::int64_t i) {
         const auto& pc = pieces[static_cast<std::size_t>(i)];
         ::madvise(reinterpret_cast<void*>(pc.first), pc.second - pc.first, kPopulateWrite);
+        // And one store of 0 per page from this thread (the page is zero already: nothing changes). On a
+        // paravirtualised guest the hypervisor maps a page for user mode only at the first user access
+        // (measured on the PVM machines: 117 MB populated by the kernel still took 150 ms at the first user
+        // memset, 6 ms at the second), so without this the single-threaded resize below pays that for every
+        // page; elsewhere it is one store per 4 KiB. The storage is the vector's reserved capacity: raw memory
+        // no object lives in yet.
+        for (std::uintptr_t a = pc.first; a < pc.second; a += page) *reinterpret_cast<volatile unsigned char*>(a) = 0;
     });
 #else
     (void)ranges;
@@ -131,12 +178,20 @@ Sinks allocate_mesh(Mesh& m, const Counts& totals, int threads) {
     reserve_exact(m.lines, totals.segs, ranges);
     reserve_exact(m.points, totals.points, ranges);
     populate(ranges, threads);
-    m.positions.resize(static_cast<std::size_t>(totals.v));
-    m.texcoords.resize(static_cast<std::size_t>(totals.vt));
-    m.normals.resize(static_cast<std::size_t>(totals.vn));
-    m.triangles.resize(static_cast<std::size_t>(totals.tris));
-    m.lines.resize(static_cast<std::size_t>(totals.segs));
-    m.points.resize(static_cast<std::size_t>(totals.points));
+    // The resizes write every element's default (value-initialisation: one pass over ~120 MB for the 216 MB
+    // mesh, a third of a two-thread load, measured) and each is single-threaded; two threads take the
+    // triangles and the rest side by side — different vectors, so no element is shared. Same contents either way.
+    parallel_for(2, threads, [&](std::int64_t k) {
+        if (k == 0) {
+            m.triangles.resize(static_cast<std::size_t>(totals.tris));
+            return;
+        }
+        m.positions.resize(static_cast<std::size_t>(totals.v));
+        m.texcoords.resize(static_cast<std::size_t>(totals.vt));
+        m.normals.resize(static_cast<std::size_t>(totals.vn));
+        m.lines.resize(static_cast<std::size_t>(totals.segs));
+        m.points.resize(static_cast<std::size_t>(totals.points));
+    });
     return Sinks{m.positions.data(), m.texcoords.data(), m.normals.data(),
                  m.triangles.data(), m.lines.data(),     m.points.data()};
 }
@@ -161,7 +216,7 @@ void reserve_estimate(std::vector<T>& v, std::int64_t est,
         const std::uintptr_t lo = (base + page - 1) & ~(page - 1);
         const std::uintptr_t hi = (base + bytes) & ~(page - 1);
         const std::uintptr_t used = (base + e * sizeof(T)) & ~(page - 1);
-        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_NOHUGEPAGE);
+        if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, large_array_advice());
         if (used > lo) ranges.emplace_back(lo, used);
     }
 #endif

@@ -112,6 +112,33 @@ std::uint64_t mesh_bytes(const Mesh& m) {
            m.lines.size() * sizeof(LineSegment) + m.points.size() * sizeof(Point);
 }
 
+// The environment the user started the bench with: facetex re-executes itself once with
+// GLIBC_TUNABLES=glibc.malloc.hugetlb=1 and FACETEX_NO_REEXEC=1 (src/base/io.cpp), and a child would inherit
+// both — so fast_obj would run with facetex's malloc tuning, which it does not have when a user runs it
+// (measured on a PVM machine: 0.34 s with it, 0.49 s without). Every contender starts from this one; facetex
+// then re-executes itself as it always does.
+std::vector<std::string> user_environment() {
+    std::vector<std::string> env;
+    for (char** e = environ; *e; ++e) {
+        std::string v = *e;
+        if (v.rfind("FACETEX_NO_REEXEC=", 0) == 0) continue;
+        if (v.rfind("GLIBC_TUNABLES=", 0) == 0) {
+            std::string t = v.substr(15), kept;
+            for (std::size_t p = 0; p <= t.size();) {
+                std::size_t q = t.find(':', p);
+                if (q == std::string::npos) q = t.size();
+                const std::string item = t.substr(p, q - p);
+                if (!item.empty() && item != "glibc.malloc.hugetlb=1") kept += (kept.empty() ? "" : ":") + item;
+                p = q + 1;
+            }
+            if (kept.empty()) continue;
+            v = "GLIBC_TUNABLES=" + kept;
+        }
+        env.push_back(v);
+    }
+    return env;
+}
+
 // One whole process: argv[0] run with stdout to `out_path` (stderr kept); wall seconds and peak RSS.
 struct ProcessRun {
     double wall_s = 0.0;
@@ -119,12 +146,15 @@ struct ProcessRun {
     bool ok = false;
 };
 
-ProcessRun run_process(const std::vector<std::string>& argv, const std::string& out_path) {
+ProcessRun run_process(const std::vector<std::string>& argv, const std::string& out_path,
+                       const std::vector<std::string>& env) {
     ProcessRun r;
-    std::vector<char*> av;
-    std::vector<std::string> copy = argv;
+    std::vector<char*> av, ev;
+    std::vector<std::string> copy = argv, env_copy = env;
     for (auto& a : copy) av.push_back(a.data());
     av.push_back(nullptr);
+    for (auto& e : env_copy) ev.push_back(e.data());
+    ev.push_back(nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = ::fork();
     if (pid < 0) return r;
@@ -134,7 +164,7 @@ ProcessRun run_process(const std::vector<std::string>& argv, const std::string& 
             ::dup2(fd, 1);
             ::close(fd);
         }
-        ::execv(av[0], av.data());
+        ::execve(av[0], av.data(), ev.data());
         ::_exit(127);
     }
     int status = 0;
@@ -170,15 +200,26 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
         std::string label;
         std::vector<std::string> argv;
         std::vector<double> wall, peak;
+        std::vector<std::string> env;
     };
-    std::vector<Contender> cs = {{"facetex obj-info, 1 thread", {facetex, "obj-info", "--threads", "1", file}, {}, {}},
-                                 {"facetex obj-info, 2 threads", {facetex, "obj-info", "--threads", "2", file}, {}, {}},
-                                 {"fast_obj (fast_obj_read)", {peer, file}, {}, {}}};
+    const std::vector<std::string> user = user_environment();
+    std::vector<std::string> tuned = user;  // fast_obj with the malloc tuning facetex gives itself, for comparison
+    {
+        bool set = false;
+        for (auto& e : tuned)
+            if (e.rfind("GLIBC_TUNABLES=", 0) == 0) e += ":glibc.malloc.hugetlb=1", set = true;
+        if (!set) tuned.push_back("GLIBC_TUNABLES=glibc.malloc.hugetlb=1");
+    }
+    std::vector<Contender> cs = {{"facetex obj-info, 1 thread", {facetex, "obj-info", "--threads", "1", file}, {}, {}, user},
+                                 {"facetex obj-info, 2 threads", {facetex, "obj-info", "--threads", "2", file}, {}, {}, user},
+                                 {"fast_obj (fast_obj_read)", {peer, file}, {}, {}, user},
+                                 {"fast_obj, glibc.malloc.hugetlb=1", {peer, file}, {}, {}, tuned}};
+    const int n_cs = static_cast<int>(cs.size());
     // Both parsers must see the same file: the counts they both print agree.
     std::string counts[2];
     double triangles = 0.0;
     for (int k : {0, 2}) {
-        if (!run_process(cs[static_cast<std::size_t>(k)].argv, out).ok) {
+        if (!run_process(cs[static_cast<std::size_t>(k)].argv, out, user).ok) {
             std::fprintf(stderr, "facetex bench obj: %s failed on %s\n", cs[static_cast<std::size_t>(k)].argv[0].c_str(),
                          file.c_str());
             ::unlink(out.c_str());
@@ -199,11 +240,11 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
     }
     std::vector<double> worst(2, 1e300);
     for (int r = 0; r < rounds; ++r) {
-        double wall[3] = {0, 0, 0};
-        for (int j = 0; j < 3; ++j) {
-            const int k = r % 2 == 0 ? j : 2 - j;
+        double wall[4] = {0, 0, 0, 0};
+        for (int j = 0; j < n_cs; ++j) {
+            const int k = r % 2 == 0 ? j : n_cs - 1 - j;
             Contender& c = cs[static_cast<std::size_t>(k)];
-            const ProcessRun pr = run_process(c.argv, out);
+            const ProcessRun pr = run_process(c.argv, out, c.env);
             if (!pr.ok) {
                 std::fprintf(stderr, "facetex bench obj: %s failed\n", c.label.c_str());
                 ::unlink(out.c_str());
@@ -217,12 +258,15 @@ int run_whole_process(const std::string& file, const std::string& facetex, const
     }
     ::unlink(out.c_str());
     const double fo = median_of(cs[2].wall);
-    std::printf("whole processes, %d alternating rounds (medians; x fast_obj = fast_obj time / this time):\n", rounds);
-    row("process", {"wall s", "peak MiB", "x fast_obj", "worst round"});
+    const double fo_tuned = median_of(cs[3].wall);
+    std::printf("whole processes, %d alternating rounds, each from the environment the bench was started with\n"
+                "(medians; x fast_obj = fast_obj time / this time; the last row is fast_obj with the malloc tuning\n"
+                "facetex gives itself, and x tuned the ratio to it):\n", rounds);
+    row("process", {"wall s", "peak MiB", "x fast_obj", "worst round", "x tuned"});
     for (std::size_t k = 0; k < cs.size(); ++k) {
         const double w = median_of(cs[k].wall);
         row(cs[k].label, {fmt(w, 3), fmt(median_of(cs[k].peak), 1), fmt(fo / w, 2),
-                          k < 2 ? fmt(worst[k], 2) : std::string("-")});
+                          k < 2 ? fmt(worst[k], 2) : std::string("-"), fmt(fo_tuned / w, 2)});
     }
     std::printf("available parallelism on 2 threads: %.2f (2 on a quiet machine)\n", available_parallelism(2));
     // Issue 20's acceptance lines, from the medians above: x fast_obj on 1 thread >= 1.0, on 2 threads >= 1.6,
