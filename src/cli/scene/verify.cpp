@@ -477,7 +477,7 @@ Report verify_native(const Inputs& in) {
             colour = colour || s.kind == Shading::color;
             blending = blending || s.blend;
         }
-    blending = blending && in.frag_pixel && in.frag_part && in.frag_values;
+    blending = blending && in.frag_pixel && in.frag_triangle && in.frag_part && in.frag_values;
     r.delta_unit = in.exact ? "" : (texel ? "tx" : (colour ? "u8" : ""));
     // Blending: the fragments grouped by pixel, each pixel's in submission order (a counting sort: stable).
     std::vector<std::uint32_t> first, order;
@@ -615,8 +615,22 @@ Report verify_native(const Inputs& in) {
             const std::uint32_t part = (*in.frag_part)[f], tri = (*in.frag_triangle)[f];
             auto before = [&](const SnapPixel::Cand& q) { return q.part < part || (q.part == part && q.triangle < tri); };
             while (c < sp.cands.size() && before(sp.cands[c])) add_cand(sp.cands[c++]);
+            // Certain only where its triangle certainly covers the centre and, depth-tested, no earlier
+            // candidate that writes depth may be nearer (the port's moved planes may reject it otherwise).
             bool certain = false;
-            if (c < sp.cands.size() && sp.cands[c].part == part && sp.cands[c].triangle == tri) certain = sp.cands[c++].inside;
+            if (c < sp.cands.size() && sp.cands[c].part == part && sp.cands[c].triangle == tri) {
+                certain = sp.cands[c].inside;
+                if (certain && part < in.shadings->size() && (*in.shadings)[part].depth_func != DepthFunc::always) {
+                    double lo, hi;
+                    candidate_depth(sx, sp.cands[c].prim, i, &lo, &hi);
+                    for (std::size_t e = 0; e < c && certain; ++e) {
+                        double elo, ehi;
+                        candidate_depth(sx, sp.cands[e].prim, i, &elo, &ehi);
+                        certain = !(*in.shadings)[sp.cands[e].part].depth_write || elo > hi;
+                    }
+                }
+                ++c;
+            }
             const Shading& s = part < in.shadings->size() ? (*in.shadings)[part] : kBackground;
             chain.snap.push_back(ChainFragment{&s, &(*in.frag_values)[std::size_t(f) * AttributeExport::kChannels], !certain});
         }

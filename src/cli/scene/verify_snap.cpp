@@ -63,8 +63,11 @@ double pixel_wy(std::size_t pixel, int W, int H) { return double(H - 1 - int(pix
 // The watertight-patch rule of verify_snap.hpp over the robust, drawn triangles `P` whose box test passed:
 // every edge of theirs that meets the box has its reverse (same binary32 corners, opposite direction once each
 // triangle is oriented counter-clockwise) in another of them.
+// Triangles with an unpartnered crossing edge are dropped until none is left to drop (a closed surface at the
+// centre still counts when an unrelated silhouette edge of the same facing also crosses the box); what remains
+// satisfies the rule by itself, so the centre is covered when anything remains. P is reordered/shrunk.
 bool patch_covers(const SnapIndex& x, const std::vector<AttributeExport::Primitive>& prims,
-                  const std::vector<std::uint32_t>& P, double cx, double cy) {
+                  std::vector<std::uint32_t>& P, double cx, double cy) {
     if (P.empty()) return false;
     struct E {
         float ax, ay, bx, by;
@@ -77,7 +80,7 @@ bool patch_covers(const SnapIndex& x, const std::vector<AttributeExport::Primiti
         return E{pr.x[a], pr.y[a], pr.x[b], pr.y[b]};
     };
     auto same = [](float u, float v) { return std::memcmp(&u, &v, sizeof u) == 0; };
-    for (std::uint32_t p : P)
+    auto partnered = [&](std::uint32_t p) {
         for (int k = 0; k < 3; ++k) {
             const E e = edge_of(p, k);
             if (!segment_meets_box(e.ax, e.ay, e.bx, e.by, cx, cy, x.d)) continue;
@@ -92,7 +95,18 @@ bool patch_covers(const SnapIndex& x, const std::vector<AttributeExport::Primiti
             }
             if (!shared) return false;
         }
-    return true;
+        return true;
+    };
+    for (bool dropped = true; dropped && !P.empty();) {
+        dropped = false;
+        for (std::size_t i = 0; i < P.size(); ++i)
+            if (!partnered(P[i])) {
+                P.erase(P.begin() + std::ptrdiff_t(i));
+                dropped = true;
+                break;
+            }
+    }
+    return !P.empty();
 }
 
 // The depth range the port may give primitive p at the centre: its plane over B(c, d), ± kDepthSlack, clamped.
@@ -109,6 +123,10 @@ void depth_range(const SnapIndex& x, std::uint32_t p, double cx, double cy, doub
 }
 
 }  // namespace
+
+void candidate_depth(const SnapIndex& x, std::uint32_t prim, std::size_t pixel, double* lo, double* hi) {
+    depth_range(x, prim, pixel_wx(pixel, x.width), pixel_wy(pixel, x.width, x.height), lo, hi);
+}
 
 void build_snap_index(SnapIndex& x, const std::vector<AttributeExport::Primitive>& prims,
                       const std::vector<std::uint32_t>& prim_part, const std::vector<Shading>& shadings, int width,
@@ -173,7 +191,8 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
     out.may = out.must = false;
     out.cands.clear();
     const double cx = pixel_wx(pixel, x.width), cy = pixel_wy(pixel, x.width, x.height);
-    std::vector<std::uint32_t> patch;
+    std::vector<std::uint32_t>& patch = out.patch;
+    patch.clear();
     for (std::uint32_t k = x.first[pixel]; k < x.first[pixel + 1]; ++k) {
         const SnapIndex::Entry& e = x.entries[k];
         out.may = true;
@@ -181,7 +200,13 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
         if (x.geom[e.prim].robust) patch.push_back(e.prim);
         const std::uint32_t part = prim_part[e.prim], tri = prims[e.prim].triangle;
         if (!out.cands.empty() && out.cands.back().part == part && out.cands.back().triangle == tri) {
-            out.cands.back().inside = out.cands.back().inside || e.inside;  // another fan triangle of the same one
+            // Another fan triangle of the same one (one plane): it stands for both when it certainly covers
+            // the centre, or is the better conditioned (larger area) of two that do not.
+            SnapPixel::Cand& c = out.cands.back();
+            if ((e.inside && !c.inside) ||
+                (e.inside == c.inside && std::fabs(x.geom[e.prim].cross) > std::fabs(x.geom[c.prim].cross)))
+                c.prim = e.prim;
+            c.inside = c.inside || e.inside;
             continue;
         }
         out.cands.push_back(SnapPixel::Cand{part, tri, e.prim, e.inside});
@@ -189,9 +214,9 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
     // Robust triangles of one orientation only form a patch (a fold between a front and a back face is an edge).
     bool patch_must = false;
     if (!out.must && !patch.empty()) {
-        std::vector<std::uint32_t> front, back;
-        for (std::uint32_t p : patch) (x.geom[p].cross > 0.0 ? front : back).push_back(p);
-        patch_must = patch_covers(x, prims, front, cx, cy) || patch_covers(x, prims, back, cx, cy);
+        out.front.clear(), out.back.clear();
+        for (std::uint32_t p : patch) (x.geom[p].cross > 0.0 ? out.front : out.back).push_back(p);
+        patch_must = patch_covers(x, prims, out.front, cx, cy) || patch_covers(x, prims, out.back, cx, cy);
         out.must = patch_must;
     }
     // Depth (every part tested, less / lequal, with depth writes): a candidate certainly farther than one that
@@ -203,7 +228,8 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
         off = off && s.depth_func == DepthFunc::always;
     }
     if (out.cands.size() <= 1 || (!tested && !off)) return;
-    std::vector<SnapPixel::Cand> keep;
+    std::vector<SnapPixel::Cand>& keep = out.keep;
+    keep.clear();
     if (tested && blending) {  // only a certain writer drawn earlier rejects a fragment
         double cap = 1.0;
         for (const SnapPixel::Cand& c : out.cands) {
@@ -222,7 +248,7 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
             }
         if (patch_must) {  // one of the patch's triangles covers the centre: the nearest is at most its farthest
             double far = 0.0;
-            for (std::uint32_t p : patch) {
+            for (std::uint32_t p : out.front.empty() ? out.back : out.front) {
                 double lo, hi;
                 depth_range(x, p, cx, cy, &lo, &hi);
                 far = std::max(far, hi);

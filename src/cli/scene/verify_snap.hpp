@@ -60,11 +60,17 @@ struct SnapPixel {
     bool may = false;         // some triangle may cover the centre
     bool must = false;        // the centre is certainly covered (one triangle, or a watertight patch)
     std::vector<Cand> cands;  // possible last writers (blending: possible fragments), submission order
+    std::vector<std::uint32_t> patch, front, back;  // scratch, kept between pixels
+    std::vector<Cand> keep;
 };
 // Contract: pixel < width·height of the index.
 void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive>& prims,
                 const std::vector<std::uint32_t>& prim_part, const std::vector<Shading>& shadings,
                 std::size_t pixel, bool blending, SnapPixel& out);
+
+// The depth range the port may give primitive `prim` at the centre of `pixel`: its plane over B(c, d), ±2^-20,
+// clamped to [0, 1] ([0, 1] when its orientation is not certain).
+void candidate_depth(const SnapIndex& x, std::uint32_t prim, std::size_t pixel, double* lo, double* hi);
 
 // Primitive p's attribute function at window point (wx, wy), extrapolated outside the triangle, as the 15
 // channels of AttributeExport (a, ∂a/∂x, ∂a/∂y; perspective-correct with the corners' q = 1/w, binary64
