@@ -95,6 +95,40 @@ TEST_CASE("facetex landmarks: the lps_flat photos - a pin file with confidences 
     CHECK(d->find("spread_px")->size() == 68);
 }
 
+TEST_CASE("facetex landmarks --min-confidence: unsure points left out and counted - the user's pins kept", "[camera]") {
+    auto data = test::shared_data_or_skip("lps_flat capture");
+    if (!data) return;
+    test::TempDir out;
+    const std::string P = *data + "/captures/lps_flat/photos";
+    write_text(out.file("user.json"), R"({"views": {"left": [{"name": "ibug_9", "x": 500.5, "y": 700.5}]}})");
+    auto r = test::run_cli({"--quiet", "landmarks", P + "/front.png", P + "/left.png", P + "/right.png", "-o",
+                            out.file("l.json"), "--report", out.file("r.json"), "--min-confidence", "0.22", "--pins",
+                            out.file("user.json")}, 300);
+    if (without_dlib(r)) return;
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    auto pins = load_json(out.file("l.json"));
+    auto rep = load_json(out.file("r.json"));
+    REQUIRE(pins);
+    REQUIRE(rep);
+    for (const char* v : {"front", "left", "right"}) {
+        INFO(v);
+        const Json* pts = pins->find("views")->find(v);
+        const double left_out = rep->find("detections")->find(v)->find("below_min_confidence")->as_number();
+        // Left: the user's ibug_9 replaces the detected one, so every view still accounts for 68 points.
+        CHECK(double(pts->size()) + left_out == 68.0);
+        for (const Json& p : pts->items())
+            if (!p.find("confidence")) CHECK(p.find("name")->as_string() == "ibug_9");
+            else CHECK(p.find("confidence")->as_number() >= 0.22);
+    }
+    // The 45-degree views lose about half their points, the front nearly none (measured: 30, 36 and 0).
+    CHECK(rep->find("detections")->find("front")->find("below_min_confidence")->as_number() <= 2);
+    CHECK(rep->find("detections")->find("left")->find("below_min_confidence")->as_number() >= 20);
+    CHECK(rep->find("detections")->find("right")->find("below_min_confidence")->as_number() >= 20);
+    CHECK((*pins->find("views")->find("left"))[0].find("name")->as_string() == "ibug_9");
+    CHECK(test::run_cli({"landmarks", P + "/front.png", "-o", out.file("x.json"), "--min-confidence", "2"}).exit_code == 2);
+}
+
 TEST_CASE("facetex landmarks: several faces - the largest is taken and the report says so", "[camera]") {
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;

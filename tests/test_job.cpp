@@ -247,6 +247,71 @@ TEST_CASE("texture on the independent OpenGL captures (lps_flat): PSNR and gains
     CHECK(rep.find("coverage")->find("green_texels")->as_number() == 0);
 }
 
+TEST_CASE("texture: texcoords in two UV tiles are packed side by side into one atlas - wrapped charts are not", "[texture]") {
+    // ICT-FaceKit's head (and game heads) put the face in [0, 1]² and the back of the head in [1, 2] × [0, 1].
+    // The atlas wraps texcoords into one unit square (SPEC.md §6.3), so unpacked the tiles would land on each
+    // other. The procedural head with the triangles of its atlas' right half moved one tile to the right (each
+    // corner its own texcoord) must bake exactly as the same layout packed by hand, (u, v) / 2.
+    const std::string cap = test::procedural_capture(256);
+    test::TempDir out;
+    auto head = load_obj(cap + "/mesh.obj");
+    REQUIRE(head);
+    Mesh tiled = *head, packed = *head, shifted = *head;
+    tiled.texcoords.clear(), packed.texcoords.clear(), shifted.texcoords.clear();
+    for (Triangle& t : tiled.triangles) {
+        double cu = 0.0;
+        for (int k = 0; k < 3; ++k) cu += head->texcoords[t.t[k]].x / 3.0;
+        const float tile = cu >= 0.5 ? 1.0f : 0.0f;
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3 c = head->texcoords[t.t[k]];
+            tiled.texcoords.push_back({c.x + tile, c.y, 0.0f});
+            t.t[k] = static_cast<Index>(tiled.texcoords.size() - 1);
+        }
+    }
+    packed.triangles = tiled.triangles;
+    for (const glm::vec3& c : tiled.texcoords)
+        packed.texcoords.push_back({static_cast<float>(double(c.x) / 2.0), static_cast<float>(double(c.y) / 2.0), 0.0f});
+    shifted.triangles = tiled.triangles;  // every texcoord + 0.9 in u: some triangles straddle u = 1 (a wrapped chart)
+    for (const glm::vec3& c : packed.texcoords) shifted.texcoords.push_back({c.x + 0.9f, c.y, 0.0f});
+    int straddling = 0;
+    for (const Triangle& t : shifted.triangles) {
+        float lo = 9.0f, hi = -9.0f;
+        for (int k = 0; k < 3; ++k) lo = std::min(lo, shifted.texcoords[t.t[k]].x), hi = std::max(hi, shifted.texcoords[t.t[k]].x);
+        straddling += lo < 1.0f && hi > 1.0f;
+    }
+    REQUIRE(straddling > 0);
+    REQUIRE(write_obj(out.file("tiled.obj"), tiled));
+    REQUIRE(write_obj(out.file("packed.obj"), packed));
+    REQUIRE(write_obj(out.file("shifted.obj"), shifted));
+    auto run = [&](const std::string& mesh, const std::string& name) {
+        auto args = texture_args(cap, out.file(name));
+        args[2] = out.file(mesh);
+        args.insert(args.end(), {"--figures", "none"});
+        args.insert(args.begin(), "--quiet");
+        auto r = run_cli(args);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        return report_of(out.file(name));
+    };
+    const Json rt = run("tiled.obj", "tiled"), rp = run("packed.obj", "packed"), rs = run("shifted.obj", "shifted");
+    const Json* tiles = rt.find("parametrization")->find("uv_tiles");
+    REQUIRE(tiles);
+    CHECK(tiles->find("grid")->as_number() == 2);
+    CHECK(tiles->find("tiles")->size() == 2);
+    CHECK(rp.find("parametrization")->find("uv_tiles") == nullptr);
+    CHECK(rs.find("parametrization")->find("uv_tiles") == nullptr);
+    CHECK(test::read_text(out.file("tiled") + "/texture.png") == test::read_text(out.file("packed") + "/texture.png"));
+    CHECK(rt.find("coverage")->find("coverage")->as_number() == rp.find("coverage")->find("coverage")->as_number());
+    // model.obj carries the packed texcoords: it reads back as the hand-packed layout.
+    auto model = load_obj(out.file("tiled") + "/model.obj");
+    REQUIRE(model);
+    REQUIRE(model->texcoords.size() == packed.texcoords.size());
+    bool same = true;
+    for (std::size_t i = 0; i < packed.texcoords.size(); ++i)
+        same = same && model->texcoords[i].x == packed.texcoords[i].x && model->texcoords[i].y == packed.texcoords[i].y;
+    CHECK(same);
+}
+
 TEST_CASE("texture --method thesis and --uv cylindrical run and report", "[texture]") {
     const std::string cap = test::procedural_capture(256);
     test::TempDir out;

@@ -236,6 +236,7 @@ int run_landmarks(Args& args, Context& ctx) {
     const auto mesh_path = args.option("--mesh");
     const auto cameras = args.option("--cameras");
     const double threshold = args.option_double("--threshold", -2.0, 2.0).value_or(-0.5);
+    const double min_confidence = args.option_double("--min-confidence", 0.0, 1.0).value_or(0.0);
     const bool json = args.flag("--json") || ctx.json;
     auto photos = args.positionals(1, 64);
     if (!out_path && !json) throw UsageError("give -o L.json (or --json)");
@@ -278,7 +279,7 @@ int run_landmarks(Args& args, Context& ctx) {
                 pts.push(p);
             }
         Json spread = Json::array();
-        int overridden = 0;
+        int overridden = 0, unsure = 0;
         for (std::size_t i = 0; i < d->pts.size(); ++i) {
             const std::string name = "ibug_" + std::to_string(i + 1);
             spread.push(Json::number(d->spread[i]));
@@ -286,11 +287,16 @@ int run_landmarks(Args& args, Context& ctx) {
                 ++overridden;
                 continue;
             }
+            const double conf = point_confidence(d->score, d->spread[i], d->box[2] - d->box[0] + 1);
+            if (conf < min_confidence) {  // --min-confidence: left out (the user's pins never are)
+                ++unsure;
+                continue;
+            }
             Json p = Json::object();
             p.set("name", Json::string(name));
             p.set("x", Json::number(d->pts[i].x));
             p.set("y", Json::number(d->pts[i].y));
-            p.set("confidence", Json::number(point_confidence(d->score, d->spread[i], d->box[2] - d->box[0] + 1)));
+            p.set("confidence", Json::number(conf));
             pts.push(std::move(p));
         }
         views.set(view, std::move(pts));
@@ -303,6 +309,7 @@ int run_landmarks(Args& args, Context& ctx) {
         for (long b : d->box) box.push(Json::number(static_cast<double>(b)));
         dj.set("box", std::move(box));
         dj.set("spread_px", std::move(spread));
+        if (min_confidence > 0.0) dj.set("below_min_confidence", Json::number(unsure));
         if (mine) {
             dj.set("user_pins", Json::number(static_cast<double>(mine->size())));
             dj.set("detected_points_overridden", Json::number(overridden));
@@ -611,7 +618,7 @@ int run_landmark_map(Args& a, Context& c) { return missing(a, c); }
 
 RegisterCommand reg_landmarks({"landmarks", "68 face points per photo with dlib (optional build)",
                      "usage: facetex landmarks PHOTO... -o L.json [--report R.json] [--json] [--threshold T]\n"
-                     "       [--pins USER.json] [--compare-map MAP.json --mesh M.obj --cameras C.json]\n\n"
+                     "       [--min-confidence C] [--pins USER.json] [--compare-map MAP.json --mesh M.obj --cameras C.json]\n\n"
                      "Finds the largest face in each photo (dlib's HOG detector; --threshold, default -0.5, lower\n"
                      "finds faces turned further away) and its 68 iBUG points (dlib's shape_predictor_68_face_landmarks,\n"
                      "trained on iBUG 300-W: non-commercial research use only upstream). Writes a pin file\n"
@@ -620,7 +627,10 @@ RegisterCommand reg_landmarks({"landmarks", "68 face points per photo with dlib 
                      "confidence in [0, 1] from the detection score and how far the point moves when the face box is\n"
                      "shifted or scaled by 4 % (SPEC.md 3.6). --pins USER.json: the user's pins win: per view the\n"
                      "user's points come first as they are, then the detected points the user did not name; views\n"
-                     "only the user has are kept. --report: per photo {file, faces, chosen, score, box, spread_px}\n"
+                     "only the user has are kept. --min-confidence C (0..1, default 0): detected points below C are\n"
+                     "left out (dlib misplaces the far side of a face turned 45 degrees; its confidence says so; the\n"
+                     "user's pins are always kept; the report counts them: below_min_confidence).\n"
+                     "--report: per photo {file, faces, chosen, score, box, spread_px}\n"
                      "(several faces: the largest is taken and \"chosen\" says so). --compare-map: per region (jaw,\n"
                      "brows, nose, eyes, mouth, inner 18-68) the median and largest distance between each point and\n"
                      "where the map's point projects through the photo's camera in C.json (matched by the stem), and\n"

@@ -108,6 +108,56 @@ Result<Json> thesis_part(const TextureJob& job, const Mesh& mesh, const std::vec
     return f;
 }
 
+// Tiled texcoords (UDIM-style layouts: a game's or ICT-FaceKit's head puts the face in [0, 1]² and the back of
+// the head in [1, 2] × [0, 1]): the atlas wraps texcoords into one unit square (§6.3, for the duplicates of
+// wrapped charts), so the tiles would land on each other and the later one would win the texels — measured on
+// ICT-FaceKit: the face got no sample at all. When every triangle lies inside one integer tile and at least two
+// tiles are used, the texcoords are mapped once, uniformly, into the unit square: (u, v) ->
+// ((u − tx0)/n, (v − ty0)/n), n = the larger side of the used tiles' grid (binary64, rounded once to binary32),
+// so the tiles sit side by side in one atlas at the same texel density. model.obj then carries these texcoords
+// (report: parametrization.uv_tiles). Returns the JSON, or null when the layout is one tile or wrapped charts.
+Json pack_uv_tiles(Mesh& mesh) {
+    long tx0 = 0, tx1 = 0, ty0 = 0, ty1 = 0;
+    bool any = false;
+    std::vector<std::pair<long, long>> used;
+    for (const Triangle& t : mesh.triangles) {
+        if (t.t[0] == kNoIndex || t.t[1] == kNoIndex || t.t[2] == kNoIndex) continue;
+        double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3& c = mesh.texcoords[t.t[k]];
+            u0 = std::min(u0, double(c.x)), u1 = std::max(u1, double(c.x));
+            v0 = std::min(v0, double(c.y)), v1 = std::max(v1, double(c.y));
+        }
+        if (!(std::fabs(u0) < 1e6 && std::fabs(u1) < 1e6 && std::fabs(v0) < 1e6 && std::fabs(v1) < 1e6)) return Json::null();
+        const long tu = static_cast<long>(std::floor(u0)), tv = static_cast<long>(std::floor(v0));
+        if (u1 > double(tu + 1) || v1 > double(tv + 1)) return Json::null();  // straddles a tile edge: wrapped charts
+        if (!any) tx0 = tx1 = tu, ty0 = ty1 = tv, any = true;
+        tx0 = std::min(tx0, tu), tx1 = std::max(tx1, tu), ty0 = std::min(ty0, tv), ty1 = std::max(ty1, tv);
+        if (std::find(used.begin(), used.end(), std::make_pair(tu, tv)) == used.end()) used.emplace_back(tu, tv);
+    }
+    if (used.size() < 2) return Json::null();
+    const long n = std::max(tx1 - tx0 + 1, ty1 - ty0 + 1);
+    for (glm::vec3& c : mesh.texcoords) {
+        c.x = static_cast<float>((double(c.x) - double(tx0)) / double(n));
+        c.y = static_cast<float>((double(c.y) - double(ty0)) / double(n));
+    }
+    std::sort(used.begin(), used.end());
+    Json tiles = Json::array();
+    for (const auto& u : used) {
+        Json a = Json::array();
+        a.push(num(double(u.first)));
+        a.push(num(double(u.second)));
+        tiles.push(std::move(a));
+    }
+    Json j = Json::object();
+    j.set("tiles", std::move(tiles));
+    j.set("origin", vec_json({double(tx0), double(ty0)}));
+    j.set("grid", num(double(n)));
+    j.set("rule", Json::string("u' = (u - origin_u) / grid, v' = (v - origin_v) / grid: the tiles side by side in one atlas "
+                               "(model.obj carries u', v')"));
+    return j;
+}
+
 }  // namespace
 
 Result<Parametrization> parametrize(const TextureJob& job, Mesh& mesh, const std::vector<BakeView>& views) {
@@ -117,6 +167,10 @@ Result<Parametrization> parametrize(const TextureJob& job, Mesh& mesh, const std
     out.json.set("uv", Json::string(to_string(job.uv)));
     // The ground-truth texture belongs to the mesh's own UVs, whatever atlas the result uses.
     out.source_mesh = mesh;
+    if (job.uv == UvAtlas::mesh) {
+        Json tiles = pack_uv_tiles(mesh);
+        if (!tiles.is_null()) out.json.set("uv_tiles", std::move(tiles));
+    }
     if (job.uv == UvAtlas::cylindrical) {
         auto cs = cylindrical_unwrap(mesh);
         if (!cs) return Error(job.mesh_path, cs.error().message);
