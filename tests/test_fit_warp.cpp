@@ -252,7 +252,13 @@ TEST_CASE("texture --deform warp: S = 0 gives --deform none's bytes - at S = 1 t
         CHECK(v.find("warped")->as_bool());
         CHECK(v.find("pin_rms_before_px")->as_number() > 0.5);
         CHECK(v.find("pin_rms_after_px")->as_number() < 0.25 * v.find("pin_rms_before_px")->as_number());
+        // The warped matte sits on the template's silhouette better than the photo's did (the matched
+        // contour anchors pull the outline there).
+        CHECK(v.find("silhouette_iou_after")->as_number() > v.find("silhouette_iou_before")->as_number());
     }
+    // S = 0: nothing warped, so the matte is the photo's before and after.
+    for (const Json& v : v0->items())
+        CHECK(v.find("silhouette_iou_after")->as_number() == v.find("silhouette_iou_before")->as_number());
     const double pw = w1.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     const double pn = n1.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     INFO("S = 1: warp " << pw << " dB, none " << pn << " dB");

@@ -166,12 +166,17 @@ struct JobWarp {
     std::vector<Image> before;                   // per view: the photo before the warp
     std::vector<PhotoWarpResult> views;          // per view: the warp (grid empty when not warped)
     std::vector<std::vector<glm::dvec2>> template_px, photo_px;  // per view: the pins' two positions
+    // Per view: the template's silhouette through the camera (255 = covered) and the matte before the warp,
+    // for the matte figure and report.json's silhouette_iou_before / _after.
+    std::vector<Image> silhouette, matte_before;
 };
 Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
                            Progress* progress);
 // --figures all: figures/warp_<view>.png per view (the photo before the warp, the warp's image of a 32 px grid
-// of the template's frame in yellow, each pin's template position green joined to its photo pixel red);
-// appends their names to warp.json "figures". Measurement only: no other output depends on them.
+// of the template's frame in yellow, each pin's template position green joined to its photo pixel red) and
+// figures/warp_matte_<view>.png (the matte before | after the warp against the template's silhouette: white
+// both, red the template only, cyan the matte only); appends their names to warp.json "figures".
+// Measurement only: no other output depends on them.
 Status write_warp_figures(const OutputDir& stage, const std::vector<BakeView>& views, JobWarp& warp);
 
 // ---- 4. parametrization (job_parametrize.cpp) ----

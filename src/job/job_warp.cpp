@@ -29,6 +29,19 @@ bool project_gl(const Camera& c, const glm::dvec3& p, glm::dvec2& px) {
     return true;
 }
 
+// |matte ∩ silhouette| / |matte ∪ silhouette| over the pixels (matte ≥ 128, silhouette ≠ 0; integer counts,
+// one division); 1 when both are empty. How well the photo's outline sits on the template's (report only).
+double silhouette_iou(const Image& matte, const Image& sil) {
+    std::uint64_t both = 0, either = 0;
+    const std::size_t n = std::min(matte.data.size(), sil.data.size());
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool a = matte.data[i] >= 128, b = sil.data[i] != 0;
+        both += a && b;
+        either += a || b;
+    }
+    return either ? static_cast<double>(both) / static_cast<double>(either) : 1.0;
+}
+
 }  // namespace
 
 Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
@@ -68,14 +81,17 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
     for (const BakeView& bv : views) jw.before.push_back(bv.photo);
     std::vector<PhotoWarpResult>& res = jw.views;
     res.resize(NV);
+    jw.silhouette.resize(NV);
+    jw.matte_before.resize(NV);
     std::vector<std::function<Status()>> tasks;
     if (progress) progress->begin("warp", std::max<std::int64_t>(1, static_cast<std::int64_t>(NV)));
     for (std::size_t v = 0; v < NV; ++v)
         tasks.push_back([&, v]() -> Status {
-            // matched: the template's silhouette in this view (its coverage through the camera, §5).
+            // The template's silhouette in this view (its coverage through the camera, §5): the matched
+            // contour rule's target, and the matte's measure before and after.
             Image sil;
             const bool matched = params.contour == ContourRule::matched && !warp_is_identity(tpl[v], photo[v], params);
-            if (matched) {
+            {
                 const Texture white{1, 1, {0xffffffffu}};
                 auto fb = render_textured(mesh, white, views[v].camera, 1);
                 if (!fb) return fb.error();
@@ -83,8 +99,10 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
                 for (std::size_t i = 0; i < sil.data.size(); ++i)
                     sil.data[i] = fb->triangle_id[i] != kNoIndex ? 255 : 0;
             }
+            jw.matte_before[v] = views[v].matte;
             auto r = warp_photo(views[v].photo, views[v].matte, matched ? &sil : nullptr,
                                 tpl[v], photo[v], params);
+            jw.silhouette[v] = std::move(sil);
             if (!r) return Error("--deform warp: view \"" + views[v].name + "\": " + r.error().message);
             res[v] = *r;
             progress_advance(progress);  // an atomic add: which task ends first changes no event
@@ -109,6 +127,8 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
         j.set("pin_rms_after_px", num(res[v].rms_after_px));
         j.set("grid_cell_px", num(res[v].grid_cell_px));
         j.set("max_displacement_px", num(res[v].max_displacement_px));
+        j.set("silhouette_iou_before", num(silhouette_iou(jw.matte_before[v], jw.silhouette[v])));
+        j.set("silhouette_iou_after", num(silhouette_iou(views[v].matte, jw.silhouette[v])));
         vj.push(j);
     }
     out.set("views", vj);
@@ -173,6 +193,23 @@ Status write_warp_figures(const OutputDir& stage, const std::vector<BakeView>& v
         const std::string name = "warp_" + views[v].name + ".png";
         if (Status s = save_png(stage.path("figures/" + name), img.view()); !s) return s;
         names.push(Json::string("figures/" + name));
+        // The matte before | after the warp against the template's silhouette.
+        const Image& sil = warp.silhouette[v];
+        if (sil.width != W || sil.height != H) continue;
+        Image m(2 * W, H, 3);
+        for (int half = 0; half < 2; ++half) {
+            const Image& matte = half == 0 ? warp.matte_before[v] : views[v].matte;
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x) {
+                    const std::size_t i = std::size_t(y) * std::size_t(W) + std::size_t(x);
+                    const bool a = matte.data[i] >= 128, b = sil.data[i] != 0;
+                    put(m, half * W + x, y, a && b ? 255 : (b ? 230 : 0), a && b ? 255 : (a ? 200 : 0),
+                        a && b ? 255 : (a ? 230 : 0));
+                }
+        }
+        const std::string mname = "warp_matte_" + views[v].name + ".png";
+        if (Status s = save_png(stage.path("figures/" + mname), m.view()); !s) return s;
+        names.push(Json::string("figures/" + mname));
     }
     warp.json.set("figures", names);
     return Status::success();
