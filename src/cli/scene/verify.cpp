@@ -462,27 +462,27 @@ struct BlendChain {
 
 }  // namespace
 
-Report verify_native(const Inputs& in) {
-    const Image& A = *in.oracle;
-    const Image& B = *in.port;
-    assert(A.channels == 4 && B.channels == 4 && A.width == B.width && A.height == B.height);
-    const int W = A.width, H = A.height;
-    Report r;
-    r.width = W, r.height = H;
-    r.has_depth = in.oracle_depth && in.port_depth;
-    bool texel = false, colour = false, blending = false;
-    if (!in.exact)
-        for (const Shading& s : *in.shadings) {
-            texel = texel || s.kind == Shading::texture || s.kind == Shading::lambert_texture;
-            colour = colour || s.kind == Shading::color;
-            blending = blending || s.blend;
-        }
-    blending = blending && in.frag_pixel && in.frag_triangle && in.frag_part && in.frag_values;
-    r.delta_unit = in.exact ? "" : (texel ? "tx" : (colour ? "u8" : ""));
-    // Blending: the fragments grouped by pixel, each pixel's in submission order (a counting sort: stable).
-    std::vector<std::uint32_t> first, order;
+namespace {
+
+// One verdict's state (verify_native): the inputs, the report being filled, the blending chain's fragment
+// order and, with fewer sub-pixel bits, the candidate index and its per-pixel scratch. Each step below is one
+// named part of §7.4's rule.
+struct Judge {
+    const Inputs& in;
+    Report& r;
+    int W, H;
+    bool blending = false, snap = false;
+    double eps = kPosEps;
+    std::vector<std::uint32_t> first, order;  // blending: the fragments grouped by pixel, submission order
     BlendChain chain;
-    if (blending) {
+    SnapIndex sx;
+    SnapPixel sp;
+    std::vector<std::array<float, AttributeExport::kChannels>> extra;  // candidates' channels at one centre
+
+    Judge(const Inputs& i, Report& rep) : in(i), r(rep), W(i.oracle->width), H(i.oracle->height) {}
+
+    // Blending: the fragments grouped by pixel, each pixel's in submission order (a counting sort: stable).
+    void order_fragments() {
         const std::size_t n = in.frag_pixel->size();
         first.assign(std::size_t(W) * std::size_t(H) + 1, 0);
         for (std::uint32_t p : *in.frag_pixel) ++first[p + 1];
@@ -492,9 +492,8 @@ Report verify_native(const Inputs& in) {
         for (std::size_t f = 0; f < n; ++f) order[next[(*in.frag_pixel)[f]]++] = std::uint32_t(f);
         chain.in = &in, chain.first = &first, chain.order = &order;
     }
-    if (in.heat) r.heat = Image(W, H, 4);
-    r.bbox[0] = W, r.bbox[1] = H;
-    auto fail = [&](int x, int y, bool coverage, const std::uint8_t* a, const std::uint8_t* b, const int* lo, const int* hi) {
+
+    void fail(int x, int y, bool coverage, const std::uint8_t* a, const std::uint8_t* b, const int* lo, const int* hi) {
         ++r.failing;
         r.bbox[0] = std::min(r.bbox[0], x), r.bbox[1] = std::min(r.bbox[1], y);
         r.bbox[2] = std::max(r.bbox[2], x), r.bbox[3] = std::max(r.bbox[3], y);
@@ -505,12 +504,13 @@ Report verify_native(const Inputs& in) {
         if (lo)
             for (int c = 0; c < 3; ++c) f.lo[c] = lo[c], f.hi[c] = hi[c];
         r.first.push_back(f);
-    };
+    }
+
     // The LOD's derivative points (§7.4 "Mipmaps"): the pixel and its 8 neighbours drawn by the same triangle
     // of the same part (a port's 2×2 quad differences and per-quad LOD evaluate the derivative up to 1 px
     // away, in both directions); a neighbour outside the triangle (a helper invocation) by linear
     // extrapolation through the pixel from the opposite neighbour, when that one is inside.
-    auto lod_at = [&](const Shading& s, std::size_t i, int x, int y) {
+    LodRange lod_at(const Shading& s, std::size_t i, int x, int y) const {
         double der[9][4];
         int n = 0;
         const double w = s.tex ? s.tex->width : 1, h = s.tex ? s.tex->height : 1;
@@ -539,22 +539,13 @@ Report verify_native(const Inputs& in) {
                 }
             }
         return lod_range(s, der, n);
-    };
-    // Fewer sub-pixel bits (§7.4): the triangles near each centre decide what coverage and which fragments the
-    // snapping allows (verify_snap.hpp).
-    const bool snap = !in.exact && in.subpixel_bits < kSubpixelBits && in.prims && in.prim_part;
-    const double eps = position_eps(in.subpixel_bits);
-    r.subpixel_bits = in.subpixel_bits;
-    r.subtexel_bits = in.subtexel_bits;
-    SnapIndex sx;
-    if (snap) build_snap_index(sx, *in.prims, *in.prim_part, *in.shadings, W, H, eps);
-    SnapPixel sp;
-    std::vector<std::array<float, AttributeExport::kChannels>> extra;  // candidates' channels at one centre
+    }
+
     // A covered pixel judged against every candidate that may have written it last (each with its own
     // attribute function at the centre and, mipmapped, its derivatives there and at the 8 neighbours); the
     // oracle's own writer with its exported channels and value.
-    auto judge_candidates = [&](std::size_t i, int x, int y, const std::uint8_t* want, const std::uint8_t* got,
-                                double* delta, int lo[3], int hi[3]) {
+    bool judge_candidates(std::size_t i, int x, int y, const std::uint8_t* want, const std::uint8_t* got, double* delta,
+                          int lo[3], int hi[3]) const {
         const double wx = x + 0.5, wy = (H - 1 - y) + 0.5;
         const std::uint32_t opart = want && in.part ? (*in.part)[i] : 0xFFFFFFFFu;
         const std::uint32_t otri = want && in.triangle ? (*in.triangle)[i] : kNoIndex;
@@ -593,11 +584,13 @@ Report verify_native(const Inputs& in) {
         if (!any)
             for (int c = 0; c < 3; ++c) lo[c] = 256, hi[c] = -2;  // no candidate: nothing explains the pixel
         return false;
-    };
+    }
+
     // Blending: the pixel's chain as the snapping allows it — the oracle's fragments (certain where their
-    // triangle certainly covers the centre, else optional) merged in submission order with the candidates the
-    // oracle did not draw there (optional, their channels at the centre).
-    auto snap_chain = [&](std::size_t i, int x, int y) {
+    // triangle certainly covers the centre and, depth-tested, no earlier candidate that writes depth may be
+    // nearer, else optional) merged in submission order with the candidates the oracle did not draw there
+    // (optional, their channels at the centre).
+    void snap_chain(std::size_t i, int x, int y) {
         static const Shading kBackground;
         chain.snap.clear();
         extra.clear();
@@ -615,8 +608,6 @@ Report verify_native(const Inputs& in) {
             const std::uint32_t part = (*in.frag_part)[f], tri = (*in.frag_triangle)[f];
             auto before = [&](const SnapPixel::Cand& q) { return q.part < part || (q.part == part && q.triangle < tri); };
             while (c < sp.cands.size() && before(sp.cands[c])) add_cand(sp.cands[c++]);
-            // Certain only where its triangle certainly covers the centre and, depth-tested, no earlier
-            // candidate that writes depth may be nearer (the port's moved planes may reject it otherwise).
             bool certain = false;
             if (c < sp.cands.size() && sp.cands[c].part == part && sp.cands[c].triangle == tri) {
                 certain = sp.cands[c].inside;
@@ -636,95 +627,138 @@ Report verify_native(const Inputs& in) {
         }
         while (c < sp.cands.size()) add_cand(sp.cands[c++]);
         chain.use_snap = true;
-    };
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            const std::size_t i = std::size_t(y) * std::size_t(W) + std::size_t(x);
-            const std::uint8_t* a = &A.data[i * 4];
-            const std::uint8_t* b = &B.data[i * 4];
-            std::uint8_t* h = in.heat ? &r.heat.data[i * 4] : nullptr;
-            if (h) h[3] = 255;
-            const bool ca = a[3] != 0, cb = b[3] != 0;
-            r.covered += ca;
-            // Coverage: identical, or with fewer sub-pixel bits: covered only where some triangle may reach the
-            // centre, uncovered only where none certainly does (or the oracle too left it uncovered).
-            if (snap) snap_pixel(sx, *in.prims, *in.prim_part, *in.shadings, i, blending, sp);
-            const bool coverage_ok = snap ? (cb ? sp.may : !(sp.must && ca)) : ca == cb;
-            if (!coverage_ok) {
-                ++r.coverage_mismatch;
-                if (h) h[0] = 255, h[2] = 255;  // magenta: covered in one image only
-                fail(x, y, true, a, b, nullptr, nullptr);
-                continue;
-            }
-            if (ca != cb) {
-                ++r.coverage_allowed;
-                if (h) h[0] = 0, h[1] = 96, h[2] = 255;  // blue: coverage differs where the snapping allows it
-            }
-            if (!cb) continue;  // black: covered in neither (or blue)
-            int pd = 0;
-            if (ca) {
-                for (int c = 0; c < 3; ++c) pd = std::max(pd, std::abs(int(a[c]) - int(b[c])));
-                r.max_diff_covered = std::max(r.max_diff_covered, pd);
-                r.covered_over_1 += pd > 1;
-                if (r.has_depth)
-                    r.depth_max_diff = std::max(r.depth_max_diff, std::fabs(double((*in.oracle_depth)[i]) - double((*in.port_depth)[i])));
-                if (h) h[0] = h[1] = h[2] = 64;  // dark grey: within ±1 of the oracle
-            }
-            if (in.exact) continue;
-            const float* at = &in.attrs->values[i * AttributeExport::kChannels];
-            // A pixel no part wrote (only reachable with a background alpha ≠ 0): the oracle's value ± 1.
-            static const Shading kBackground;
-            const std::uint32_t k = in.part ? (*in.part)[i] : 0;
-            const Shading& s = k < in.shadings->size() ? (*in.shadings)[k] : kBackground;
-            // With fewer sub-pixel bits a pixel is judged against its candidates unless the only one is the
-            // oracle's own last writer (then as with 8 bits, at the wider ε).
-            bool by_candidates = false;
-            if (snap && !blending) {
-                by_candidates = !ca || !(sp.cands.size() == 1 && in.part && in.triangle && sp.cands[0].part == k &&
-                                         sp.cands[0].triangle == (*in.triangle)[i]);
-            } else if (snap) {
-                snap_chain(i, x, y);
-                by_candidates = !ca || chain.snap.size() != first[i + 1] - first[i];
-                for (const ChainFragment& f : chain.snap) by_candidates = by_candidates || f.optional;
-            }
-            r.judged_by_candidates += by_candidates;
-            double d = 0.0;
-            int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-            bool ok;
-            LodRange lod;
-            if (blending) {
-                // Within ±1 of the oracle's own value: its lookups are the interval's (dEQP's fast path).
-                ok = (ca && pd <= 1) || chain.ok(i, b, eps, true, &d, lo, hi);
-                if (ca && pd <= 1) {
-                    int l4[4], h4[4];
-                    chain.run(i, eps, false, l4, h4, &d);
-                }
-            } else if (by_candidates) {
-                ok = (ca && pd <= 1) || judge_candidates(i, x, y, ca ? a : nullptr, b, &d, lo, hi);
-            } else {
-                if (pd > 1 && s.tex && s.sampler.mip != MipFilter::none) lod = lod_at(s, i, x, y);
-                ok = pd <= 1 || within_interval(s, at, a, b, eps, true, &d, lo, hi, &lod);
-                if (pd <= 1) within_interval(s, at, a, b, eps, false, &d);
-            }
-            r.delta_max = std::max(r.delta_max, d);
-            if (!ok) {
-                ++r.outside_interval;
-                int excess = 0;
-                for (int c = 0; c < 3; ++c) excess = std::max({excess, lo[c] - 1 - int(b[c]), int(b[c]) - hi[c] - 1});
-                if (h) h[0] = std::uint8_t(std::min(255, 128 + 4 * excess)), h[1] = h[2] = 0;  // red: outside
-                fail(x, y, false, a, b, lo, hi);
-            } else if (ca && pd > 1 && h) {
-                h[0] = 0, h[1] = 160, h[2] = 0;  // green: beyond ±1, inside the interval
-            }
-            if (ca && pd > 1) {
-                r.delta_over_1 = std::max(r.delta_over_1, d);
-                // The smallest ε that admits the pixel against the oracle's own fragments (§7.4's figure; not
-                // for a pixel judged against other triangles, where no single ε is the question).
-                chain.use_snap = false;
-                if (!by_candidates)
-                    r.eps_needed_px = std::max(r.eps_needed_px, blending ? chain.eps_needed(i, b) : eps_needed(s, at, a, b, &lod));
-            }
+    }
+
+    // Coverage: identical, or with fewer sub-pixel bits: covered only where some triangle may reach the centre,
+    // uncovered only where none certainly does (or the oracle too left it uncovered). False: a mismatch, listed.
+    bool judge_coverage(std::size_t i, int x, int y, const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* h) {
+        const bool ca = a[3] != 0, cb = b[3] != 0;
+        if (snap) snap_pixel(sx, *in.prims, *in.prim_part, *in.shadings, i, blending, sp);
+        const bool ok = snap ? (cb ? sp.may : !(sp.must && ca)) : ca == cb;
+        if (!ok) {
+            ++r.coverage_mismatch;
+            if (h) h[0] = 255, h[2] = 255;  // magenta: covered in one image only
+            fail(x, y, true, a, b, nullptr, nullptr);
+            return false;
         }
+        if (ca != cb) {
+            ++r.coverage_allowed;
+            if (h) h[0] = 0, h[1] = 96, h[2] = 255;  // blue: coverage differs where the snapping allows it
+        }
+        return true;
+    }
+
+    // The colour of a pixel the port covers (pd: the largest channel difference to the oracle's, when it covers
+    // it too): within the interval of the oracle's fragment(s), or of a candidate's (fewer sub-pixel bits).
+    void judge_colour(std::size_t i, int x, int y, const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* h, int pd) {
+        const bool ca = a[3] != 0;
+        const float* at = &in.attrs->values[i * AttributeExport::kChannels];
+        // A pixel no part wrote (only reachable with a background alpha ≠ 0): the oracle's value ± 1.
+        static const Shading kBackground;
+        const std::uint32_t k = in.part ? (*in.part)[i] : 0;
+        const Shading& s = k < in.shadings->size() ? (*in.shadings)[k] : kBackground;
+        // With fewer sub-pixel bits a pixel is judged against its candidates unless the only one is the
+        // oracle's own last writer (then as with 8 bits, at the wider ε).
+        bool by_candidates = false;
+        if (snap && !blending) {
+            by_candidates = !ca || !(sp.cands.size() == 1 && in.part && in.triangle && sp.cands[0].part == k &&
+                                     sp.cands[0].triangle == (*in.triangle)[i]);
+        } else if (snap) {
+            snap_chain(i, x, y);
+            by_candidates = !ca || chain.snap.size() != first[i + 1] - first[i];
+            for (const ChainFragment& f : chain.snap) by_candidates = by_candidates || f.optional;
+        }
+        r.judged_by_candidates += by_candidates;
+        double d = 0.0;
+        int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        bool ok;
+        LodRange lod;
+        if (blending) {
+            // Within ±1 of the oracle's own value: its lookups are the interval's (dEQP's fast path).
+            ok = (ca && pd <= 1) || chain.ok(i, b, eps, true, &d, lo, hi);
+            if (ca && pd <= 1) {
+                int l4[4], h4[4];
+                chain.run(i, eps, false, l4, h4, &d);
+            }
+        } else if (by_candidates) {
+            ok = (ca && pd <= 1) || judge_candidates(i, x, y, ca ? a : nullptr, b, &d, lo, hi);
+        } else {
+            if (pd > 1 && s.tex && s.sampler.mip != MipFilter::none) lod = lod_at(s, i, x, y);
+            ok = pd <= 1 || within_interval(s, at, a, b, eps, true, &d, lo, hi, &lod);
+            if (pd <= 1) within_interval(s, at, a, b, eps, false, &d);
+        }
+        r.delta_max = std::max(r.delta_max, d);
+        if (!ok) {
+            ++r.outside_interval;
+            int excess = 0;
+            for (int c = 0; c < 3; ++c) excess = std::max({excess, lo[c] - 1 - int(b[c]), int(b[c]) - hi[c] - 1});
+            if (h) h[0] = std::uint8_t(std::min(255, 128 + 4 * excess)), h[1] = h[2] = 0;  // red: outside
+            fail(x, y, false, a, b, lo, hi);
+        } else if (ca && pd > 1 && h) {
+            h[0] = 0, h[1] = 160, h[2] = 0;  // green: beyond ±1, inside the interval
+        }
+        if (ca && pd > 1) {
+            r.delta_over_1 = std::max(r.delta_over_1, d);
+            // The smallest ε that admits the pixel against the oracle's own fragments (§7.4's figure; not for
+            // a pixel judged against other triangles, where no single ε is the question).
+            chain.use_snap = false;
+            if (!by_candidates)
+                r.eps_needed_px = std::max(r.eps_needed_px, blending ? chain.eps_needed(i, b) : eps_needed(s, at, a, b, &lod));
+        }
+    }
+
+    void judge_pixel(int x, int y) {
+        const std::size_t i = std::size_t(y) * std::size_t(W) + std::size_t(x);
+        const std::uint8_t* a = &in.oracle->data[i * 4];
+        const std::uint8_t* b = &in.port->data[i * 4];
+        std::uint8_t* h = in.heat ? &r.heat.data[i * 4] : nullptr;
+        if (h) h[3] = 255;
+        const bool ca = a[3] != 0, cb = b[3] != 0;
+        r.covered += ca;
+        if (!judge_coverage(i, x, y, a, b, h) || !cb) return;  // black: covered in neither (or blue)
+        int pd = 0;
+        if (ca) {
+            for (int c = 0; c < 3; ++c) pd = std::max(pd, std::abs(int(a[c]) - int(b[c])));
+            r.max_diff_covered = std::max(r.max_diff_covered, pd);
+            r.covered_over_1 += pd > 1;
+            if (r.has_depth)
+                r.depth_max_diff = std::max(r.depth_max_diff, std::fabs(double((*in.oracle_depth)[i]) - double((*in.port_depth)[i])));
+            if (h) h[0] = h[1] = h[2] = 64;  // dark grey: within ±1 of the oracle
+        }
+        if (!in.exact) judge_colour(i, x, y, a, b, h, pd);
+    }
+};
+
+}  // namespace
+
+Report verify_native(const Inputs& in) {
+    assert(in.oracle->channels == 4 && in.port->channels == 4 && in.oracle->width == in.port->width &&
+           in.oracle->height == in.port->height);
+    Report r;
+    Judge j(in, r);
+    r.width = j.W, r.height = j.H;
+    r.has_depth = in.oracle_depth && in.port_depth;
+    bool texel = false, colour = false, blending = false;
+    if (!in.exact)
+        for (const Shading& s : *in.shadings) {
+            texel = texel || s.kind == Shading::texture || s.kind == Shading::lambert_texture;
+            colour = colour || s.kind == Shading::color;
+            blending = blending || s.blend;
+        }
+    j.blending = blending && in.frag_pixel && in.frag_triangle && in.frag_part && in.frag_values;
+    r.delta_unit = in.exact ? "" : (texel ? "tx" : (colour ? "u8" : ""));
+    if (j.blending) j.order_fragments();
+    if (in.heat) r.heat = Image(j.W, j.H, 4);
+    r.bbox[0] = j.W, r.bbox[1] = j.H;
+    // Fewer sub-pixel bits (§7.4): the triangles near each centre decide what coverage and which fragments the
+    // snapping allows (verify_snap.hpp).
+    j.snap = !in.exact && in.subpixel_bits < kSubpixelBits && in.prims && in.prim_part;
+    j.eps = position_eps(in.subpixel_bits);
+    r.subpixel_bits = in.subpixel_bits;
+    r.subtexel_bits = in.subtexel_bits;
+    if (j.snap) build_snap_index(j.sx, *in.prims, *in.prim_part, *in.shadings, j.W, j.H, j.eps);
+    for (int y = 0; y < j.H; ++y)
+        for (int x = 0; x < j.W; ++x) j.judge_pixel(x, y);
     if (r.failing == 0) r.bbox[0] = 0, r.bbox[1] = 0;
     return r;
 }
