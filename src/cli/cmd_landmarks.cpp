@@ -415,97 +415,64 @@ Status draw_for_detector(const Mesh& mesh, MapShade shade, const Texture* tex, c
     return render(mesh, rp, fb, nullptr);
 }
 
-int run_landmark_map(Args& args, Context& ctx) {
-    const auto tex_path = args.option("--texture");
-    const auto out_path = args.option("-o");
-    const auto report_path = args.option("--report");
-    const auto shade_text = args.option("--shade");
-    const auto yaw_text = args.option_or("--yaws", "-10,0,10");
-    const auto check_text = args.option_or("--check-yaws", "");
-    const double pitch = args.option_double("--pitch", -45.0, 45.0).value_or(0.0);
-    const int size = static_cast<int>(args.option_int("--size", 256, 4096).value_or(1024));
-    const double threshold = args.option_double("--threshold", -2.0, 2.0).value_or(-0.5);
-    const auto points_text = args.option_or("--points", "1-68");
-    auto pos = args.positionals(1, 1);
-    MapShade shade = tex_path ? MapShade::unlit : MapShade::lambert;
-    if (shade_text) {
-        if (*shade_text == "unlit") shade = MapShade::unlit;
-        else if (*shade_text == "lambert") shade = MapShade::lambert;
-        else throw UsageError("option --shade: expected unlit or lambert");
-    }
-    if (shade == MapShade::unlit && !tex_path)
-        throw UsageError("--shade unlit needs --texture T.png (without a texture the template is drawn with --shade lambert)");
-    if (!out_path) throw UsageError("give -o MAP.json");
-    auto yaws = parse_double_list(yaw_text);
-    if (!yaws || yaws->empty()) throw UsageError("option --yaws: expected degrees a,b,c");
-    std::vector<double> check_yaws;
-    if (!check_text.empty()) {
-        auto c = parse_double_list(check_text);
-        if (!c || c->empty()) throw UsageError("option --check-yaws: expected degrees a,b,c");
-        check_yaws = *c;
-    }
-    // --points A-B,C,...: the ibug ids to write (1-based, inclusive ranges).
+// --points A-B,C,...: the ibug ids to write (1-based, inclusive ranges).
+std::vector<bool> parse_point_ids(const std::string& text) {
     std::vector<bool> keep(68, false);
-    {
-        std::size_t at = 0;
-        while (at <= points_text.size()) {
-            const std::size_t comma = std::min(points_text.find(',', at), points_text.size());
-            const std::string item = points_text.substr(at, comma - at);
-            const std::size_t dash = item.find('-');
-            const auto a = parse_int(item.substr(0, dash));
-            const auto b = dash == std::string::npos ? a : parse_int(item.substr(dash + 1));
-            if (!a || !b || *a < 1 || *b > 68 || *a > *b) throw UsageError("option --points: expected ibug ids 1..68 as A-B,C,...");
-            for (long long k = *a; k <= *b; ++k) keep[static_cast<std::size_t>(k - 1)] = true;
-            at = comma + 1;
-        }
+    std::size_t at = 0;
+    while (at <= text.size()) {
+        const std::size_t comma = std::min(text.find(',', at), text.size());
+        const std::string item = text.substr(at, comma - at);
+        const std::size_t dash = item.find('-');
+        const auto a = parse_int(item.substr(0, dash));
+        const auto b = dash == std::string::npos ? a : parse_int(item.substr(dash + 1));
+        if (!a || !b || *a < 1 || *b > 68 || *a > *b) throw UsageError("option --points: expected ibug ids 1..68 as A-B,C,...");
+        for (long long k = *a; k <= *b; ++k) keep[static_cast<std::size_t>(k - 1)] = true;
+        at = comma + 1;
     }
-    auto loaded = load_obj(pos[0]);
-    if (!loaded) return report(loaded.error());
-    Mesh mesh = std::move(*loaded);
-    // The drawn mesh: with the smooth normals the shading uses (the cast rays use `mesh`, which they ignore).
-    Mesh drawn = mesh;
-    if (shade == MapShade::lambert) {
-        const std::vector<glm::dvec3> n = vertex_normals(mesh);
-        drawn.normals.clear();
-        for (const glm::dvec3& v : n) drawn.normals.push_back(glm::vec3(static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)));
-        for (Triangle& t : drawn.triangles)
-            for (int k = 0; k < 3; ++k) t.n[k] = t.p[k];
-    }
+    return keep;
+}
+
+// What landmark-map works with once its options are read: the mesh, the mesh as drawn (with the smooth
+// normals the shading uses; the cast rays use `mesh`, which ignores them), the texture, and the renders' frame.
+struct MapInputs {
+    Mesh mesh, drawn;
     Texture tex;
-    if (tex_path) {
-        auto img = load_image(*tex_path);
-        if (!img) return report(img.error());
-        tex = make_texture(img->view());
-    }
-    const Texture* texp = tex_path ? &tex : nullptr;
-    auto orbit = [&](double yaw) {
+    const Texture* texp = nullptr;
+    MapShade shade = MapShade::lambert;
+    int size = 1024;
+    double pitch = 0.0, threshold = -0.5;
+    Result<Camera> orbit(double yaw) const {
         OrbitSpec o;
         o.yaw = yaw;
         o.pitch = pitch;
         return scene_camera(mesh.positions, std::string(), std::string(), std::make_pair(size, size), o);
-    };
-    // The reference camera: the yaw nearest 0 (first on ties); the averaged points are snapped along its rays.
-    std::size_t ref = 0;
-    for (std::size_t k = 1; k < yaws->size(); ++k)
-        if (std::fabs((*yaws)[k]) < std::fabs((*yaws)[ref])) ref = k;
-    std::vector<glm::dvec3> sum(68, glm::dvec3(0.0));
-    std::vector<int> count(68, 0);
-    std::vector<Camera> cams;
-    Json made = Json::array();
-    for (double yaw : *yaws) {
-        auto cam = orbit(yaw);
-        if (!cam) return report(cam.error());
-        cams.push_back(*cam);
+    }
+    // The render of the template through `cam` that dlib reads (grey 128 background).
+    Result<Framebuffer> render_for_detector(const Camera& cam, int threads) const {
         Framebuffer fb(size, size, Rgba8{128, 128, 128, 255});
-        if (Status st = draw_for_detector(drawn, shade, texp, *cam, ctx.threads, fb); !st) return report(st.error());
-        auto d = detect(fb.color, pos[0] + " (render at yaw " + json_number(yaw) + ")", threshold);
-        if (!d) return report(d.error());
+        if (Status st = draw_for_detector(drawn, shade, texp, cam, threads, fb); !st) return st.error();
+        return fb;
+    }
+};
+
+// Every yaw's render through dlib, each point cast into the mesh: per point the sum of the surface hits and
+// their count; the report's "made_from".
+Status detect_at_yaws(const MapInputs& mi, const std::string& name, const std::vector<double>& yaws, Context& ctx,
+                      std::vector<Camera>& cams, std::vector<glm::dvec3>& sum, std::vector<int>& count, Json& made) {
+    for (double yaw : yaws) {
+        auto cam = mi.orbit(yaw);
+        if (!cam) return cam.error();
+        cams.push_back(*cam);
+        auto fb = mi.render_for_detector(*cam, ctx.threads);
+        if (!fb) return fb.error();
+        auto d = detect(fb->color, name + " (render at yaw " + json_number(yaw) + ")", mi.threshold);
+        if (!d) return d.error();
         int hits = 0;
         for (std::size_t i = 0; i < d->pts.size() && i < 68; ++i) {
             glm::dvec3 p;
             bool on_hole = false;
             std::optional<RayHit> hit;
-            if (!surface_point(mesh, *cam, d->pts[i], p, on_hole, hit)) continue;
+            if (!surface_point(mi.mesh, *cam, d->pts[i], p, on_hole, hit)) continue;
             sum[i] = sum[i] + p;
             ++count[i];
             ++hits;
@@ -519,18 +486,13 @@ int run_landmark_map(Args& args, Context& ctx) {
         ctx.info("yaw " + json_number(yaw) + ": " + std::to_string(d->faces) + " face(s), score " + json_number(d->score) +
                  ", " + std::to_string(hits) + " of 68 points on the mesh");
     }
-    MeshLandmarkMap map;
-    map.scheme = "ibug68";
-    map.origin = "facetex landmark-map " + base_name(pos[0]) +
-                 (tex_path ? " --texture " + base_name(*tex_path) : std::string()) +
-                 (shade == MapShade::lambert ? " --shade lambert" : std::string()) + " --yaws " + yaw_text +
-                 " --pitch " + json_number(pitch) + " --size " + std::to_string(size) +
-                 (points_text != "1-68" ? " --points " + points_text : std::string()) + ": dlib's 68 points on facetex renders (" +
-                 (shade == MapShade::lambert ? std::string(tex_path ? "textured, " : "grey, ") + "headlight Lambert"
-                                             : std::string("unlit, bilinear")) +
-                 "), each cast into the mesh, the hits averaged in 3D "
-                 "and snapped along the ray of the yaw nearest 0 (over an eye or lip slit: the nearest vertex)";
-    Json placed = Json::array();
+    return Status::success();
+}
+
+// Each point's mean hit snapped along the reference camera's ray onto the surface (over an eye or lip slit:
+// the nearest vertex); points of no yaw, or not in `keep`, are left out. The report's "placed".
+void place_points(const Mesh& mesh, const Camera& ref, const std::vector<glm::dvec3>& sum, const std::vector<int>& count,
+                  const std::vector<bool>& keep, MeshLandmarkMap& map, Json& placed) {
     for (std::size_t i = 0; i < 68; ++i) {
         const std::string name = "ibug_" + std::to_string(i + 1);
         Json pj = Json::object();
@@ -538,7 +500,7 @@ int run_landmark_map(Args& args, Context& ctx) {
         pj.set("yaws_on_mesh", Json::number(count[i]));
         const glm::dvec3 mean = count[i] ? sum[i] / static_cast<double>(count[i]) : glm::dvec3(0.0);
         double x = 0.0, y = 0.0;
-        if (count[i] == 0 || !project_px(cams[ref], mean, x, y)) {
+        if (count[i] == 0 || !project_px(ref, mean, x, y)) {
             pj.set("kept", Json::boolean(false));
             placed.push(std::move(pj));
             continue;
@@ -547,15 +509,14 @@ int run_landmark_map(Args& args, Context& ctx) {
         bool on_hole = false;
         std::optional<RayHit> hit;
         int misses = 0;
-        const bool ok = surface_point(mesh, cams[ref], glm::dvec2(x, y), at, on_hole, hit, &misses);
+        const bool ok = surface_point(mesh, ref, glm::dvec2(x, y), at, on_hole, hit, &misses);
         pj.set("ring_misses", Json::number(misses));
         pj.set("over_hole", Json::boolean(on_hole));
         // --points: the ids kept (a mask's jaw points sit on its border, not on a face contour: left out).
         const bool drop = ok && !keep[i];
         pj.set("kept", Json::boolean(ok && !drop));
         placed.push(std::move(pj));
-        if (!ok) continue;
-        if (drop) continue;
+        if (!ok || drop) continue;
         MeshPoint p;
         p.name = name;
         if (on_hole) {
@@ -566,16 +527,20 @@ int run_landmark_map(Args& args, Context& ctx) {
         }
         map.points.push_back(p);
     }
-    // --check-yaws: dlib on renders at other yaws against where the new map's points project.
+}
+
+// --check-yaws: dlib on renders at other yaws against where the new map's points project (report "checks").
+Result<Json> check_map(const MapInputs& mi, const std::string& name, const std::vector<double>& yaws,
+                       const MeshLandmarkMap& map, Context& ctx) {
     Json checks = Json::array();
-    for (double yaw : check_yaws) {
-        auto cam = orbit(yaw);
-        if (!cam) return report(cam.error());
-        Framebuffer fb(size, size, Rgba8{128, 128, 128, 255});
-        if (Status st = draw_for_detector(drawn, shade, texp, *cam, ctx.threads, fb); !st) return report(st.error());
+    for (double yaw : yaws) {
+        auto cam = mi.orbit(yaw);
+        if (!cam) return cam.error();
+        auto fb = mi.render_for_detector(*cam, ctx.threads);
+        if (!fb) return fb.error();
         Json c = Json::object();
         c.set("yaw", Json::number(yaw));
-        auto d = detect(fb.color, pos[0] + " (check render at yaw " + json_number(yaw) + ")", threshold);
+        auto d = detect(fb->color, name + " (check render at yaw " + json_number(yaw) + ")", mi.threshold);
         if (!d) {
             c.set("faces", Json::number(0));
             ctx.info("check yaw " + json_number(yaw) + ": no face");
@@ -583,7 +548,7 @@ int run_landmark_map(Args& args, Context& ctx) {
             c.set("faces", Json::number(d->faces));
             c.set("score", Json::number(d->score));
             c.set("box_width_px", Json::number(static_cast<double>(d->box[2] - d->box[0] + 1)));
-            Json r = compare_points(d->pts, mesh, map, *cam);
+            Json r = compare_points(d->pts, mi.mesh, map, *cam);
             ctx.info("check yaw " + json_number(yaw) + ": inner 18-68 median " + json_number(r.find("inner_18_68")->find("median_px")->as_number()) +
                      " px, max " + json_number(r.find("inner_18_68")->find("max_px")->as_number()) + " px; jaw median " +
                      json_number(r.find("jaw")->find("median_px")->as_number()) + " px");
@@ -591,6 +556,81 @@ int run_landmark_map(Args& args, Context& ctx) {
         }
         checks.push(std::move(c));
     }
+    return checks;
+}
+
+int run_landmark_map(Args& args, Context& ctx) {
+    const auto tex_path = args.option("--texture");
+    const auto out_path = args.option("-o");
+    const auto report_path = args.option("--report");
+    const auto shade_text = args.option("--shade");
+    const auto yaw_text = args.option_or("--yaws", "-10,0,10");
+    const auto check_text = args.option_or("--check-yaws", "");
+    MapInputs mi;
+    mi.pitch = args.option_double("--pitch", -45.0, 45.0).value_or(0.0);
+    mi.size = static_cast<int>(args.option_int("--size", 256, 4096).value_or(1024));
+    mi.threshold = args.option_double("--threshold", -2.0, 2.0).value_or(-0.5);
+    const auto points_text = args.option_or("--points", "1-68");
+    auto pos = args.positionals(1, 1);
+    mi.shade = tex_path ? MapShade::unlit : MapShade::lambert;
+    if (shade_text) {
+        if (*shade_text == "unlit") mi.shade = MapShade::unlit;
+        else if (*shade_text == "lambert") mi.shade = MapShade::lambert;
+        else throw UsageError("option --shade: expected unlit or lambert");
+    }
+    if (mi.shade == MapShade::unlit && !tex_path)
+        throw UsageError("--shade unlit needs --texture T.png (without a texture the template is drawn with --shade lambert)");
+    if (!out_path) throw UsageError("give -o MAP.json");
+    auto yaws = parse_double_list(yaw_text);
+    if (!yaws || yaws->empty()) throw UsageError("option --yaws: expected degrees a,b,c");
+    std::vector<double> check_yaws;
+    if (!check_text.empty()) {
+        auto c = parse_double_list(check_text);
+        if (!c || c->empty()) throw UsageError("option --check-yaws: expected degrees a,b,c");
+        check_yaws = *c;
+    }
+    const std::vector<bool> keep = parse_point_ids(points_text);
+    auto loaded = load_obj(pos[0]);
+    if (!loaded) return report(loaded.error());
+    mi.mesh = std::move(*loaded);
+    mi.drawn = mi.mesh;
+    if (mi.shade == MapShade::lambert) {
+        const std::vector<glm::dvec3> n = vertex_normals(mi.mesh);
+        mi.drawn.normals.clear();
+        for (const glm::dvec3& v : n) mi.drawn.normals.push_back(glm::vec3(static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z)));
+        for (Triangle& t : mi.drawn.triangles)
+            for (int k = 0; k < 3; ++k) t.n[k] = t.p[k];
+    }
+    if (tex_path) {
+        auto img = load_image(*tex_path);
+        if (!img) return report(img.error());
+        mi.tex = make_texture(img->view());
+        mi.texp = &mi.tex;
+    }
+    // The reference camera: the yaw nearest 0 (first on ties); the averaged points are snapped along its rays.
+    std::size_t ref = 0;
+    for (std::size_t k = 1; k < yaws->size(); ++k)
+        if (std::fabs((*yaws)[k]) < std::fabs((*yaws)[ref])) ref = k;
+    std::vector<glm::dvec3> sum(68, glm::dvec3(0.0));
+    std::vector<int> count(68, 0);
+    std::vector<Camera> cams;
+    Json made = Json::array();
+    if (Status st = detect_at_yaws(mi, pos[0], *yaws, ctx, cams, sum, count, made); !st) return report(st.error());
+    MeshLandmarkMap map;
+    map.scheme = "ibug68";
+    map.origin = "facetex landmark-map " + base_name(pos[0]) +
+                 (tex_path ? " --texture " + base_name(*tex_path) : std::string()) +
+                 (mi.shade == MapShade::lambert ? " --shade lambert" : std::string()) + " --yaws " + yaw_text +
+                 " --pitch " + json_number(mi.pitch) + " --size " + std::to_string(mi.size) +
+                 (points_text != "1-68" ? " --points " + points_text : std::string()) + ": dlib's 68 points on facetex renders (" +
+                 (mi.shade == MapShade::lambert ? std::string(tex_path ? "textured, " : "grey, ") + "headlight Lambert"
+                                                : std::string("unlit, bilinear")) +
+                 "), each cast into the mesh, the hits averaged in 3D "
+                 "and snapped along the ray of the yaw nearest 0 (over an eye or lip slit: the nearest vertex)";
+    Json placed = Json::array();
+    place_points(mi.mesh, cams[ref], sum, count, keep, map, placed);
+    auto checks = check_map(mi, pos[0], check_yaws, map, ctx);
+    if (!checks) return report(checks.error());
     if (Status s = write_file_atomic(*out_path, mesh_landmarks_to_json(map).dump() + "\n"); !s) return report(s.error());
     if (report_path) {
         Json rep = Json::object();
@@ -598,7 +638,7 @@ int run_landmark_map(Args& args, Context& ctx) {
         rep.set("points", Json::number(static_cast<double>(map.points.size())));
         rep.set("made_from", std::move(made));
         rep.set("placed", std::move(placed));
-        rep.set("checks", std::move(checks));
+        rep.set("checks", std::move(*checks));
         if (Status s = write_file_atomic(*report_path, rep.dump() + "\n"); !s) return report(s.error());
     }
     ctx.info("wrote " + *out_path + ": " + std::to_string(map.points.size()) + " of 68 points");
