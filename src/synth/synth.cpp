@@ -168,9 +168,8 @@ Status write_template(const Mesh& mesh, const Texture& tex, const SynthOptions& 
     return write_truth(tpl, tex, o, bmin, bmax, dir + "/template_truth");
 }
 
-}  // namespace
-
-Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOptions& o, const std::string& dir) {
+// The options' checks, each error naming what is wrong (SPEC §6.11).
+Status check_synth_options(const Mesh& mesh, const Image& texture, const SynthOptions& o) {
     const std::size_t n = o.yaws.size();
     if (n == 0 || o.names.size() != n || o.gains.size() != n)
         return Error("synth: yaws, names and gains must have the same, non-zero count");
@@ -191,6 +190,125 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
         if (!bad.empty()) return Error("synth: " + bad);
         if (o.template_deform->texture_file.empty()) return Error("synth: the template needs the texture's file name");
     }
+    return Status::success();
+}
+
+// View v at K× the photo size: unlit and textured, or (o.light) Lambert with the view's camera-frame light
+// turned into the world: l_world = Rᵀ·l_cam, R the view matrix' rotation (R_ik = view[k][i], column-major),
+// sums in i order, binary64 (rounded to binary32 for the draw); *light_world receives it.
+Status render_view(const Mesh& mesh, const Texture& tex, const SynthOptions& o, std::size_t v, const Camera& hi,
+                   Framebuffer& fb, glm::dvec3* light_world) {
+    *light_world = glm::dvec3(0.0);
+    if (!o.light) return draw_textured(mesh, tex, hi, fb, o.threads);
+    const glm::dvec3& lc = o.light_dirs[v % o.light_dirs.size()];
+    const glm::dmat4 V(hi.view);
+    for (int k = 0; k < 3; ++k) (*light_world)[k] = ((V[k][0] * lc.x) + (V[k][1] * lc.y)) + (V[k][2] * lc.z);
+    RenderParams rp;
+    rp.view = hi.view;
+    rp.proj = hi.proj;
+    rp.cull = Cull::none;
+    rp.shade = Shade::lambert;
+    rp.texture = &tex;
+    rp.sampler.filter = Filter::bilinear;
+    rp.sampler.wrap = Wrap::repeat;
+    rp.light_dir = glm::vec3(*light_world);
+    rp.ambient = static_cast<float>(o.ambient);
+    rp.diffuse = static_cast<float>(o.diffuse);
+    rp.threads = o.threads;
+    return render(mesh, rp, fb);
+}
+
+// Box-filter the K×K samples of each photo pixel: colour = mean of the covered samples, alpha = covered share.
+void box_filter(const Framebuffer& fb, int S, int K, Image& fg, Image& alpha) {
+    fg = Image(S, S, 3), alpha = Image(S, S, 1);
+    for (int y = 0; y < S; ++y)
+        for (int x = 0; x < S; ++x) {
+            int sum[3] = {0, 0, 0}, cov = 0;
+            for (int dy = 0; dy < K; ++dy)
+                for (int dx = 0; dx < K; ++dx) {
+                    const std::uint8_t* c = fb.color.pixel(x * K + dx, y * K + dy);
+                    if (!c[3]) continue;
+                    for (int k = 0; k < 3; ++k) sum[k] += c[k];
+                    ++cov;
+                }
+            if (cov) for (int k = 0; k < 3; ++k) fg.pixel(x, y)[k] = static_cast<std::uint8_t>((sum[k] + cov / 2) / cov);
+            alpha.pixel(x, y)[0] = static_cast<std::uint8_t>((cov * 255 + (K * K) / 2) / (K * K));
+        }
+}
+
+// The soft shadow's darkening: the alpha box-blurred with radius r (columns, then rows; sums of integers).
+std::vector<int> blurred_alpha(const Image& alpha, int S, int r) {
+    std::vector<int> col(static_cast<std::size_t>(S) * S, 0), blur(static_cast<std::size_t>(S) * S, 0);
+    for (int x = 0; x < S; ++x) {
+        int acc = 0;
+        for (int y = -r; y < S + r; ++y) {
+            const int add = y + r < S && y + r >= 0 ? alpha.pixel(x, y + r)[0] : 0;
+            const int sub = y - r - 1 >= 0 && y - r - 1 < S ? alpha.pixel(x, y - r - 1)[0] : 0;
+            acc += add - sub;
+            if (y >= 0 && y < S) col[static_cast<std::size_t>(y) * S + x] = acc;
+        }
+    }
+    for (int y = 0; y < S; ++y) {
+        int acc = 0;
+        for (int x = -r; x < S + r; ++x) {
+            const int add = x + r < S && x + r >= 0 ? col[static_cast<std::size_t>(y) * S + x + r] : 0;
+            const int sub = x - r - 1 >= 0 && x - r - 1 < S ? col[static_cast<std::size_t>(y) * S + x - r - 1] : 0;
+            acc += add - sub;
+            if (x >= 0 && x < S) blur[static_cast<std::size_t>(y) * S + x] = acc / ((2 * r + 1) * (2 * r + 1));
+        }
+    }
+    return blur;
+}
+
+// The photo: the foreground times the view's exposure over the green backdrop (vertical gradient (70,200,80)
+// at the top to (40,170,60) at the bottom, luma noise ±3, darkened by the shadow: the blurred alpha shifted
+// right-down by S/40), green spill on partly covered pixels, sensor noise ±1.
+Image compose_photo(const Image& fg, const Image& alpha, const std::vector<int>& blur, int S, double gain, std::uint32_t seed) {
+    const int off = std::max(1, S / 40);
+    const int gq = static_cast<int>(std::floor(gain * 256.0 + 0.5));  // exposure in 1/256
+    Image photo(S, S, 3);
+    for (int y = 0; y < S; ++y)
+        for (int x = 0; x < S; ++x) {
+            const int t = (y * 256) / S;
+            int bg[3] = {70 - (30 * t) / 256, 200 - (30 * t) / 256, 80 - (20 * t) / 256};
+            const int sx = x - off, sy = y - off;
+            const int sh = (sx >= 0 && sy >= 0) ? blur[static_cast<std::size_t>(sy) * S + sx] : 0;  // 0..255
+            const int nl = noise(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), seed, 3);
+            for (int k = 0; k < 3; ++k) bg[k] = ((bg[k] * (256 - (sh * 90) / 255)) >> 8) + nl;
+            const int a = alpha.pixel(x, y)[0];
+            const std::uint8_t* f = fg.pixel(x, y);
+            for (int k = 0; k < 3; ++k) {
+                int c = (f[k] * gq + 128) >> 8;
+                // Green spill on partly covered pixels: the foreground takes 30% of the backdrop's green excess.
+                if (k == 1 && a < 255 && a > 0) c = c + ((bg[1] - std::max(bg[0], bg[2])) * 3) / 10;
+                const int sn = noise(static_cast<std::uint32_t>(x) * 3u + static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(y), seed + 7u, 1);
+                photo.pixel(x, y)[k] = sat(((sat(c) * a + bg[k] * (255 - a) + 127) / 255) + sn);
+            }
+        }
+    return photo;
+}
+
+// cameras.json's entry for one view.
+Json view_json(const Camera& cam, const SynthOptions& o, std::size_t v, const std::string& file, const glm::dvec3& light_world) {
+    Json j = camera_json(cam);
+    j.set("file", Json::string(file));
+    j.set("matte", Json::string("matte/" + file));
+    j.set("yaw_deg", Json::number(o.yaws[v]));
+    j.set("gain", Json::number(o.gains[v]));
+    if (o.light) {  // stated like the lps_lit captures' (the bake never reads them)
+        Json lw = Json::array();
+        for (int k = 0; k < 3; ++k) lw.push(Json::number(static_cast<double>(static_cast<float>(light_world[k]))));
+        j.set("light_dir_world", lw);
+        j.set("ambient", Json::number(o.ambient));
+        j.set("diffuse", Json::number(o.diffuse));
+    }
+    return j;
+}
+
+}  // namespace
+
+Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOptions& o, const std::string& dir) {
+    if (Status st = check_synth_options(mesh, texture, o); !st) return st;
     for (const char* sub : {"", "/matte", "/truth"}) {
         Status s = make_directories(dir + sub);
         if (!s) return s;
@@ -204,112 +322,21 @@ Status synthesize_capture(const Mesh& mesh, const Image& texture, const SynthOpt
     const int S = o.size, K = o.supersample, SK = S * K;
     Json views = Json::array();
     std::vector<Camera> photo_cams;
-    for (std::size_t v = 0; v < n; ++v) {
+    for (std::size_t v = 0; v < o.yaws.size(); ++v) {
         const Camera hi = orbit_camera(bmin, bmax, o.yaws[v], 0.0, 0.0, o.fovy_deg, SK, SK);
         Camera cam = orbit_camera(bmin, bmax, o.yaws[v], 0.0, 0.0, o.fovy_deg, S, S);
         cam.name = o.names[v];
         photo_cams.push_back(cam);
         Framebuffer fb(SK, SK, Rgba8{0, 0, 0, 0});
         glm::dvec3 light_world(0.0);
-        Status st;
-        if (o.light) {
-            // The camera-frame direction into the world: l_world = Rᵀ·l_cam, R the view matrix' rotation
-            // (R_ik = view[k][i], column-major), sums in i order, binary64, then rounded to binary32.
-            const glm::dvec3& lc = o.light_dirs[v % o.light_dirs.size()];
-            const glm::dmat4 V(hi.view);
-            for (int k = 0; k < 3; ++k) light_world[k] = ((V[k][0] * lc.x) + (V[k][1] * lc.y)) + (V[k][2] * lc.z);
-            RenderParams rp;
-            rp.view = hi.view;
-            rp.proj = hi.proj;
-            rp.cull = Cull::none;
-            rp.shade = Shade::lambert;
-            rp.texture = &tex;
-            rp.sampler.filter = Filter::bilinear;
-            rp.sampler.wrap = Wrap::repeat;
-            rp.light_dir = glm::vec3(light_world);
-            rp.ambient = static_cast<float>(o.ambient);
-            rp.diffuse = static_cast<float>(o.diffuse);
-            rp.threads = o.threads;
-            st = render(mesh, rp, fb);
-        } else {
-            st = draw_textured(mesh, tex, hi, fb, o.threads);
-        }
-        if (!st) return st;
-        // Box-filter the K×K samples: colour = mean of covered samples, alpha = covered share.
-        Image fg(S, S, 3), alpha(S, S, 1);
-        for (int y = 0; y < S; ++y)
-            for (int x = 0; x < S; ++x) {
-                int sum[3] = {0, 0, 0}, cov = 0;
-                for (int dy = 0; dy < K; ++dy)
-                    for (int dx = 0; dx < K; ++dx) {
-                        const std::uint8_t* c = fb.color.pixel(x * K + dx, y * K + dy);
-                        if (!c[3]) continue;
-                        for (int k = 0; k < 3; ++k) sum[k] += c[k];
-                        ++cov;
-                    }
-                if (cov) for (int k = 0; k < 3; ++k) fg.pixel(x, y)[k] = static_cast<std::uint8_t>((sum[k] + cov / 2) / cov);
-                alpha.pixel(x, y)[0] = static_cast<std::uint8_t>((cov * 255 + (K * K) / 2) / (K * K));
-            }
-        // Soft shadow: the alpha, box-blurred (radius S/64) and shifted right-down by S/40, darkens the backdrop.
-        const int r = std::max(1, S / 64), off = std::max(1, S / 40);
-        std::vector<int> col(static_cast<std::size_t>(S) * S, 0), blur(static_cast<std::size_t>(S) * S, 0);
-        for (int x = 0; x < S; ++x) {
-            int acc = 0;
-            for (int y = -r; y < S + r; ++y) {
-                const int add = y + r < S && y + r >= 0 ? alpha.pixel(x, y + r)[0] : 0;
-                const int sub = y - r - 1 >= 0 && y - r - 1 < S ? alpha.pixel(x, y - r - 1)[0] : 0;
-                acc += add - sub;
-                if (y >= 0 && y < S) col[static_cast<std::size_t>(y) * S + x] = acc;
-            }
-        }
-        for (int y = 0; y < S; ++y) {
-            int acc = 0;
-            for (int x = -r; x < S + r; ++x) {
-                const int add = x + r < S && x + r >= 0 ? col[static_cast<std::size_t>(y) * S + x + r] : 0;
-                const int sub = x - r - 1 >= 0 && x - r - 1 < S ? col[static_cast<std::size_t>(y) * S + x - r - 1] : 0;
-                acc += add - sub;
-                if (x >= 0 && x < S) blur[static_cast<std::size_t>(y) * S + x] = acc / ((2 * r + 1) * (2 * r + 1));
-            }
-        }
-        const int gq = static_cast<int>(std::floor(o.gains[v] * 256.0 + 0.5));  // exposure in 1/256
-        Image photo(S, S, 3);
-        for (int y = 0; y < S; ++y)
-            for (int x = 0; x < S; ++x) {
-                // Backdrop: vertical gradient (70,200,80) at the top to (40,170,60) at the bottom, luma noise ±3.
-                const int t = (y * 256) / S;
-                int bg[3] = {70 - (30 * t) / 256, 200 - (30 * t) / 256, 80 - (20 * t) / 256};
-                const int sx = x - off, sy = y - off;
-                const int sh = (sx >= 0 && sy >= 0) ? blur[static_cast<std::size_t>(sy) * S + sx] : 0;  // 0..255
-                const int nl = noise(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y), o.seed, 3);
-                for (int k = 0; k < 3; ++k) bg[k] = ((bg[k] * (256 - (sh * 90) / 255)) >> 8) + nl;
-                const int a = alpha.pixel(x, y)[0];
-                const std::uint8_t* f = fg.pixel(x, y);
-                for (int k = 0; k < 3; ++k) {
-                    int c = (f[k] * gq + 128) >> 8;
-                    // Green spill on partly covered pixels: the foreground takes 30% of the backdrop's green excess.
-                    if (k == 1 && a < 255 && a > 0) c = c + ((bg[1] - std::max(bg[0], bg[2])) * 3) / 10;
-                    const int sn = noise(static_cast<std::uint32_t>(x) * 3u + static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(y), o.seed + 7u, 1);
-                    photo.pixel(x, y)[k] = sat(((sat(c) * a + bg[k] * (255 - a) + 127) / 255) + sn);
-                }
-            }
+        if (Status st = render_view(mesh, tex, o, v, hi, fb, &light_world); !st) return st;
+        Image fg, alpha;
+        box_filter(fb, S, K, fg, alpha);
+        const Image photo = compose_photo(fg, alpha, blurred_alpha(alpha, S, std::max(1, S / 64)), S, o.gains[v], o.seed);
         const std::string file = o.names[v] + ".png";
-        Status st2 = save_png(dir + "/" + file, photo.view());
-        if (!st2) return st2;
-        st2 = save_png(dir + "/matte/" + file, alpha.view());
-        if (!st2) return st2;
-        Json j = camera_json(cam);
-        j.set("file", Json::string(file));
-        j.set("matte", Json::string("matte/" + file));
-        j.set("yaw_deg", Json::number(o.yaws[v]));
-        j.set("gain", Json::number(o.gains[v]));
-        if (o.light) {  // stated like the lps_lit captures' (the bake never reads them)
-            Json lw = Json::array();
-            for (int k = 0; k < 3; ++k) lw.push(Json::number(static_cast<double>(static_cast<float>(light_world[k]))));
-            j.set("light_dir_world", lw);
-            j.set("ambient", Json::number(o.ambient));
-            j.set("diffuse", Json::number(o.diffuse));
-        }
-        views.push(j);
+        if (Status st = save_png(dir + "/" + file, photo.view()); !st) return st;
+        if (Status st = save_png(dir + "/matte/" + file, alpha.view()); !st) return st;
+        views.push(view_json(cam, o, v, file, light_world));
     }
     Json doc = Json::object();
     doc.set("generator", Json::string(std::string("facetex synth ") + version()));
