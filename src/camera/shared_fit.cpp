@@ -100,15 +100,11 @@ std::string fmt_printf(const char* f, double x) {
     return b;
 }
 
-}  // namespace
-
-Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& views, const SharedFitOptions& o) {
-    if (views.empty()) return Error("landmark fit: no views");
-    if (!(o.f_min > 0.0) || !(o.f_min <= o.f_max) || !std::isfinite(o.f_max))
-        return Error("landmark fit: the focal range [" + fmt_printf("%g", o.f_min) + ", " + fmt_printf("%g", o.f_max) +
-                     "] px is not 0 < min <= max");
-    const std::size_t V = views.size();
-    // Step 1: each view's DLT (no refinement).
+// Step 1: each view's DLT (no refinement). A DLT that gives no camera (nearly coplanar face points, a
+// template of another shape) is marked for the nominal orbit start when the view has one; input errors stay
+// errors. out.dlt_focal_px gets each view's DLT focal length (0 for an orbit start); *in_range those in range.
+Status dlt_starts(const std::vector<SharedFitView>& views, const SharedFitOptions& o, SharedFit& out, JointState& s,
+                  std::vector<bool>& from_yaw, std::vector<double>* in_range) {
     LandmarkFitOptions lo;
     lo.width = o.width;
     lo.height = o.height;
@@ -118,16 +114,10 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
     lo.cx = o.cx;
     lo.cy = o.cy;
     lo.max_iterations = 0;
-    SharedFit out;
-    JointState s;
-    std::vector<double> dlt_ok;        // the DLT focal lengths in range, for the median
-    std::vector<bool> from_yaw(V, false);
     for (const SharedFitView& view : views) {
         lo.labels = view.labels;
         auto fit = fit_camera_points(view.world, view.image, lo);
         if (!fit) {
-            // A DLT that gives no camera (nearly coplanar face points, a template of another shape) is
-            // replaced by the nominal orbit start when the view has one; input errors stay errors.
             const std::string& m = fit.error().message;
             const bool dlt_failed = m.find("behind the fitted camera") != std::string::npos ||
                                     m.find("singular") != std::string::npos || m.find("rank-deficient") != std::string::npos ||
@@ -140,44 +130,48 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
         }
         s.cams.push_back(fit->camera);
         out.dlt_focal_px.push_back(fit->camera.fx);
-        if (fit->camera.fx >= o.f_min && fit->camera.fx <= o.f_max) dlt_ok.push_back(fit->camera.fx);
+        if (fit->camera.fx >= o.f_min && fit->camera.fx <= o.f_max) in_range->push_back(fit->camera.fx);
     }
-    // Step 2: the shared start.
-    s.f = dlt_ok.empty() ? std::sqrt(o.f_min * o.f_max) : median_of(dlt_ok);
-    out.start_focal_px = s.f;
-    for (std::size_t v = 0; v < V; ++v) {
-        if (!from_yaw[v]) continue;
-        // The orbit start: yaw start_yaw_deg, pitch 0, looking at the points' centroid from the distance at
-        // which their RMS spread about it, s_w, appears as the pixels' RMS spread about theirs, s_i: d = f0 s_w / s_i.
-        const std::vector<glm::dvec3>& world = views[v].world;
-        const std::vector<glm::dvec2>& image = views[v].image;
-        const double n = static_cast<double>(world.size());
-        glm::dvec3 m(0.0);
-        glm::dvec2 mi(0.0);
-        for (std::size_t i = 0; i < world.size(); ++i) {
-            m = glm::dvec3(m.x + world[i].x, m.y + world[i].y, m.z + world[i].z);
-            mi = glm::dvec2(mi.x + image[i].x, mi.y + image[i].y);
-        }
-        m = glm::dvec3(m.x / n, m.y / n, m.z / n);
-        mi = glm::dvec2(mi.x / n, mi.y / n);
-        double sw = 0.0, si = 0.0;
-        for (std::size_t i = 0; i < world.size(); ++i) {
-            const glm::dvec3 d(world[i].x - m.x, world[i].y - m.y, world[i].z - m.z);
-            const glm::dvec2 e(image[i].x - mi.x, image[i].y - mi.y);
-            sw = sw + (((d.x * d.x) + (d.y * d.y)) + (d.z * d.z));
-            si = si + ((e.x * e.x) + (e.y * e.y));
-        }
-        OrbitCamera oc;
-        oc.yaw_deg = views[v].start_yaw_deg;
-        oc.target = m;
-        oc.distance = si > 0.0 ? (s.f * std::sqrt(sw / n)) / std::sqrt(si / n) : 1.0;
-        oc.width = o.width;
-        oc.height = o.height;
-        auto pc = pinhole_orbit(oc);
-        if (!pc) return Error("view \"" + views[v].name + "\": landmark fit: " + pc.error().message);
-        s.cams[v] = *pc;
-        out.dlt_focal_px[v] = s.f;  // no DLT focal: the start's, so step 2's axis move is none
+    return Status::success();
+}
+
+// The orbit start of a view without a DLT camera: yaw start_yaw_deg, pitch 0, looking at the points'
+// centroid from the distance at which their RMS spread about it, s_w, appears as the pixels' RMS spread about
+// theirs, s_i: d = f0 s_w / s_i.
+Result<PinholeCamera> orbit_start(const SharedFitView& view, double f0, int width, int height) {
+    const std::vector<glm::dvec3>& world = view.world;
+    const std::vector<glm::dvec2>& image = view.image;
+    const double n = static_cast<double>(world.size());
+    glm::dvec3 m(0.0);
+    glm::dvec2 mi(0.0);
+    for (std::size_t i = 0; i < world.size(); ++i) {
+        m = glm::dvec3(m.x + world[i].x, m.y + world[i].y, m.z + world[i].z);
+        mi = glm::dvec2(mi.x + image[i].x, mi.y + image[i].y);
     }
+    m = glm::dvec3(m.x / n, m.y / n, m.z / n);
+    mi = glm::dvec2(mi.x / n, mi.y / n);
+    double sw = 0.0, si = 0.0;
+    for (std::size_t i = 0; i < world.size(); ++i) {
+        const glm::dvec3 d(world[i].x - m.x, world[i].y - m.y, world[i].z - m.z);
+        const glm::dvec2 e(image[i].x - mi.x, image[i].y - mi.y);
+        sw = sw + (((d.x * d.x) + (d.y * d.y)) + (d.z * d.z));
+        si = si + ((e.x * e.x) + (e.y * e.y));
+    }
+    OrbitCamera oc;
+    oc.yaw_deg = view.start_yaw_deg;
+    oc.target = m;
+    oc.distance = si > 0.0 ? (f0 * std::sqrt(sw / n)) / std::sqrt(si / n) : 1.0;
+    oc.width = width;
+    oc.height = height;
+    auto pc = pinhole_orbit(oc);
+    if (!pc) return Error("view \"" + view.name + "\": landmark fit: " + pc.error().message);
+    return *pc;
+}
+
+// Step 2's rest: the shared principal point (the views' mean, or the first's), and each view moved along its
+// axis so its points keep their image size at the shared focal length; every point must stay in front.
+Status shared_start(const std::vector<SharedFitView>& views, const SharedFitOptions& o, const SharedFit& out, JointState& s) {
+    const std::size_t V = views.size();
     if (o.fit_principal_point) {
         double sx = 0.0, sy = 0.0;
         for (const PinholeCamera& c : s.cams) {
@@ -209,8 +203,13 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
                          std::to_string(world.size()) + " points are behind the camera at the shared start focal length");
     }
     set_intrinsics(s);
+    return Status::success();
+}
 
-    // Step 3: Levenberg–Marquardt over every view at once.
+// Step 3: Levenberg–Marquardt over every view at once (poses, the shared f, optionally the principal point);
+// f held on a bound while the descent points out of the range. Returns the iterations.
+int refine_jointly(const std::vector<SharedFitView>& views, const SharedFitOptions& o, JointState& s) {
+    const std::size_t V = views.size();
     const int np = (6 * static_cast<int>(V)) + 1 + (o.fit_principal_point ? 2 : 0);
     const int jf = 6 * static_cast<int>(V);
     double cost = joint_cost(s, views);
@@ -226,7 +225,6 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
             A[static_cast<std::size_t>((a * np) + a)] = H[static_cast<std::size_t>((a * np) + a)] * (1.0 + lambda);
             rhs[static_cast<std::size_t>(a)] = -g[static_cast<std::size_t>(a)];
         }
-        // f on a bound with the descent direction (-g) pointing out of the range: held this iteration.
         const double gf = g[static_cast<std::size_t>(jf)];
         if ((s.f == o.f_min && gf > 0.0) || (s.f == o.f_max && gf < 0.0)) {
             for (int k = 0; k < np; ++k) {
@@ -261,6 +259,34 @@ Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& vie
             if (lambda > 1e16) break;
         }
     }
+    return it;
+}
+
+}  // namespace
+
+Result<SharedFit> fit_shared_camera_points(const std::vector<SharedFitView>& views, const SharedFitOptions& o) {
+    if (views.empty()) return Error("landmark fit: no views");
+    if (!(o.f_min > 0.0) || !(o.f_min <= o.f_max) || !std::isfinite(o.f_max))
+        return Error("landmark fit: the focal range [" + fmt_printf("%g", o.f_min) + ", " + fmt_printf("%g", o.f_max) +
+                     "] px is not 0 < min <= max");
+    const std::size_t V = views.size();
+    SharedFit out;
+    JointState s;
+    std::vector<double> dlt_ok;  // the DLT focal lengths in range, for the median
+    std::vector<bool> from_yaw(V, false);
+    if (Status st = dlt_starts(views, o, out, s, from_yaw, &dlt_ok); !st) return st.error();
+    // Step 2: the shared start.
+    s.f = dlt_ok.empty() ? std::sqrt(o.f_min * o.f_max) : median_of(dlt_ok);
+    out.start_focal_px = s.f;
+    for (std::size_t v = 0; v < V; ++v) {
+        if (!from_yaw[v]) continue;
+        auto pc = orbit_start(views[v], s.f, o.width, o.height);
+        if (!pc) return pc.error();
+        s.cams[v] = *pc;
+        out.dlt_focal_px[v] = s.f;  // no DLT focal: the start's, so step 2's axis move is none
+    }
+    if (Status st = shared_start(views, o, out, s); !st) return st.error();
+    const int it = refine_jointly(views, o, s);
     out.cameras = s.cams;
     out.started_from_yaw = from_yaw;
     out.focal_px = s.f;
