@@ -350,6 +350,11 @@ Result<SilhouetteFit> align_silhouette(const Mesh& mesh, const Image& matte, con
 // level's pixels relative to the coarsest), halvings_per_level halvings: 85·halvings_per_level.
 std::int64_t silhouette_progress_units(const SilhouetteOptions& options);
 
+// The RenderParams draw_textured draws with (unlit, bilinear, GL_REPEAT, no culling, depth LESS, `tex` and the
+// camera's matrices): a caller that changes a setting (synth's lit photos: Lambert) starts from them.
+// Contract: tex outlives the parameters.
+RenderParams textured_params(const Texture& tex, const Camera& cam, int threads = 0);
+
 // The textured mesh drawn the way OBJ viewers show it — unlit, bilinear, GL_REPEAT, no culling, depth LESS —
 // into fb (not cleared) with the camera's matrices: the renders, figures, truth evaluation and synth use it.
 Status draw_textured(const Mesh& mesh, const Texture& tex, const Camera& cam, Framebuffer& fb, int threads = 0,

@@ -203,18 +203,11 @@ Status render_view(const Mesh& mesh, const Texture& tex, const SynthOptions& o, 
     const glm::dvec3& lc = o.light_dirs[v % o.light_dirs.size()];
     const glm::dmat4 V(hi.view);
     for (int k = 0; k < 3; ++k) (*light_world)[k] = ((V[k][0] * lc.x) + (V[k][1] * lc.y)) + (V[k][2] * lc.z);
-    RenderParams rp;
-    rp.view = hi.view;
-    rp.proj = hi.proj;
-    rp.cull = Cull::none;
+    RenderParams rp = textured_params(tex, hi, o.threads);
     rp.shade = Shade::lambert;
-    rp.texture = &tex;
-    rp.sampler.filter = Filter::bilinear;
-    rp.sampler.wrap = Wrap::repeat;
     rp.light_dir = glm::vec3(*light_world);
     rp.ambient = static_cast<float>(o.ambient);
     rp.diffuse = static_cast<float>(o.diffuse);
-    rp.threads = o.threads;
     return render(mesh, rp, fb);
 }
 

@@ -6,7 +6,7 @@
 
 namespace facetex {
 
-Status draw_textured(const Mesh& mesh, const Texture& tex, const Camera& cam, Framebuffer& fb, int threads, bool wireframe) {
+RenderParams textured_params(const Texture& tex, const Camera& cam, int threads) {
     RenderParams rp;
     rp.view = cam.view;
     rp.proj = cam.proj;
@@ -15,8 +15,13 @@ Status draw_textured(const Mesh& mesh, const Texture& tex, const Camera& cam, Fr
     rp.texture = &tex;
     rp.sampler.filter = Filter::bilinear;
     rp.sampler.wrap = Wrap::repeat;
-    rp.wireframe = wireframe;
     rp.threads = threads;
+    return rp;
+}
+
+Status draw_textured(const Mesh& mesh, const Texture& tex, const Camera& cam, Framebuffer& fb, int threads, bool wireframe) {
+    RenderParams rp = textured_params(tex, cam, threads);
+    rp.wireframe = wireframe;
     return render(mesh, rp, fb);
 }
 
