@@ -547,9 +547,13 @@ TEST_CASE("facetex verify --subpixel-bits 4: a render moved by less than the sna
     CHECK(j.out.find("\"subpixel_bits\": 4,\n") != std::string::npos);
     CHECK(j.out.find("\"position_eps_px\": 0.033203125,\n") != std::string::npos);  // 2^-5 + 2^-9
     CHECK(j.out.find("\"subtexel_bits\": 4,\n") != std::string::npos);
-    auto bad = test::run_cli({"verify", f.scene, f.dir.file("moved.png"), "--subpixel-bits", "9"});
-    CHECK(bad.exit_code == 2);
-    CHECK(bad.err.find("--subpixel-bits") != std::string::npos);
+    for (const char* opt : {"--subpixel-bits", "--subtexel-bits"})
+        for (const char* v : {"0", "9"}) {
+            INFO(opt << " " << v);
+            auto bad = test::run_cli({"verify", f.scene, f.dir.file("moved.png"), opt, v});
+            CHECK(bad.exit_code == 2);
+            CHECK(bad.err.find(opt) != std::string::npos);
+        }
 }
 
 TEST_CASE("facetex verify --subpixel-bits 4: LOD bias +1 - a missing sRGB decode - blending in the wrong order fail", "[scene]") {

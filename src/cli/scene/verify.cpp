@@ -633,7 +633,7 @@ struct Judge {
     // uncovered only where none certainly does (or the oracle too left it uncovered). False: a mismatch, listed.
     bool judge_coverage(std::size_t i, int x, int y, const std::uint8_t* a, const std::uint8_t* b, std::uint8_t* h) {
         const bool ca = a[3] != 0, cb = b[3] != 0;
-        if (snap) snap_pixel(sx, *in.prims, *in.prim_part, *in.shadings, i, blending, sp);
+        if (snap) snap_pixel(sx, *in.prims, *in.prim_part, i, blending, sp);
         const bool ok = snap ? (cb ? sp.may : !(sp.must && ca)) : ca == cb;
         if (!ok) {
             ++r.coverage_mismatch;

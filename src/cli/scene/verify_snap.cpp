@@ -133,6 +133,11 @@ void build_snap_index(SnapIndex& x, const std::vector<AttributeExport::Primitive
                       int height, double d) {
     assert(prims.size() == prim_part.size());
     x.d = d, x.width = width, x.height = height;
+    x.all_tested = x.all_off = true;
+    for (const Shading& s : shadings) {
+        x.all_tested = x.all_tested && s.depth_func != DepthFunc::always && s.depth_write;
+        x.all_off = x.all_off && s.depth_func == DepthFunc::always;
+    }
     x.geom.assign(prims.size(), SnapIndex::Geom{});
     for (std::size_t p = 0; p < prims.size(); ++p) {
         SnapIndex::Geom& g = x.geom[p];
@@ -186,8 +191,7 @@ void build_snap_index(SnapIndex& x, const std::vector<AttributeExport::Primitive
 }
 
 void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive>& prims,
-                const std::vector<std::uint32_t>& prim_part, const std::vector<Shading>& shadings,
-                std::size_t pixel, bool blending, SnapPixel& out) {
+                const std::vector<std::uint32_t>& prim_part, std::size_t pixel, bool blending, SnapPixel& out) {
     out.may = out.must = false;
     out.cands.clear();
     const double cx = pixel_wx(pixel, x.width), cy = pixel_wy(pixel, x.width, x.height);
@@ -222,11 +226,7 @@ void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive
     // Depth (every part tested, less / lequal, with depth writes): a candidate certainly farther than one that
     // certainly covers the centre is never the last writer, and, blending, never passes after it. Every part
     // with the test off: nothing drawn before the last certain writer survives it. Anything else: no filter.
-    bool tested = true, off = true;
-    for (const Shading& s : shadings) {
-        tested = tested && s.depth_func != DepthFunc::always && s.depth_write;
-        off = off && s.depth_func == DepthFunc::always;
-    }
+    const bool tested = x.all_tested, off = x.all_off;
     if (out.cands.size() <= 1 || (!tested && !off)) return;
     std::vector<SnapPixel::Cand>& keep = out.keep;
     keep.clear();

@@ -40,6 +40,9 @@ struct SnapIndex {
     };
     double d = 0.0;
     int width = 0, height = 0;
+    // The scene's depth state, for snap_pixel's filter: every part depth-tested (less / lequal) with depth
+    // writes, or every part with the test off.
+    bool all_tested = false, all_off = false;
     std::vector<Geom> geom;
     std::vector<std::uint32_t> first;  // per pixel (row 0 = top), into entries; width·height + 1
     std::vector<Entry> entries;        // each pixel's in submission order
@@ -65,8 +68,7 @@ struct SnapPixel {
 };
 // Contract: pixel < width·height of the index.
 void snap_pixel(const SnapIndex& x, const std::vector<AttributeExport::Primitive>& prims,
-                const std::vector<std::uint32_t>& prim_part, const std::vector<Shading>& shadings,
-                std::size_t pixel, bool blending, SnapPixel& out);
+                const std::vector<std::uint32_t>& prim_part, std::size_t pixel, bool blending, SnapPixel& out);
 
 // The depth range the port may give primitive `prim` at the centre of `pixel`: its plane over B(c, d), ±2^-20,
 // clamped to [0, 1] ([0, 1] when its orientation is not certain).
