@@ -203,6 +203,40 @@ TEST_CASE("parallel_for visits every item once for any thread count", "[image]")
     }
 }
 
+TEST_CASE("parallel_for_blocked visits every item once with and without costs and reports slots", "[image]") {
+    for (int t : {1, 2, 7, 64}) {
+        for (int with_cost = 0; with_cost < 3; ++with_cost) {
+            // Costs: none, uneven (one heavy item at the end), all zero (the last block takes everything).
+            std::vector<std::int64_t> cost(1001, with_cost == 2 ? 0 : 1);
+            if (with_cost == 1) cost.back() = 5000;
+            std::vector<std::atomic<int>> hits(1001);
+            std::vector<std::atomic<int>> slot_of(1001);
+            parallel_for_blocked(1001, t, [&](std::int64_t i) {
+                hits[std::size_t(i)]++;
+                slot_of[std::size_t(i)] = parallel_slot();
+            }, with_cost ? &cost : nullptr);
+            INFO("threads " << t << " costs " << with_cost);
+            for (auto& h : hits) CHECK(h.load() == 1);
+            for (auto& s : slot_of) CHECK((s.load() >= 0 && s.load() < std::max(t, 1)));
+        }
+    }
+    CHECK(parallel_slot() == 0);  // outside any loop, and restored after one
+    // One thread: in item order on the caller.
+    std::vector<std::int64_t> order;
+    parallel_for_blocked(5, 1, [&](std::int64_t i) { order.push_back(i); });
+    CHECK(order == std::vector<std::int64_t>{0, 1, 2, 3, 4});
+    // Nested inside a dynamic loop (own threads), and the first exception rethrown.
+    std::vector<std::atomic<int>> nested(12 * 17);
+    parallel_for(12, 3, [&](std::int64_t i) {
+        parallel_for_blocked(17, 2, [&](std::int64_t j) { nested[std::size_t(i * 17 + j)]++; });
+    });
+    for (auto& h : nested) CHECK(h.load() == 1);
+    CHECK_THROWS_WITH(parallel_for_blocked(300, 2, [&](std::int64_t i) {
+                          if (i == 7) throw std::runtime_error("item 7");
+                      }),
+                      "item 7");
+}
+
 TEST_CASE("parallel_for: nested loops + loops from several threads + exceptions + fork all work on the pool",
           "[image]") {
     // Nested: the inner loop finds the pool busy and uses threads of its own.

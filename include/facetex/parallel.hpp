@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 namespace facetex {
 
@@ -29,5 +30,21 @@ int set_default_threads(int n);
 // thread cannot be created (a wasm build without pthreads, a process at its thread limit) the loop runs on
 // the threads it has, down to the caller alone: the same items, so the same bytes.
 void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn);
+
+// As parallel_for, but the items are split into one contiguous block per thread taking part, of about equal
+// total cost (cost[i] ≥ 0 per item; null: equal items), and block k is started by the thread in slot k
+// (parallel_slot: the caller is 0, the pool's k-th worker k). A thread that finishes its block takes the
+// others' remaining items from their ends. Why: the same pool thread gets the same block in every call, so
+// data that a loop's item writes and the next loop (or the next frame's) reads again stays in that thread's
+// caches; on machines where a cache line moving between cores is expensive (the rasterizer's stages,
+// src/raster/raster_tile.cpp) that is most of what two threads gain. Only who computes an item changes, never
+// what: the same bytes as parallel_for.
+void parallel_for_blocked(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn,
+                          const std::vector<std::int64_t>* cost = nullptr);
+
+// The slot of the calling thread in the innermost parallel loop running it: 0 for the caller (and outside
+// any loop), 1 + k for the pool's k-th worker (or the k-th thread a nested loop makes). Scheduling
+// information only: no output may depend on it.
+int parallel_slot();
 
 }  // namespace facetex

@@ -11,6 +11,7 @@
 #include "facetex/parallel.hpp"
 
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -42,29 +43,84 @@ std::atomic<bool> g_no_threads{false};
 
 constexpr std::int64_t kSpinNs = 300000;  // a worker spins this long after its last item before sleeping
 
-// One loop in flight: the items, the counter that hands them out, and the first exception.
+// The slot of the calling thread in the innermost loop running on it (parallel_slot).
+thread_local int t_slot = 0;
+
+// One loop in flight: the items, how they are handed out, and the first exception.
+// Dynamic loops (parallel_for): one counter, each thread takes the next item.
+// Blocked loops (parallel_for_blocked): blocks[k] packs block k's remaining items [front, back) as
+// front | back << 32; the thread in slot k takes from the front of block k, and when it is empty takes
+// from the back of the other blocks, one at a time (compare-and-swap), so every item runs exactly once.
 struct Job {
     const std::function<void(std::int64_t)>* fn = nullptr;
     std::int64_t count = 0;
     std::atomic<std::int64_t> next{0};
+    const std::vector<std::int64_t>* cost = nullptr;  // blocked loops: per-item cost, or null for equal items
+    bool blocked = false;
+    int nblocks = 0;
+    std::unique_ptr<std::atomic<std::uint64_t>[]> blocks;
     std::atomic<bool> stop{false};
     std::mutex error_mutex;
     std::exception_ptr first_error;
 
-    void run() {
-        for (;;) {
-            if (stop.load(std::memory_order_relaxed)) return;
+    // Blocked loops: n contiguous blocks of (about) equal cost, before any thread runs.
+    void split(int n) {
+        if (!blocked) return;
+        nblocks = n;
+        blocks.reset(new std::atomic<std::uint64_t>[std::size_t(n)]);
+        std::int64_t total = 0;
+        if (cost)
+            for (std::int64_t c : *cost) total += c;
+        std::int64_t b = 0, acc = 0;
+        for (int k = 0; k < n; ++k) {
+            std::int64_t e = b;
+            if (k + 1 == n) e = count;
+            else if (!cost) e = count * (k + 1) / n;
+            else
+                while (e < count && acc * n < total * (k + 1)) acc += (*cost)[std::size_t(e++)];
+            blocks[std::size_t(k)].store(std::uint64_t(b) | (std::uint64_t(e) << 32), std::memory_order_relaxed);
+            b = e;
+        }
+    }
+
+    // The next item for the thread in `slot`, or −1 when none is left.
+    std::int64_t take(int slot) {
+        if (!blocked) {
             const std::int64_t i = next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= count) return;
+            return i < count ? i : -1;
+        }
+        for (int j = 0; j < nblocks; ++j) {
+            const int k = (slot + j) % nblocks;
+            std::atomic<std::uint64_t>& r = blocks[std::size_t(k)];
+            std::uint64_t v = r.load(std::memory_order_relaxed);
+            for (;;) {
+                const std::uint64_t front = v & 0xffffffffu, back = v >> 32;
+                if (front >= back) break;
+                const bool own = j == 0;
+                const std::uint64_t nv = own ? v + 1 : (front | ((back - 1) << 32));
+                if (r.compare_exchange_weak(v, nv, std::memory_order_relaxed)) return std::int64_t(own ? front : back - 1);
+            }
+        }
+        return -1;
+    }
+
+    void run(int slot) {
+        const int outer = t_slot;
+        t_slot = slot;
+        for (;;) {
+            if (stop.load(std::memory_order_relaxed)) break;
+            const std::int64_t i = take(slot);
+            if (i < 0) break;
             try {
                 (*fn)(i);
             } catch (...) {
                 std::lock_guard<std::mutex> lock(error_mutex);
                 if (!first_error) first_error = std::current_exception();
                 stop.store(true);
-                return;
+                break;
             }
         }
+        t_slot = outer;
     }
 };
 
@@ -79,6 +135,7 @@ public:
     // holds busy_.
     void run(Job& job, int helpers) {
         helpers = grow(helpers);
+        job.split(helpers + 1);
         spin_ns_.store(helpers + 1 <= hardware_threads() ? kSpinNs : 0, std::memory_order_relaxed);
         job_ = &job;
         pending_.store(helpers, std::memory_order_relaxed);
@@ -87,7 +144,7 @@ public:
             std::lock_guard<std::mutex> lock(sleep_mutex_);
             sleep_cv_.notify_all();
         }
-        job.run();
+        job.run(0);
         for (unsigned spins = 0; pending_.load(std::memory_order_acquire) != 0; ++spins) {
             if (spins < 4096) FACETEX_PAUSE();
             else std::this_thread::yield();
@@ -100,6 +157,7 @@ public:
 private:
     struct Worker {
         std::atomic<std::uint64_t> ticket{0};
+        int slot = 0;  // 1 + its index: the caller is slot 0
         std::thread thread;
     };
 
@@ -109,6 +167,7 @@ private:
         while (int(workers_.size()) < n && !g_no_threads.load(std::memory_order_relaxed)) {
             auto w = std::make_unique<Worker>();
             Worker* wp = w.get();
+            wp->slot = int(workers_.size()) + 1;
             try {
                 w->thread = std::thread([this, wp] { loop(*wp); });
             } catch (const std::system_error&) {
@@ -141,7 +200,7 @@ private:
                 t0 = std::chrono::steady_clock::now();
             }
             seen = w.ticket.load(std::memory_order_acquire);
-            job_->run();
+            job_->run(w.slot);
             pending_.fetch_sub(1, std::memory_order_release);
         }
     }
@@ -183,13 +242,14 @@ Pool& pool() {
 void run_spawned(Job& job, int threads) {
     std::vector<std::thread> extra;
     extra.reserve(std::size_t(threads - 1));
+    job.split(threads);  // before any thread starts; a block whose thread is never made is taken by the others
     try {
         for (int t = 1; t < threads && !g_no_threads.load(std::memory_order_relaxed); ++t)
-            extra.emplace_back([&job] { job.run(); });
+            extra.emplace_back([&job, t] { job.run(t); });
     } catch (const std::system_error&) {
         g_no_threads.store(true);  // fewer threads than asked: the caller and those there are share the items
     }
-    job.run();
+    job.run(0);
     for (auto& t : extra) t.join();
 }
 }  // namespace
@@ -216,7 +276,9 @@ int default_threads() {
 
 int set_default_threads(int n) { return g_default_threads.exchange(n > 0 ? n : 0); }
 
-void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn) {
+namespace {
+void run_loop(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn, bool blocked,
+              const std::vector<std::int64_t>* cost) {
     if (count <= 0) return;
     if (threads <= 0) threads = default_threads();
     if (threads > count) threads = static_cast<int>(count);
@@ -227,11 +289,26 @@ void parallel_for(std::int64_t count, int threads, const std::function<void(std:
     Job job;
     job.fn = &fn;
     job.count = count;
+    job.blocked = blocked && count < (std::int64_t(1) << 32);  // the packed ranges hold 32-bit indices
+    job.cost = cost;
     Pool& p = pool();
     std::unique_lock<std::mutex> busy(p.busy_, std::try_to_lock);
     if (busy.owns_lock()) p.run(job, threads - 1);
     else run_spawned(job, threads);
     if (job.first_error) std::rethrow_exception(job.first_error);
 }
+}  // namespace
+
+void parallel_for(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn) {
+    run_loop(count, threads, fn, false, nullptr);
+}
+
+void parallel_for_blocked(std::int64_t count, int threads, const std::function<void(std::int64_t)>& fn,
+                          const std::vector<std::int64_t>* cost) {
+    assert(!cost || std::int64_t(cost->size()) == count);
+    run_loop(count, threads, fn, true, cost);
+}
+
+int parallel_slot() { return t_slot; }
 
 }  // namespace facetex

@@ -17,4 +17,11 @@ void parallel_for(std::int64_t count, int, const std::function<void(std::int64_t
     for (std::int64_t i = 0; i < count; ++i) fn(i);
 }
 
+void parallel_for_blocked(std::int64_t count, int, const std::function<void(std::int64_t)>& fn,
+                          const std::vector<std::int64_t>*) {
+    for (std::int64_t i = 0; i < count; ++i) fn(i);
+}
+
+int parallel_slot() { return 0; }
+
 }  // namespace facetex

@@ -182,6 +182,56 @@ void rasterize_tile(const DrawState& ds, const RenderParams& p, const TileGrid& 
     }
 }
 
+// Which thread rasterizes which tile: scheduling only, never a byte (a tile's pixels depend on its prims
+// alone). Measured on this project's 2-core machine (a virtual one, where a cache line that moves between the
+// cores costs as much as a miss to memory): with tiles handed out in any order, each thread reads about half
+// of its prims from the other core's set-up (and set-up rewrites prims the other core read last frame), and
+// two threads drew the 100k-triangle sphere of `facetex bench raster` 1.45× faster than one; with set-up and
+// the vertex stage blocked and each tile drawn by the thread that set up most of its prims, 1.92× (set-up
+// 2.7 → 1.1 ms and the tiles 8.9 → 7.4 ms at two threads; the full-screen quad 1.36× → 1.80×). The tiles,
+// sorted by the mean set-up slot of their prims (stable: ties keep the item order), are split into blocks of
+// equal estimated cost for parallel_for_blocked, whose block k runs on slot k.
+struct TileSchedule {
+    std::vector<std::int64_t> item;  // work items of rasterize_tile (column-major tile numbers), in order
+    std::vector<std::int64_t> cost;  // estimated cost of each, in prim draws
+};
+// Relative costs on the fast path (measured: the sphere and full-screen quad of `facetex bench raster`): a
+// tile's clear ≈ 40 prim draws, its visit of every chunk's offsets ≈ 8.
+constexpr std::int64_t kClearCost = 40, kTileCost = 8;
+
+TileSchedule schedule_tiles(const RenderParams& p, const TileGrid& grid, const std::vector<Chunk>& chunks,
+                            std::size_t nchunks) {
+    const std::size_t nt = grid.ntiles;
+    std::vector<std::int64_t> refs(nt, 0), slot_sum(nt, 0);
+    for (std::size_t c = 0; c < nchunks; ++c) {
+        const std::uint32_t* off = chunks[c].offsets.data();
+        const std::int64_t slot = chunks[c].slot;
+        for (std::size_t t = 0; t < nt; ++t) {
+            const std::int64_t n = std::int64_t(off[t + 1] - off[t]);
+            refs[t] += n;
+            slot_sum[t] += n * slot;
+        }
+    }
+    // Item j is tile (tx, ty) = (j / tiles_y, j % tiles_y), number ty·tiles_x + tx (rasterize_tile).
+    TileSchedule s;
+    s.item.resize(nt);
+    for (std::size_t j = 0; j < nt; ++j) s.item[j] = std::int64_t(j);
+    auto tile_of = [&](std::int64_t j) {
+        return std::size_t(j) % std::size_t(grid.tiles_y) * std::size_t(grid.tiles_x) + std::size_t(j) / std::size_t(grid.tiles_y);
+    };
+    // By mean slot (a tile without prims counts as slot 0); binary64 is exact enough for an order that only
+    // decides who draws a tile.
+    std::vector<double> mean(nt, 0.0);
+    for (std::size_t t = 0; t < nt; ++t)
+        if (refs[t] > 0) mean[t] = double(slot_sum[t]) / double(refs[t]);
+    std::stable_sort(s.item.begin(), s.item.end(),
+                     [&](std::int64_t a, std::int64_t b) { return mean[tile_of(a)] < mean[tile_of(b)]; });
+    s.cost.resize(nt);
+    for (std::size_t j = 0; j < nt; ++j)
+        s.cost[j] = kTileCost + (p.clear ? kClearCost : 0) + refs[tile_of(s.item[j])];
+    return s;
+}
+
 }  // namespace
 
 TileGrid tile_grid(const DrawState& ds) {
@@ -194,7 +244,8 @@ void transform_vertices(const Mesh& mesh, const DrawState& ds, int threads, Vert
     vb.clip.resize(nv);
     vb.oc.resize(nv);
     vb.win.resize(nv);
-    parallel_for(std::int64_t((nv + kVertexChunk - 1) / kVertexChunk), threads, [&](std::int64_t c) {
+    // Blocked, as set-up (below): each thread writes the vertices its set-up chunks mostly read.
+    parallel_for_blocked(std::int64_t((nv + kVertexChunk - 1) / kVertexChunk), threads, [&](std::int64_t c) {
         const std::size_t b = std::size_t(c) * kVertexChunk, e = std::min(nv, b + kVertexChunk);
         for (std::size_t i = b; i < e; ++i) {
             const glm::vec3& p = mesh.positions[i];
@@ -217,8 +268,11 @@ std::size_t setup_and_bin(const Mesh& mesh, const DrawState& ds, const VertexBuf
     const std::size_t ntri = mesh.triangles.size();
     const std::size_t nchunks = (ntri + kTriChunk - 1) / kTriChunk;
     if (chunks.size() < nchunks) chunks.resize(nchunks);
-    parallel_for(std::int64_t(nchunks), threads, [&](std::int64_t c) {
+    // Blocked: a thread sets up the same chunks every draw, so it rewrites prims that only it wrote before,
+    // and the tiles it rasterizes are chosen by where their prims were made (rasterize_tiles).
+    parallel_for_blocked(std::int64_t(nchunks), threads, [&](std::int64_t c) {
         Chunk& ch = chunks[std::size_t(c)];
+        ch.slot = parallel_slot();
         const std::size_t b = std::size_t(c) * kTriChunk, e = std::min(ntri, b + kTriChunk);
         setup_chunk(mesh, ds, vb, b, e, ch);
         bin_chunk(grid, ch);
@@ -229,12 +283,16 @@ std::size_t setup_and_bin(const Mesh& mesh, const DrawState& ds, const VertexBuf
 void rasterize_tiles(const DrawState& ds, const RenderParams& p, const TileGrid& grid, const std::vector<Chunk>& chunks,
                      std::size_t nchunks, int threads, Framebuffer& fb) {
     const Planes planes{fb.color.data.data(), fb.depth.data(), fb.triangle_id.data()};
-    // Tiles are handed out column by column: consecutive items, which two threads usually hold at the same
-    // time, are vertically adjacent and share no cache line of the framebuffer (horizontally adjacent tiles
-    // do, at their left and right ends, because rows are not 64-byte aligned).
-    parallel_for(std::int64_t(grid.ntiles), threads, [&](std::int64_t item) {
-        rasterize_tile(ds, p, grid, chunks, nchunks, item, planes);
-    });
+    if (threads <= 0) threads = default_threads();
+    if (threads <= 1) {
+        for (std::int64_t item = 0; item < std::int64_t(grid.ntiles); ++item)
+            rasterize_tile(ds, p, grid, chunks, nchunks, item, planes);
+        return;
+    }
+    const TileSchedule sched = schedule_tiles(p, grid, chunks, nchunks);
+    parallel_for_blocked(std::int64_t(grid.ntiles), threads, [&](std::int64_t j) {
+        rasterize_tile(ds, p, grid, chunks, nchunks, sched.item[std::size_t(j)], planes);
+    }, &sched.cost);
 }
 
 RenderStats sum_stats(const std::vector<Chunk>& chunks, std::size_t nchunks) {

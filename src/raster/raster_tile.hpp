@@ -4,7 +4,8 @@
 //   setup_and_bin       §5.2–5.5 per triangle, in fixed chunks of submission order: clipping, set-up, culling,
 //                       then a stable counting sort of the chunk's prims into 64×64 tiles
 //   rasterize_tiles     one tile per work item: optional clear, then every chunk's prims of the tile in
-//                       submission order through raster_in_rect (raster_kernels.hpp)
+//                       submission order through raster_in_rect (raster_kernels.hpp); with threads, each
+//                       tile on the thread that set up most of its prims (schedule_tiles, scheduling only)
 // Bytes never depend on the thread count: a tile is owned by one thread and sees its triangles in submission
 // order (chunk order, then order within the chunk).
 #pragma once
@@ -50,6 +51,7 @@ struct alignas(64) Chunk {
     std::vector<std::uint32_t> items;   // prim indices grouped by tile, in prim order within a tile
     std::vector<std::uint32_t> cursor;  // fill position per tile while binning
     RenderStats stats;
+    int slot = 0;  // parallel_slot() of the thread that set it up this draw (scheduling only)
 };
 
 // The 64×64 tiles covering the framebuffer; tile (tx, ty) is number ty·tiles_x + tx.
