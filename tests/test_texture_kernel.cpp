@@ -42,6 +42,38 @@ TEST_CASE("photo kernels: fixed-point weights at phases 0 1/4 1/2 and every row 
         for (int j = 0; j < 3; ++j) CHECK(cr.row(f)[j + 1] == cr.row(256 - f)[2 - j]);
 }
 
+TEST_CASE("photo kernels: the SSE2 sum equals the reference loops everywhere on an odd photo", "[texture]") {
+    // 13 × 7 photo of pseudo-random bytes (alpha too: the fast path loads it and must ignore it); points on a
+    // 1/37-pixel lattice from 2 pixels outside to 2 pixels past every edge, so every phase class, every clamped
+    // row and column and both paths are met.
+    Image img(13, 7, 4);
+    std::uint32_t h = 12345u;
+    for (std::uint8_t& b : img.data) {
+        h = h * 1664525u + 1013904223u;
+        b = static_cast<std::uint8_t>(h >> 24);
+    }
+    const Texture t = make_texture(img.view());
+    for (PhotoKernel k : {PhotoKernel::bicubic, PhotoKernel::lanczos3}) {
+        const KernelTable& kt = kernel_table(k);
+        int n = 0;
+        for (int j = -74; j <= 7 * 37 + 74; ++j)
+            for (int i = -74; i <= 13 * 37 + 74; ++i) {
+                const double px = static_cast<double>(i) / 37.0, py = static_cast<double>(j) / 37.0;
+                std::int64_t a[3], b[3];
+                kernel_sum_q28(t, kt, px, py, a);
+                kernel_sum_q28_reference(t, kt, px, py, b);
+                if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
+                    INFO("kernel " << int(k) << " at " << px << ", " << py);
+                    CHECK(a[0] == b[0]);
+                    CHECK(a[1] == b[1]);
+                    CHECK(a[2] == b[2]);
+                    if (++n > 5) return;
+                }
+            }
+        CHECK(n == 0);
+    }
+}
+
 TEST_CASE("photo kernels: a ramp is reproduced exactly and a step is clamped to 0..255", "[texture]") {
     // 7 × 5 photo: R = 20·x + 3, G = 10·y, B = 255 at x ≥ 4 else 0 (a step).
     Image img(7, 5, 3);

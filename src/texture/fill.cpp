@@ -47,18 +47,31 @@ void dilate_gutter(Image& img, Image& mask, int iterations, int threads) {
     });
     // d: the nearest row within the cap; per row, the texels of the rings (1 <= d < far), left to right.
     std::vector<std::vector<int>> ring_x(static_cast<std::size_t>(h));
+    // Row against row (dy outer, x inner): contiguous loads the compiler vectorises, instead of a column walk
+    // per texel; min and max are exact, so the order changes nothing. A row at distance dy can lower only the
+    // texels whose best is still above dy: the walk stops once none is.
     parallel_for(h, threads, [&](std::int64_t yy) {
         const int y = static_cast<int>(yy);
         const std::size_t r = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        std::uint16_t* best = d.data() + r;
+        std::uint16_t top = 0;
         for (int x = 0; x < w; ++x) {
-            int best = hd[r + x];
-            for (int dy = 1; dy < best && dy < far; ++dy) {  // a row farther than `best` cannot do better
-                if (y - dy >= 0) best = std::min(best, std::max(dy, int(hd[r - static_cast<std::size_t>(dy) * w + x])));
-                if (y + dy < h) best = std::min(best, std::max(dy, int(hd[r + static_cast<std::size_t>(dy) * w + x])));
-            }
-            d[r + x] = static_cast<std::uint16_t>(best);
-            if (best >= 1 && best < far) ring_x[static_cast<std::size_t>(y)].push_back(x);
+            best[x] = hd[r + x];
+            top = std::max(top, best[x]);
         }
+        for (int dy = 1; dy < far && dy < top; ++dy) {
+            const std::uint16_t dd = static_cast<std::uint16_t>(dy);
+            for (int side = 0; side < 2; ++side) {
+                const int ny = side == 0 ? y - dy : y + dy;
+                if (ny < 0 || ny >= h) continue;
+                const std::uint16_t* o = hd.data() + static_cast<std::size_t>(ny) * static_cast<std::size_t>(w);
+                for (int x = 0; x < w; ++x) best[x] = std::min(best[x], std::max(dd, o[x]));
+            }
+            top = 0;
+            for (int x = 0; x < w; ++x) top = std::max(top, best[x]);
+        }
+        for (int x = 0; x < w; ++x)
+            if (best[x] >= 1 && best[x] < far) ring_x[static_cast<std::size_t>(y)].push_back(x);
     });
     auto at = [&](int x, int y) { return d[static_cast<std::size_t>(y) * w + x]; };
     for (int k = 1; k < far; ++k) {

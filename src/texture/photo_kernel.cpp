@@ -12,6 +12,9 @@
 
 #include <cassert>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace facetex {
 namespace bake {
@@ -70,24 +73,63 @@ const KernelTable& kernel_table(PhotoKernel k) {
     return k == PhotoKernel::bicubic ? bicubic : lanczos3;
 }
 
-void kernel_sum_q28(const Texture& photo, const KernelTable& kt, double px, double py, std::int64_t out[3]) {
-    const int W = photo.width, H = photo.height;
-    const std::int64_t Sx = static_cast<std::int64_t>(std::floor((px * 256.0) + 0.5)) - 128;
-    const std::int64_t Sy = static_cast<std::int64_t>(std::floor((py * 256.0) + 0.5)) - 128;
-    // Floor division by 256 for negative S too.
-    const std::int64_t ix = (Sx >= 0 ? Sx / 256 : -((-Sx + 255) / 256));
-    const std::int64_t iy = (Sy >= 0 ? Sy / 256 : -((-Sy + 255) / 256));
-    const std::int32_t* wx = kt.row(static_cast<int>(Sx - 256 * ix));
-    const std::int32_t* wy = kt.row(static_cast<int>(Sy - 256 * iy));
-    int cx[8];
-    for (int i = 0; i < kt.taps; ++i) {
-        const std::int64_t x = ix + kt.first + i;
-        cx[i] = static_cast<int>(x < 0 ? 0 : (x >= W ? W - 1 : x));
+namespace {
+
+// The fixed-point position of px (and py): S = ⌊256·p + 0.5⌋ − 128, i0 = ⌊S/256⌋, phase f = S − 256·i0.
+struct KernelPos {
+    std::int64_t i0;
+    int f;
+};
+KernelPos kernel_pos(double p) {
+    const std::int64_t S = static_cast<std::int64_t>(std::floor((p * 256.0) + 0.5)) - 128;
+    const std::int64_t i = (S >= 0 ? S / 256 : -((-S + 255) / 256));  // floor division, negative S too
+    return KernelPos{i, static_cast<int>(S - 256 * i)};
+}
+
+int clamp_to(std::int64_t v, int n) { return static_cast<int>(v < 0 ? 0 : (v >= n ? n - 1 : v)); }
+
+#if defined(__SSE2__)
+// kernel_sum_q28 for the 4-tap kernel when the four columns x0 .. x0 + 3 lie inside the photo: per row the
+// four texels (R, G, B, A bytes each) widened to int16 and paired (R0 R1 G0 G1 ...), so one pmaddwd forms
+// wx0·c0 + wx1·c1 per channel and a second wx2·c2 + wx3·c3; their int32 sum is the row's h exactly (integer
+// arithmetic: the order of the additions cannot change it; |h| < 2^23, Q14 weights fit int16).
+void kernel_sum4_sse2(const Texture& photo, const std::int32_t* wx, const std::int32_t* wy, int x0, const int y[4],
+                      std::int64_t out[3]) {
+    const __m128i zero = _mm_setzero_si128();
+    const short a0 = static_cast<short>(wx[0]), a1 = static_cast<short>(wx[1]);
+    const short a2 = static_cast<short>(wx[2]), a3 = static_cast<short>(wx[3]);
+    const __m128i w01 = _mm_set_epi16(a1, a0, a1, a0, a1, a0, a1, a0);
+    const __m128i w23 = _mm_set_epi16(a3, a2, a3, a2, a3, a2, a3, a2);
+    std::int64_t acc[3] = {0, 0, 0};
+    const std::size_t W = static_cast<std::size_t>(photo.width);
+    for (int j = 0; j < 4; ++j) {
+        const std::uint32_t* p = photo.texels.data() + static_cast<std::size_t>(y[j]) * W + static_cast<std::size_t>(x0);
+        const __m128i px = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+        const __m128i lo = _mm_unpacklo_epi8(px, zero), hi = _mm_unpackhi_epi8(px, zero);
+        const __m128i p01 = _mm_unpacklo_epi16(lo, _mm_srli_si128(lo, 8));
+        const __m128i p23 = _mm_unpacklo_epi16(hi, _mm_srli_si128(hi, 8));
+        const __m128i h = _mm_add_epi32(_mm_madd_epi16(p01, w01), _mm_madd_epi16(p23, w23));
+        const std::int64_t wyj = wy[j];
+        acc[0] += wyj * _mm_cvtsi128_si32(h);
+        acc[1] += wyj * _mm_cvtsi128_si32(_mm_srli_si128(h, 4));
+        acc[2] += wyj * _mm_cvtsi128_si32(_mm_srli_si128(h, 8));
     }
+    for (int k = 0; k < 3; ++k) out[k] = acc[k];
+}
+#endif
+
+}  // namespace
+
+void kernel_sum_q28_reference(const Texture& photo, const KernelTable& kt, double px, double py, std::int64_t out[3]) {
+    const int W = photo.width, H = photo.height;
+    const KernelPos X = kernel_pos(px), Y = kernel_pos(py);
+    const std::int32_t* wx = kt.row(X.f);
+    const std::int32_t* wy = kt.row(Y.f);
+    int cx[8];
+    for (int i = 0; i < kt.taps; ++i) cx[i] = clamp_to(X.i0 + kt.first + i, W);
     std::int64_t acc[3] = {0, 0, 0};
     for (int j = 0; j < kt.taps; ++j) {
-        const std::int64_t yy = iy + kt.first + j;
-        const int y = static_cast<int>(yy < 0 ? 0 : (yy >= H ? H - 1 : yy));
+        const int y = clamp_to(Y.i0 + kt.first + j, H);
         const std::uint32_t* row = photo.texels.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(W);
         std::int32_t h[3] = {0, 0, 0};
         for (int i = 0; i < kt.taps; ++i) {
@@ -99,6 +141,23 @@ void kernel_sum_q28(const Texture& photo, const KernelTable& kt, double px, doub
         for (int k = 0; k < 3; ++k) acc[k] += static_cast<std::int64_t>(wy[j]) * h[k];
     }
     for (int k = 0; k < 3; ++k) out[k] = acc[k];
+}
+
+void kernel_sum_q28(const Texture& photo, const KernelTable& kt, double px, double py, std::int64_t out[3]) {
+#if defined(__SSE2__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    if (kt.taps == 4) {
+        const KernelPos X = kernel_pos(px);
+        const std::int64_t x0 = X.i0 + kt.first;
+        if (x0 >= 0 && x0 + 3 < photo.width) {
+            const KernelPos Y = kernel_pos(py);
+            int y[4];
+            for (int j = 0; j < 4; ++j) y[j] = clamp_to(Y.i0 + kt.first + j, photo.height);
+            kernel_sum4_sse2(photo, kt.row(X.f), kt.row(Y.f), static_cast<int>(x0), y, out);
+            return;
+        }
+    }
+#endif
+    kernel_sum_q28_reference(photo, kt, px, py, out);
 }
 
 }  // namespace bake

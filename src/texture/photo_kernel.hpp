@@ -34,7 +34,11 @@ double kernel_value(PhotoKernel k, double x);
 // (one = 2^28), before rounding: S = ⌊256·px + 0.5⌋ − 128, i0 = ⌊S/256⌋, f = S − 256·i0 (same for y);
 // rows h_j = Σ_i wx_i·p(clamp(i), clamp(j)) (int32), then Σ_j wy_j·h_j (int64). Pixels outside the photo
 // are clamped to its edge. Contract: px, py finite and in [−2^20, 2^20].
+// kernel_sum_q28 takes an SSE2 path for the 4-tap kernel away from the photo's left and right edges;
+// kernel_sum_q28_reference is the plain loops. Both give the same sums for every input (integer arithmetic;
+// tests/test_texture_kernel.cpp compares them).
 void kernel_sum_q28(const Texture& photo, const KernelTable& kt, double px, double py, std::int64_t out[3]);
+void kernel_sum_q28_reference(const Texture& photo, const KernelTable& kt, double px, double py, std::int64_t out[3]);
 
 // Q28 → 0..255: 0 for a negative sum, else min(255, (q + 2^27) >> 28).
 inline std::uint8_t q28_to_byte(std::int64_t q) {
