@@ -253,6 +253,23 @@ void build_equations(std::vector<FitTexel>& fit, std::size_t NV, double Ybar) {
 
 constexpr double kSingular = 1e300;  // solve_linear's answer for singular equations
 
+// The last steps of solve_linear on its normal equations A·x = b (A n × n row-major, overwritten): a small
+// ridge keeps directions no normal reaches solvable — 1e-9 times the mean diagonal (summed in index order) on
+// every diagonal entry —, Cholesky, and the cost at the minimum c0 − bᵀx (c0 = Σ λ p w (Y/Ȳ)², the same for
+// every basis; bᵀx summed in index order), returned as −bᵀx; kSingular when a pivot is not positive.
+double solve_normal_equations(std::vector<double>& A, const std::vector<double>& b, std::size_t n,
+                              std::vector<double>& x) {
+    double tr = 0.0;
+    for (std::size_t i = 0; i < n; ++i) tr = tr + A[i * n + i];
+    const double ridge = (tr / static_cast<double>(n)) * 1e-9;
+    for (std::size_t i = 0; i < n; ++i) A[i * n + i] = A[i * n + i] + ridge;
+    x = b;
+    if (!cholesky_solve(A, x, n)) return kSingular;
+    double btx = 0.0;
+    for (std::size_t i = 0; i < n; ++i) btx = btx + (b[i] * x[i]);
+    return -btx;
+}
+
 // The linear least squares for a basis φ_vk(n) per view (k < nb):
 //   Σ_t Σ_{v<w} ω (ρ·(Y_w·s_v − Y_v·s_w))²  +  λ Σ_t Σ_v p_t w_v (s_v − Y_v/Ȳ)²,   s_v = Σ_k c_vk φ_vk
 // Unknown index v·nb + k; per point M_vw·φ_v·φ_wᵀ added to A, b_v += t_v·φ_v, points in order. Returns the cost
@@ -283,18 +300,9 @@ double solve_linear(const std::vector<FitTexel>& fit, std::size_t NV, int nb, co
                 }
             }
     }
-    // A small ridge keeps directions no normal reaches solvable: 1e-9 times the mean diagonal (summed in index
-    // order) on every diagonal entry.
-    double tr = 0.0;
-    for (std::size_t i = 0; i < n; ++i) tr = tr + A[i * n + i];
-    const double ridge = (tr / static_cast<double>(n)) * 1e-9;
-    for (std::size_t i = 0; i < n; ++i) A[i * n + i] = A[i * n + i] + ridge;
     const std::vector<double> b = x;
-    if (!cholesky_solve(A, x, n)) return kSingular;
-    // At the minimum the cost is c0 − bᵀx (c0 = Σ λ p w (Y/Ȳ)², the same for every basis), summed in index order.
-    double btx = 0.0;
-    for (std::size_t i = 0; i < n; ++i) btx = btx + (b[i] * x[i]);
-    if (!ratio_cost) return -btx;
+    const double cost = solve_normal_equations(A, b, n, x);
+    if (cost == kSingular || !ratio_cost) return cost;
     double rcost = 0.0, ss = 0.0, sw = 0.0, pw = 0.0;
     for (const FitTexel& f : fit) {
         double sv[kMaxViews];
@@ -320,7 +328,7 @@ double solve_linear(const std::vector<FitTexel>& fit, std::size_t NV, int nb, co
     // The ratio terms are homogeneous in the shadings: relative to their mean square (Σ w s² / Σ w) and divided
     // by the pairs' weight Σ min(w_v, w_w) they compare between models.
     *ratio_cost = (ss > 0.0 && pw > 0.0) ? rcost / ((ss / sw) * pw) : 0.0;
-    return -btx;
+    return cost;
 }
 
 // One directional light per view, l_v = (cos φ sin θ, sin φ, cos φ cos θ) from the angles (degrees, detmath).
@@ -355,18 +363,122 @@ void start_lights(const std::vector<double>& poly, int K, Lights& lights) {
     lights.update();
 }
 
+// Stage 2's normal equations (solve_linear with the basis {1, max(n·l_v, 0)}, nb = 2), kept between the
+// descent's trials. Entry (v·2 + k, w·2 + l) of A is Σ_points M_vw·φ_vk·φ_wl and rhs entry v·2 + k is
+// Σ t_v·φ_vk — sums over the points in order, each involving only the lights of views v and w. A trial
+// changes one view u's light, so only the entries of u's blocks are summed again (from zero, points in order,
+// the same terms as solve_linear): every entry has the bits solve_linear would give it. The points' data the
+// sums read (normal, usable views, M, t) is copied once into compact arrays: a FitTexel is ~1 KB, and the
+// descent's ~10³ solves each walked all of them.
+struct LightSystem {
+    std::size_t NV = 0, n = 0, P = 0;
+    std::vector<glm::dvec3> normal;       // per point
+    std::vector<double> M, t, w;          // per point: M_vw (NV²), t_v (NV), w_v (NV)
+    std::vector<std::vector<double>> ph;  // per view: φ_v0, φ_v1 at each point (set where w_v ≠ 0)
+    std::vector<std::vector<std::size_t>> usable;  // per view: the points where w_v ≠ 0, ascending
+    std::vector<double> A, rhs;
+
+    LightSystem(const std::vector<FitTexel>& fit, std::size_t views) : NV(views), n(2 * views), P(fit.size()) {
+        normal.resize(P);
+        M.resize(P * NV * NV);
+        t.resize(P * NV);
+        w.resize(P * NV);
+        for (std::size_t i = 0; i < P; ++i) {
+            normal[i] = fit[i].n;
+            for (std::size_t v = 0; v < NV; ++v) {
+                t[i * NV + v] = fit[i].t[v];
+                w[i * NV + v] = fit[i].w[v];
+                for (std::size_t u = 0; u < NV; ++u) M[(i * NV + v) * NV + u] = fit[i].M[v][u];
+            }
+        }
+        usable.resize(NV);
+        for (std::size_t i = 0; i < P; ++i)
+            for (std::size_t v = 0; v < NV; ++v)
+                if (w[i * NV + v] != 0.0) usable[v].push_back(i);
+        A.assign(n * n, 0.0);
+        rhs.assign(n, 0.0);
+    }
+
+    // φ_v at every point where v is usable (Lights::phi).
+    std::vector<double> phi(const Lights& lights, std::size_t v) const {
+        std::vector<double> out(2 * P, 0.0);
+        for (const std::size_t i : usable[v]) {
+            out[2 * i] = 1.0;
+            out[2 * i + 1] = lights.lambert(v, normal[i]);
+        }
+        return out;
+    }
+
+    // Sums again, from zero, the entries of a and r that involve a view with touch[view] (φ_v from phs[v]).
+    void accumulate(const bool* touch, const std::vector<const std::vector<double>*>& phs, std::vector<double>& a,
+                    std::vector<double>& r) const {
+        for (std::size_t v = 0; v < NV; ++v)
+            for (std::size_t u = 0; u < NV; ++u) {
+                if (!touch[v] && !touch[u]) continue;
+                for (int k = 0; k < 2; ++k)
+                    for (int l = 0; l < 2; ++l) a[(v * 2 + k) * n + u * 2 + l] = 0.0;
+            }
+        for (std::size_t v = 0; v < NV; ++v)
+            if (touch[v]) r[2 * v] = r[2 * v + 1] = 0.0;
+        // With one view u touched, only the points where u is usable add to its entries (elsewhere every
+        // term is skipped): the same sums over fewer points.
+        std::size_t one = NV, touched = 0;
+        for (std::size_t v = 0; v < NV; ++v)
+            if (touch[v]) {
+                one = v;
+                ++touched;
+            }
+        const std::size_t count = touched == 1 ? usable[one].size() : P;
+        for (std::size_t j = 0; j < count; ++j) {
+            const std::size_t i = touched == 1 ? usable[one][j] : j;
+            for (std::size_t v = 0; v < NV; ++v) {
+                if (w[i * NV + v] == 0.0 || !touch[v]) continue;
+                const double* pv = &(*phs[v])[2 * i];
+                const double tv = t[i * NV + v];
+                for (int k = 0; k < 2; ++k) r[v * 2 + k] = r[v * 2 + k] + (tv * pv[k]);
+            }
+            const double* Mi = &M[i * NV * NV];
+            for (std::size_t v = 0; v < NV; ++v)
+                for (std::size_t u = 0; u < NV; ++u) {
+                    if (!touch[v] && !touch[u]) continue;
+                    const double c = Mi[v * NV + u];
+                    if (c == 0.0) continue;  // M_vu ≠ 0 only where both views are usable: φ_v, φ_u are set
+                    const double* pv = &(*phs[v])[2 * i];
+                    const double* pu = &(*phs[u])[2 * i];
+                    for (int k = 0; k < 2; ++k) {
+                        const double ck = c * pv[k];
+                        double* row = &a[(v * 2 + k) * n + u * 2];
+                        for (int l = 0; l < 2; ++l) row[l] = row[l] + (ck * pu[l]);
+                    }
+                }
+        }
+    }
+};
+
 // Coordinate descent on the 2·NV angles from their current values: step `step0` degrees, halved after a sweep
 // without improvement down to 0.125°; a sweep tries each angle in order at +step then −step and takes the first
 // strictly lower cost of the two (then the next angle); sweeps repeat at a step while one improved; at most
 // kMaxSolves linear solves. On return `lights` and `lin` (A_v, B_v) are the best found; the result is its
-// ratio cost (computed once, for the best: the descent compares costs only).
+// ratio cost (computed once, for the best: the descent compares costs only). Every solve's equations are
+// solve_linear's (LightSystem), bit for bit.
 double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double step0, Lights& lights,
                      std::vector<double>& lin) {
     constexpr int kMaxSolves = 400;
     auto phi = [&](std::size_t v, const FitTexel& f, double* o) { lights.phi(v, f, o); };
     lights.update();
-    double best = solve_linear(fit, NV, 2, phi, lin, nullptr);
+    LightSystem base(fit, NV);
+    std::vector<const std::vector<double>*> phs(NV);
+    bool touch[kMaxViews] = {};
+    for (std::size_t v = 0; v < NV; ++v) base.ph.push_back(base.phi(lights, v));
+    for (std::size_t v = 0; v < NV; ++v) {
+        phs[v] = &base.ph[v];
+        touch[v] = true;
+    }
+    base.accumulate(touch, phs, base.A, base.rhs);
+    std::vector<double> A = base.A;
+    double best = solve_normal_equations(A, base.rhs, base.n, lin);
     int evals = 1;
+    std::vector<double> At, rt, x;
     for (double step = step0; step >= 0.125 && evals < kMaxSolves; step = step * 0.5) {
         bool improved = true;
         while (improved && evals < kMaxSolves) {
@@ -376,12 +488,24 @@ double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double st
                     const double keep = lights.ang[p];
                     lights.ang[p] = keep + (sgn == 0 ? step : -step);
                     lights.update();
-                    std::vector<double> x;
-                    const double c = solve_linear(fit, NV, 2, phi, x, nullptr);
+                    const std::size_t u = p / 2;
+                    std::vector<double> ph_u = base.phi(lights, u);
+                    for (std::size_t v = 0; v < NV; ++v) {
+                        phs[v] = v == u ? &ph_u : &base.ph[v];
+                        touch[v] = v == u;
+                    }
+                    At = base.A;
+                    rt = base.rhs;
+                    base.accumulate(touch, phs, At, rt);
+                    A = At;
+                    const double c = solve_normal_equations(A, rt, base.n, x);
                     ++evals;
                     if (c < best) {
                         best = c;
                         lin = x;
+                        base.ph[u] = std::move(ph_u);
+                        base.A = At;
+                        base.rhs = rt;
                         improved = true;
                         break;
                     }
@@ -393,7 +517,6 @@ double search_lights(const std::vector<FitTexel>& fit, std::size_t NV, double st
     lights.update();
     // The ratio cost of the best (the same solve again: the descent compares costs only).
     double best_ratio = 0.0;
-    std::vector<double> x;
     solve_linear(fit, NV, 2, phi, x, &best_ratio);
     return best_ratio;
 }
