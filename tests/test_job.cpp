@@ -238,8 +238,9 @@ TEST_CASE("texture on the independent OpenGL captures (lps_flat): PSNR and gains
     Json rep = report_of(out.file("lps"));
     const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     INFO("pooled PSNR over yaw -30..30: " << psnr << " dB");
-    // 44.341 dB with the Catmull-Rom kernel (SPEC.md §6.5); 43.947 with --kernel bilinear, the rule before.
-    CHECK(psnr >= 44.1);
+    // 44.863 dB with the Catmull-Rom kernel and the kernel-reach rule for usable pixels (SPEC.md §6.5; 44.341
+    // before that rule, 43.947 with --kernel bilinear before both). Issue 17's bar: 44.5.
+    CHECK(psnr >= 44.5);
     const double want[3] = {0.85, 1.0, 1.15};
     for (std::size_t v = 0; v < 3; ++v)
         CHECK(std::fabs((*rep.find("views"))[v].find("estimated_exposure")->as_number() / want[v] - 1.0) < 0.01);
@@ -666,6 +667,24 @@ TEST_CASE("texture --align silhouette: yaw - distance and the side views' pitch 
 // Not compiled under AddressSanitizer (the LPS silhouette search takes minutes there): the release legs run
 // it, and the sanitizer leg has no such test instead of one that passes on a skip.
 #if !defined(__SANITIZE_ADDRESS__)
+TEST_CASE("texture --align silhouette on lps_flat reaches 43.5 dB", "[texture]") {
+    // Issue 17's bar for silhouette-fitted cameras (no camera given). 43.688 dB measured (2026-12-21; 43.25
+    // before the kernel-reach rule of SPEC.md §6.5).
+    auto data = test::shared_data_or_skip("lps_flat capture");
+    if (!data) return;
+    const std::string d = *data;
+    test::TempDir out;
+    auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
+                      d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
+                      "--right", d + "/captures/lps_flat/photos/right.png", "--align", "silhouette", "--truth",
+                      d + "/captures/lps_lit/truth", "--no-figures", "--turntable", "0", "-o", out.file("lps")}, 900);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const double psnr = report_of(out.file("lps")).find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+    INFO("pooled PSNR over yaw -30..30 with silhouette-fitted cameras: " << psnr << " dB");
+    CHECK(psnr >= 43.5);
+}
+
 TEST_CASE("texture --align silhouette --search-fov on lps_flat reaches 38 dB", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
@@ -825,8 +844,13 @@ TEST_CASE("best-view on lps_flat: the MRF seam avoids eyes and mouth where major
     REQUIRE(r1.exit_code == 0);
     CHECK(report_of(out.file("one_level")).find("seams")->find("mesh_seam")->find("unseen_view_triangles")->as_number() == 0);
     CHECK(mrf.length < 0.6 * maj.length);
-    CHECK(mrf.psnr > maj.psnr - 0.1);
-    CHECK(mrf.psnr >= 43.0);
+    // Keeping seams out of eyes and mouth costs the MRF some PSNR against majority smoothing: its triangles taken
+    // from a view that sees none of them (the unseen-view rule) are that view's hole-filled layer. Measured
+    // (2026-12-21, after the kernel-reach rule of SPEC.md §6.5, which made more rim triangles unseen): majority
+    // 43.987 dB, mrf 43.663 (354 unseen-view triangles), mrf with --seam-unseen-factor 0 43.983 but 2.39 of seam
+    // inside eyes and mouth; before the rule 43.600 / 43.508 / 43.703.
+    CHECK(mrf.psnr > maj.psnr - 0.4);
+    CHECK(mrf.psnr >= 43.5);
     for (std::size_t v = 0; v < 3; ++v) CHECK(mrf.triangles[v] > 1000);
 }
 

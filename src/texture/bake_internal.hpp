@@ -80,11 +80,14 @@ struct ViewData {
     glm::dvec3 eye{0.0};
     Framebuffer fb;
     std::vector<std::uint16_t> dist;  // chamfer distance (1/3 px) to matte < matte_min, no surface, or a depth step
+    // A pixel is sampled only when dist ≥ min_dist = 4·reach + 1 (reach: the kernel's pixels beyond the one
+    // the point falls in, photo_kernel.hpp): then no pixel the kernel reads is unusable (§6.5).
+    std::uint16_t min_dist = 1;
     Texture photo;
     int part = -1;                    // thesis method: the part this view textures
 };
 // §6.4–6.5 for view number `index`: its z-buffer (none for the thesis method), the distance map of usable
-// pixels capped at 3·feather_px, its photo as a texture. depth_tol = depth_tolerance × box diagonal.
+// pixels capped at max(3·feather_px, min_dist), its photo as a texture. depth_tol = depth_tolerance × box diagonal.
 // Errors: a failed render (message prefixed with the view's name).
 Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t index, const BakeOptions& o,
                               double depth_tol);

@@ -263,8 +263,14 @@ Result<ViewData> prepare_view(const Mesh& mesh, const BakeView& in, std::size_t 
         Status st = render(mesh, coverage_render_params(in.camera, o.threads), d.fb);
         if (!st) return Error(in.name, st.error().message);
     }
+    // Every pixel within the kernel's reach r (Chebyshev) of a sampled pixel must be usable: such a pixel lies
+    // at a 3-4 chamfer distance of at most 4r, so a distance of 4r + 1 or more rules it out. Without the
+    // rule a sample one pixel inside the matte mixed the backdrop (and the photo's rim spill) in through
+    // the kernel's outer taps, and where only such samples saw a texel (the bust's open lower edge, the
+    // outline) the atlas took it: lps_flat 44.34 → 44.86 dB with Catmull-Rom (SPEC.md §6.5).
+    d.min_dist = static_cast<std::uint16_t>(4 * kernel_reach(o.kernel) + 1);
     d.dist = chamfer_distance(unusable_pixels(in.matte, d.fb, d.proj, o, depth_tol), in.camera.width,
-                              in.camera.height, 3 * o.feather_px, o.threads);
+                              in.camera.height, std::max(3 * o.feather_px, int(d.min_dist)), o.threads);
     d.photo = make_texture(in.photo.view());
     return d;
 }
@@ -386,7 +392,7 @@ bool locate_thesis_view(const ThesisBake& th, const ViewData& d, const glm::dvec
     const double px = (a[0] * xy.x) + a[1], py = (a[2] * xy.y) + a[3];
     if (!(px >= 0.0 && py >= 0.0 && px < W && py < H)) return false;
     const std::size_t pi = static_cast<std::size_t>(static_cast<int>(py)) * W + static_cast<std::size_t>(static_cast<int>(px));
-    if (d.dist[pi] == 0) return false;
+    if (d.dist[pi] < d.min_dist) return false;
     out.px = px;
     out.py = py;
     out.w = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
@@ -426,7 +432,7 @@ bool locate_pinhole_view(const ViewData& d, std::uint32_t tri, const TexelPoint&
     // Seen: unoccluded, at a usable angle (cos ≥ grazing_cos), on a photo pixel that is pure
     // foreground (not mixed with the backdrop, not on an occlusion edge). Grazing views are left
     // out: their samples are smeared, and hole filling from well-seen neighbours does better.
-    if (d.dist[pi] == 0) return false;
+    if (d.dist[pi] < d.min_dist) return false;
     const double feather = std::min(1.0, static_cast<double>(d.dist[pi]) / static_cast<double>(cap));
     double wc = 1.0;
     for (int k = 0; k < o.cos_power; ++k) wc = wc * cs;

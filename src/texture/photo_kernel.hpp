@@ -27,6 +27,12 @@ struct KernelTable {
 // bilinear (that is the renderer's sampler, §5.8).
 const KernelTable& kernel_table(PhotoKernel k);
 
+// How many pixels beyond the one a point falls in the kernel reads, in x and in y: bilinear 1 (pixels
+// ⌊p − ½⌋ and ⌊p − ½⌋ + 1), Catmull-Rom 2 (i0 − 1 … i0 + 2), Lanczos-3 3 (i0 − 2 … i0 + 3), with i0 = ⌊p − ½⌋.
+inline int kernel_reach(PhotoKernel k) {
+    return k == PhotoKernel::bilinear ? 1 : (k == PhotoKernel::bicubic ? 2 : 3);
+}
+
 // The continuous kernel of the table at offset x (binary64): Catmull-Rom or Lanczos-3.
 double kernel_value(PhotoKernel k, double x);
 
