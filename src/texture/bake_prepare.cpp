@@ -170,6 +170,17 @@ double eye_distance_of_depth(const glm::dmat4& proj, double d) {
 // distance h to the nearest bad pixel of that row (capped), then per pixel the minimum over the rows within
 // the cap of 3·max(h, |dy|) + min(h, |dy|), which rises with h, so the nearest bad pixel of each row is the
 // only one to try. Rows farther than cap/3 cannot beat the cap.
+// best[x] = min(best[x], 3·max(o[x], dy) + min(o[x], dy)): the cost of the nearest bad pixel of a row dy away
+// (its horizontal distance o[x]). Separate arrays (restrict), so the loop vectorises.
+void chamfer_row(const int* __restrict o, int dy, int w, int* __restrict best) {
+    for (int x = 0; x < w; ++x) {
+        const int a = o[x];
+        const int hi = a > dy ? a : dy, lo = a > dy ? dy : a;
+        const int c = (3 * hi) + lo;
+        best[x] = c < best[x] ? c : best[x];
+    }
+}
+
 std::vector<std::uint16_t> chamfer_distance(const std::vector<std::uint8_t>& bad, int w, int h, int cap,
                                             int threads) {
     std::vector<std::uint16_t> d(bad.size());
@@ -188,18 +199,29 @@ std::vector<std::uint16_t> chamfer_distance(const std::vector<std::uint8_t>& bad
             hd[r + x] = std::min(hd[r + x], run);
         }
     });
-    auto cost = [](int a, int b) { return a >= b ? (3 * a) + b : (3 * b) + a; };
+    // Row against row (dy outer, x inner): contiguous loads the compiler vectorises, instead of a column walk
+    // per pixel; min and max are exact, so the order changes nothing. A row dy away costs at least 3·dy, so
+    // the walk stops once no pixel of the row has a larger best.
     parallel_for(h, threads, [&](std::int64_t yy) {
         const int y = static_cast<int>(yy);
         const std::size_t r = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        std::vector<int> best(static_cast<std::size_t>(w));
+        int top = 0;
         for (int x = 0; x < w; ++x) {
-            int best = std::min(cap, 3 * hd[r + x]);
-            for (int dy = 1; 3 * dy < best; ++dy) {  // a row dy away costs at least 3·dy
-                if (y - dy >= 0) best = std::min(best, cost(hd[r - static_cast<std::size_t>(dy) * w + x], dy));
-                if (y + dy < h) best = std::min(best, cost(hd[r + static_cast<std::size_t>(dy) * w + x], dy));
-            }
-            d[r + x] = static_cast<std::uint16_t>(best);
+            best[static_cast<std::size_t>(x)] = std::min(cap, 3 * hd[r + x]);
+            top = std::max(top, best[static_cast<std::size_t>(x)]);
         }
+        for (int dy = 1; 3 * dy < top; ++dy) {
+            for (int side = 0; side < 2; ++side) {
+                const int ny = side == 0 ? y - dy : y + dy;
+                if (ny < 0 || ny >= h) continue;
+                chamfer_row(hd.data() + static_cast<std::size_t>(ny) * static_cast<std::size_t>(w), dy, w,
+                            best.data());
+            }
+            top = 0;
+            for (int x = 0; x < w; ++x) top = std::max(top, best[static_cast<std::size_t>(x)]);
+        }
+        for (int x = 0; x < w; ++x) d[r + x] = static_cast<std::uint16_t>(best[static_cast<std::size_t>(x)]);
     });
     return d;
 }

@@ -22,6 +22,16 @@ namespace facetex {
 // texels (x', y) of row y (capped at far), the Chebyshev distance is d(x, y) = min over |dy| < far of
 // max(|dy|, h(x, y + dy)). Both steps are row-local (the second reads h of other rows only), so rows run in
 // parallel; so does each ring: a ring-k texel reads only ring-(k − 1) texels, final before ring k starts.
+namespace {
+// best[x] = min(best[x], max(dd, o[x])) over a row; separate arrays (restrict), so the loop vectorises.
+void min_max_row(const std::uint16_t* __restrict o, std::uint16_t dd, int w, std::uint16_t* __restrict best) {
+    for (int x = 0; x < w; ++x) {
+        const std::uint16_t m = o[x] > dd ? o[x] : dd;
+        best[x] = m < best[x] ? m : best[x];
+    }
+}
+}  // namespace
+
 void dilate_gutter(Image& img, Image& mask, int iterations, int threads) {
     assert(img.width == mask.width && img.height == mask.height && mask.channels == 1);
     if (iterations <= 0) return;
@@ -64,8 +74,7 @@ void dilate_gutter(Image& img, Image& mask, int iterations, int threads) {
             for (int side = 0; side < 2; ++side) {
                 const int ny = side == 0 ? y - dy : y + dy;
                 if (ny < 0 || ny >= h) continue;
-                const std::uint16_t* o = hd.data() + static_cast<std::size_t>(ny) * static_cast<std::size_t>(w);
-                for (int x = 0; x < w; ++x) best[x] = std::min(best[x], std::max(dd, o[x]));
+                min_max_row(hd.data() + static_cast<std::size_t>(ny) * static_cast<std::size_t>(w), dd, w, best);
             }
             top = 0;
             for (int x = 0; x < w; ++x) top = std::max(top, best[x]);

@@ -119,16 +119,27 @@ int run_texture(const std::vector<std::string>& args) {
         std::printf("facetex bench texture: LPS head %zu triangles, three 1024x1024 photos, 2048x2048 atlas\n",
                     in.mesh.triangles.size());
         std::printf("(peak RSS is the process high-water mark, including the loaded inputs)\n");
-        if (run_case(in, 2048, "lps_flat") != 0) return 1;
+        // --case lps_flat|lps_lit|lps_flat_delight runs one case alone, first in its process (the first bake of
+        // a process pays the first touch of its memory: a comparison between builds runs the same case first).
+        const std::string only = arg(args, "--case", "");
+        if (!only.empty() && only != "lps_flat" && only != "lps_lit" && only != "lps_flat_delight") {
+            std::fprintf(stderr, "facetex bench texture: --case must be lps_flat, lps_lit or lps_flat_delight\n");
+            return 2;
+        }
+        if ((only.empty() || only == "lps_flat") && run_case(in, 2048, "lps_flat") != 0) return 1;
         // Issue 17: the bake with de-lighting on the lit capture, where the stage is applied (on lps_flat it is
         // skipped after its unlit test), and on lps_flat (the cost of that test).
-        Inputs lit;
-        if (!load_lps_capture(data, "lps_lit", lit.mesh, lit.views)) {
-            std::fprintf(stderr, "facetex bench texture: needs %s/captures/lps_lit; --data DIR\n", data.c_str());
-            return 1;
+        if (only.empty() || only == "lps_lit") {
+            Inputs lit;
+            if (!load_lps_capture(data, "lps_lit", lit.mesh, lit.views)) {
+                std::fprintf(stderr, "facetex bench texture: needs %s/captures/lps_lit; --data DIR\n", data.c_str());
+                return 1;
+            }
+            if (run_case(lit, 2048, "lps_lit --delight auto", DelightMode::automatic) != 0) return 1;
         }
-        if (run_case(lit, 2048, "lps_lit --delight auto", DelightMode::automatic) != 0) return 1;
-        if (run_case(in, 2048, "lps_flat --delight auto", DelightMode::automatic) != 0) return 1;
+        if ((only.empty() || only == "lps_flat_delight") &&
+            run_case(in, 2048, "lps_flat --delight auto", DelightMode::automatic) != 0)
+            return 1;
     }
     if (large) {
         HeadParams hp;
@@ -169,7 +180,8 @@ int run_texture(const std::vector<std::string>& args) {
     return 0;
 }
 
-RegisterBenchmark reg_texture({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --large: 100k tris, "
+RegisterBenchmark reg_texture({"texture", "texturing pipeline stages on the LPS head (1 and 2 threads, peak RSS); --case NAME: one "
+                                  "case alone (lps_flat, lps_lit, lps_flat_delight); --large: 100k tris, "
                                   "12 MP, 4096²; --cli [--rounds N]: the whole facetex texture job (figures or not, 1 and 2 "
                                   "threads) beside the in-process bake, with the ratios of issue 20",
                        run_texture});
