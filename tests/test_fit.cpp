@@ -179,6 +179,11 @@ TEST_CASE("texture --deform: mesh by default with pins - fitted.obj - model.obj 
         INFO(v.find("view")->as_string());
         CHECK(v.find("rms_after_px")->as_number() < 0.5);
         CHECK(v.find("rms_after_px")->as_number() < v.find("rms_before_px")->as_number());
+        // The fitted shape's outline sits closer to the matte than the template's (measured, not fitted).
+        const double ib = v.find("silhouette_iou_before")->as_number(), ia = v.find("silhouette_iou_after")->as_number();
+        CHECK(ib > 0.5);
+        CHECK(ia > ib);
+        CHECK(ia <= 1.0);
     }
     CHECK(d->find("iterations")->as_number() > 0);
     CHECK(d->find("max_displacement")->as_number() > 0.0);

@@ -16,7 +16,8 @@ DeformMode deform_mode(const TextureJob& job) {
 
 namespace {
 
-Json views_json(const std::vector<BakeView>& views, const TemplateFit& f, const std::vector<std::vector<FitPin>>& pins) {
+Json views_json(const std::vector<BakeView>& views, const TemplateFit& f, const std::vector<std::vector<FitPin>>& pins,
+                const std::vector<double>& iou_before, const std::vector<double>& iou_after) {
     Json a = Json::array();
     for (std::size_t v = 0; v < views.size(); ++v) {
         Json j = Json::object();
@@ -26,6 +27,8 @@ Json views_json(const std::vector<BakeView>& views, const TemplateFit& f, const 
         j.set("rms_after_px", num(f.rms_after_px[v]));
         j.set("focal_px", num(f.cameras[v].fx));
         j.set("yaw_deg", num(camera_yaw_deg(f.cameras[v])));
+        j.set("silhouette_iou_before", num(iou_before[v]));
+        j.set("silhouette_iou_after", num(iou_after[v]));
         a.push(j);
     }
     return a;
@@ -71,6 +74,15 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
     out.start = cameras.pinhole;
     out.pins = cameras.fit_pins;
 
+    // How the silhouettes sit on the mattes: the template through the rigid fit's camera, then (below) the
+    // fitted shape through the refined one (report only: the energy has no silhouette term, SPEC.md §6.15).
+    std::vector<double> iou_before(views.size(), 0.0), iou_after(views.size(), 0.0);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        auto sil = mesh_silhouette(mesh, views[v].camera, job.threads);
+        if (!sil) return sil.error();
+        iou_before[v] = iou_after[v] = silhouette_iou(views[v].matte, *sil);
+    }
+
     // The fitted shape in binary32 (each coordinate rounded to nearest); an exact template keeps its bytes.
     out.fitted = mesh;
     if (!out.fit.skipped) {
@@ -83,6 +95,9 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
             Camera c = camera_from_pinhole(out.fit.cameras[v], sphere.centre, sphere.radius);
             c.name = views[v].name;
             views[v].camera = c;
+            auto sil = mesh_silhouette(out.fitted, c, job.threads);
+            if (!sil) return sil.error();
+            iou_after[v] = silhouette_iou(views[v].matte, *sil);
         }
     }
 
@@ -97,7 +112,7 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
     j.set("max_displacement_vertex", num(static_cast<double>(out.fit.max_displacement_vertex)));
     j.set("energy_before", energy_json(out.fit.energy_pins_before, out.fit.energy_smooth_before, out.fit.energy_rest_before));
     j.set("energy_after", energy_json(out.fit.energy_pins, out.fit.energy_smooth, out.fit.energy_rest));
-    j.set("views", views_json(views, out.fit, out.pins));
+    j.set("views", views_json(views, out.fit, out.pins, iou_before, iou_after));
     out.json = j;
     return out;
 }

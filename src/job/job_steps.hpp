@@ -161,6 +161,12 @@ Result<Segmentation> segment_views(const TextureJob& job, std::vector<BakeView>&
 // view's camera, pulled to their photo pixels, and the matte's contour anchors. Returns report.json "warp".
 // Errors: no pins (--align landmarks), a singular spline (the view named). One task per view (run_tasks).
 // progress: begins "warp", one unit per view warped (job_progress.hpp).
+// The mesh's silhouette through the camera (its coverage, §5; 255 = covered, 0 = not), at the camera's size.
+Result<Image> mesh_silhouette(const Mesh& mesh, const Camera& camera, int threads);
+// |matte ∩ silhouette| / |matte ∪ silhouette| over the pixels (matte ≥ 128, silhouette ≠ 0; integer counts,
+// one division); 1 when both are empty. How well the photo's outline sits on the mesh's (report only).
+double silhouette_iou(const Image& matte, const Image& sil);
+
 struct JobWarp {
     Json json;                                   // report.json "warp"
     std::vector<Image> before;                   // per view: the photo before the warp

@@ -29,8 +29,8 @@ bool project_gl(const Camera& c, const glm::dvec3& p, glm::dvec2& px) {
     return true;
 }
 
-// |matte ∩ silhouette| / |matte ∪ silhouette| over the pixels (matte ≥ 128, silhouette ≠ 0; integer counts,
-// one division); 1 when both are empty. How well the photo's outline sits on the template's (report only).
+}  // namespace
+
 double silhouette_iou(const Image& matte, const Image& sil) {
     std::uint64_t both = 0, either = 0;
     const std::size_t n = std::min(matte.data.size(), sil.data.size());
@@ -42,7 +42,14 @@ double silhouette_iou(const Image& matte, const Image& sil) {
     return either ? static_cast<double>(both) / static_cast<double>(either) : 1.0;
 }
 
-}  // namespace
+Result<Image> mesh_silhouette(const Mesh& mesh, const Camera& camera, int threads) {
+    const Texture white{1, 1, {0xffffffffu}};
+    auto fb = render_textured(mesh, white, camera, threads);
+    if (!fb) return fb.error();
+    Image sil(fb->width(), fb->height(), 1);
+    for (std::size_t i = 0; i < sil.data.size(); ++i) sil.data[i] = fb->triangle_id[i] != kNoIndex ? 255 : 0;
+    return sil;
+}
 
 Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<BakeView>& views,
                            Progress* progress) {
@@ -89,16 +96,10 @@ Result<JobWarp> warp_views(const TextureJob& job, const Mesh& mesh, std::vector<
         tasks.push_back([&, v]() -> Status {
             // The template's silhouette in this view (its coverage through the camera, §5): the matched
             // contour rule's target, and the matte's measure before and after.
-            Image sil;
             const bool matched = params.contour == ContourRule::matched && !warp_is_identity(tpl[v], photo[v], params);
-            {
-                const Texture white{1, 1, {0xffffffffu}};
-                auto fb = render_textured(mesh, white, views[v].camera, 1);
-                if (!fb) return fb.error();
-                sil = Image(fb->width(), fb->height(), 1);
-                for (std::size_t i = 0; i < sil.data.size(); ++i)
-                    sil.data[i] = fb->triangle_id[i] != kNoIndex ? 255 : 0;
-            }
+            auto silr = mesh_silhouette(mesh, views[v].camera, 1);
+            if (!silr) return silr.error();
+            Image sil = std::move(*silr);
             jw.matte_before[v] = views[v].matte;
             auto r = warp_photo(views[v].photo, views[v].matte, matched ? &sil : nullptr,
                                 tpl[v], photo[v], params);
