@@ -209,6 +209,50 @@ TEST_CASE("texture --deform: mesh by default with pins - fitted.obj - model.obj 
     CHECK(nrep->find("job")->find("deform")->as_string() == "none");
     // model.obj is the template in both (the same atlas, the template's own positions).
     CHECK(test::read_text(dir.file("none/model.obj")) == test::read_text(dir.file("mesh/model.obj")));
+    // --contour-weight 0: pins only. The default's contour term brings every outline nearer its matte than pins
+    // alone do, with outline vertices in every view, and leaves the pins within 0.5 px.
+    auto p0 = job(dir.file("pins_only"), {"--contour-weight", "0"});
+    INFO(p0.err);
+    REQUIRE(p0.exit_code == 0);
+    auto prep = load_json(dir.file("pins_only/report.json"));
+    REQUIRE(prep.ok());
+    const Json* pd = prep->find("deform");
+    REQUIRE(pd);
+    CHECK(pd->find("contour_weight")->as_number() == 0.0);
+    CHECK(pd->find("energy_after")->find("contour_px2")->as_number() == 0.0);
+    CHECK(d->find("contour_weight")->as_number() == 0.1);
+    CHECK(d->find("energy_after")->find("contour_px2")->as_number() <
+          d->find("energy_before")->find("contour_px2")->as_number());
+    for (std::size_t v = 0; v < 3; ++v) {
+        const Json& with = (*d->find("views"))[v];
+        const Json& without = (*pd->find("views"))[v];
+        INFO(with.find("view")->as_string());
+        CHECK(with.find("outline_vertices")->as_number() > 10);
+        CHECK(without.find("outline_vertices")->as_number() == 0);
+        CHECK(with.find("silhouette_iou_after")->as_number() > without.find("silhouette_iou_after")->as_number());
+        CHECK(with.find("rms_after_px")->as_number() < 0.5);
+    }
+    const auto bad = run_cli({"--quiet", "texture", "--contour-weight", "11"}, 60);
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.err.find("option --contour-weight: 11 is out of range") != std::string::npos);
+}
+
+TEST_CASE("contour map: signed 3-4 chamfer distances to a matte's outline on an odd fixture", "[fit]") {
+    // 7 × 5 matte, a 3 × 2 block inside at x 2..4, y 1..2 (≥ 128), 127 counts as outside.
+    std::vector<std::uint8_t> m(35, 0);
+    for (int y = 1; y <= 2; ++y)
+        for (int x = 2; x <= 4; ++x) m[static_cast<std::size_t>(y) * 7 + x] = 255;
+    m[0] = 127;
+    const ContourMap c = contour_map(m.data(), 7, 5);
+    REQUIRE(c.width == 7);
+    REQUIRE(c.height == 5);
+    auto at = [&](int x, int y) { return c.sdf[static_cast<std::size_t>(y) * 7 + x]; };
+    CHECK(at(3, 1) == -0.5f);         // inside, next to the outside (chamfer 3): −(1 − ½)
+    CHECK(at(1, 1) == 0.5f);          // outside, next to the block
+    CHECK(at(0, 1) == 1.5f);          // two axial steps
+    CHECK(at(1, 0) == Approx(4.0 / 3.0 - 0.5));  // one diagonal step (4)
+    CHECK(at(6, 4) == Approx(8.0 / 3.0 - 0.5));  // two diagonal steps from (4, 2)
+    CHECK(at(0, 0) > 0.0f);           // 127 is outside
 }
 
 TEST_CASE("texture --deform: bad words - mesh without pins - warp not in this branch - the job record's word",

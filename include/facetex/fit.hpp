@@ -56,10 +56,21 @@ struct FitPin {
     std::array<double, 3> bary{{1.0, 0.0, 0.0}};
     glm::dvec2 pixel{0.0};
 };
+// A view's matte outline for the contour term: the signed distance to it in pixels (> 0 outside the matte,
+// < 0 inside) at the pixel centres (i + ½, j + ½), row-major, row 0 = top.
+struct ContourMap {
+    int width = 0, height = 0;
+    std::vector<float> sdf;
+};
+// The map of a matte (inside: ≥ 128): 3-4 chamfer distances (two raster scans) to the nearest pixel of the
+// other side, over 3, less ½ (the outline runs between pixels), negated inside.
+ContourMap contour_map(const std::uint8_t* matte, int width, int height);
+
 struct FitView {
     std::string name;
     PinholeCamera camera;      // the rigid fit's camera: the start
     std::vector<FitPin> pins;  // may be empty (the view then only keeps its camera)
+    const ContourMap* contour = nullptr;  // the matte's outline (contour term), or none
 };
 struct TemplateFitOptions {
     int nodes = 160;                 // control nodes (make_deform_basis)
@@ -72,6 +83,13 @@ struct TemplateFitOptions {
     bool fit_cameras = true;         // refine each view's pose and the focal length(s) with the shape
     bool shared_focal = true;        // one focal length for all views (else one per view); fx = fy
     double f_min = 0.0, f_max = 0.0; // the focal range (0, 0 = unbounded); a step leaving it is clamped
+    // The contour term (views with a ContourMap): λ_c Σ sdf(π(P_i))² over the template's outline vertices in
+    // each view, chosen again at every iteration: vertices with a front- and a back-facing triangle whose
+    // projection lies within contour_band_px of the matte's outline. Needs `faces`; 0 = off.
+    double contour_weight = 0.0;
+    double contour_band_px = 6.0;
+    const std::vector<std::array<Index, 3>>* faces = nullptr;
+    int threads = 1;                 // the contour term's coverage renders (the same bytes for any count)
 };
 struct TemplateFit {
     std::vector<glm::dvec3> positions;     // the fitted shape, one per template vertex (binary64)
@@ -81,9 +99,13 @@ struct TemplateFit {
     double max_displacement = 0.0;         // max over vertices of |positions − template| (model units)
     Index max_displacement_vertex = 0;
     double pixels_per_unit = 0.0;          // s: the scale that makes the displacement terms pixels
-    // E = E_pins + E_smooth + E_rest (px²), at the start and at the end.
+    // E = E_pins + E_smooth + E_rest (+ E_contour) (px²), at the start and at the end.
     double energy_pins_before = 0.0, energy_smooth_before = 0.0, energy_rest_before = 0.0;
     double energy_pins = 0.0, energy_smooth = 0.0, energy_rest = 0.0;
+    // The contour term (0 when off): at the start (its first outline) and at the end (the outline there), and
+    // per view the outline vertices at the end.
+    double energy_contour_before = 0.0, energy_contour = 0.0;
+    std::vector<int> outline_vertices;
     int iterations = 0;                    // accepted LM steps
     int rejected = 0;                      // rejected LM steps
     int nodes = 0;                         // control nodes used

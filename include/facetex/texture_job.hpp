@@ -98,6 +98,7 @@ struct TextureJob {
     AlignMode align = AlignMode::none;      // none (cameras_path), landmarks (landmarks_path), silhouette
     FocalMode focal = FocalMode::shared;    // --align landmarks: --focal shared|per-view
     std::optional<DeformMode> deform;       // --deform; unset: mesh with --align landmarks, else none
+    double contour_weight = 0.1;            // --contour-weight: --deform mesh's contour term λ_c (0 = off, §6.15)
     CameraChecks camera_checks = CameraChecks::error;  // after every camera fit; --force: warn
     double fovy_deg = 30.0;                 // --align silhouette: the cameras' vertical field of view
     bool search_fov = false;                // --align silhouette: search it too, starting at fovy_deg

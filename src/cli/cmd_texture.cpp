@@ -122,6 +122,7 @@ void parse_inputs(Args& args, TextureArgs& a) {
     job.landmarks_path = args.option_or("--landmarks", "");
     job.mesh_landmarks_path = args.option_or("--mesh-landmarks", "");
     job.fovy_deg = args.option_double("--fovy", 1.0, 170.0).value_or(30.0);
+    job.contour_weight = args.option_double("--contour-weight", 0.0, 10.0).value_or(0.1);
     job.search_fov = args.flag("--search-fov");
     job.cameras_path = args.option_or("--cameras", "");
     job.truth_dir = args.option_or("--truth", "");
@@ -366,6 +367,8 @@ RegisterCommand reg_texture({"texture", "texture a face mesh from left/front/rig
                      "                          vertices to the pins (default with --align landmarks; model.obj\n"
                      "                          keeps the template's shape, fitted.obj is the fitted one), warp\n"
                      "                          warps each photo onto the template, none: the rigid fit only\n"
+                     "  --contour-weight W      --deform mesh: weight of the term that pulls the fitted shape's\n"
+                     "                          outline onto each matte's (default 0.1; 0 = pins only)\n"
                      "  --method pinhole|thesis pinhole cameras (default) or the thesis' split + projection (3.5)\n"
                      "  --config P.json         thesis parameters (SPEC.md §3.1: degreeL, degreeR, xprp, yprp, zprp,\n"
                      "                          zvp, face_min, face_max, views {left|front|right: scale, offset});\n"

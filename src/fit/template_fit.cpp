@@ -10,6 +10,10 @@
 
 #include "../camera/camera_internal.hpp"
 
+#include "facetex/raster.hpp"
+#include "facetex/texture.hpp"
+
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -85,8 +89,8 @@ struct State {
 };
 
 struct Energy {
-    double pins = 0.0, smooth = 0.0, rest = 0.0;
-    double total() const { return (pins + smooth) + rest; }
+    double pins = 0.0, smooth = 0.0, rest = 0.0, contour = 0.0;
+    double total() const { return ((pins + smooth) + rest) + contour; }
 };
 
 // The Laplacian of node j: D_j − (Σ_{k ∈ N(j)} D_k) / |N(j)| (neighbours ascending); zero without neighbours.
@@ -141,7 +145,201 @@ std::vector<double> rms_of(const std::vector<double>& sums, const std::vector<st
     return out;
 }
 
+// ---- the contour term ----
+
+// Bilinear sdf at the continuous pixel (x, y) (centres at i + ½) and its gradient; false outside the map.
+bool sample_sdf(const ContourMap& m, double x, double y, double& f, double& gx, double& gy) {
+    const double u = x - 0.5, v = y - 0.5;
+    if (!(u >= 0.0 && v >= 0.0 && u < m.width - 1 && v < m.height - 1)) return false;
+    const int i = static_cast<int>(u), j = static_cast<int>(v);
+    const double a = u - i, b = v - j;
+    const std::size_t W = static_cast<std::size_t>(m.width);
+    const double f00 = m.sdf[static_cast<std::size_t>(j) * W + i], f10 = m.sdf[static_cast<std::size_t>(j) * W + i + 1];
+    const double f01 = m.sdf[(static_cast<std::size_t>(j) + 1) * W + i], f11 = m.sdf[(static_cast<std::size_t>(j) + 1) * W + i + 1];
+    f = (((1.0 - a) * (1.0 - b)) * f00 + (a * (1.0 - b)) * f10) + (((1.0 - a) * b) * f01 + (a * b) * f11);
+    gx = ((1.0 - b) * (f10 - f00)) + (b * (f11 - f01));
+    gy = ((1.0 - a) * (f01 - f00)) + (a * (f11 - f10));
+    return true;
+}
+
+// The pixel of P through c (no residual): point_jacobian against (0, 0).
+glm::dvec2 project_px(const PinholeCamera& c, const glm::dvec3& P) {
+    const camera_detail::PointJacobian pj = camera_detail::point_jacobian(c, P, glm::dvec2(0.0));
+    return glm::dvec2(pj.res[0], pj.res[1]);
+}
+
+// What the outline selection keeps between iterations: the shape as a Mesh (its triangles set once), a
+// rasterizer and a framebuffer per view (reused: no allocation per iteration), and the open-boundary vertices.
+struct OutlineScratch {
+    Mesh shape;
+    Rasterizer rast;
+    std::vector<Framebuffer> fb;
+    std::vector<std::uint8_t> boundary;
+};
+
+void init_outline_scratch(const std::vector<glm::vec3>& positions, const std::vector<FitView>& views,
+                          const TemplateFitOptions& o, OutlineScratch& sc) {
+    sc.shape.positions = positions;
+    for (const auto& f : *o.faces) {
+        Triangle t;
+        t.p[0] = f[0];
+        t.p[1] = f[1];
+        t.p[2] = f[2];
+        sc.shape.triangles.push_back(t);
+    }
+    for (const FitView& fv : views)
+        sc.fb.emplace_back(fv.contour ? fv.contour->width : 1, fv.contour ? fv.contour->height : 1);
+    // Vertices of an open boundary (an edge of one triangle only) are not on an outline of the surface: the
+    // mesh ends there (a bust's cut), wherever the matte's outline runs. Edges sorted (vertex pairs, lower
+    // first): a run of one is a boundary edge.
+    sc.boundary.assign(positions.size(), 0);
+    std::vector<std::array<Index, 2>> edges;
+    for (const auto& f : *o.faces)
+        for (int k = 0; k < 3; ++k) {
+            Index a = f[static_cast<std::size_t>(k)], c2 = f[static_cast<std::size_t>((k + 1) % 3)];
+            if (a > c2) std::swap(a, c2);
+            edges.push_back({a, c2});
+        }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 0; i < edges.size();) {
+        std::size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        if (j - i == 1) sc.boundary[edges[i][0]] = sc.boundary[edges[i][1]] = 1;
+        i = j;
+    }
+}
+
+// Per view with a contour map: the outline vertices at displacements D and cameras cams (as vertex pins), in
+// vertex order — a vertex with a front- and a back-facing triangle (towards the camera centre −Rᵀt: the sign
+// of n·(C − p0), n = (p1 − p0) × (p2 − p0)), not on an open boundary, whose projection q has a pixel not
+// covered by the shape (its coverage through the camera, §5, drawn at binary32 positions) in the 3 × 3 pixels
+// around ⌊q⌋, lies at least 2·band px inside the photo, and where |sdf(q)| < band.
+std::vector<std::vector<BasisPin>> select_outline(const std::vector<glm::vec3>& positions, const DeformBasis& b,
+                                                  const std::vector<FitView>& views, const TemplateFitOptions& o,
+                                                  const std::vector<glm::dvec3>& D, const std::vector<PinholeCamera>& cams,
+                                                  OutlineScratch& sc) {
+    std::vector<std::vector<BasisPin>> out(views.size());
+    const std::size_t NVx = positions.size();
+    std::vector<glm::dvec3> P(NVx);
+    for (std::size_t i = 0; i < NVx; ++i) {
+        glm::dvec3 d(0.0);
+        for (int m = 0; m < kNodeInfluence; ++m) {
+            const double w = b.weight[i][static_cast<std::size_t>(m)];
+            const glm::dvec3& Dn = D[b.node[i][static_cast<std::size_t>(m)]];
+            d = glm::dvec3(d.x + (w * Dn.x), d.y + (w * Dn.y), d.z + (w * Dn.z));
+        }
+        P[i] = glm::dvec3(double(positions[i].x) + d.x, double(positions[i].y) + d.y, double(positions[i].z) + d.z);
+        sc.shape.positions[i] = glm::vec3(static_cast<float>(P[i].x), static_cast<float>(P[i].y), static_cast<float>(P[i].z));
+    }
+    const BoundingSphere sph = bounding_sphere(sc.shape.positions);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        if (!views[v].contour) continue;
+        const PinholeCamera& c = cams[v];
+        const int W = views[v].contour->width, H = views[v].contour->height;
+        PinholeCamera pc = c;
+        pc.width = W;
+        pc.height = H;
+        const Camera cam = camera_from_pinhole(pc, sph.centre, sph.radius);
+        RenderParams rp;
+        rp.view = cam.view;
+        rp.proj = cam.proj;
+        rp.cull = Cull::none;
+        rp.clear = true;
+        rp.threads = o.threads;
+        Framebuffer& fb = sc.fb[v];
+        if (!sc.rast.draw(sc.shape, rp, fb)) continue;
+        auto on_outline = [&](const glm::dvec2& q) {
+            const int x = static_cast<int>(std::floor(q.x)), y = static_cast<int>(std::floor(q.y));
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int xx = x + dx, yy = y + dy;
+                    if (xx < 0 || yy < 0 || xx >= W || yy >= H) return true;
+                    if (fb.triangle_id[static_cast<std::size_t>(yy) * W + xx] == kNoIndex) return true;
+                }
+            return false;
+        };
+        // Camera centre C = −Rᵀt.
+        glm::dvec3 C(0.0);
+        for (int k = 0; k < 3; ++k) C[k] = -(((c.R[0][k] * c.t[0]) + (c.R[1][k] * c.t[1])) + (c.R[2][k] * c.t[2]));
+        std::vector<std::uint8_t> facing(NVx, 0);  // bit 0: a front-facing triangle, bit 1: a back-facing one
+        for (const auto& f : *o.faces) {
+            const glm::dvec3 e1 = P[f[1]] - P[f[0]], e2 = P[f[2]] - P[f[0]];
+            const glm::dvec3 n((e1.y * e2.z) - (e1.z * e2.y), (e1.z * e2.x) - (e1.x * e2.z), (e1.x * e2.y) - (e1.y * e2.x));
+            const glm::dvec3 e = C - P[f[0]];
+            const double dd = ((n.x * e.x) + (n.y * e.y)) + (n.z * e.z);
+            const std::uint8_t bit = dd > 0.0 ? 1 : 2;
+            for (int k = 0; k < 3; ++k) facing[f[static_cast<std::size_t>(k)]] |= bit;
+        }
+        const double margin = 2.0 * o.contour_band_px;
+        for (std::size_t i = 0; i < NVx; ++i) {
+            if (facing[i] != 3 || sc.boundary[i]) continue;
+            const glm::dvec2 q = project_px(c, P[i]);
+            if (q.x < margin || q.y < margin || q.x > W - margin || q.y > H - margin) continue;  // the frame's edge
+            double f, gx, gy;
+            if (!sample_sdf(*views[v].contour, q.x, q.y, f, gx, gy)) continue;
+            if (!(std::fabs(f) < o.contour_band_px) || !on_outline(q)) continue;
+            FitPin fp;
+            fp.vertex = {static_cast<Index>(i), static_cast<Index>(i), static_cast<Index>(i)};
+            out[v].push_back(basis_pin(positions, b, fp));
+        }
+    }
+    return out;
+}
+
+double contour_sum(const State& s, const std::vector<FitView>& views, const std::vector<std::vector<BasisPin>>& outline,
+                   double wc) {
+    double e = 0.0;
+    for (std::size_t v = 0; v < outline.size(); ++v)
+        for (const BasisPin& p : outline[v]) {
+            const glm::dvec2 q = project_px(s.cams[v], moved(p, s.D));
+            double f, gx, gy;
+            if (!sample_sdf(*views[v].contour, q.x, q.y, f, gx, gy)) f = 3.0 * 6.0;  // left the map: a large cost
+            e = e + (wc * (f * f));
+        }
+    return e;
+}
+
 }  // namespace
+
+ContourMap contour_map(const std::uint8_t* matte, int width, int height) {
+    ContourMap m;
+    m.width = width;
+    m.height = height;
+    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    m.sdf.assign(n, 0.0f);
+    // For each side: the 3-4 chamfer distance to the nearest pixel of the other side (two raster scans).
+    auto chamfer = [&](bool inside_side) {
+        const int big = 3 * (width + height) + 8;
+        std::vector<int> d(n);
+        for (std::size_t i = 0; i < n; ++i) d[i] = ((matte[i] >= 128) == inside_side) ? big : 0;
+        auto at = [&](int x, int y) -> int& { return d[static_cast<std::size_t>(y) * width + x]; };
+        auto relax = [&](int x, int y, int nx, int ny, int c) {
+            if (nx < 0 || ny < 0 || nx >= width || ny >= height) return;
+            if (at(nx, ny) + c < at(x, y)) at(x, y) = at(nx, ny) + c;
+        };
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) {
+                relax(x, y, x - 1, y, 3);
+                relax(x, y, x - 1, y - 1, 4);
+                relax(x, y, x, y - 1, 3);
+                relax(x, y, x + 1, y - 1, 4);
+            }
+        for (int y = height - 1; y >= 0; --y)
+            for (int x = width - 1; x >= 0; --x) {
+                relax(x, y, x + 1, y, 3);
+                relax(x, y, x + 1, y + 1, 4);
+                relax(x, y, x, y + 1, 3);
+                relax(x, y, x - 1, y + 1, 4);
+            }
+        return d;
+    };
+    const std::vector<int> din = chamfer(true), dout = chamfer(false);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (matte[i] >= 128) m.sdf[i] = -static_cast<float>((static_cast<double>(din[i]) / 3.0) - 0.5);
+        else m.sdf[i] = static_cast<float>((static_cast<double>(dout[i]) / 3.0) - 0.5);
+    }
+    return m;
+}
 
 Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const std::vector<FitView>& views,
                                  const TemplateFitOptions& options) {
@@ -237,16 +435,29 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     double mu = 1e-4;
     std::vector<double> H, g, delta(np);
     int rejections = 0;
+    const bool contour = options.contour_weight > 0.0 && options.faces;
+    std::vector<std::vector<BasisPin>> outline(V);
+    OutlineScratch scratch;
+    if (contour) init_outline_scratch(positions, views, options, scratch);
     while (!out.skipped && out.iterations < options.max_iterations && rejections < options.max_rejections) {
+        // The contour term's vertices, chosen again at this state; E with them.
+        if (contour) {
+            outline = select_outline(positions, basis, views, options, st.D, st.cams, scratch);
+            e.contour = contour_sum(st, views, outline, options.contour_weight);
+            if (out.iterations == 0 && out.rejected == 0) out.energy_contour_before = e.contour;
+        }
         // Gauss–Newton normal equations at st: H = JᵀJ, g = Jᵀr (pins: views in order, pins in order, the u row
         // before the v row; each row's nonzero columns ascending), then the regulariser (A·D per coordinate).
         H.assign(np * np, 0.0);
         g.assign(np, 0.0);
         for (std::size_t v = 0; v < V; ++v) {
             const PinholeCamera& c = st.cams[v];
-            for (const BasisPin& p : pins[v]) {
+            const std::size_t npin = pins[v].size();
+            for (std::size_t pi = 0; pi < npin + (contour ? outline[v].size() : 0); ++pi) {
+                const bool is_contour = pi >= npin;
+                const BasisPin& p = is_contour ? outline[v][pi - npin] : pins[v][pi];
                 const glm::dvec3 P = moved(p, st.D);
-                const camera_detail::PointJacobian pj = camera_detail::point_jacobian(c, P, p.pixel);
+                camera_detail::PointJacobian pj = camera_detail::point_jacobian(c, P, p.pixel);
                 const glm::dvec3 X = pinhole_camera_from_world(c, P);
                 const double w = -X.z;
                 // d res / d P = d res / d X · R: du/dX = (fx/w, 0, fx X/w²), dv/dX = (0, −fy/w, −fy Y/w²).
@@ -278,7 +489,17 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
                     val[1][nc] = pj.dfy;
                     ++nc;
                 }
-                for (int r = 0; r < 2; ++r)
+                int rows = 2;
+                if (is_contour) {
+                    // One row: √λ_c·sdf(π(P)), its derivative √λ_c·(∂sdf/∂x·∂u + ∂sdf/∂y·∂v).
+                    double f, gx, gy;
+                    if (!sample_sdf(*views[v].contour, pj.res[0], pj.res[1], f, gx, gy)) continue;
+                    const double sw = std::sqrt(options.contour_weight);
+                    for (int a = 0; a < nc; ++a) val[0][a] = sw * ((gx * val[0][a]) + (gy * val[1][a]));
+                    pj.res[0] = sw * f;
+                    rows = 1;
+                }
+                for (int r = 0; r < rows; ++r)
                     for (int a = 0; a < nc; ++a) {
                         g[col[a]] = g[col[a]] + (val[r][a] * pj.res[r]);
                         for (int b2 = 0; b2 < nc; ++b2)
@@ -321,7 +542,8 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
                         trial.cams[v].fx = f;
                         trial.cams[v].fy = f;
                     }
-                const Energy et = energy(trial, basis, pins, wl, w0);
+                Energy et = energy(trial, basis, pins, wl, w0);
+                if (contour) et.contour = contour_sum(trial, views, outline, options.contour_weight);
                 ok = et.total() < e.total();
                 if (ok) {
                     const double gain = e.total() - et.total();
@@ -345,6 +567,12 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     }
 
     out.cameras = st.cams;
+    out.outline_vertices.assign(V, 0);
+    if (contour && !out.skipped) {
+        outline = select_outline(positions, basis, views, options, st.D, st.cams, scratch);
+        out.energy_contour = contour_sum(st, views, outline, options.contour_weight);
+        for (std::size_t v = 0; v < V; ++v) out.outline_vertices[v] = static_cast<int>(outline[v].size());
+    }
     out.rms_after_px = rms_of(pin_sums(st, pins), pins);
     out.energy_pins = e.pins;
     out.energy_smooth = e.smooth;

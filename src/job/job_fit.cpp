@@ -29,17 +29,19 @@ Json views_json(const std::vector<BakeView>& views, const TemplateFit& f, const 
         j.set("yaw_deg", num(camera_yaw_deg(f.cameras[v])));
         j.set("silhouette_iou_before", num(iou_before[v]));
         j.set("silhouette_iou_after", num(iou_after[v]));
+        j.set("outline_vertices", num(v < f.outline_vertices.size() ? f.outline_vertices[v] : 0));
         a.push(j);
     }
     return a;
 }
 
-Json energy_json(double pins, double smooth, double rest) {
+Json energy_json(double pins, double smooth, double rest, double contour) {
     Json j = Json::object();
     j.set("pins_px2", num(pins));
     j.set("smooth_px2", num(smooth));
     j.set("rest_px2", num(rest));
-    j.set("total_px2", num((pins + smooth) + rest));
+    j.set("contour_px2", num(contour));
+    j.set("total_px2", num(((pins + smooth) + rest) + contour));
     return j;
 }
 
@@ -62,6 +64,23 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
         fv[v].pins = cameras.fit_pins[v];
     }
     TemplateFitOptions o;
+    std::vector<ContourMap> maps(views.size());
+    std::vector<std::array<Index, 3>> faces;
+    // The contour term: each photo's matte outline as a signed distance map, the template's triangles.
+    if (job.contour_weight > 0.0) {
+        o.contour_weight = job.contour_weight;
+        o.threads = job.threads;
+        // The outline is chosen again at every step, so E keeps moving and the 1e-10 stop rarely comes: 12
+        // accepted steps. Measured on the template test data (README): 10, 15, 20 and 30 steps give the same
+        // PSNR within 0.2 dB, and 30 steps cost 2.6× the bake on the LPS head.
+        o.max_iterations = 12;
+        for (const Triangle& t : mesh.triangles) faces.push_back({t.p[0], t.p[1], t.p[2]});
+        o.faces = &faces;
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            maps[v] = contour_map(views[v].matte.data.data(), views[v].matte.width, views[v].matte.height);
+            fv[v].contour = &maps[v];
+        }
+    }
     o.shared_focal = job.focal == FocalMode::shared;
     if (o.shared_focal) {
         const CameraLimits l = camera_limits(views[0].photo.width, views[0].photo.height);
@@ -110,8 +129,10 @@ Result<JobFit> fit_template_step(const TextureJob& job, const Mesh& mesh, std::v
     j.set("rejected_steps", num(out.fit.rejected));
     j.set("max_displacement", num(out.fit.max_displacement));
     j.set("max_displacement_vertex", num(static_cast<double>(out.fit.max_displacement_vertex)));
-    j.set("energy_before", energy_json(out.fit.energy_pins_before, out.fit.energy_smooth_before, out.fit.energy_rest_before));
-    j.set("energy_after", energy_json(out.fit.energy_pins, out.fit.energy_smooth, out.fit.energy_rest));
+    j.set("contour_weight", num(o.contour_weight));
+    j.set("energy_before", energy_json(out.fit.energy_pins_before, out.fit.energy_smooth_before, out.fit.energy_rest_before,
+                                       out.fit.energy_contour_before));
+    j.set("energy_after", energy_json(out.fit.energy_pins, out.fit.energy_smooth, out.fit.energy_rest, out.fit.energy_contour));
     j.set("views", views_json(views, out.fit, out.pins, iou_before, iou_after));
     out.json = j;
     return out;
