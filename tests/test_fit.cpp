@@ -167,12 +167,17 @@ TEST_CASE("texture --deform: mesh by default with pins - fitted.obj - model.obj 
         a.insert(a.end(), extra.begin(), extra.end());
         return run_cli(a, 300);
     };
-    auto r = job(dir.file("mesh"), {});
-    INFO(r.err);
-    REQUIRE(r.exit_code == 0);
-    auto rep = load_json(dir.file("mesh/report.json"));
-    REQUIRE(rep.ok());
-    const Json* d = rep->find("deform");
+    // The job into dir/NAME; its report.
+    auto report = [&](const std::string& name, const std::vector<std::string>& extra) {
+        auto r = job(dir.file(name), extra);
+        INFO(r.err);
+        REQUIRE(r.exit_code == 0);
+        auto rep = load_json(dir.file(name + "/report.json"));
+        REQUIRE(rep.ok());
+        return *rep;
+    };
+    const Json rep = report("mesh", {});
+    const Json* d = rep.find("deform");
     REQUIRE(d);
     CHECK(d->find("mode")->as_string() == "mesh");
     for (const Json& v : d->find("views")->items()) {
@@ -211,12 +216,8 @@ TEST_CASE("texture --deform: mesh by default with pins - fitted.obj - model.obj 
     CHECK(test::read_text(dir.file("none/model.obj")) == test::read_text(dir.file("mesh/model.obj")));
     // --contour-weight 0: pins only. The default's contour term brings every outline nearer its matte than pins
     // alone do, with outline vertices in every view, and leaves the pins within 0.5 px.
-    auto p0 = job(dir.file("pins_only"), {"--contour-weight", "0"});
-    INFO(p0.err);
-    REQUIRE(p0.exit_code == 0);
-    auto prep = load_json(dir.file("pins_only/report.json"));
-    REQUIRE(prep.ok());
-    const Json* pd = prep->find("deform");
+    const Json prep = report("pins_only", {"--contour-weight", "0"});
+    const Json* pd = prep.find("deform");
     REQUIRE(pd);
     CHECK(pd->find("contour_weight")->as_number() == 0.0);
     CHECK(pd->find("energy_after")->find("contour_px2")->as_number() == 0.0);

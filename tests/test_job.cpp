@@ -667,20 +667,31 @@ TEST_CASE("texture --align silhouette: yaw - distance and the side views' pitch 
 // Not compiled under AddressSanitizer (the LPS silhouette search takes minutes there): the release legs run
 // it, and the sanitizer leg has no such test instead of one that passes on a skip.
 #if !defined(__SANITIZE_ADDRESS__)
+namespace {
+// facetex texture --align silhouette on the lps_flat photos (no camera given) with `extra`, against
+// lps_lit/truth; the report (the test fails when the job does).
+Json lps_silhouette_report(const std::string& d, const std::string& out, const std::vector<std::string>& extra) {
+    std::vector<std::string> a = {"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj",
+                                  "--left", d + "/captures/lps_flat/photos/left.png", "--front",
+                                  d + "/captures/lps_flat/photos/front.png", "--right",
+                                  d + "/captures/lps_flat/photos/right.png", "--align", "silhouette", "--truth",
+                                  d + "/captures/lps_lit/truth", "--no-figures", "--turntable", "0", "-o", out};
+    a.insert(a.end(), extra.begin(), extra.end());
+    auto r = run_cli(a, 900);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return report_of(out);
+}
+}  // namespace
+
 TEST_CASE("texture --align silhouette on lps_flat reaches 43.5 dB", "[texture]") {
     // Issue 17's bar for silhouette-fitted cameras (no camera given). 43.688 dB measured (2026-12-21; 43.25
     // before the kernel-reach rule of SPEC.md §6.5).
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
-    const std::string d = *data;
     test::TempDir out;
-    auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
-                      d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
-                      "--right", d + "/captures/lps_flat/photos/right.png", "--align", "silhouette", "--truth",
-                      d + "/captures/lps_lit/truth", "--no-figures", "--turntable", "0", "-o", out.file("lps")}, 900);
-    INFO(r.err);
-    REQUIRE(r.exit_code == 0);
-    const double psnr = report_of(out.file("lps")).find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
+    const Json rep = lps_silhouette_report(*data, out.file("lps"), {});
+    const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     INFO("pooled PSNR over yaw -30..30 with silhouette-fitted cameras: " << psnr << " dB");
     CHECK(psnr >= 43.5);
 }
@@ -688,16 +699,8 @@ TEST_CASE("texture --align silhouette on lps_flat reaches 43.5 dB", "[texture]")
 TEST_CASE("texture --align silhouette --search-fov on lps_flat reaches 38 dB", "[texture]") {
     auto data = test::shared_data_or_skip("lps_flat capture");
     if (!data) return;
-    const std::string d = *data;
     test::TempDir out;
-    auto r = run_cli({"--quiet", "texture", "--mesh", d + "/meshes/lee_perry_smith/LeePerrySmith.obj", "--left",
-                      d + "/captures/lps_flat/photos/left.png", "--front", d + "/captures/lps_flat/photos/front.png",
-                      "--right", d + "/captures/lps_flat/photos/right.png", "--align", "silhouette", "--search-fov",
-                      "--fovy", "36", "--truth", d + "/captures/lps_lit/truth", "--no-figures", "--turntable", "0",
-                      "-o", out.file("lps")}, 900);
-    INFO(r.err);
-    REQUIRE(r.exit_code == 0);
-    Json rep = report_of(out.file("lps"));
+    Json rep = lps_silhouette_report(*data, out.file("lps"), {"--search-fov", "--fovy", "36"});
     const double psnr = rep.find("truth")->find("pooled_psnr_db_yaw_pm30")->as_number();
     INFO("pooled PSNR over yaw -30..30 with silhouette-fitted cameras: " << psnr << " dB");
     CHECK(psnr >= 38.0);
