@@ -299,6 +299,163 @@ double contour_sum(const State& s, const std::vector<FitView>& views, const std:
     return e;
 }
 
+// s: the mean over views with pins of f_v / (mean depth of the view's pins), px per model unit. Error: a pin
+// behind its camera.
+Result<double> pixels_per_unit(const std::vector<FitView>& views, const std::vector<std::vector<BasisPin>>& pins,
+                               const std::vector<PinholeCamera>& cams) {
+    double s_sum = 0.0;
+    int s_n = 0;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+        if (pins[v].empty()) continue;
+        double depth = 0.0;
+        for (const BasisPin& p : pins[v]) {
+            const glm::dvec3 X = pinhole_camera_from_world(cams[v], p.rest);
+            if (!(X.z < 0.0)) return Error("template fit: a pin of view \"" + views[v].name + "\" is behind its camera");
+            depth = depth + (-X.z);
+        }
+        depth = depth / static_cast<double>(pins[v].size());
+        s_sum = s_sum + (cams[v].fx / depth);
+        ++s_n;
+    }
+    return s_sum / static_cast<double>(s_n);
+}
+
+// The regulariser's Hessian, constant: per coordinate the K x K matrix A = λ_L s² LᵀL + λ_0 s² I (L the node
+// Laplacian), summed row j of L by row j (ascending), within a row over its support {j} ∪ N(j).
+std::vector<double> regulariser_hessian(const DeformBasis& basis, double wl, double w0) {
+    const std::size_t K = basis.node_vertex.size();
+    std::vector<double> A(K * K, 0.0);
+    for (std::size_t j = 0; j < K; ++j) {
+        const std::vector<Index>& nb = basis.neighbours[j];
+        if (nb.empty()) continue;
+        std::vector<Index> sup;
+        std::vector<double> val;
+        const double inv = -1.0 / static_cast<double>(nb.size());
+        bool placed = false;
+        for (Index k : nb) {
+            if (!placed && k > j) {
+                sup.push_back(static_cast<Index>(j));
+                val.push_back(1.0);
+                placed = true;
+            }
+            sup.push_back(k);
+            val.push_back(inv);
+        }
+        if (!placed) {
+            sup.push_back(static_cast<Index>(j));
+            val.push_back(1.0);
+        }
+        for (std::size_t a = 0; a < sup.size(); ++a)
+            for (std::size_t c = 0; c < sup.size(); ++c)
+                A[(sup[a] * K) + sup[c]] = A[(sup[a] * K) + sup[c]] + (wl * (val[a] * val[c]));
+    }
+    for (std::size_t j = 0; j < K; ++j) A[(j * K) + j] = A[(j * K) + j] + w0;
+
+    return A;
+}
+
+// Every vertex: p + Σ_m w[m]·D[node[m]] (m ascending), and its displacement's length (the largest kept).
+void fitted_positions(const std::vector<glm::vec3>& positions, const DeformBasis& basis, const std::vector<glm::dvec3>& D,
+                      TemplateFit& out) {
+    out.positions.resize(positions.size());
+    for (std::size_t i = 0; i < positions.size(); ++i) {
+        glm::dvec3 d(0.0);
+        for (int m = 0; m < kNodeInfluence; ++m) {
+            const double w = basis.weight[i][static_cast<std::size_t>(m)];
+            const glm::dvec3& Dn = D[basis.node[i][static_cast<std::size_t>(m)]];
+            d.x = d.x + (w * Dn.x);
+            d.y = d.y + (w * Dn.y);
+            d.z = d.z + (w * Dn.z);
+        }
+        out.positions[i] = glm::dvec3(static_cast<double>(positions[i].x) + d.x, static_cast<double>(positions[i].y) + d.y,
+                                      static_cast<double>(positions[i].z) + d.z);
+        const double len = std::sqrt(sq3(d));
+        if (len > out.max_displacement) {
+            out.max_displacement = len;
+            out.max_displacement_vertex = static_cast<Index>(i);
+        }
+    }
+}
+
+// The Gauss–Newton normal equations at st into H (np × np) and g: the pins' rows, then (outline given) the
+// contour rows, then the regulariser A (K × K per coordinate). P0, F0: the pose and focal columns (fit_template).
+void normal_equations(const std::vector<FitView>& views, const std::vector<std::vector<BasisPin>>& pins,
+                      const std::vector<std::vector<BasisPin>>* outline, const TemplateFitOptions& options,
+                      const State& st, const std::vector<double>& A, std::size_t K, std::size_t P0, std::size_t F0,
+                      std::size_t np, std::vector<double>& H, std::vector<double>& g) {
+    const std::size_t V = views.size();
+    // Gauss–Newton normal equations at st: H = JᵀJ, g = Jᵀr (pins: views in order, pins in order, the u row
+    // before the v row; each row's nonzero columns ascending), then the regulariser (A·D per coordinate).
+    H.assign(np * np, 0.0);
+    g.assign(np, 0.0);
+    for (std::size_t v = 0; v < V; ++v) {
+        const PinholeCamera& c = st.cams[v];
+        const std::size_t npin = pins[v].size();
+        for (std::size_t pi = 0; pi < npin + (outline ? (*outline)[v].size() : 0); ++pi) {
+            const bool is_contour = pi >= npin;
+            const BasisPin& p = is_contour ? (*outline)[v][pi - npin] : pins[v][pi];
+            const glm::dvec3 P = moved(p, st.D);
+            camera_detail::PointJacobian pj = camera_detail::point_jacobian(c, P, p.pixel);
+            const glm::dvec3 X = pinhole_camera_from_world(c, P);
+            const double w = -X.z;
+            // d res / d P = d res / d X · R: du/dX = (fx/w, 0, fx X/w²), dv/dX = (0, −fy/w, −fy Y/w²).
+            const double du[3] = {c.fx / w, 0.0, (c.fx * X.x) / (w * w)};
+            const double dv[3] = {0.0, -(c.fy / w), -((c.fy * X.y) / (w * w))};
+            const double* dd[2] = {du, dv};
+            double dP[2][3];
+            for (int r = 0; r < 2; ++r)
+                for (int k = 0; k < 3; ++k)
+                    dP[r][k] = ((dd[r][0] * c.R[0][k]) + (dd[r][1] * c.R[1][k])) + (dd[r][2] * c.R[2][k]);
+            // The row's nonzero columns, ascending: the nodes' coordinates, the pose, the focal length.
+            std::size_t col[3 * 3 * kNodeInfluence + 7];
+            double val[2][3 * 3 * kNodeInfluence + 7];
+            int nc = 0;
+            for (int j = 0; j < p.n; ++j)
+                for (int k = 0; k < 3; ++k) {
+                    col[nc] = (3 * static_cast<std::size_t>(p.node[static_cast<std::size_t>(j)])) + static_cast<std::size_t>(k);
+                    for (int r = 0; r < 2; ++r) val[r][nc] = p.coef[static_cast<std::size_t>(j)] * dP[r][k];
+                    ++nc;
+                }
+            if (options.fit_cameras) {
+                for (int k = 0; k < 6; ++k) {
+                    col[nc] = P0 + (6 * v) + static_cast<std::size_t>(k);
+                    for (int r = 0; r < 2; ++r) val[r][nc] = pj.pose[r][k];
+                    ++nc;
+                }
+                col[nc] = F0 + (options.shared_focal ? 0 : v);
+                val[0][nc] = pj.dfx;
+                val[1][nc] = pj.dfy;
+                ++nc;
+            }
+            int rows = 2;
+            if (is_contour) {
+                // One row: √λ_c·sdf(π(P)), its derivative √λ_c·(∂sdf/∂x·∂u + ∂sdf/∂y·∂v).
+                double f, gx, gy;
+                if (!sample_sdf(*views[v].contour, pj.res[0], pj.res[1], f, gx, gy)) continue;
+                const double sw = std::sqrt(options.contour_weight);
+                for (int a = 0; a < nc; ++a) val[0][a] = sw * ((gx * val[0][a]) + (gy * val[1][a]));
+                pj.res[0] = sw * f;
+                rows = 1;
+            }
+            for (int r = 0; r < rows; ++r)
+                for (int a = 0; a < nc; ++a) {
+                    g[col[a]] = g[col[a]] + (val[r][a] * pj.res[r]);
+                    for (int b2 = 0; b2 < nc; ++b2)
+                        H[(col[a] * np) + col[b2]] = H[(col[a] * np) + col[b2]] + (val[r][a] * val[r][b2]);
+                }
+        }
+    }
+    for (std::size_t a = 0; a < K; ++a)
+        for (std::size_t c = 0; c < K; ++c) {
+            const double x = A[(a * K) + c];
+            if (x == 0.0) continue;
+            for (std::size_t k = 0; k < 3; ++k) {
+                H[(((3 * a) + k) * np) + ((3 * c) + k)] = H[(((3 * a) + k) * np) + ((3 * c) + k)] + x;
+                g[(3 * a) + k] = g[(3 * a) + k] + (x * st.D[c][static_cast<int>(k)]);
+            }
+        }
+}
+
 }  // namespace
 
 ContourMap contour_map(const std::uint8_t* matte, int width, int height) {
@@ -365,22 +522,9 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     st.D.assign(K, glm::dvec3(0.0));
     for (const FitView& fv : views) st.cams.push_back(fv.camera);
 
-    // s: the mean over views with pins of f_v / (mean depth of the view's pins), px per model unit.
-    double s_sum = 0.0;
-    int s_n = 0;
-    for (std::size_t v = 0; v < V; ++v) {
-        if (pins[v].empty()) continue;
-        double depth = 0.0;
-        for (const BasisPin& p : pins[v]) {
-            const glm::dvec3 X = pinhole_camera_from_world(st.cams[v], p.rest);
-            if (!(X.z < 0.0)) return Error("template fit: a pin of view \"" + views[v].name + "\" is behind its camera");
-            depth = depth + (-X.z);
-        }
-        depth = depth / static_cast<double>(pins[v].size());
-        s_sum = s_sum + (st.cams[v].fx / depth);
-        ++s_n;
-    }
-    const double s = s_sum / static_cast<double>(s_n);
+    auto scale = pixels_per_unit(views, pins, st.cams);
+    if (!scale) return scale.error();
+    const double s = *scale;
     const double wl = (options.smooth_weight * s) * s, w0 = (options.rest_weight * s) * s;
 
     TemplateFit out;
@@ -403,34 +547,8 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     const std::size_t nf = options.fit_cameras ? (options.shared_focal ? 1 : V) : 0;
     const std::size_t np = F0 + nf;
 
-    // The regulariser's Hessian, constant: per coordinate the K x K matrix A = λ_L s² LᵀL + λ_0 s² I (L the
-    // node Laplacian), summed row j of L by row j (ascending), within a row over its support {j} ∪ N(j).
-    std::vector<double> A(K * K, 0.0);
-    for (std::size_t j = 0; j < K; ++j) {
-        const std::vector<Index>& nb = basis.neighbours[j];
-        if (nb.empty()) continue;
-        std::vector<Index> sup;
-        std::vector<double> val;
-        const double inv = -1.0 / static_cast<double>(nb.size());
-        bool placed = false;
-        for (Index k : nb) {
-            if (!placed && k > j) {
-                sup.push_back(static_cast<Index>(j));
-                val.push_back(1.0);
-                placed = true;
-            }
-            sup.push_back(k);
-            val.push_back(inv);
-        }
-        if (!placed) {
-            sup.push_back(static_cast<Index>(j));
-            val.push_back(1.0);
-        }
-        for (std::size_t a = 0; a < sup.size(); ++a)
-            for (std::size_t c = 0; c < sup.size(); ++c)
-                A[(sup[a] * K) + sup[c]] = A[(sup[a] * K) + sup[c]] + (wl * (val[a] * val[c]));
-    }
-    for (std::size_t j = 0; j < K; ++j) A[(j * K) + j] = A[(j * K) + j] + w0;
+    // The regulariser's Hessian, constant (regulariser_hessian).
+    const std::vector<double> A = regulariser_hessian(basis, wl, w0);
 
     double mu = 1e-4;
     std::vector<double> H, g, delta(np);
@@ -446,76 +564,7 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
             e.contour = contour_sum(st, views, outline, options.contour_weight);
             if (out.iterations == 0 && out.rejected == 0) out.energy_contour_before = e.contour;
         }
-        // Gauss–Newton normal equations at st: H = JᵀJ, g = Jᵀr (pins: views in order, pins in order, the u row
-        // before the v row; each row's nonzero columns ascending), then the regulariser (A·D per coordinate).
-        H.assign(np * np, 0.0);
-        g.assign(np, 0.0);
-        for (std::size_t v = 0; v < V; ++v) {
-            const PinholeCamera& c = st.cams[v];
-            const std::size_t npin = pins[v].size();
-            for (std::size_t pi = 0; pi < npin + (contour ? outline[v].size() : 0); ++pi) {
-                const bool is_contour = pi >= npin;
-                const BasisPin& p = is_contour ? outline[v][pi - npin] : pins[v][pi];
-                const glm::dvec3 P = moved(p, st.D);
-                camera_detail::PointJacobian pj = camera_detail::point_jacobian(c, P, p.pixel);
-                const glm::dvec3 X = pinhole_camera_from_world(c, P);
-                const double w = -X.z;
-                // d res / d P = d res / d X · R: du/dX = (fx/w, 0, fx X/w²), dv/dX = (0, −fy/w, −fy Y/w²).
-                const double du[3] = {c.fx / w, 0.0, (c.fx * X.x) / (w * w)};
-                const double dv[3] = {0.0, -(c.fy / w), -((c.fy * X.y) / (w * w))};
-                const double* dd[2] = {du, dv};
-                double dP[2][3];
-                for (int r = 0; r < 2; ++r)
-                    for (int k = 0; k < 3; ++k)
-                        dP[r][k] = ((dd[r][0] * c.R[0][k]) + (dd[r][1] * c.R[1][k])) + (dd[r][2] * c.R[2][k]);
-                // The row's nonzero columns, ascending: the nodes' coordinates, the pose, the focal length.
-                std::size_t col[3 * 3 * kNodeInfluence + 7];
-                double val[2][3 * 3 * kNodeInfluence + 7];
-                int nc = 0;
-                for (int j = 0; j < p.n; ++j)
-                    for (int k = 0; k < 3; ++k) {
-                        col[nc] = (3 * static_cast<std::size_t>(p.node[static_cast<std::size_t>(j)])) + static_cast<std::size_t>(k);
-                        for (int r = 0; r < 2; ++r) val[r][nc] = p.coef[static_cast<std::size_t>(j)] * dP[r][k];
-                        ++nc;
-                    }
-                if (options.fit_cameras) {
-                    for (int k = 0; k < 6; ++k) {
-                        col[nc] = P0 + (6 * v) + static_cast<std::size_t>(k);
-                        for (int r = 0; r < 2; ++r) val[r][nc] = pj.pose[r][k];
-                        ++nc;
-                    }
-                    col[nc] = F0 + (options.shared_focal ? 0 : v);
-                    val[0][nc] = pj.dfx;
-                    val[1][nc] = pj.dfy;
-                    ++nc;
-                }
-                int rows = 2;
-                if (is_contour) {
-                    // One row: √λ_c·sdf(π(P)), its derivative √λ_c·(∂sdf/∂x·∂u + ∂sdf/∂y·∂v).
-                    double f, gx, gy;
-                    if (!sample_sdf(*views[v].contour, pj.res[0], pj.res[1], f, gx, gy)) continue;
-                    const double sw = std::sqrt(options.contour_weight);
-                    for (int a = 0; a < nc; ++a) val[0][a] = sw * ((gx * val[0][a]) + (gy * val[1][a]));
-                    pj.res[0] = sw * f;
-                    rows = 1;
-                }
-                for (int r = 0; r < rows; ++r)
-                    for (int a = 0; a < nc; ++a) {
-                        g[col[a]] = g[col[a]] + (val[r][a] * pj.res[r]);
-                        for (int b2 = 0; b2 < nc; ++b2)
-                            H[(col[a] * np) + col[b2]] = H[(col[a] * np) + col[b2]] + (val[r][a] * val[r][b2]);
-                    }
-            }
-        }
-        for (std::size_t a = 0; a < K; ++a)
-            for (std::size_t c = 0; c < K; ++c) {
-                const double x = A[(a * K) + c];
-                if (x == 0.0) continue;
-                for (std::size_t k = 0; k < 3; ++k) {
-                    H[(((3 * a) + k) * np) + ((3 * c) + k)] = H[(((3 * a) + k) * np) + ((3 * c) + k)] + x;
-                    g[(3 * a) + k] = g[(3 * a) + k] + (x * st.D[c][static_cast<int>(k)]);
-                }
-            }
+        normal_equations(views, pins, contour ? &outline : nullptr, options, st, A, K, P0, F0, np, H, g);
         // Steps at increasing damping until one lowers E (or max_rejections in a row).
         bool accepted = false;
         while (!accepted && rejections < options.max_rejections) {
@@ -577,25 +626,7 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     out.energy_pins = e.pins;
     out.energy_smooth = e.smooth;
     out.energy_rest = e.rest;
-    // Every vertex: p + Σ_m w[m]·D[node[m]] (m ascending), and its displacement's length.
-    out.positions.resize(positions.size());
-    for (std::size_t i = 0; i < positions.size(); ++i) {
-        glm::dvec3 d(0.0);
-        for (int m = 0; m < kNodeInfluence; ++m) {
-            const double w = basis.weight[i][static_cast<std::size_t>(m)];
-            const glm::dvec3& Dn = st.D[basis.node[i][static_cast<std::size_t>(m)]];
-            d.x = d.x + (w * Dn.x);
-            d.y = d.y + (w * Dn.y);
-            d.z = d.z + (w * Dn.z);
-        }
-        out.positions[i] = glm::dvec3(static_cast<double>(positions[i].x) + d.x, static_cast<double>(positions[i].y) + d.y,
-                                      static_cast<double>(positions[i].z) + d.z);
-        const double len = std::sqrt(sq3(d));
-        if (len > out.max_displacement) {
-            out.max_displacement = len;
-            out.max_displacement_vertex = static_cast<Index>(i);
-        }
-    }
+    fitted_positions(positions, basis, st.D, out);
     return out;
 }
 
