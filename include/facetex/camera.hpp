@@ -163,8 +163,9 @@ Status save_camera(const std::string& path, const Camera& cam);
 
 struct RenderParams;  // raster.hpp
 
-// What a camera sees of a mesh as coverage and depth: view/proj from `cam`, flat shading, no culling, every
-// other member of RenderParams at its default (depth test LESS, full viewport). The bake's visibility, the
+// What a camera sees of a mesh as coverage and depth: view/proj from `cam`, unlit with a 1 × 1 white texture
+// (nearest; the colour plane is white where covered), no culling, every other member of RenderParams at its
+// default (depth test LESS, full viewport). The bake's visibility, the
 // silhouette fit and its final IoU render with exactly these.
 RenderParams coverage_render_params(const Camera& cam, int threads);
 

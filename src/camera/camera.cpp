@@ -332,11 +332,22 @@ Result<Camera> scene_camera(const std::vector<glm::vec3>& positions, const std::
 // conversions used by the job and the silhouette fit (camera.hpp)
 
 RenderParams coverage_render_params(const Camera& cam, int threads) {
+    // Unlit with a 1 × 1 white texture, nearest: coverage, depth and ids are those of any shade mode (§5.5–5.6
+    // decide them before shading), and this mode has the SIMD kernels (raster_kernels.hpp) where flat shading
+    // takes the per-pixel general one — the bake's three view renders and the silhouette search's hundreds.
+    // (The core without an OS keeps flat shading: a static texture would allocate outside the caller's arena.)
     RenderParams rp;
     rp.view = cam.view;
     rp.proj = cam.proj;
     rp.cull = Cull::none;
+#if defined(FACETEX_CORE_ONLY)
     rp.shade = Shade::flat;
+#else
+    static const Texture white{1, 1, {0xffffffffu}};
+    rp.shade = Shade::unlit;
+    rp.texture = &white;
+    rp.sampler.filter = Filter::nearest;
+#endif
     rp.threads = threads;
     return rp;
 }
