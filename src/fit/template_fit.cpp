@@ -240,12 +240,8 @@ std::vector<std::vector<BasisPin>> select_outline(const std::vector<glm::vec3>& 
         pc.width = W;
         pc.height = H;
         const Camera cam = camera_from_pinhole(pc, sph.centre, sph.radius);
-        RenderParams rp;
-        rp.view = cam.view;
-        rp.proj = cam.proj;
-        rp.cull = Cull::none;
+        RenderParams rp = coverage_render_params(cam, o.threads);  // the bake's and the silhouette fit's coverage
         rp.clear = true;
-        rp.threads = o.threads;
         Framebuffer& fb = sc.fb[v];
         if (!sc.rast.draw(sc.shape, rp, fb)) continue;
         auto on_outline = [&](const glm::dvec2& q) {
@@ -287,13 +283,13 @@ std::vector<std::vector<BasisPin>> select_outline(const std::vector<glm::vec3>& 
 }
 
 double contour_sum(const State& s, const std::vector<FitView>& views, const std::vector<std::vector<BasisPin>>& outline,
-                   double wc) {
+                   double wc, double band) {
     double e = 0.0;
     for (std::size_t v = 0; v < outline.size(); ++v)
         for (const BasisPin& p : outline[v]) {
             const glm::dvec2 q = project_px(s.cams[v], moved(p, s.D));
             double f, gx, gy;
-            if (!sample_sdf(*views[v].contour, q.x, q.y, f, gx, gy)) f = 3.0 * 6.0;  // left the map: a large cost
+            if (!sample_sdf(*views[v].contour, q.x, q.y, f, gx, gy)) f = 3.0 * band;  // left the map: three bands away
             e = e + (wc * (f * f));
         }
     return e;
@@ -561,7 +557,7 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
         // The contour term's vertices, chosen again at this state; E with them.
         if (contour) {
             outline = select_outline(positions, basis, views, options, st.D, st.cams, scratch);
-            e.contour = contour_sum(st, views, outline, options.contour_weight);
+            e.contour = contour_sum(st, views, outline, options.contour_weight, options.contour_band_px);
             if (out.iterations == 0 && out.rejected == 0) out.energy_contour_before = e.contour;
         }
         normal_equations(views, pins, contour ? &outline : nullptr, options, st, A, K, P0, F0, np, H, g);
@@ -592,7 +588,7 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
                         trial.cams[v].fy = f;
                     }
                 Energy et = energy(trial, basis, pins, wl, w0);
-                if (contour) et.contour = contour_sum(trial, views, outline, options.contour_weight);
+                if (contour) et.contour = contour_sum(trial, views, outline, options.contour_weight, options.contour_band_px);
                 ok = et.total() < e.total();
                 if (ok) {
                     const double gain = e.total() - et.total();
@@ -619,7 +615,7 @@ Result<TemplateFit> fit_template(const std::vector<glm::vec3>& positions, const 
     out.outline_vertices.assign(V, 0);
     if (contour && !out.skipped) {
         outline = select_outline(positions, basis, views, options, st.D, st.cams, scratch);
-        out.energy_contour = contour_sum(st, views, outline, options.contour_weight);
+        out.energy_contour = contour_sum(st, views, outline, options.contour_weight, options.contour_band_px);
         for (std::size_t v = 0; v < V; ++v) out.outline_vertices[v] = static_cast<int>(outline[v].size());
     }
     out.rms_after_px = rms_of(pin_sums(st, pins), pins);

@@ -43,11 +43,10 @@ double silhouette_iou(const Image& matte, const Image& sil) {
 }
 
 Result<Image> mesh_silhouette(const Mesh& mesh, const Camera& camera, int threads) {
-    const Texture white{1, 1, {0xffffffffu}};
-    auto fb = render_textured(mesh, white, camera, threads);
-    if (!fb) return fb.error();
-    Image sil(fb->width(), fb->height(), 1);
-    for (std::size_t i = 0; i < sil.data.size(); ++i) sil.data[i] = fb->triangle_id[i] != kNoIndex ? 255 : 0;
+    Framebuffer fb(camera.width, camera.height);
+    if (Status st = render(mesh, coverage_render_params(camera, threads), fb); !st) return st.error();
+    Image sil(fb.width(), fb.height(), 1);
+    for (std::size_t i = 0; i < sil.data.size(); ++i) sil.data[i] = fb.triangle_id[i] != kNoIndex ? 255 : 0;
     return sil;
 }
 
